@@ -1,0 +1,134 @@
+"""The built-in robots: serial arms from example-robot-data and the project's own ``robots/``.
+
+example-robot-data 6.x ships URDF files only, under its distribution's
+``cmeel.prefix/share/example-robot-data/robots/``; the project's files ship inside the package
+as ``stiffness_pin.robots`` (the top-level ``robots/`` folder of the repository).
+
+Each entry names its tip frame, the joints it locks, a default configuration ``q0`` (joint
+angles, one per velocity coordinate; chosen away from singularities and checked by the tests)
+and a *nominal* joint stiffness. The nominal stiffnesses are round, order-of-magnitude values for
+harmonic-drive arms of each size class, for demonstrations only: they are not identified values
+of any real robot. The two-link arm uses ``K1 = diag(10, 20)`` of Sec. VI-A, (61).
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import importlib.resources
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import RobotModelError
+
+
+@dataclass(frozen=True)
+class CatalogEntry:
+    """One built-in robot."""
+
+    name: str
+    #: where the URDF lives: ``"erd:<path>"`` inside example-robot-data, ``"project:<file>"``
+    source: str
+    tip: str
+    description: str
+    q0: tuple[float, ...]
+    #: nominal joint stiffness (N·m/rad or N/m), one value per velocity coordinate
+    nominal_stiffness: tuple[float, ...]
+    lock: tuple[str, ...] = ()
+    #: task space used by default in studies of this robot
+    space: str = "se3"
+
+    @property
+    def dof(self) -> int:
+        return len(self.q0)
+
+    def path(self) -> Path:
+        kind, _, rel = self.source.partition(":")
+        if kind == "erd":
+            return example_robot_data_dir() / rel
+        return project_robots_dir() / rel
+
+
+def example_robot_data_dir() -> Path:
+    """The ``robots/`` folder of the installed example-robot-data distribution."""
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        raise RobotModelError(
+            "example-robot-data is not installed (pip install 'example-robot-data>=6')"
+        ) from None
+    return Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots")))
+
+
+def project_robots_dir() -> Path:
+    """The project's ``robots/`` folder, installed as the package ``stiffness_pin.robots``.
+
+    Falls back to the repository's ``robots/`` when the package runs from a source checkout
+    that was not installed.
+    """
+    try:
+        return Path(str(importlib.resources.files("stiffness_pin.robots")))
+    except ModuleNotFoundError:
+        return Path(__file__).resolve().parent.parent / "robots"
+
+
+_UR_Q0 = (0.0, -1.2, 1.5, -1.9, -1.5708, 0.3)
+
+CATALOG: dict[str, CatalogEntry] = {
+    e.name: e
+    for e in [
+        CatalogEntry("ur3", "erd:ur_description/urdf/ur3_robot.urdf", "tool0",
+                     "Universal Robots UR3, 6-dof", _UR_Q0,
+                     (2.0e4, 2.0e4, 1.0e4, 4.0e3, 4.0e3, 4.0e3)),
+        CatalogEntry("ur5", "erd:ur_description/urdf/ur5_robot.urdf", "tool0",
+                     "Universal Robots UR5, 6-dof", _UR_Q0,
+                     (1.0e5, 1.0e5, 5.0e4, 2.0e4, 2.0e4, 2.0e4)),
+        CatalogEntry("ur10", "erd:ur_description/urdf/ur10_robot.urdf", "tool0",
+                     "Universal Robots UR10, 6-dof", _UR_Q0,
+                     (3.0e5, 3.0e5, 1.5e5, 5.0e4, 5.0e4, 5.0e4)),
+        CatalogEntry("panda", "erd:panda_description/urdf/panda.urdf", "panda_hand_tcp",
+                     "Franka Emika Panda, 7-dof (redundant), finger joints locked",
+                     (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785),
+                     (5.0e4, 5.0e4, 5.0e4, 5.0e4, 1.5e4, 1.5e4, 1.5e4),
+                     lock=("panda_finger_joint1", "panda_finger_joint2")),
+        CatalogEntry("kinova", "erd:kinova_description/robots/kinova.urdf",
+                     "j2s6s200_end_effector",
+                     "Kinova Jaco2 j2s6s200, 6-dof; joints 1, 4, 6 continuous (nq = 9, nv = 6)",
+                     (0.3, 2.9, 1.3, -2.07, 1.4, 0.0),
+                     (1.0e4, 1.0e4, 1.0e4, 3.0e3, 3.0e3, 3.0e3)),
+        CatalogEntry("xarm7", "erd:xarm_description/urdf/xarm7.urdf", "link_eef",
+                     "UFactory xArm7, 7-dof (redundant)",
+                     (0.0, -0.3, 0.0, 0.9, 0.0, 1.2, 0.0),
+                     (4.0e4, 4.0e4, 3.0e4, 3.0e4, 1.0e4, 1.0e4, 1.0e4)),
+        CatalogEntry("z1", "erd:z1_description/urdf/z1.urdf", "gripperStator",
+                     "Unitree Z1, 6-dof, gripper joint locked",
+                     (0.2, 1.2, -1.3, 0.4, 0.3, 0.2),
+                     (1.0e4, 1.0e4, 1.0e4, 3.0e3, 3.0e3, 3.0e3),
+                     lock=("jointGripper",)),
+        CatalogEntry("so101", "erd:so_arm_description/urdf/so101.urdf", "gripper_frame_link",
+                     "SO-101 hobby arm, 5-dof, gripper locked (translation space by default)",
+                     (0.2, -0.8, 0.9, 0.5, 0.3),
+                     (5.0e2, 5.0e2, 5.0e2, 2.0e2, 2.0e2),
+                     lock=("gripper",), space="translation"),
+        CatalogEntry("twodofs", "erd:asr_twodof_description/urdf/TwoDofs.urdf", "Tip",
+                     "ASR TwoDofs planar arm, 2-dof (planar space by default)",
+                     (0.6, 1.1), (10.0, 20.0), space="planar"),
+        CatalogEntry("two-link", "project:two_link.urdf", "tip",
+                     "planar two-link arm of Sec. VI-A (l1 = 0.29 m, l2 = 0.23 m), K1 = diag(10, 20)",
+                     (1.21, -1.09), (10.0, 20.0), space="planar"),
+    ]
+}
+
+
+def catalog() -> list[CatalogEntry]:
+    """The built-in robots, in a fixed order (``name``, ``dof``, ``tip``, ``source``, …)."""
+    return list(CATALOG.values())
+
+
+def catalog_entry(name: str) -> CatalogEntry:
+    key = name.lower()
+    if key not in CATALOG:
+        raise RobotModelError(
+            f"unknown robot {name!r}: not a built-in name ({', '.join(CATALOG)}) "
+            "and not an existing URDF path"
+        )
+    return CATALOG[key]

@@ -1,0 +1,303 @@
+"""The :class:`Robot` wrapper: a Pinocchio model and data, a tip frame and a default configuration.
+
+``load_robot`` accepts a built-in name (see :mod:`stiffness_pin.catalog`) or a URDF path. A path
+is checked by :func:`stiffness_pin.urdf.check_urdf`, parsed by yourdfpy, then built by Pinocchio
+from the same text. The analysis follows the chain from the root to the tip: movable joints off
+that chain (grippers, other branches) are locked at their neutral value, as are the joints named
+in ``lock``.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .catalog import CatalogEntry, catalog_entry
+from .errors import InvalidInputError, RobotModelError
+from .urdf import UrdfTree, build_pinocchio_model, check_urdf, parse_with_yourdfpy, read_urdf
+from .validation import as_float_array, check_finite
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A movable joint of the (reduced) model, in velocity order."""
+
+    name: str
+    type: str
+    idx_q: int
+    nq: int
+    idx_v: int
+    nv: int
+    #: limits on the joint coordinate (angle or displacement); ±inf where unbounded
+    lower: float
+    upper: float
+
+
+_FRAME_PREFERENCE = (pin.FrameType.BODY, pin.FrameType.OP_FRAME, pin.FrameType.FIXED_JOINT,
+                     pin.FrameType.JOINT)
+
+
+class Robot:
+    """A serial robot: Pinocchio ``model``/``data``, the ``tip`` frame and ``q0``.
+
+    Configurations are Pinocchio configurations (length ``nq``); velocities, Jacobian columns and
+    joint stiffness matrices are in velocity coordinates (length ``nv``). The two differ for
+    continuous joints (``nq = nv + 1`` per joint: cos/sin).
+    """
+
+    def __init__(self, name: str, model: pin.Model, tip: str, q0: np.ndarray | None = None,
+                 *, source: str = "", locked: Mapping[str, float] | None = None,
+                 nominal_stiffness: np.ndarray | None = None, default_space: str = "se3"):
+        self.name = name
+        self.model = model
+        self.data = model.createData()
+        self.source = source
+        self.locked = dict(locked or {})
+        self.default_space = default_space
+        self.tip = tip
+        self.tip_id = _frame_id(model, tip)
+        if self.tip_id is None:
+            raise RobotModelError(f"{name}: unknown tip frame {tip!r}")
+        self.joints: list[Joint] = _movable_joints(model)
+        self.q0 = self.neutral() if q0 is None else self.check_configuration(q0, "q0")
+        self.nominal_stiffness = (
+            None if nominal_stiffness is None else np.asarray(nominal_stiffness, dtype=float)
+        )
+
+    # -- sizes and names -------------------------------------------------------------------
+    @property
+    def nq(self) -> int:
+        return self.model.nq
+
+    @property
+    def nv(self) -> int:
+        return self.model.nv
+
+    @property
+    def joint_names(self) -> list[str]:
+        """Movable joint names in velocity order."""
+        return [j.name for j in self.joints]
+
+    def __repr__(self) -> str:
+        return f"Robot({self.name!r}, nq={self.nq}, nv={self.nv}, tip={self.tip!r})"
+
+    # -- configurations --------------------------------------------------------------------
+    def neutral(self) -> np.ndarray:
+        return pin.neutral(self.model).copy()
+
+    def check_configuration(self, q, name: str = "q") -> np.ndarray:
+        """Return ``q`` as a finite float vector of length ``nq``, or raise naming ``name``."""
+        arr = as_float_array(name, q)
+        if arr.ndim != 1 or arr.shape[0] != self.nq:
+            extra = ""
+            if arr.ndim == 1 and arr.shape[0] == self.nv != self.nq:
+                extra = (" (that is nv: this robot has continuous joints; convert joint angles"
+                         " with Robot.configuration_from_angles)")
+            raise InvalidInputError(
+                f"{name} must be a configuration vector of length nq={self.nq} for "
+                f"{self.name}; got shape {arr.shape}{extra}"
+            )
+        return check_finite(name, arr.copy())
+
+    def configuration_from_angles(self, angles) -> np.ndarray:
+        """Map joint coordinates (one per velocity coordinate) to a configuration ``q``.
+
+        ``q = integrate(neutral, angles)``: the identity for revolute and prismatic joints,
+        ``[cos θ, sin θ]`` for continuous ones.
+        """
+        arr = as_float_array("angles", angles)
+        if arr.ndim != 1 or arr.shape[0] != self.nv:
+            raise InvalidInputError(
+                f"angles must be a vector of length nv={self.nv}; got shape {arr.shape}"
+            )
+        check_finite("angles", arr)
+        return pin.integrate(self.model, pin.neutral(self.model), arr)
+
+    def angles_from_configuration(self, q) -> np.ndarray:
+        """The inverse of :meth:`configuration_from_angles` (continuous angles in (-π, π])."""
+        q = self.check_configuration(q)
+        return pin.difference(self.model, pin.neutral(self.model), q)
+
+    def angle_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper limits per velocity coordinate (±π for continuous joints)."""
+        lo = np.empty(self.nv)
+        hi = np.empty(self.nv)
+        for j in self.joints:
+            lo[j.idx_v:j.idx_v + j.nv] = j.lower
+            hi[j.idx_v:j.idx_v + j.nv] = j.upper
+        return lo, hi
+
+    def random_configuration(self, rng: np.random.Generator | int | None = None) -> np.ndarray:
+        """A configuration drawn uniformly inside the joint limits (continuous: uniform angle)."""
+        rng = np.random.default_rng(rng)
+        lo, hi = self.angle_limits()
+        lo = np.where(np.isfinite(lo), lo, -np.pi)
+        hi = np.where(np.isfinite(hi), hi, np.pi)
+        return self.configuration_from_angles(rng.uniform(lo, hi))
+
+    # -- geometry --------------------------------------------------------------------------
+    def tip_placement(self, q) -> pin.SE3:
+        """The tip frame's placement in the world, ``oMf``."""
+        q = self.check_configuration(q)
+        pin.framesForwardKinematics(self.model, self.data, q)
+        return self.data.oMf[self.tip_id].copy()
+
+    def tip_position(self, q) -> np.ndarray:
+        return self.tip_placement(q).translation.copy()
+
+
+def _frame_id(model: pin.Model, name: str) -> int | None:
+    """The frame called ``name``, preferring link (BODY) frames over joint frames."""
+    matches = [i for i, f in enumerate(model.frames) if f.name == name]
+    if not matches:
+        return None
+    order = {t: k for k, t in enumerate(_FRAME_PREFERENCE)}
+    return min(matches, key=lambda i: order.get(model.frames[i].type, len(order)))
+
+
+def _movable_joints(model: pin.Model) -> list[Joint]:
+    joints = []
+    for i in range(1, model.njoints):
+        jm = model.joints[i]
+        if jm.nv == 0:
+            continue
+        kind = jm.shortname()
+        if jm.nq == jm.nv:
+            lo = float(model.lowerPositionLimit[jm.idx_q])
+            hi = float(model.upperPositionLimit[jm.idx_q])
+            if not (np.isfinite(lo) and np.isfinite(hi)) or lo >= hi:
+                lo, hi = -np.inf, np.inf
+        else:  # continuous (cos/sin) joints: the angle is unbounded
+            lo, hi = -np.inf, np.inf
+        joints.append(Joint(model.names[i], kind, jm.idx_q, jm.nq, jm.idx_v, jm.nv, lo, hi))
+    return joints
+
+
+def _default_tip(tree: UrdfTree, source: str) -> str:
+    leaves = tree.leaves()
+    depth = {lk: tree.depth(lk) for lk in leaves}
+    deepest = max(depth.values())
+    best = [lk for lk in leaves if depth[lk] == deepest]
+    if len(best) == 1 and len(leaves) == 1:
+        return best[0]
+    if len(best) == 1:
+        return best[0]
+    raise RobotModelError(
+        f"{source}: several chains end at the same depth, choose a tip with tip=... "
+        f"(leaf links: {', '.join(sorted(leaves))})"
+    )
+
+
+def build_robot(text: str, *, name: str, source: str, tip: str | None = None,
+                lock: Iterable[str] | Mapping[str, float] = (), q0=None,
+                nominal_stiffness=None, default_space: str = "se3") -> Robot:
+    """Check URDF ``text``, build the model and reduce it to the chain ending at ``tip``."""
+    tree = check_urdf(text, source)
+    parse_with_yourdfpy(text, source)
+    full = build_pinocchio_model(text, source)
+    if tip is None:
+        tip = _default_tip(tree, source)
+    fid = _frame_id(full, tip)
+    if fid is None:
+        raise RobotModelError(
+            f"{source}: unknown tip {tip!r}; links are: {', '.join(tree.links)}"
+        )
+    lock_values = dict(lock) if isinstance(lock, Mapping) else {n: None for n in lock}
+    movable = {full.names[i]: i for i in range(1, full.njoints) if full.joints[i].nv > 0}
+    for jn in lock_values:
+        if jn not in movable:
+            known = ", ".join(movable) or "none"
+            raise RobotModelError(
+                f"{source}: cannot lock {jn!r}: not a movable joint (movable joints: {known})"
+            )
+    on_chain = set()
+    j = full.frames[fid].parentJoint
+    while j > 0:
+        on_chain.add(j)
+        j = full.parents[j]
+    off_chain = [n for n, i in movable.items() if i not in on_chain]
+    for n in off_chain:
+        lock_values.setdefault(n, None)
+    if len(lock_values) == len(movable):
+        raise RobotModelError(
+            f"{source}: no movable joint left between the root and tip {tip!r} once "
+            f"{', '.join(lock_values)} are locked"
+        )
+    q_ref = pin.neutral(full)
+    for jn, val in lock_values.items():
+        if val is None:
+            continue
+        jm = full.joints[movable[jn]]
+        if jm.nq != 1:
+            raise RobotModelError(f"{source}: cannot lock {jn!r} at a value: not a 1-dof joint")
+        q_ref[jm.idx_q] = float(val)
+    locked = {}
+    for jn in lock_values:
+        jm = full.joints[movable[jn]]
+        locked[jn] = float(q_ref[jm.idx_q]) if jm.nq == 1 else 0.0
+    if lock_values:
+        model = pin.buildReducedModel(full, [movable[n] for n in lock_values], q_ref)
+    else:
+        model = full
+    if q0 is not None:
+        q0 = np.asarray(q0, dtype=float)
+    robot = Robot(name, model, tip, None, source=source, locked=locked,
+                  nominal_stiffness=nominal_stiffness, default_space=default_space)
+    if q0 is not None:
+        robot.q0 = robot.configuration_from_angles(q0) if q0.shape == (robot.nv,) \
+            and robot.nq != robot.nv else robot.check_configuration(q0, "q0")
+    return robot
+
+
+def _from_entry(entry: CatalogEntry, tip: str | None, lock) -> Robot:
+    path = entry.path()
+    text = read_urdf(path)
+    custom = tip is not None and tip != entry.tip
+    lock_all = tuple(entry.lock) + tuple(lock)
+    robot = build_robot(
+        text, name=entry.name, source=str(path), tip=entry.tip if tip is None else tip,
+        lock=lock_all, q0=None, nominal_stiffness=None, default_space=entry.space,
+    )
+    if robot.nv == len(entry.q0) and not custom:
+        robot.q0 = robot.configuration_from_angles(entry.q0)
+        robot.nominal_stiffness = np.asarray(entry.nominal_stiffness, dtype=float)
+    elif robot.nv == len(entry.q0):
+        robot.q0 = robot.configuration_from_angles(entry.q0)
+    return robot
+
+
+def load_robot(source: str | os.PathLike, tip: str | None = None,
+               lock: Iterable[str] | Mapping[str, float] = ()) -> Robot:
+    """Load a robot from a built-in name or a URDF path.
+
+    Parameters
+    ----------
+    source:
+        A catalog name (``"ur5"``, ``"panda"``, ``"two-link"``, … see :func:`catalog`) or the
+        path of a URDF file.
+    tip:
+        The frame (link) whose stiffness is studied. Default: the catalog's tip, or for a file
+        the unique deepest leaf link (an error lists the leaves when it is not unique).
+    lock:
+        Joint names to lock at their neutral value, or a mapping ``name -> value``.
+
+    Raises
+    ------
+    RobotModelError
+        Missing or unreadable file, not XML, not a URDF, no movable joint, a floating joint,
+        an invalid tree, unknown tip or locked joint, several chains without a tip.
+    """
+    if isinstance(lock, str):
+        lock = (lock,)
+    src = str(source)
+    path = Path(src)
+    looks_like_path = path.suffix.lower() in (".urdf", ".xml") or os.sep in src or path.exists()
+    if not looks_like_path:
+        return _from_entry(catalog_entry(src), tip, lock)
+    text = read_urdf(path)
+    return build_robot(text, name=path.stem, source=str(path), tip=tip, lock=lock)

@@ -1,0 +1,72 @@
+"""Boundary checks shared by the public functions: shapes, finiteness and option names."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Any
+
+import numpy as np
+
+from .errors import InvalidInputError
+
+
+def check_option(name: str, value: Any, allowed: Iterable[str]) -> str:
+    """Return ``value`` if it is one of ``allowed``; raise naming the parameter otherwise."""
+    allowed = tuple(allowed)
+    if not isinstance(value, str) or value not in allowed:
+        raise InvalidInputError(
+            f"{name} must be one of {', '.join(repr(a) for a in allowed)}; got {value!r}"
+        )
+    return value
+
+
+def as_float_array(name: str, value: Any) -> np.ndarray:
+    """Convert to a float array, refusing non-numeric content with a message naming ``name``."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be numeric; got {value!r}") from exc
+    return arr
+
+
+def check_finite(name: str, arr: np.ndarray) -> np.ndarray:
+    if not np.all(np.isfinite(arr)):
+        raise InvalidInputError(f"{name} must contain only finite numbers (found NaN or inf)")
+    return arr
+
+
+def as_vector(name: str, value: Any, size: int) -> np.ndarray:
+    """A finite float vector of length ``size`` (a copy)."""
+    arr = as_float_array(name, value)
+    if arr.ndim != 1 or arr.shape[0] != size:
+        raise InvalidInputError(
+            f"{name} must be a vector of length {size}; got shape {arr.shape}"
+        )
+    return check_finite(name, arr.copy())
+
+
+def as_square_matrix(name: str, value: Any, size: int) -> np.ndarray:
+    """A finite float ``(size, size)`` matrix (a copy)."""
+    arr = as_float_array(name, value)
+    if arr.shape != (size, size):
+        raise InvalidInputError(
+            f"{name} must be a ({size}, {size}) matrix; got shape {arr.shape}"
+        )
+    return check_finite(name, arr.copy())
+
+
+def as_stiffness_matrix(name: str, value: Any, size: int) -> np.ndarray:
+    """Accept a scalar, a length-``size`` vector (diagonal) or a ``(size, size)`` matrix."""
+    arr = as_float_array(name, value)
+    if arr.ndim == 0:
+        out = float(arr) * np.eye(size)
+    elif arr.ndim == 1 and arr.shape[0] == size:
+        out = np.diag(arr)
+    elif arr.shape == (size, size):
+        out = arr.copy()
+    else:
+        raise InvalidInputError(
+            f"{name} must be a scalar, a vector of length {size} or a ({size}, {size}) matrix; "
+            f"got shape {arr.shape}"
+        )
+    return check_finite(name, out)
