@@ -113,7 +113,8 @@ CATALOG: dict[str, CatalogEntry] = {
                      "ASR TwoDofs planar arm, 2-dof (planar space by default)",
                      (0.6, 1.1), (10.0, 20.0), space="planar"),
         CatalogEntry("two-link", "project:two_link.urdf", "tip",
-                     "planar two-link arm of Sec. VI-A (l1 = 0.29 m, l2 = 0.23 m), K1 = diag(10, 20)",
+                     "planar two-link arm of Sec. VI-A (l1 = 0.29 m, l2 = 0.23 m), "
+                     "K1 = diag(10, 20)",
                      (1.21, -1.09), (10.0, 20.0), space="planar"),
     ]
 }

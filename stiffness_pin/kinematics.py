@@ -44,8 +44,10 @@ def check_frame(frame: str) -> pin.ReferenceFrame:
 
 def task_frame(frame: str, space: str) -> str:
     """The frame whose rows make the task space: ``frame`` for se3, world_aligned otherwise."""
-    check_option("space", space, SPACES)
-    check_frame(frame)
+    if space not in SPACE_DIM:
+        check_option("space", space, SPACES)
+    if frame not in REFERENCE_FRAMES:
+        check_frame(frame)
     return frame if space == "se3" else "world_aligned"
 
 
@@ -84,7 +86,7 @@ def jacobian(robot: Robot, q, frame: Frame = "body") -> np.ndarray:
 
 
 def jacobian_derivative(robot: Robot, q, frame: Frame = "body") -> np.ndarray:
-    """``dJ`` (6, nv, nv) with ``dJ[:, j, k] = ∂J[:, j] / ∂ξ^k``, from Pinocchio's kinematic Hessian.
+    """``dJ`` (6, nv, nv), ``dJ[:, j, k] = ∂J[:, j] / ∂ξ^k``, from Pinocchio's kinematic Hessian.
 
     This is the derivative that enters ``K_g`` of (32) and the Christoffel symbols (36).
     For continuous joints ``∂/∂ξ^k`` is the derivative along ``pin.integrate(q, t e_k)``.

@@ -22,6 +22,7 @@ from functools import cached_property
 from typing import Literal
 
 import numpy as np
+from scipy.linalg import lapack as _lapack
 
 from .errors import InvalidInputError, SingularConfigurationError
 from .kinematics import (
@@ -48,11 +49,12 @@ class StiffnessResult:
     """The outcome of :func:`cartesian_stiffness` at one configuration.
 
     ``K`` is ``None`` only when the arm has fewer joints than task rows (``n < m``); then
-    ``finite`` is false and ``compliance`` is the (rank-deficient) Cartesian compliance.
+    ``finite`` is false, ``note`` says why and ``compliance`` is the (rank-deficient) Cartesian
+    compliance. Derived quantities (compliance, condition number, parts, principal stiffnesses)
+    are computed on first access.
     """
 
     K: np.ndarray | None
-    compliance: np.ndarray
     J: np.ndarray
     k_theta: np.ndarray
     k_g: np.ndarray
@@ -60,13 +62,15 @@ class StiffnessResult:
     mapping: str
     frame: str
     space: str
-    condition_number: float
     q: np.ndarray
     c: np.ndarray | None = None
     S: np.ndarray | None = None
     note: str = ""
     pseudo_inverse: bool = False
     dJ: np.ndarray | None = field(default=None, repr=False)
+    #: rcond of the max_condition check, for pinv: the cut-off of small singular values
+    rcond: float = 1.0 / MAX_CONDITION
+    _compliance: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def finite(self) -> bool:
@@ -76,6 +80,21 @@ class StiffnessResult:
         if self.K is None:
             raise InvalidInputError(self.note)
         return self.K
+
+    @cached_property
+    def compliance(self) -> np.ndarray:
+        """``C = K⁻¹`` (m×m), the map from a wrench increment to the tip twist increment."""
+        if self._compliance is not None:
+            return self._compliance
+        K = self._require_K()
+        if self.pseudo_inverse:
+            return np.linalg.pinv(K, rcond=self.rcond)
+        return np.linalg.solve(K, np.eye(K.shape[0]))
+
+    @cached_property
+    def condition_number(self) -> float:
+        """The 2-norm condition number of the task Jacobian ``J`` (ratio of singular values)."""
+        return condition_number(self.J)
 
     @cached_property
     def symmetric(self) -> np.ndarray:
@@ -112,15 +131,36 @@ class StiffnessResult:
         return self._principal[1]
 
 
+def condition_number(A: np.ndarray) -> float:
+    """The 2-norm condition number ``σ_max / σ_min`` (``inf`` when singular)."""
+    s = np.linalg.svd(A, compute_uv=False)
+    return float(s[0] / s[-1]) if s[-1] > 0 else float("inf")
+
+
+def _factor(A: np.ndarray, B: np.ndarray, what: str, max_condition: float, raise_: bool):
+    """Solve ``A X = B`` by LU and screen ``A`` with LAPACK's 1-norm condition estimate.
+
+    Returns ``(lu, piv, X)`` or ``None`` when ``A`` is too ill-conditioned and ``raise_`` is
+    false. The estimate (dgecon) is within a factor of the size of the exact 1-norm value, which
+    is itself within that factor of the 2-norm one; the error reports the exact 2-norm value.
+    """
+    lu, piv, X, info = _lapack.dgesv(A, B)
+    rc = _lapack.dgecon(lu, _lapack.dlange("1", A))[0] if info == 0 else 0.0
+    if rc * max_condition >= 1.0:
+        return lu, piv, X
+    if raise_:
+        cond = condition_number(A)
+        raise SingularConfigurationError(
+            f"{what} is singular or ill-conditioned (condition number {cond:.3g}, limit "
+            f"max_condition={max_condition:.3g}); pass singular='pinv' to use pseudo-inverses",
+            cond, max_condition)
+    return None
+
+
 def _task_wrench(wrench, m: int) -> np.ndarray:
     if wrench is None:
         return np.zeros(m)
     return as_vector("wrench", wrench, m)
-
-
-def _condition(A: np.ndarray) -> float:
-    s = np.linalg.svd(A, compute_uv=False)
-    return float(s[0] / s[-1]) if s[-1] > 0 else float("inf")
 
 
 def geometric_stiffness(robot: Robot, q, wrench, frame: Frame = "body",
@@ -140,13 +180,20 @@ def geometric_stiffness(robot: Robot, q, wrench, frame: Frame = "body",
 
 def geometric_stiffness_from(dJ: np.ndarray, F: np.ndarray) -> np.ndarray:
     """The functional form of (32) on arrays: ``K_g[j, k] = Σ_r dJ[r, j, k] F[r]``."""
-    return np.einsum("rjk,r->jk", dJ, F)
+    m, n, _ = dJ.shape
+    return (F @ dJ.reshape(m, n * n)).reshape(n, n)
 
 
-def _solve_congruence(J: np.ndarray, A: np.ndarray) -> np.ndarray:
-    """``J⁻ᵀ A J⁻¹`` with two LU solves."""
-    X = np.linalg.solve(J.T, A)          # J⁻ᵀ A
-    return np.linalg.solve(J.T, X.T).T   # (J⁻ᵀ Xᵀ)ᵀ = X J⁻¹
+def _zeros(n: int) -> np.ndarray:
+    return np.zeros((n, n))
+
+
+_IDENTITIES = {k: np.eye(k) for k in range(1, 13)}
+
+
+def _identity(n: int) -> np.ndarray:
+    # dgesv copies its right-hand side, so sharing these read-only identities is safe
+    return _IDENTITIES[n] if n in _IDENTITIES else np.eye(n)
 
 
 def cartesian_stiffness(robot: Robot, q, k_theta, wrench=None, *, mapping: Mapping = "cct",
@@ -174,8 +221,10 @@ def cartesian_stiffness(robot: Robot, q, k_theta, wrench=None, *, mapping: Mappi
         when it exceeds ``max_condition``; ``"pinv"``: use Moore–Penrose pseudo-inverses instead
         (singular values below ``1/max_condition`` of the largest are dropped).
     """
-    check_option("mapping", mapping, MAPPINGS)
-    check_option("singular", singular, ("raise", "pinv"))
+    if mapping not in MAPPINGS:
+        check_option("mapping", mapping, MAPPINGS)
+    if singular not in ("raise", "pinv"):
+        check_option("singular", singular, ("raise", "pinv"))
     tf = task_frame(frame, space)
     q = robot.check_configuration(q)
     n, m = robot.nv, SPACE_DIM[space]
@@ -193,12 +242,12 @@ def cartesian_stiffness(robot: Robot, q, k_theta, wrench=None, *, mapping: Mappi
         Sm = as_square_matrix("S", S, n)
         if not np.allclose(Sm, Sm.T, rtol=1e-10, atol=1e-12 * max(1.0, np.abs(Sm).max())):
             raise InvalidInputError("S must be symmetric for mapping 'symmetric' (51)")
-    need_hessian = mapping in ("cct", "ect") and np.any(F)
-    J6, dJ6 = compute_kinematics(robot, q, tf, hessian=need_hessian)
-    rows = SPACE_ROWS[space]
-    J = J6[rows].copy()
-    dJ = None if dJ6 is None else dJ6[rows].copy()
-    Kg = geometric_stiffness_from(dJ, F) if dJ is not None else np.zeros((n, n))
+    need_hessian = (mapping == "cct" or mapping == "ect") and F.any()
+    J, dJ = compute_kinematics(robot, q, tf, hessian=need_hessian)
+    if m < 6:  # Pinocchio hands out fresh arrays: only the task rows need copying
+        J = J[:m].copy()
+        dJ = None if dJ is None else dJ[:m].copy()
+    Kg = geometric_stiffness_from(dJ, F) if dJ is not None else _zeros(n)
     return stiffness_from_arrays(J, Kt, Kg, F, mapping=mapping, c=cv, S=Sm, frame=tf,
                                  space=space, q=q, max_condition=max_condition,
                                  singular=singular, dJ=dJ)
@@ -208,57 +257,59 @@ def stiffness_from_arrays(J: np.ndarray, k_theta: np.ndarray, k_g: np.ndarray, F
                           *, mapping: str = "cct", c=None, S=None, frame: str = "body",
                           space: str = "se3", q=None, max_condition: float = MAX_CONDITION,
                           singular: str = "raise", dJ=None) -> StiffnessResult:
-    """The array core of :func:`cartesian_stiffness` (no robot, no validation of shapes)."""
+    """The array core of :func:`cartesian_stiffness` (no robot, no validation of shapes).
+
+    Every matrix that is inverted (``Jᵀ`` when square; ``K_θ − K_g`` and the compliance ``C``
+    in the compliance form) is screened against ``max_condition``.
+    """
     m, n = J.shape
-    cond = _condition(J)
-    pinv = False
-    if not cond <= max_condition:
-        if singular == "raise":
-            raise SingularConfigurationError(
-                f"the Jacobian is singular or ill-conditioned (condition number {cond:.3g} > "
-                f"max_condition {max_condition:.3g}); pass singular='pinv' to use "
-                "pseudo-inverses", cond, max_condition)
-        pinv = True
     if mapping == "ct":
         A = k_theta
     elif mapping == "symmetric":
         A = k_theta + S
     else:
         A = k_theta - k_g
-    note = ""
-    K: np.ndarray | None
+    raise_ = singular == "raise"
     rcond = 1.0 / max_condition
-    if m == n and not pinv:
-        K = _solve_congruence(J, A)
-        C = np.linalg.solve(K, np.eye(m)) if _condition(K) <= max_condition else \
-            np.linalg.pinv(K, rcond=rcond)
-    elif m == n:
-        Jp = np.linalg.pinv(J, rcond=rcond)
-        K = Jp.T @ A @ Jp
-        C = np.linalg.pinv(K, rcond=rcond)
-    else:
-        condA = _condition(A)
-        if not condA <= max_condition:
-            if singular == "raise":
-                raise SingularConfigurationError(
-                    f"K_θ − K_g is singular or ill-conditioned (condition number {condA:.3g}), "
-                    "so the compliance form J (K_θ − K_g)⁻¹ Jᵀ is undefined", condA, max_condition)
+    K: np.ndarray | None = None
+    C = None
+    note = ""
+    pinv = False
+    if m == n:
+        # K = J⁻ᵀ A J⁻¹: X = J⁻ᵀ A, then Kᵀ = J⁻ᵀ Xᵀ with the same LU factors of Jᵀ
+        fac = _factor(J.T, A, "the Jacobian", max_condition, raise_)
+        if fac is None:
             pinv = True
-        Ainv_Jt = np.linalg.pinv(A, rcond=rcond) @ J.T if pinv else np.linalg.solve(A, J.T)
-        C = J @ Ainv_Jt
+            Jp = np.linalg.pinv(J, rcond=rcond)
+            K = Jp.T @ A @ Jp
+        else:
+            lu, piv, X = fac
+            K = _lapack.dgetrs(lu, piv, X.T)[0].T
+    else:
+        fac = _factor(A, J.T, "K_θ − K_g (compliance form)", max_condition, raise_)
+        if fac is None:
+            pinv = True
+            C = J @ np.linalg.pinv(A, rcond=rcond) @ J.T
+        else:
+            C = J @ fac[2]
         if n < m:
-            K = None
             note = (f"the arm has {n} joints for {m} task coordinates: no finite Cartesian "
                     "stiffness in every direction; only the compliance is defined "
                     "(choose a smaller space, e.g. 'translation' or 'planar')")
         else:
-            K = np.linalg.pinv(C, rcond=rcond) if pinv else np.linalg.solve(C, np.eye(m))
+            fac = None if pinv else _factor(C, _identity(m), "the Cartesian compliance J A⁻¹ Jᵀ",
+                                            max_condition, raise_)
+            if fac is None:
+                pinv = True
+                K = np.linalg.pinv(C, rcond=rcond)
+            else:
+                K = fac[2]
     if K is not None and mapping == "ect":
         K = K - np.outer(c, F)
-        C = np.linalg.pinv(K, rcond=rcond) if pinv else np.linalg.solve(K, np.eye(m))
-    return StiffnessResult(K=K, compliance=C, J=J, k_theta=k_theta, k_g=k_g, wrench=F,
-                           mapping=mapping, frame=frame, space=space, condition_number=cond,
-                           q=q, c=c, S=S, note=note, pseudo_inverse=pinv, dJ=dJ)
+        C = None
+    return StiffnessResult(K=K, J=J, k_theta=k_theta, k_g=k_g, wrench=F, mapping=mapping,
+                           frame=frame, space=space, q=q, c=c, S=S, note=note,
+                           pseudo_inverse=pinv, dJ=dJ, rcond=rcond, _compliance=C)
 
 
 def joint_stiffness(robot: Robot, q, k_cart, wrench=None, *, mapping: Mapping = "cct",

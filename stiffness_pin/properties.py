@@ -172,8 +172,8 @@ def check_field(field: Callable[[np.ndarray], np.ndarray], x, *, h: float = 1e-5
     exact_res = float(np.abs(D - D.transpose(0, 2, 1)).max())
     tol = rtol * (float(np.abs(D).max()) + scale)
     return FieldReport(
-        symmetric=sym_res <= rtol * scale,
-        exact=exact_res <= tol,
+        symmetric=bool(sym_res <= rtol * scale),
+        exact=bool(exact_res <= tol),
         symmetry_residual=sym_res,
         exactness_residual=exact_res,
         exactness_tolerance=tol,

@@ -93,6 +93,8 @@ class Robot:
     def check_configuration(self, q, name: str = "q") -> np.ndarray:
         """Return ``q`` as a finite float vector of length ``nq``, or raise naming ``name``."""
         arr = as_float_array(name, q)
+        if arr.shape == (self.nq,) and np.isfinite(arr).all():
+            return arr.copy()
         if arr.ndim != 1 or arr.shape[0] != self.nq:
             extra = ""
             if arr.ndim == 1 and arr.shape[0] == self.nv != self.nq:
@@ -196,6 +198,11 @@ def _default_tip(tree: UrdfTree, source: str) -> str:
 def build_robot(text: str, *, name: str, source: str, tip: str | None = None,
                 lock: Iterable[str] | Mapping[str, float] = (), q0=None,
                 nominal_stiffness=None, default_space: str = "se3") -> Robot:
+    """Build a :class:`Robot` from URDF ``text`` (checked, parsed by yourdfpy, then Pinocchio).
+
+    ``q0`` (joint coordinates, one per velocity coordinate) defaults to the neutral
+    configuration; ``source`` names the text in error messages.
+    """
     """Check URDF ``text``, build the model and reduce it to the chain ending at ``tip``."""
     tree = check_urdf(text, source)
     parse_with_yourdfpy(text, source)
@@ -244,31 +251,35 @@ def build_robot(text: str, *, name: str, source: str, tip: str | None = None,
         model = pin.buildReducedModel(full, [movable[n] for n in lock_values], q_ref)
     else:
         model = full
-    if q0 is not None:
-        q0 = np.asarray(q0, dtype=float)
     robot = Robot(name, model, tip, None, source=source, locked=locked,
                   nominal_stiffness=nominal_stiffness, default_space=default_space)
     if q0 is not None:
-        robot.q0 = robot.configuration_from_angles(q0) if q0.shape == (robot.nv,) \
-            and robot.nq != robot.nv else robot.check_configuration(q0, "q0")
+        robot.q0 = robot.configuration_from_angles(q0)
     return robot
 
 
 def _from_entry(entry: CatalogEntry, tip: str | None, lock) -> Robot:
     path = entry.path()
     text = read_urdf(path)
-    custom = tip is not None and tip != entry.tip
-    lock_all = tuple(entry.lock) + tuple(lock)
-    robot = build_robot(
-        text, name=entry.name, source=str(path), tip=entry.tip if tip is None else tip,
-        lock=lock_all, q0=None, nominal_stiffness=None, default_space=entry.space,
-    )
-    if robot.nv == len(entry.q0) and not custom:
+    lock_all = dict.fromkeys(entry.lock)
+    lock_all.update(lock if isinstance(lock, Mapping) else dict.fromkeys(lock))
+    robot = build_robot(text, name=entry.name, source=str(path),
+                        tip=entry.tip if tip is None else tip, lock=lock_all,
+                        default_space=entry.space)
+    if robot.nv == entry.dof:
         robot.q0 = robot.configuration_from_angles(entry.q0)
         robot.nominal_stiffness = np.asarray(entry.nominal_stiffness, dtype=float)
-    elif robot.nv == len(entry.q0):
-        robot.q0 = robot.configuration_from_angles(entry.q0)
+    else:  # extra joints locked or another tip: keep the catalog values of the remaining joints
+        keep = [i for i, n in enumerate(_catalog_joint_names(entry)) if n in robot.joint_names]
+        if len(keep) == robot.nv:
+            robot.q0 = robot.configuration_from_angles(np.asarray(entry.q0)[keep])
+            robot.nominal_stiffness = np.asarray(entry.nominal_stiffness)[keep]
     return robot
+
+
+def _catalog_joint_names(entry: CatalogEntry) -> list[str]:
+    """Velocity-ordered joint names of a catalog robot as the catalog defines it."""
+    return load_robot(entry.name).joint_names
 
 
 def load_robot(source: str | os.PathLike, tip: str | None = None,

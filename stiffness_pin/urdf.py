@@ -231,8 +231,8 @@ def parse_with_yourdfpy(text: str, source: str) -> None:
     try:
         with _quiet_stderr():
             urdf = yourdfpy.URDF.load(
-                io.BytesIO(text.encode("utf-8")), build_scene_graph=False, build_collision_scene_graph=False,
-                load_meshes=False, load_collision_meshes=False,
+                io.BytesIO(text.encode("utf-8")), build_scene_graph=False,
+                build_collision_scene_graph=False, load_meshes=False, load_collision_meshes=False,
             )
             valid = urdf.validate()
     except Exception as exc:  # yourdfpy raises many kinds; report them as one

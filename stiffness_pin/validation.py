@@ -22,6 +22,8 @@ def check_option(name: str, value: Any, allowed: Iterable[str]) -> str:
 
 def as_float_array(name: str, value: Any) -> np.ndarray:
     """Convert to a float array, refusing non-numeric content with a message naming ``name``."""
+    if type(value) is np.ndarray and value.dtype == np.float64:  # fast path of the hot loops
+        return value
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -30,7 +32,7 @@ def as_float_array(name: str, value: Any) -> np.ndarray:
 
 
 def check_finite(name: str, arr: np.ndarray) -> np.ndarray:
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise InvalidInputError(f"{name} must contain only finite numbers (found NaN or inf)")
     return arr
 
@@ -61,7 +63,8 @@ def as_stiffness_matrix(name: str, value: Any, size: int) -> np.ndarray:
     if arr.ndim == 0:
         out = float(arr) * np.eye(size)
     elif arr.ndim == 1 and arr.shape[0] == size:
-        out = np.diag(arr)
+        out = np.zeros((size, size))
+        out.flat[:: size + 1] = arr
     elif arr.shape == (size, size):
         out = arr.copy()
     else:

@@ -1,0 +1,63 @@
+"""Bad input to the public API: a ValueError subclass naming the parameter and the expectation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import robot
+
+import stiffness_pin as sp
+
+
+@pytest.fixture(scope="module")
+def ur5():
+    return robot("ur5")
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"q": np.zeros(5)}, r"q must be a configuration vector of length nq=6 .* got shape \(5,\)"),
+    ({"q": np.full(6, np.nan)}, "q must contain only finite numbers"),
+    ({"q": ["a"] * 6}, "q must be numeric"),
+    ({"k_theta": np.ones(5)}, r"k_theta must be a scalar, a vector of length 6 or a \(6, 6\)"),
+    ({"k_theta": np.ones((6, 5))}, r"got shape \(6, 5\)"),
+    ({"k_theta": "stiff"}, "k_theta must be numeric"),
+    ({"k_theta": np.diag([np.inf] * 6)}, "k_theta must contain only finite"),
+    ({"wrench": np.ones(5)}, r"wrench must be a vector of length 6; got shape \(5,\)"),
+    ({"wrench": [1, 2, 3, 4, 5, np.nan]}, "wrench must contain only finite"),
+    ({"mapping": "cctx"}, "mapping must be one of 'ct', 'cct', 'ect', 'symmetric'; got 'cctx'"),
+    ({"frame": "tool"}, "frame must be one of 'body', 'spatial', 'world_aligned'; got 'tool'"),
+    ({"space": "so3"}, "space must be one of 'se3', 'translation', 'planar'; got 'so3'"),
+    ({"mapping": "ect"}, "c is required for mapping 'ect': a vector of length 6"),
+    ({"mapping": "ect", "c": np.ones(3)}, r"c must be a vector of length 6; got shape \(3,\)"),
+    ({"mapping": "symmetric"}, r"S is required for mapping 'symmetric': a \(6, 6\) matrix"),
+    ({"mapping": "symmetric", "S": np.ones((5, 5))}, r"S must be a \(6, 6\) matrix"),
+    ({"singular": "ignore"}, "singular must be one of 'raise', 'pinv'"),
+    ({"space": "translation", "wrench": np.ones(6)}, "wrench must be a vector of length 3"),
+])
+def test_cartesian_stiffness_rejects_bad_input(ur5, kwargs, message):
+    args = {"q": ur5.q0, "k_theta": 1e4, "wrench": np.zeros(6)}
+    args.update(kwargs)
+    q, k, w = args.pop("q"), args.pop("k_theta"), args.pop("wrench")
+    with pytest.raises(sp.InvalidInputError, match=message) as info:
+        sp.cartesian_stiffness(ur5, q, k, w, **args)
+    assert isinstance(info.value, ValueError)
+
+
+def test_other_functions_validate_too(ur5):
+    with pytest.raises(sp.InvalidInputError, match="frame must be one of"):
+        sp.jacobian(ur5, ur5.q0, "LOCAL")
+    with pytest.raises(sp.InvalidInputError, match="q must be a configuration vector"):
+        sp.jacobian_derivative(ur5, np.zeros(7))
+    with pytest.raises(sp.InvalidInputError, match="wrench must be a vector of length 6"):
+        sp.geometric_stiffness(ur5, ur5.q0, np.zeros(3))
+    with pytest.raises(sp.InvalidInputError, match=r"k_cart must be a \(6, 6\) matrix"):
+        sp.joint_stiffness(ur5, ur5.q0, np.eye(3))
+    res = sp.cartesian_stiffness(ur5, ur5.q0, 1e4)
+    with pytest.raises(sp.InvalidInputError, match="wrench must be a vector of length 6"):
+        sp.deflection(res, np.zeros(2))
+    with pytest.raises(sp.InvalidInputError, match="wrench must be a vector of length 6"):
+        sp.skew_identity(np.zeros(4))
+    with pytest.raises(sp.InvalidInputError, match=r"K must be a \(6, 6\) matrix"):
+        sp.skew_residual(np.eye(3), np.zeros(6))
+    with pytest.raises(sp.InvalidInputError, match="angles must be a vector of length nv=6"):
+        ur5.configuration_from_angles(np.zeros(3))
