@@ -542,6 +542,10 @@ def prompt_procedure(theta, k_x, f_y: float, *, arm: Robot | None = None, l1: fl
     theta = _angles(theta)
     K = _link_stiffness_matrix(k_x)
     f_y = _scalar("f_y", f_y)
+    if f_y == 0.0:
+        raise UntunableError(
+            "f_y = 0: with no payload PROMPT gives h = 0, ΔX = 0 and Δθ = 0, and the tuners "
+            "λ_i of Sec. 4 divide by Δθ_i", 0)
     arm = wrist_arm(l1, l2) if arm is None else arm
     # (i) bifurcation of (1): column sums P(5) and the row of the known force P(6)
     pivotal = K.sum(axis=0)
@@ -628,6 +632,13 @@ class PromptComparison:
         diff = self.delta_theta_prompt_solve - self.delta_theta_cct
         return float(np.linalg.norm(diff) / np.linalg.norm(self.delta_theta_cct))
 
+    @property
+    def tuned_min_eigenvalue(self) -> float:
+        """The smallest eigenvalue of the symmetric part of ``K_θT`` (N·m/rad); negative means
+        the tuned joint stiffness is not positive definite."""
+        T = self.prompt.k_theta_tuned
+        return float(np.linalg.eigvalsh(0.5 * (T + T.T))[0])
+
     def summary(self) -> dict:
         """The figures of one comparison row, as plain floats."""
         p = self.prompt
@@ -642,6 +653,7 @@ class PromptComparison:
             "dtheta_solve": self.delta_theta_prompt_solve.tolist(),
             "relative_rotation_error": self.relative_rotation_error,
             "relative_solve_error": self.relative_solve_error,
+            "tuned_min_eigenvalue": self.tuned_min_eigenvalue,
         }
 
 
@@ -716,12 +728,12 @@ def format_comparison_table(rows: Sequence[dict]) -> str:
 
     The direct solve has ``δx = δφ = 0`` and ``F_x = F_z = 0``; "rel. Δθ" is
     ``‖Δθ − Δθ_CCT‖ / ‖Δθ_CCT‖`` for PROMPT's step (v) and for (9) solved exactly with PROMPT's
-    ``K_θ`` and ``F``.
+    ``K_θ`` and ``F``; the last column is the smallest eigenvalue of the tuned ``K_θT``.
     """
     lines = ["| material | θ1, θ2 (rad) | δx (µm), δφ (µrad) PROMPT | δy PROMPT / direct (µm) "
              "| F_x (N), F_z (N·m) PROMPT | Δθ PROMPT (µrad) | Δθ CCT (µrad) "
-             "| rel. Δθ PROMPT | rel. Δθ (9) solved |",
-             "|" + "---|" * 9]
+             "| rel. Δθ PROMPT | rel. Δθ (9) solved | min eig K_θT (N·m/rad) |",
+             "|" + "---|" * 10]
     for r in rows:
         dp = ", ".join(f"{1e6 * v:.4g}" for v in r["dtheta_prompt"])
         dc = ", ".join(f"{1e6 * v:.4g}" for v in r["dtheta_cct"])
@@ -731,7 +743,7 @@ def format_comparison_table(rows: Sequence[dict]) -> str:
             f"| {1e6 * r['dy_prompt']:.5g} / {1e6 * r['dy_direct']:.5g} "
             f"| {r['Fx_prompt']:.4g}, {r['Fz_prompt']:.4g} "
             f"| {dp} | {dc} | {r['relative_rotation_error']:.3g} "
-            f"| {r['relative_solve_error']:.3g} |")
+            f"| {r['relative_solve_error']:.3g} | {r['tuned_min_eigenvalue']:.3g} |")
     return "\n".join(lines)
 
 
