@@ -722,12 +722,14 @@ def _fit_cct(Js, Kgs, loads, dx, K0, structure, method):
 # -- synthetic deflection experiments ----------------------------------------------------------
 
 def static_equilibrium(robot: Robot, q_ref, force, k_theta, *, space: str = "translation",
-                       tol: float = 1e-13, max_iter: int = 50) -> np.ndarray:
+                       start=None, tol: float = 1e-13, max_iter: int = 50) -> np.ndarray:
     """The exact loaded equilibrium ``q`` of ``K_θ (q ⊖ q_ref) = J(q)ᵀ F`` for a dead load.
 
     ``force`` acts at the tip point, constant in world axes (``space`` translation or planar),
     so ``τ = J(q)ᵀ F`` is exact at every ``q`` (potential ``−Fᵀ p(q)``). Newton's method, whose
-    tangent is the CCT joint stiffness ``K_θ − K_g`` (32).
+    tangent is the CCT joint stiffness ``K_θ − K_g`` (32), started from the configuration
+    ``start`` (default ``q_ref``); the equilibrium found must be stable (``K_θ − K_g`` positive
+    definite), otherwise :class:`StiffnessPinError`.
     """
     check_option("space", space, ("translation", "planar"))
     rows = SPACE_ROWS[space]
@@ -735,29 +737,37 @@ def static_equilibrium(robot: Robot, q_ref, force, k_theta, *, space: str = "tra
     F = as_vector("force", force, SPACE_DIM[space])
     K = np.asarray(k_theta, dtype=float)
     K = np.diag(K) if K.ndim == 1 else K
-    d = np.zeros(robot.nv)
+    d = np.zeros(robot.nv) if start is None else \
+        pin.difference(robot.model, q_ref, robot.check_configuration(start, "start"))
     for _ in range(max_iter):
         q = pin.integrate(robot.model, q_ref, d)
         J6, dJ6 = compute_kinematics(robot, q, "world_aligned", hessian=True)
         g = K @ d - J6[rows].T @ F
+        T = K - geometric_stiffness_from(dJ6[rows], F)
         if np.linalg.norm(g) <= tol * max(1.0, np.linalg.norm(K @ d)):
+            if np.linalg.eigvalsh(0.5 * (T + T.T))[0] <= 0:
+                raise StiffnessPinError("the loaded equilibrium is unstable (K_θ − K_g is not "
+                                        "positive definite): the load is too large for K_θ")
             return q
-        d = d - np.linalg.solve(K - geometric_stiffness_from(dJ6[rows], F), g)
+        d = d - np.linalg.solve(T, g)
     raise StiffnessPinError("static equilibrium did not converge (load too large for K_θ?)")
 
 
 def simulate_deflections(robot: Robot, q, preload, load, k_theta, *,
-                         space: str = "translation", exact: bool = True, noise: float = 0.0,
-                         rng: np.random.Generator | int | None = None) -> DeflectionSamples:
+                         space: str = "translation", frame: str = "body", exact: bool = True,
+                         noise: float = 0.0, rng: np.random.Generator | int | None = None
+                         ) -> DeflectionSamples:
     """Synthetic samples: at each loaded posture ``q_i`` (under ``preload_i``) add ``load_i``.
 
     ``exact=True``: the true finite response of the elastic arm, ``Δx = p(q') − p(q)`` with
     ``q'`` the equilibrium under ``F0 + ΔF`` (:func:`static_equilibrium`, the reference
     posture chosen so that ``q`` is the equilibrium under ``F0``). ``exact=False``: the CCT
-    linear model (32) itself. Gaussian noise of standard deviation ``noise`` (m) is added to
+    linear model (32) itself, in ``frame`` on se3 (exact responses need a dead load: translation
+    or planar only). Gaussian noise of standard deviation ``noise`` (m) is added to
     every deflection component.
     """
-    check_option("space", space, ("translation", "planar"))
+    check_option("space", space, ("translation", "planar") if exact else
+                 ("se3", "translation", "planar"))
     rng = np.random.default_rng(rng)
     rows = SPACE_ROWS[space]
     Q = np.atleast_2d(np.asarray(q, dtype=float))
@@ -765,14 +775,15 @@ def simulate_deflections(robot: Robot, q, preload, load, k_theta, *,
     dF = np.atleast_2d(np.asarray(load, dtype=float))
     K = np.asarray(k_theta, dtype=float)
     K = np.diag(K) if K.ndim == 1 else K
-    s = _check_samples(robot, DeflectionSamples(Q, F0, dF, np.zeros_like(dF), space))
+    s = _check_samples(robot, DeflectionSamples(Q, F0, dF, np.zeros_like(dF), space, frame))
     if exact:
         out = []
         for qi, f0, df in zip(s.q, s.preload, s.load, strict=True):
             J6 = compute_kinematics(robot, qi, "world_aligned", hessian=False)[0]
             # reference posture with K (q − q_ref) = J(q)ᵀ F0, so q is the F0 equilibrium
             q_ref = pin.integrate(robot.model, qi, -np.linalg.solve(K, J6[rows].T @ f0))
-            q1 = static_equilibrium(robot, q_ref, f0 + df, K, space=space)
+            static_equilibrium(robot, q_ref, f0, K, space=space, start=qi)  # stable at F0?
+            q1 = static_equilibrium(robot, q_ref, f0 + df, K, space=space, start=qi)
             p = lambda qq: robot.tip_position(qq)[rows]
             out.append(p(q1) - p(qi))
         dx = np.array(out)
