@@ -5,6 +5,7 @@ geometric paper orders angular first, see :func:`reorder`); frames ``"body"`` (`
 ``"spatial"`` (``pin.WORLD``) and ``"world_aligned"`` (``pin.LOCAL_WORLD_ALIGNED``); SI units.
 """
 
+from .batch import BatchStiffnessResult, cartesian_stiffness_batch
 from .catalog import CatalogEntry, catalog
 from .errors import (
     InvalidInputError,
@@ -38,6 +39,7 @@ from .robot import Robot, load_robot
 __version__ = "0.1.0"
 
 __all__ = [
+    "BatchStiffnessResult",
     "CatalogEntry",
     "FieldReport",
     "InvalidInputError",
@@ -47,6 +49,7 @@ __all__ = [
     "StiffnessPinError",
     "StiffnessResult",
     "cartesian_stiffness",
+    "cartesian_stiffness_batch",
     "catalog",
     "check_field",
     "cross_matrix",
