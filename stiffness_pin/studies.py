@@ -1,0 +1,130 @@
+"""The closed-path studies of Sec. VI with the paper's parameters (SPEC §4).
+
+Two-link arm (Sec. VI-A, Fig. 5): ``robots/two_link.urdf`` (l1 = 0.29 m, l2 = 0.23 m), planar
+space (rows x, y of the world_aligned Jacobian), ``τ0 = [10, 20] N·m`` at the start of the circle
+(60) ``r(α) = [0.25, 0.30] + 0.08 [cos α, sin α]``, reached by inverse kinematics from
+``ξ0 = [1.21, −1.09] rad``; 7200 steps. Joint stiffnesses (61)–(64), ECT parameters (65)–(67).
+
+Stewart–Gough platform (Sec. VI-B, Figs. 7–8): see :mod:`stiffness_pin.stewart`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from .errors import InvalidInputError
+from .paths import (
+    ClosedPath,
+    JointStiffnessField,
+    LoopResult,
+    circle_alpha,
+    circle_points,
+    diagonal_field,
+    integrate_closed_path,
+    robot_path,
+)
+from .robot import Robot, load_robot
+
+#: Sec. VI-A parameters
+TWO_LINK_TAU0 = np.array([10.0, 20.0])          # N·m
+TWO_LINK_XI0 = np.array([1.21, -1.09])          # rad
+TWO_LINK_CENTER = np.array([0.25, 0.30])        # m, (60)
+TWO_LINK_RADIUS = 0.08                          # m, (60)
+PAPER_STEPS = 7200
+
+#: (61)–(64), N·m/rad
+TWO_LINK_K: dict[str, np.ndarray | JointStiffnessField] = {
+    "K1": np.diag([10.0, 20.0]),
+    "K2": np.array([[10.0, 0.0], [10.0, 20.0]]),
+    "K3": diagonal_field("K3", (10.0, 20.0), (0, 1), (np.sin, np.cos)),
+    "K4": diagonal_field("K4", (10.0, 20.0), (1, 0), (np.sin, np.cos)),
+}
+#: (65)–(67)
+TWO_LINK_C: dict[str, np.ndarray] = {
+    "c1": np.array([5.0, 10.0]),
+    "c2": np.array([10.0, 20.0]),
+    "c3": np.array([15.0, 30.0]),
+}
+
+
+@dataclass(frozen=True)
+class Case:
+    """One (mapping, K, c) combination of a study."""
+
+    mapping: str
+    k: str
+    c: str | None = None
+
+    @property
+    def label(self) -> str:
+        return f"{self.mapping.upper()} {self.k}" + (f" {self.c}" if self.c else "")
+
+
+#: every combination drawn in Fig. 5 (and studied on the Stewart platform)
+FIG5_CASES: tuple[Case, ...] = (
+    Case("ct", "K1"),
+    Case("cct", "K1"), Case("cct", "K2"), Case("cct", "K3"), Case("cct", "K4"),
+    Case("ect", "K1", "c1"), Case("ect", "K1", "c2"), Case("ect", "K1", "c3"),
+    Case("ect", "K2", "c1"),
+)
+
+
+def _pick(table: dict, key, what: str):
+    if isinstance(key, str):
+        if key not in table:
+            raise InvalidInputError(f"{what} must be one of {', '.join(table)}; got {key!r}")
+        return table[key], key
+    return key, None
+
+
+@lru_cache(maxsize=1)
+def two_link_robot() -> Robot:
+    """``load_robot("two-link")``, loaded once per process (the URDF check costs ~0.1 s)."""
+    return load_robot("two-link")
+
+
+def two_link_path(steps: int = PAPER_STEPS, robot: Robot | None = None) -> ClosedPath:
+    """The circle (60) solved by inverse kinematics on the two-link URDF (Pinocchio J, dJ)."""
+    robot = two_link_robot() if robot is None else robot
+    alpha = circle_alpha(steps)
+    targets = circle_points(TWO_LINK_CENTER, TWO_LINK_RADIUS, alpha)
+    q_start = robot.configuration_from_angles(TWO_LINK_XI0)
+    return robot_path(robot, alpha, targets, q_start, space="planar", name="two-link (60)")
+
+
+def two_link_loop(k="K1", mapping: str = "cct", c=None, steps: int = PAPER_STEPS, *,
+                  path: ClosedPath | None = None, tau0=TWO_LINK_TAU0) -> LoopResult:
+    """One (K, mapping[, c]) run of Fig. 5. ``k``/``c`` are names ("K3", "c2") or values."""
+    kval, kname = _pick(TWO_LINK_K, k, "k")
+    cval, _ = _pick(TWO_LINK_C, c, "c") if c is not None else (None, None)
+    path = two_link_path(steps) if path is None else path
+    return integrate_closed_path(path, kval, tau0, mapping, cval, k_name=kname)
+
+
+def fig5_study(steps: int = PAPER_STEPS, cases=FIG5_CASES) -> dict[str, LoopResult]:
+    """Every combination of Fig. 5 on one shared inverse-kinematics path."""
+    path = two_link_path(steps)
+    return {cs.label: two_link_loop(cs.k, cs.mapping, cs.c, path=path) for cs in cases}
+
+
+def stewart_loop(k="K1", mapping: str = "cct", c=None, steps: int = PAPER_STEPS, *,
+                 motion: str = "se3", path: ClosedPath | None = None) -> LoopResult:
+    """One run of Fig. 7 on the Stewart–Gough platform (motion "t3" (70) or "se3" (71))."""
+    from . import stewart
+
+    kval, kname = _pick(stewart.STEWART_K, k, "k")
+    cval, _ = _pick(stewart.STEWART_C, c, "c") if c is not None else (None, None)
+    path = stewart.stewart_path(motion, steps) if path is None else path
+    return integrate_closed_path(path, kval, stewart.TAU0, mapping, cval, k_name=kname)
+
+
+def fig7_study(motion: str = "se3", steps: int = PAPER_STEPS,
+               cases=FIG5_CASES) -> dict[str, LoopResult]:
+    """The Fig. 5 set of combinations on the Stewart platform (Fig. 7), one shared path."""
+    from . import stewart
+
+    path = stewart.stewart_path(motion, steps)
+    return {cs.label: stewart_loop(cs.k, cs.mapping, cs.c, path=path) for cs in cases}
