@@ -426,7 +426,9 @@ class ControlRun:
             "passivity_margin_min_J": float(self.passivity_margin.min()),
             "energy_generated_J": float(max(0.0, -self.passivity_margin.min())),
             "passive": self.passive,
-            "balance_error_max_J": float(np.abs(self.balance_error).max()),
+            # with no V_f, ΔW − (E_in − E_d) is the candidate's gap, not an integrator error
+            "balance_error_max_J": (float(np.abs(self.balance_error).max())
+                                    if self.potential_exists else None),
             "kinetic_balance_error_max_J": float(np.abs(self.kinetic_balance_error).max()),
             "path_dependence_max": float(self.path_dependence),
             "integrator": {"method": self.method, "rtol": self.rtol, "atol": self.atol,
@@ -439,7 +441,8 @@ def simulate(controller: VariableStiffnessController, duration: float, *, xi_ini
              v_init=None, joint_torque: Input | None = None, tip_wrench: Input | None = None,
              frame: str = "world_aligned", space: str | None = None, samples: int = 401,
              rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL, method: Method = "DOP853",
-             check_points=None, require_conservative: bool = False) -> ControlRun:
+             check_points=None, require_conservative: bool = False,
+             progress: Callable[[float], None] | None = None) -> ControlRun:
     """Integrate the closed loop (81) under (83) with ``scipy.integrate.solve_ivp``.
 
     The state is ``[ξ, ξ̇, φ, E_in, E_d, W_s]``: ``ξ̈ = aba(q, ξ̇, τ_c + τ_e)`` (Pinocchio's
@@ -450,10 +453,15 @@ def simulate(controller: VariableStiffnessController, duration: float, *, xi_ini
 
     Integrator: explicit DOP853 (8th order) by default with ``rtol = atol = 1e-10``; the run's
     ``balance_error`` measures what that costs in energy. Before the run, (84) is checked at
-    ``check_points``; ``require_conservative`` raises when it fails.
+    ``check_points``; ``require_conservative`` raises when it fails. ``progress(fraction)`` is
+    called as the integrator advances (for a progress line).
     """
     robot = controller.robot
     n = controller.n
+    try:
+        duration = float(duration)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"duration must be a number of seconds; got {duration!r}") from None
     if not (np.isfinite(duration) and duration > 0):
         raise InvalidInputError(f"duration must be a positive number of seconds; got {duration!r}")
     if int(samples) < 2:
@@ -486,7 +494,12 @@ def simulate(controller: VariableStiffnessController, duration: float, *, xi_ini
             tau = tau + J[rows].T @ F
         return tau
 
+    reached = [0.0]  # RK stages probe ahead and steps get rejected: report the furthest t
+
     def rhs(t, y):
+        if progress is not None and t > reached[0]:
+            reached[0] = t
+            progress(t / duration)
         xi, v, phi = y[:n], y[n:2 * n], y[2 * n:3 * n]
         q = controller.configuration(xi)
         K = controller.stiffness(xi)

@@ -1,0 +1,342 @@
+"""``stiffness-pin control ROBOT``: simulate the variable-stiffness passivity control (83).
+
+Closed loop (81) with Pinocchio dynamics, ``τ_c = g(ξ) − D ξ̇ − ∫_{ξ0}^{ξ} K_ctrl dξ`` (the
+restoring sign, see :mod:`stiffness_pin.control`), driven by a tip wrench, a joint torque or a
+guiding hand that takes two joints around a closed cycle. Before the run K_ctrl is checked for
+symmetry and exactness (84); after it the energy figures are printed: supplied, dissipated,
+storage change (with V_f when it exists), the passivity margin and the integrator's balance error.
+
+K_ctrl is an expression (see ``EXPRESSION_HELP``) or a file: ``.json`` holding
+``{"k_ctrl": "EXPR"}`` or ``{"k_ctrl": [["EXPR", ...], ...]}`` (entries expressions or numbers),
+any other file holding the expression as text (``#`` starts a comment). Without ``--k-ctrl`` the
+exact default ``20·diag(1 + d_i²)`` N·m/rad (``d_i = ξ_i − ξ0_i``) is used.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..cli import Progress, UsageError, atomic_write, parse_floats, print_json
+from ..control import (
+    DEFAULT_RTOL,
+    EXPRESSION_HELP,
+    ControlRun,
+    GuidedCycle,
+    VariableStiffnessController,
+    default_stiffness_expression,
+    parse_stiffness_expression,
+    simulate,
+    sinusoid,
+)
+from ..errors import InvalidInputError
+from ..kinematics import SPACE_DIM
+from ..robot import load_robot
+from ..validation import as_stiffness_matrix
+
+PLOT_SUFFIXES = (".png", ".pdf", ".svg")
+DEFAULT_DAMPING = 0.2
+DEFAULT_DURATION = 10.0
+DEFAULT_FORCE = 5.0
+DEFAULT_FREQUENCY = 0.5
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "control", help="simulate the passivity-based variable-stiffness control (83)",
+        description="Simulate the closed loop (81) of ROBOT (a built-in name or a URDF path) "
+        "with Pinocchio dynamics under the joint control law (83), tau_c = g(xi) - D dxi - "
+        "int_{xi0}^{xi} K_ctrl dxi (restoring sign), driven by a sinusoidal tip wrench (default "
+        f"{DEFAULT_FORCE:g} N along world x at {DEFAULT_FREQUENCY:g} Hz), a joint torque, or a "
+        "guiding hand around a closed cycle (--cycle). K_ctrl is checked for symmetry and "
+        "exactness (84) first; then the energy figures: supplied, dissipated, storage change "
+        "W = 1/2 dxi^T M dxi + V_f, passivity margin and the integrator's balance error. "
+        "SI units, rad.",
+        epilog="Example: stiffness-pin control two-link --k-ctrl "
+        "'diag(20 + 10*sin(xi2), 10 + 20*cos(xi1))' --cycle 0.3 --damping 0.05. " +
+        EXPRESSION_HELP)
+    p.add_argument("robot", metavar="ROBOT",
+                   help="a built-in robot name (see 'stiffness-pin robots') or a URDF path")
+    p.add_argument("--tip", help="tip frame (default: the catalog's tip or the deepest link)")
+    p.add_argument("--k-ctrl", metavar="EXPR|FILE",
+                   help="the commanded joint stiffness K_ctrl(xi), N·m/rad: an expression or a "
+                   "file (.json {\"k_ctrl\": ...} or a text file); default the exact "
+                   "20*diag(1 + d1**2, ..., 1 + dn**2)")
+    p.add_argument("--xi0", default="q0", metavar="XI0",
+                   help="rest configuration xi0: 'q0' (default, the robot's) or nv "
+                   "comma-separated joint coordinates (rad)")
+    p.add_argument("--start", metavar="XI", help="initial configuration (default xi0)")
+    p.add_argument("--damping", default=str(DEFAULT_DAMPING), metavar="D",
+                   help="D, N·m·s/rad: a scalar or nv comma-separated values (diagonal); "
+                   f"default {DEFAULT_DAMPING:g}")
+    p.add_argument("--duration", type=float, default=None, metavar="S",
+                   help=f"simulated time, s (default {DEFAULT_DURATION:g}, or the cycle time + "
+                   "2 s with --cycle)")
+    p.add_argument("--wrench", metavar="F",
+                   help="tip wrench amplitude, comma-separated, [f; m] order, length 6/3/2 for "
+                   "the space se3/translation/planar (N, N·m); applied as F sin(2 pi f t)")
+    p.add_argument("--torque", metavar="TAU",
+                   help="joint torque amplitude, nv comma-separated values (N·m), applied as "
+                   "TAU sin(2 pi f t)")
+    p.add_argument("--frequency", type=float, default=DEFAULT_FREQUENCY, metavar="HZ",
+                   help=f"frequency of --wrench/--torque, Hz (default {DEFAULT_FREQUENCY:g})")
+    p.add_argument("--frame", choices=("body", "spatial", "world_aligned"),
+                   default="world_aligned", help="frame of the wrench (default world_aligned)")
+    p.add_argument("--space", choices=("se3", "translation", "planar"),
+                   help="task space of the wrench (default the robot's)")
+    p.add_argument("--cycle", type=float, metavar="A",
+                   help="drive joints --joints around a closed cycle of amplitude A rad with a "
+                   "guiding hand (PD on the reference) instead of the default wrench")
+    p.add_argument("--joints", default="1,2", metavar="I,J",
+                   help="the two joints (1-based) of --cycle (default 1,2)")
+    p.add_argument("--period", type=float, default=4.0, metavar="S",
+                   help="time per cycle, s (default 4)")
+    p.add_argument("--cycles", type=int, default=1, metavar="N",
+                   help="number of cycles (default 1)")
+    p.add_argument("--reverse", action="store_true", help="run the cycle the other way round")
+    p.add_argument("--hand-stiffness", type=float, default=200.0, metavar="K",
+                   help="stiffness of the guiding hand, N·m/rad (default 200)")
+    p.add_argument("--hand-damping", type=float, default=1.0, metavar="D",
+                   help="damping of the guiding hand, N·m·s/rad (default 1)")
+    p.add_argument("--rtol", type=float, default=DEFAULT_RTOL,
+                   help=f"solve_ivp (DOP853) relative tolerance (default {DEFAULT_RTOL:g})")
+    p.add_argument("--atol", type=float, default=None,
+                   help="absolute tolerance (default: equal to --rtol)")
+    p.add_argument("--samples", type=int, default=401, help="output samples (default 401)")
+    p.add_argument("--plot", metavar="FILE",
+                   help="write the energy curves (.png, .pdf or .svg; needs matplotlib)")
+    p.add_argument("--format", choices=("table", "json"), default="table",
+                   help="output: a table for people (default) or one JSON object")
+    p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
+    p.set_defaults(func=run)
+
+
+# -- argument parsing ---------------------------------------------------------------------------
+
+def _joint_vector(text: str, option: str, n: int) -> np.ndarray:
+    return parse_floats(text, option, n)
+
+
+def read_k_ctrl(text: str | None, n: int, xi0: np.ndarray):
+    """``(K_ctrl callable, expression text, source)`` from ``--k-ctrl``."""
+    if text is None:
+        expr = default_stiffness_expression(n)
+        return parse_stiffness_expression(expr, n, xi0), expr, "default"
+    path = Path(text)
+    looks_like_file = path.suffix.lower() in (".json", ".txt", ".expr")
+    if looks_like_file and not path.is_file():
+        raise UsageError(f"--k-ctrl: no such file {text!r}")
+    source = "expression"
+    if path.suffix and path.is_file():
+        source = f"file {text}"
+        try:
+            raw = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise UsageError(f"--k-ctrl: cannot read {text!r}: {exc}") from None
+        if path.suffix.lower() == ".json":
+            expr = _expression_from_json(raw, text)
+        else:
+            expr = " ".join(line.split("#")[0] for line in raw.splitlines()).strip()
+    else:
+        expr = text
+    try:
+        return parse_stiffness_expression(expr, n, xi0), expr, source
+    except InvalidInputError as exc:
+        raise UsageError(f"--k-ctrl: {exc}") from None
+
+
+def _expression_from_json(raw: str, name: str) -> str:
+    try:
+        doc = json.loads(raw)
+    except json.JSONDecodeError as exc:
+        raise UsageError(f"--k-ctrl: {name} is not valid JSON: {exc.msg} (line {exc.lineno})") \
+            from None
+    if not isinstance(doc, dict) or "k_ctrl" not in doc:
+        raise UsageError(f"--k-ctrl: {name} must hold an object with a 'k_ctrl' key")
+    k = doc["k_ctrl"]
+
+    def item(x) -> str:
+        if isinstance(x, bool) or not isinstance(x, (str, int, float)):
+            raise UsageError(f"--k-ctrl: {name}: entries must be expressions or numbers, "
+                             f"got {x!r}")
+        return f"({x})"
+
+    if isinstance(k, (str, int, float)) and not isinstance(k, bool):
+        return str(k)
+    if isinstance(k, list) and k and all(isinstance(r, list) for r in k):
+        return "[" + ", ".join("[" + ", ".join(item(x) for x in r) + "]" for r in k) + "]"
+    if isinstance(k, list) and k:
+        return "[" + ", ".join(item(x) for x in k) + "]"
+    raise UsageError(f"--k-ctrl: {name}: 'k_ctrl' must be an expression, a list or a matrix")
+
+
+def _positive(value: float | None, option: str) -> None:
+    if value is not None and not (np.isfinite(value) and value > 0):
+        raise UsageError(f"{option}: must be a positive number, got {value}")
+
+
+def _check_plot_target(path: str | None) -> None:
+    if path is None:
+        return
+    if Path(path).suffix.lower() not in PLOT_SUFFIXES:
+        raise UsageError(f"--plot: the file must end in {', '.join(PLOT_SUFFIXES)}; got {path!r}")
+    folder = Path(path).parent
+    if str(folder) and not folder.is_dir():
+        raise UsageError(f"--plot: folder {str(folder)!r} does not exist")
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        raise UsageError("--plot needs matplotlib: pip install 'stiffness-pin[plot]' "
+                         "(or pip install matplotlib)") from None
+
+
+# -- the command ---------------------------------------------------------------------------------
+
+def run(args: argparse.Namespace) -> int:
+    for opt in ("duration", "period", "frequency", "rtol", "atol", "hand_stiffness"):
+        _positive(getattr(args, opt), "--" + opt.replace("_", "-"))
+    if args.hand_damping is not None and not (np.isfinite(args.hand_damping)
+                                              and args.hand_damping >= 0):
+        raise UsageError(f"--hand-damping: must be non-negative, got {args.hand_damping}")
+    if args.samples < 2:
+        raise UsageError(f"--samples: at least 2, got {args.samples}")
+    if args.cycles < 1:
+        raise UsageError(f"--cycles: at least 1, got {args.cycles}")
+    if args.cycle is not None and not (np.isfinite(args.cycle) and args.cycle > 0):
+        raise UsageError(f"--cycle: the amplitude must be a positive number of rad, "
+                         f"got {args.cycle}")
+    _check_plot_target(args.plot)
+
+    robot = load_robot(args.robot, tip=args.tip)
+    n = robot.nv
+    xi0 = (robot.angles_from_configuration(robot.q0) if args.xi0.strip() == "q0"
+           else _joint_vector(args.xi0, "--xi0", n))
+    start = None if args.start is None else _joint_vector(args.start, "--start", n)
+    k_ctrl, expr, source = read_k_ctrl(args.k_ctrl, n, xi0)
+    damping = parse_floats(args.damping, "--damping")
+    try:
+        D = as_stiffness_matrix("--damping", float(damping[0]) if damping.size == 1 else damping,
+                                n)
+    except InvalidInputError as exc:
+        raise UsageError(str(exc)) from None
+    controller = VariableStiffnessController(robot, k_ctrl, D, xi0)
+
+    space = args.space or robot.default_space
+    wrench_fn = torque_fn = hand = None
+    excitation: dict = {}
+    if args.cycle is not None:
+        ij = parse_floats(args.joints, "--joints", 2)
+        if not np.all(ij == np.round(ij)) or ij.min() < 1 or ij.max() > n or ij[0] == ij[1]:
+            raise UsageError(f"--joints: two different joint numbers in 1..{n}, "
+                             f"got {args.joints!r}")
+        hand = GuidedCycle(center=xi0 if start is None else start, amplitude=args.cycle,
+                           period=args.period, cycles=args.cycles,
+                           joints=(int(ij[0]) - 1, int(ij[1]) - 1),
+                           hand_stiffness=args.hand_stiffness, hand_damping=args.hand_damping,
+                           direction=-1 if args.reverse else 1)
+        excitation["cycle"] = {"amplitude_rad": args.cycle, "period_s": args.period,
+                               "cycles": args.cycles, "joints": [int(ij[0]), int(ij[1])],
+                               "direction": "reverse" if args.reverse else "forward",
+                               "hand_stiffness": args.hand_stiffness,
+                               "hand_damping": args.hand_damping}
+    if args.wrench is not None or (args.torque is None and args.cycle is None):
+        if args.wrench is None:
+            F = np.zeros(SPACE_DIM[space])
+            F[0] = DEFAULT_FORCE
+        else:
+            F = parse_floats(args.wrench, "--wrench", SPACE_DIM[space])
+        wrench_fn = sinusoid(F, args.frequency)
+        excitation["tip_wrench"] = {"amplitude": F, "frequency_hz": args.frequency,
+                                    "frame": args.frame, "space": space,
+                                    "default": args.wrench is None}
+    if args.torque is not None:
+        tau = _joint_vector(args.torque, "--torque", n)
+        torque_fn = sinusoid(tau, args.frequency)
+        excitation["joint_torque"] = {"amplitude": tau, "frequency_hz": args.frequency}
+    if hand is not None:
+        user_torque = torque_fn
+
+        def torque_fn(t, xi, v, _h=hand, _u=user_torque):  # the hand plus any --torque
+            return _h(t, xi, v) + (0.0 if _u is None else _u(t, xi, v))
+
+    duration = args.duration
+    if duration is None:
+        duration = hand.cycle_time + 2.0 if hand is not None else DEFAULT_DURATION
+    atol = args.rtol if args.atol is None else args.atol
+
+    bar = Progress(100, f"control {robot.name}", quiet=args.quiet or args.format == "json")
+    try:
+        result = simulate(controller, duration, xi_init=start, joint_torque=torque_fn,
+                          tip_wrench=wrench_fn, frame=args.frame, space=space,
+                          samples=args.samples, rtol=args.rtol, atol=atol,
+                          progress=lambda f: bar.update(int(100 * min(f, 1.0))))
+    finally:
+        bar.close()
+
+    out = {"order": "linear-angular", "k_ctrl": {"expression": expr, "source": source},
+           "damping": D, "excitation": excitation, **result.summary()}
+    if args.plot:
+        atomic_write(args.plot, lambda tmp: _plot(result, tmp, Path(args.plot).suffix[1:]))
+        out["plot"] = args.plot
+    if args.format == "json":
+        print_json(out)
+    else:
+        _print_table(out, result)
+    return 0
+
+
+def _print_table(out: dict, run: ControlRun) -> None:
+    print(f"Variable-stiffness passivity control (83) on {out['robot']}, "
+          f"{out['duration_s']:g} s, DOP853 rtol {out['integrator']['rtol']:g}, "
+          f"atol {out['integrator']['atol']:g} ({out['integrator']['nfev']} evaluations)")
+    print(f"  K_ctrl ({out['k_ctrl']['source']}): {out['k_ctrl']['expression']}")
+    print(f"  (84) {run.field_check.summary()}")
+    print(f"  excitation: {', '.join(out['excitation']) or 'none'}")
+    print(f"  storage: {out['storage_kind']}")
+    bal = out["balance_error_max_J"]
+    rows = [("supplied energy  int tau_e.dxi dt", out["supplied_J"]),
+            ("dissipated       int dxi.D.dxi dt", out["dissipated_J"]),
+            ("storage change   W(T) - W(0)", out["storage_change_J"]),
+            ("passivity margin E_in - dW, at T", out["passivity_margin_final_J"]),
+            ("passivity margin, minimum over t", out["passivity_margin_min_J"]),
+            ("energy generated (-min margin)", out["energy_generated_J"]),
+            ("balance error  max|dW - (E_in - E_d)|", bal),
+            ("balance error with int phi.dxi dt", out["kinetic_balance_error_max_J"])]
+    for label, value in rows:
+        shown = "n/a (no V_f)" if value is None else f"{value:.6g}"
+        print(f"  {label:<40s} {shown:>14s} J")
+    print(f"  {'path dependence max|phi - segment int|':<40s} "
+          f"{out['path_dependence_max']:>14.3g} N·m")
+    verdict = "PASSIVE" if out["passive"] else "NOT PASSIVE"
+    print(f"  verdict: {verdict} (margin ≥ −1e-6 × energy scale at every sample)")
+    if "plot" in out:
+        print(f"  plot: {out['plot']}")
+
+
+def _plot(run: ControlRun, path: Path, fmt: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax, bx) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+    ax.plot(run.t, run.supplied, label="supplied ∫ τ_eᵀ v dt (v = dξ/dt)")
+    ax.plot(run.t, run.dissipated, label="dissipated ∫ vᵀ D v dt")
+    ax.plot(run.t, run.storage_change, label="storage change W − W(0)")
+    ax.plot(run.t, run.kinetic, ":", label="kinetic ½ vᵀ M v")
+    ax.set_ylabel("energy (J)")
+    kind = "V_f" if run.potential_exists else "candidate V (K_ctrl not conservative)"
+    ax.set_title(f"{run.robot}: passivity control (83), storage with {kind}")
+    ax.legend(loc="best", fontsize=8)
+    bx.plot(run.t, run.passivity_margin, label="passivity margin E_in − ΔW (≥ 0 if passive)")
+    bx.plot(run.t, run.kinetic_balance_error, label="integrator balance error")
+    bx.axhline(0.0, color="k", lw=0.5)
+    bx.set_xlabel("t (s)")
+    bx.set_ylabel("energy (J)")
+    bx.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, format=fmt)
+    plt.close(fig)
