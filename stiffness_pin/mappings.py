@@ -44,7 +44,7 @@ MAPPINGS = ("ct", "cct", "ect", "symmetric")
 MAX_CONDITION = 1e8
 
 
-@dataclass(frozen=True)
+@dataclass(eq=False)
 class StiffnessResult:
     """The outcome of :func:`cartesian_stiffness` at one configuration.
 

@@ -9,6 +9,7 @@ in ``lock``.
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
@@ -93,7 +94,8 @@ class Robot:
     def check_configuration(self, q, name: str = "q") -> np.ndarray:
         """Return ``q`` as a finite float vector of length ``nq``, or raise naming ``name``."""
         arr = as_float_array(name, q)
-        if arr.shape == (self.nq,) and np.isfinite(arr).all():
+        # a finite sum implies finite entries (NaN and ±inf propagate): a cheap hot-path test
+        if arr.shape == (self.nq,) and math.isfinite(arr.sum()):
             return arr.copy()
         if arr.ndim != 1 or arr.shape[0] != self.nq:
             extra = ""

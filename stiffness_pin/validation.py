@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 from typing import Any
 
@@ -32,7 +33,9 @@ def as_float_array(name: str, value: Any) -> np.ndarray:
 
 
 def check_finite(name: str, arr: np.ndarray) -> np.ndarray:
-    if not np.isfinite(arr).all():
+    # a finite sum implies finite entries (NaN and ±inf propagate): the cheap test first; an
+    # overflowing sum of finite entries falls through to the exact test
+    if not math.isfinite(arr.sum()) and not np.isfinite(arr).all():
         raise InvalidInputError(f"{name} must contain only finite numbers (found NaN or inf)")
     return arr
 
