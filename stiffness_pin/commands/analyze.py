@@ -1,0 +1,297 @@
+"""``stiffness-pin analyze ROBOT``: the Cartesian stiffness at one configuration under a wrench.
+
+For each requested mapping (CT, CCT (32), ECT (57)/(58), symmetric (51)) it reports ``K_C``, its
+symmetric and skew parts, the skew residual against the SE(3) identity (44)–(47) in the body and
+spatial frames, the principal translational stiffnesses, the tip deflection ``δx = C F`` and the
+condition number of ``J``. The wrench may be given in another frame than the analysis frame
+(``--wrench-frame``, default world_aligned); it is re-expressed with the tip placement.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import sys
+from contextlib import redirect_stdout
+
+import numpy as np
+
+from ..cli import (
+    JSON_ORDER,
+    AnalysisError,
+    UsageError,
+    add_format_argument,
+    add_robot_arguments,
+    angular_coordinates,
+    atomic_write,
+    format_matrix,
+    format_vector,
+    parse_configuration,
+    parse_floats,
+    parse_joint_stiffness,
+    parse_matrix_option,
+    robot_from_args,
+    to_jsonable,
+)
+from ..errors import SingularConfigurationError
+from ..kinematics import SPACE_DIM
+from ..mappings import MAX_CONDITION, cartesian_stiffness
+from ..properties import skew_identity, skew_residual
+from ..workspace import change_wrench_frame_arrays
+
+FRAMES = ("body", "spatial", "world_aligned")
+SPACES = ("se3", "translation", "planar")
+ALL_MAPPINGS = ("ct", "cct", "ect", "symmetric")
+TITLES = {"ct": "CT, conventional K_C = J^-T K_θ J^-1",
+          "cct": "CCT (32), K_C = J^-T (K_θ - K_g) J^-1",
+          "ect": "ECT (57)/(58), K_C = CCT - c F^T",
+          "symmetric": "symmetric (51), K_C = J^-T (K_θ + S) J^-1"}
+UNITS = {
+    "K_se3": "blocks [[N/m, N/rad], [N·m/m, N·m/rad]] in linear-angular order",
+    "K_task": "N/m",
+    "wrench": "[N, N, N, N·m, N·m, N·m] (se3) or N (translation, planar)",
+    "deflection": "[m, m, m, rad, rad, rad] (se3) or m",
+    "deflection_mm": "mm", "rotation_mrad": "mrad",
+    "joint_stiffness": "N·m/rad (revolute), N/m (prismatic)",
+    "angles": "rad (revolute), m (prismatic)", "position": "m",
+}
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "analyze", help="Cartesian stiffness of a robot at one configuration under a wrench",
+        description="Map the joint stiffness of ROBOT (a built-in name or a URDF path) to the "
+        "Cartesian stiffness K_C at the tip under a tip wrench: CT, CCT (32), ECT (57)/(58) or "
+        "the symmetric mapping (51). Prints K_C, its symmetric and skew parts, the skew residual "
+        "against the SE(3) identity (44)-(47) (body and spatial frames), the principal "
+        "translational stiffnesses, the deflection under the wrench (mm, mrad) and the "
+        "condition number of J. Order: linear-angular, [v; ω] and [f; m]. SI units.",
+        epilog="Example: stiffness-pin analyze ur5 --wrench 0,0,-50,0,0,0")
+    add_robot_arguments(p)
+    p.add_argument("--q", default="q0", metavar="Q",
+                   help="configuration: 'q0' (default), 'random[:SEED]', or one joint "
+                   "coordinate per velocity coordinate in joint order, comma-separated "
+                   "(rad/m; continuous joints take an angle)")
+    p.add_argument("--degrees", action="store_true",
+                   help="--q angles (and the printed angles) in degrees")
+    p.add_argument("--joint-stiffness", metavar="K",
+                   help="K_θ: a scalar, nv comma-separated values (diagonal), or a .npy/.csv/"
+                   ".json file with a scalar, a vector or an (nv, nv) matrix (N·m/rad, N/m); "
+                   "default: the robot's nominal stiffness")
+    p.add_argument("--wrench", metavar="F",
+                   help="tip wrench fx,fy,fz,mx,my,mz in N and N·m (se3), or the task force "
+                   "fx,fy,fz (translation) / fx,fy (planar) in world axes; default: no load")
+    p.add_argument("--wrench-frame", choices=FRAMES, default="world_aligned",
+                   help="frame in which --wrench is given (default world_aligned: world axes at "
+                   "the tip point, e.g. a weight); re-expressed in --frame with the tip "
+                   "placement. The spatial frame refers the moment to the world origin")
+    p.add_argument("--mapping", choices=ALL_MAPPINGS + ("all",), default="cct",
+                   help="stiffness mapping (default cct); 'all' runs ct, cct, and ect / "
+                   "symmetric when --c / --S are given")
+    p.add_argument("--c", metavar="C", help="ECT vector c (m comma-separated values)")
+    p.add_argument("--S", metavar="S", dest="S",
+                   help="symmetric mapping's S: a scalar, nv values or an (nv, nv) matrix file")
+    p.add_argument("--frame", choices=FRAMES, default="body",
+                   help="frame of J, K_C and the deflection (default body)")
+    p.add_argument("--space", choices=SPACES, default=None,
+                   help="task space (default: the robot's default, se3 for most)")
+    p.add_argument("--max-condition", type=float, default=MAX_CONDITION, metavar="X",
+                   help=f"largest accepted condition number (default {MAX_CONDITION:g})")
+    p.add_argument("--pinv", action="store_true",
+                   help="at a singular configuration use pseudo-inverses instead of failing")
+    p.add_argument("-o", "--output", metavar="FILE",
+                   help="also write the output (table or JSON) to FILE, atomically")
+    add_format_argument(p)
+    p.set_defaults(func=run)
+
+
+def _wrench_in_frame(robot, q, given: np.ndarray, given_frame: str, frame: str,
+                     space: str) -> np.ndarray:
+    if space != "se3":
+        return given.copy()
+    M = robot.tip_placement(q)
+    return change_wrench_frame_arrays(given, M.rotation, M.translation, given_frame, frame)
+
+
+def analyze(robot, q, k_theta, wrench_given=None, *, wrench_frame: str = "world_aligned",
+            frame: str = "body", space: str | None = None, mappings=("cct",), c=None, S=None,
+            max_condition: float = MAX_CONDITION, singular: str = "raise") -> dict:
+    """The ``analyze`` JSON object (before :func:`to_jsonable`) for one configuration ``q``."""
+    space = robot.default_space if space is None else space
+    m = SPACE_DIM[space]
+    tf = frame if space == "se3" else "world_aligned"
+    given = np.zeros(m) if wrench_given is None else np.asarray(wrench_given, dtype=float)
+    F = _wrench_in_frame(robot, q, given, wrench_frame, tf, space)
+    M = robot.tip_placement(q)
+    results, skipped = {}, {}
+    for name in mappings:
+        if name == "ect" and c is None:
+            skipped[name] = "needs --c (the ECT vector c of (57))"
+            continue
+        if name == "symmetric" and S is None:
+            skipped[name] = "needs --S (the symmetric matrix S of (51))"
+            continue
+        res = cartesian_stiffness(robot, q, k_theta, F, mapping=name, frame=tf, space=space,
+                                  c=c if name == "ect" else None,
+                                  S=S if name == "symmetric" else None,
+                                  max_condition=max_condition, singular=singular)
+        results[name] = _result(res, F, tf, space)
+    return {
+        "command": "analyze", "robot": robot.name, "source": robot.source, "tip": robot.tip,
+        "nq": robot.nq, "nv": robot.nv, "joint_names": robot.joint_names,
+        "locked": robot.locked, "q": q, "angles": robot.angles_from_configuration(q),
+        "joint_stiffness": k_theta, "wrench_given": given, "wrench_frame": wrench_frame,
+        "wrench": F, "frame": tf, "space": space, "order": JSON_ORDER,
+        "max_condition": max_condition, "tip_position": M.translation,
+        "tip_rotation": M.rotation, "mappings": list(results), "results": results,
+        "skipped": skipped, "units": UNITS,
+    }
+
+
+def _result(res, F: np.ndarray, frame: str, space: str) -> dict:
+    C = res.compliance
+    defl = C @ F
+    t = 2 if space == "planar" else 3
+    out = {
+        "mapping": res.mapping, "finite": res.finite, "note": res.note,
+        "K": res.K, "symmetric": None, "skew": None, "skew_identity": None,
+        "skew_residual": None, "skew_residual_abs": None, "compliance": C, "k_g": res.k_g,
+        "principal_stiffnesses": None, "principal_directions": None,
+        "deflection": defl, "deflection_mm": 1e3 * defl[:t],
+        "deflection_norm_mm": 1e3 * float(np.linalg.norm(defl[:t])),
+        "rotation_mrad": 1e3 * defl[3:] if space == "se3" else None,
+        "rotation_norm_mrad": 1e3 * float(np.linalg.norm(defl[3:])) if space == "se3" else None,
+        "condition_number": res.condition_number, "pseudo_inverse": res.pseudo_inverse,
+        "c": res.c, "S": res.S,
+    }
+    if res.finite:
+        out.update(symmetric=res.symmetric, skew=res.skew,
+                   principal_stiffnesses=res.principal_stiffnesses,
+                   principal_directions=res.principal_directions)
+        if space == "se3" and frame in ("body", "spatial"):
+            out.update(skew_identity=skew_identity(F, frame),
+                       skew_residual=skew_residual(res.K, F, frame),
+                       skew_residual_abs=skew_residual(res.K, F, frame, relative=False))
+    return out
+
+
+# -- argument handling ------------------------------------------------------------------------
+
+def _inputs(args: argparse.Namespace):
+    if not args.max_condition > 1:
+        raise UsageError(f"--max-condition must be > 1, got {args.max_condition:g}")
+    robot = robot_from_args(args)
+    space = args.space or robot.default_space
+    m = SPACE_DIM[space]
+    if space != "se3" and args.wrench_frame not in ("world_aligned",):
+        raise UsageError(f"--wrench-frame {args.wrench_frame}: on space {space!r} the wrench is a "
+                         "force in world axes (world_aligned)")
+    if space != "se3" and args.frame != "body":
+        print(f"stiffness-pin: note: on space {space!r} the frame is world_aligned "
+              f"(--frame {args.frame} ignored)", file=sys.stderr)
+    q, angles, q_label = parse_configuration(robot, args.q, args.degrees)
+    lo, hi = robot.angle_limits()
+    outside = [n for n, a, lo_, hi_ in zip(robot.joint_names, angles, lo, hi, strict=True)
+               if not lo_ - 1e-9 <= a <= hi_ + 1e-9]
+    if outside:
+        print(f"stiffness-pin: warning: q is outside the joint limits of {', '.join(outside)}",
+              file=sys.stderr)
+    Kt, k_label = parse_joint_stiffness(robot, args.joint_stiffness)
+    wrench = None if args.wrench is None else parse_floats(args.wrench, "--wrench", m)
+    mappings = ALL_MAPPINGS if args.mapping == "all" else (args.mapping,)
+    c = None if args.c is None else parse_floats(args.c, "--c", m)
+    S = None if args.S is None else parse_matrix_option(robot, args.S, "--S")
+    if S is not None and not np.allclose(S, S.T, rtol=1e-10, atol=1e-12 * max(1.0, abs(S).max())):
+        raise UsageError("--S must be a symmetric matrix (51)")
+    if args.mapping == "ect" and c is None:
+        raise UsageError(f"--mapping ect needs --c (the ECT vector c of (57), {m} values)")
+    if args.mapping == "symmetric" and S is None:
+        raise UsageError("--mapping symmetric needs --S (a symmetric matrix, scalar or vector)")
+    return robot, space, q, q_label, Kt, k_label, wrench, mappings, c, S
+
+
+def run(args: argparse.Namespace) -> int:
+    robot, space, q, q_label, Kt, k_label, wrench, mappings, c, S = _inputs(args)
+    try:
+        report = analyze(robot, q, Kt, wrench, wrench_frame=args.wrench_frame, frame=args.frame,
+                         space=space, mappings=mappings, c=c, S=S,
+                         max_condition=args.max_condition,
+                         singular="pinv" if args.pinv else "raise")
+    except SingularConfigurationError as exc:
+        raise AnalysisError(f"{robot.name} at q = {format_vector(q, '.4g')} ({q_label}): {exc} "
+                            "(or use --pinv)") from None
+    report["q_source"] = q_label
+    report["joint_stiffness_source"] = k_label
+    if args.format == "json":
+        text = json.dumps(to_jsonable(report), indent=2, allow_nan=False) + "\n"
+    else:
+        buf = io.StringIO()
+        with redirect_stdout(buf):
+            print_table(report, robot, degrees=args.degrees)
+        text = buf.getvalue()
+    if args.output:
+        atomic_write(args.output, lambda p: p.write_text(text, encoding="utf-8"))
+    sys.stdout.write(text)
+    return 0
+
+
+def print_table(r: dict, robot, degrees: bool = False) -> None:
+    ang = angular_coordinates(robot)
+    a = np.where(ang, np.rad2deg(r["angles"]) if degrees else r["angles"], r["angles"])
+    unit = "deg" if degrees else "rad"
+    se3 = r["space"] == "se3"
+    print(f"robot        {r['robot']}, tip {r['tip']} (nq = {r['nq']}, nv = {r['nv']})")
+    print(f"q            {format_vector(a, '.6g')} {unit} ({r['q_source']})")
+    Kt = r["joint_stiffness"]
+    diag = np.allclose(Kt, np.diag(np.diag(Kt)))
+    label = ("nominal: round demo values, not identified" if r["joint_stiffness_source"] ==
+             "nominal" else "given")
+    print(f"K_theta      {'diag ' + format_vector(np.diag(Kt), '.4g') if diag else '(matrix)'}"
+          f" N·m/rad ({label})")
+    if not diag:
+        print(format_matrix(Kt, indent="             "))
+    wl = "N, N·m" if se3 else "N"
+    print(f"wrench       {format_vector(r['wrench_given'], '.6g')} {wl} in {r['wrench_frame']}")
+    if se3 and r["wrench_frame"] != r["frame"]:
+        print(f"             = {format_vector(r['wrench'], '.6g')} in {r['frame']}")
+    print(f"frame        {r['frame']}, space {r['space']}, order linear-angular ([v; ω], [f; m])")
+    print(f"tip position {format_vector(r['tip_position'], '.6g')} m")
+    units = ("blocks [[N/m, N/rad], [N·m/m, N·m/rad]]" if se3 else "N/m")
+    for name, res in r["results"].items():
+        print()
+        print(f"== {TITLES[name]} ==")
+        if res["pseudo_inverse"]:
+            print("(singular configuration: pseudo-inverses used)")
+        if not res["finite"]:
+            print(res["note"])
+            print("compliance C (m/N):")
+            print(format_matrix(res["compliance"]))
+        else:
+            print(f"K_C ({units}):")
+            print(format_matrix(res["K"]))
+            print("symmetric part ½(K_C + K_Cᵀ):")
+            print(format_matrix(res["symmetric"]))
+            print("skew part ½(K_C - K_Cᵀ):")
+            print(format_matrix(res["skew"]))
+            if res["skew_residual"] is not None:
+                eq = "(44)/(45)" if r["frame"] == "body" else "(47)"
+                print(f"skew residual vs the SE(3) identity {eq}: "
+                      f"{res['skew_residual']:.3g} (relative Frobenius; "
+                      f"{res['skew_residual_abs']:.3g} absolute)"
+                      + ("" if name == "cct" else " [the identity is a CCT property]"))
+            elif se3:
+                print("skew residual: no SE(3) identity in the world_aligned frame")
+            print("principal translational stiffnesses (N/m): "
+                  + format_vector(res["principal_stiffnesses"], ".6g"))
+        dm = res["deflection_mm"]
+        line = (f"deflection   δp = {format_vector(dm, '.4g')} mm "
+                f"(|δp| = {res['deflection_norm_mm']:.4g} mm)")
+        if se3:
+            line += (f", δθ = {format_vector(res['rotation_mrad'], '.4g')} mrad "
+                     f"(|δθ| = {res['rotation_norm_mrad']:.4g} mrad)")
+        print(line)
+        print(f"condition number of J: {res['condition_number']:.4g}")
+    for name, why in r["skipped"].items():
+        print()
+        print(f"== {name}: skipped, {why} ==")

@@ -1,0 +1,236 @@
+"""``stiffness-pin map ROBOT``: a workspace stiffness map (CSV, optional .npz, a summary).
+
+The computation is :func:`stiffness_pin.workspace.stiffness_map`; this module parses the options,
+writes the files atomically and prints the summary.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..cli import (
+    JSON_ORDER,
+    Progress,
+    UsageError,
+    add_format_argument,
+    add_robot_arguments,
+    angular_coordinates,
+    atomic_write,
+    format_vector,
+    parse_configuration,
+    parse_floats,
+    parse_joint_stiffness,
+    robot_from_args,
+    to_jsonable,
+)
+from ..errors import InvalidInputError
+from ..kinematics import SPACE_DIM
+from ..mappings import MAX_CONDITION
+from ..workspace import (
+    GridAxis,
+    grid_angles,
+    parse_grid_axes,
+    sample_angles,
+    stiffness_map,
+)
+
+FRAMES = ("body", "spatial", "world_aligned")
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "map", help="workspace stiffness map: CCT stiffness under a load over many configurations",
+        description="Evaluate the CCT stiffness (32) of ROBOT under a tip load at N "
+        "configurations drawn uniformly inside the joint limits (seeded), or on a grid over "
+        "chosen joints (the others at --q). For each: tip position, condition number of J, "
+        "tip deflection (mm, mrad), smallest translational stiffness and its direction, "
+        "largest translational stiffness. Writes a CSV (and .npz with --npz) atomically and "
+        "prints a summary. Singular configurations are counted and reported, never fatal.",
+        epilog="Example: stiffness-pin map panda -n 100000 --wrench 0,0,-50,0,0,0 --workers 2 "
+        "-o panda_map.csv")
+    add_robot_arguments(p)
+    p.add_argument("-n", "--samples", type=int, default=None, metavar="N",
+                   help="number of uniform random configurations (default 1000)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the samples (default 0)")
+    p.add_argument("--grid", action="append", default=[], metavar="JOINT=LO:HI:COUNT",
+                   help="grid over a joint (repeat for more joints; the first is the slowest); "
+                   "the other joints stay at --q")
+    p.add_argument("--q", default="q0", metavar="Q",
+                   help="the fixed joints of a grid: 'q0' (default), 'random[:SEED]' or nv "
+                   "comma-separated joint coordinates")
+    p.add_argument("--degrees", action="store_true",
+                   help="--grid bounds and --q in degrees (the CSV stays in rad)")
+    p.add_argument("--joint-stiffness", metavar="K",
+                   help="K_θ: scalar, nv values, or a .npy/.csv/.json matrix file; default: the "
+                   "robot's nominal stiffness")
+    p.add_argument("--wrench", metavar="F",
+                   help="the load fx,fy,fz,mx,my,mz (N, N·m) on se3, or fx,fy,fz / fx,fy on "
+                   "translation / planar; default: no load")
+    p.add_argument("--wrench-frame", choices=FRAMES, default="world_aligned",
+                   help="frame of --wrench (default world_aligned: a fixed load in world axes, "
+                   "re-expressed in --frame at each configuration)")
+    p.add_argument("--mapping", choices=("cct", "ct"), default="cct",
+                   help="cct (default, (32)) or ct (no geometric stiffness) for comparison")
+    p.add_argument("--frame", choices=FRAMES, default="body",
+                   help="frame of J and K_C (default body); directions are in its axes")
+    p.add_argument("--space", choices=tuple(SPACE_DIM), default=None,
+                   help="task space (default: the robot's default)")
+    p.add_argument("--max-condition", type=float, default=MAX_CONDITION, metavar="X",
+                   help=f"condition number above which a sample is singular "
+                   f"(default {MAX_CONDITION:g})")
+    p.add_argument("-o", "--output", metavar="FILE.csv", default=None,
+                   help="CSV file to write (default: ROBOT_map.csv in the current folder); "
+                   "'-' for none")
+    p.add_argument("--npz", metavar="FILE.npz", help="also write all arrays (including K_C) "
+                   "to this NumPy archive")
+    p.add_argument("--workers", type=int, default=1, metavar="N",
+                   help="worker processes (default 1); results are identical for any N")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    add_format_argument(p)
+    p.set_defaults(func=run)
+
+
+def _check_target(path: str, option: str) -> Path:
+    target = Path(path)
+    if target.is_dir():
+        raise UsageError(f"{option}: {path} is a directory, expected a file name")
+    folder = target.parent if str(target.parent) else Path(".")
+    if not folder.is_dir():
+        raise UsageError(f"{option}: cannot write {path}: folder {folder} does not exist")
+    return target
+
+
+def _angles(args: argparse.Namespace, robot) -> tuple[np.ndarray, dict]:
+    if args.grid:
+        if args.samples is not None:
+            raise UsageError("give either -n/--samples or --grid, not both")
+        try:
+            axes = parse_grid_axes(args.grid)
+        except InvalidInputError as exc:
+            raise UsageError(f"--grid: {exc}") from None
+        if args.degrees:
+            ang = dict(zip(robot.joint_names, angular_coordinates(robot), strict=True))
+            axes = [GridAxis(a.joint, *(np.deg2rad([a.lower, a.upper]) if ang.get(a.joint)
+                                        else (a.lower, a.upper)), a.count) for a in axes]
+        _, base, label = parse_configuration(robot, args.q, args.degrees)
+        total = int(np.prod([a.count for a in axes])) if axes else 0
+        if total > 10_000_000:
+            raise UsageError(f"--grid: {total} configurations is too many (limit 10 000 000)")
+        try:
+            angles = grid_angles(robot, axes, base)
+        except InvalidInputError as exc:
+            raise UsageError(f"--grid: {exc}") from None
+        return angles, {"kind": "grid", "axes": [a.__dict__ for a in axes], "base": base,
+                        "base_source": label}
+    n = 1000 if args.samples is None else args.samples
+    if n < 1:
+        raise UsageError(f"-n/--samples must be a positive integer, got {n}")
+    if args.seed < 0:
+        raise UsageError(f"--seed must be non-negative, got {args.seed}")
+    return sample_angles(robot, n, args.seed), {"kind": "uniform", "samples": n,
+                                                 "seed": args.seed}
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.workers < 1:
+        raise UsageError(f"--workers must be a positive integer, got {args.workers}")
+    if not args.max_condition > 1:
+        raise UsageError(f"--max-condition must be > 1, got {args.max_condition:g}")
+    robot = robot_from_args(args)
+    space = args.space or robot.default_space
+    m = SPACE_DIM[space]
+    if robot.nv < m:
+        raise UsageError(f"{robot.name} has {robot.nv} joints for the {m} coordinates of space "
+                         f"{space!r}: no finite stiffness to map; use --space translation")
+    if space != "se3" and args.wrench_frame != "world_aligned":
+        raise UsageError(f"--wrench-frame {args.wrench_frame}: on space {space!r} the load is a "
+                         "force in world axes (world_aligned)")
+    csv_path = None if args.output == "-" else _check_target(
+        args.output or f"{robot.name}_map.csv", "--output")
+    npz_path = _check_target(args.npz, "--npz") if args.npz else None
+    Kt, k_label = parse_joint_stiffness(robot, args.joint_stiffness)
+    wrench = None if args.wrench is None else parse_floats(args.wrench, "--wrench", m)
+    angles, sampling = _angles(args, robot)
+    progress = Progress(angles.shape[0], f"map {robot.name}", quiet=args.quiet, min_total=5000)
+    try:
+        wmap = stiffness_map(robot, angles, Kt, wrench, wrench_frame=args.wrench_frame,
+                             frame=args.frame, space=space, mapping=args.mapping,
+                             max_condition=args.max_condition, workers=args.workers,
+                             progress=progress.update, csv=csv_path is not None)
+    finally:
+        progress.close()
+    if csv_path is not None:
+        text = wmap.csv_text()
+        atomic_write(csv_path, lambda p: p.write_text(text, encoding="utf-8"))
+    if npz_path is not None:
+        def write_npz(p: Path) -> None:
+            with open(p, "wb") as fh:
+                np.savez(
+                    fh, angles=wmap.angles, q=wmap.q, tip_position=wmap.tip_position,
+                    wrench=wmap.wrench, K=wmap.K, deflection=wmap.deflection,
+                    condition_number=wmap.condition_number, singular=wmap.singular,
+                    k_min=wmap.k_min, k_min_direction=wmap.k_min_direction, k_max=wmap.k_max,
+                    k_theta=wmap.k_theta, joint_names=np.array(wmap.joint_names),
+                    meta=np.array(json.dumps(to_jsonable(_meta(wmap, robot, sampling)))))
+        atomic_write(npz_path, write_npz)
+    report = _meta(wmap, robot, sampling)
+    report.update(joint_stiffness_source=k_label, summary=wmap.summary(),
+                  csv=None if csv_path is None else str(csv_path),
+                  npz=None if npz_path is None else str(npz_path))
+    if args.format == "json":
+        sys.stdout.write(json.dumps(to_jsonable(report), indent=2, allow_nan=False) + "\n")
+    else:
+        _print_summary(report, wmap)
+    return 0
+
+
+def _meta(wmap, robot, sampling: dict) -> dict:
+    return {"command": "map", "robot": robot.name, "source": robot.source, "tip": robot.tip,
+            "joint_names": wmap.joint_names, "locked": robot.locked, "frame": wmap.frame,
+            "space": wmap.space, "mapping": wmap.mapping, "order": JSON_ORDER,
+            "wrench_given": wmap.wrench_given, "wrench_frame": wmap.wrench_frame,
+            "joint_stiffness": wmap.k_theta, "max_condition": wmap.max_condition,
+            "sampling": sampling,
+            "units": {"angles": "rad (revolute), m (prismatic)", "tip_position": "m",
+                      "deflection_mm": "mm", "rotation_mrad": "mrad", "k_min": "N/m",
+                      "k_max": "N/m", "wrench": "N, N·m"}}
+
+
+def _print_summary(r: dict, wmap) -> None:
+    s = r["summary"]
+    how = (f"{s['samples']} uniform samples (seed {r['sampling']['seed']})"
+           if r["sampling"]["kind"] == "uniform" else f"grid of {s['samples']} configurations")
+    print(f"map          {r['robot']}, tip {r['tip']}: {how}")
+    print(f"load         {format_vector(r['wrench_given'], '.6g')} in {r['wrench_frame']}; "
+          f"mapping {r['mapping']}, frame {r['frame']}, space {r['space']}")
+    print(f"singular     {s['singular']} of {s['samples']} (J ill-conditioned: "
+          f"{s['singular_jacobian']}; K_θ - K_g or K_C: "
+          f"{s['singular'] - s['singular_jacobian']})"
+          + (f"; not positive definite: {s['not_positive_definite']}"
+             if s["not_positive_definite"] else ""))
+    rows = [("k_min (N/m)", "k_min"), ("k_max (N/m)", "k_max"),
+            ("deflection (mm)", "deflection_mm"), ("rotation (mrad)", "rotation_mrad"),
+            ("condition number", "condition_number")]
+    print()
+    print(f"  {'':<18} {'min':>12} {'median':>12} {'max':>12}")
+    for label, key in rows:
+        st = s.get(key)
+        if st:
+            print(f"  {label:<18} {st['min']:>12.5g} {st['median']:>12.5g} {st['max']:>12.5g}")
+    for label, key in (("softest", "worst_k_min"), ("largest deflection", "worst_deflection")):
+        w = s.get(key)
+        if w:
+            print()
+            print(f"{label}: sample {w['sample']}, k_min = {w['k_min']:.5g} N/m along "
+                  f"{format_vector(w['k_min_direction'], '.3f')} ({r['frame']} axes), "
+                  f"deflection {w['deflection_mm']:.4g} mm, cond {w['condition_number']:.4g}")
+            print(f"  angles {format_vector(w['angles'], '.4f')} rad, "
+                  f"tip {format_vector(w['tip_position'], '.4f')} m")
+    if r["csv"] or r["npz"]:
+        print()
+        print("wrote " + ", ".join(x for x in (r["csv"], r["npz"]) if x))
