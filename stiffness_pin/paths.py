@@ -191,15 +191,18 @@ def solve_ik_path(robot: Robot, targets, q_start, *, space: str = "planar", tol:
     ``targets`` is (P, m) tip positions for ``space`` "planar" (world x, y) or "translation"
     (world x, y, z), or a sequence of ``pin.SE3`` tip placements for "se3". Each point starts
     from a secant extrapolation of the two previous solutions (the first from ``q_start``) and
-    iterates Newton (square ``J``) or damped least squares (``damping`` λ, redundant arms) on
-    the world_aligned (positions) or body (poses, error ``log6(M⁻¹ M*)``) Jacobian until the
-    error (m, or the norm of ``log6``) is below ``tol``.
+    iterates Newton (square ``J``) on the world_aligned (positions) or body (poses, error
+    ``log6(M⁻¹ M*)``) Jacobian until the error (m, or the norm of ``log6``) is below ``tol``.
+    A redundant arm (n > m) takes the solution nearest ``q_start``: damped least squares
+    (``damping`` λ) plus a full step towards ``q_start`` in the null space of ``J``, until that
+    step is below ``tol`` too; this makes ``q`` a function of the target, so a closed path
+    of targets gives a closed joint path (plain resolved rates would drift in the null space).
     """
-    return _ik_kinematics(robot, targets, q_start, space, None, tol, max_iter, damping)[0]
+    return _ik_kinematics(robot, targets, q_start, space, None, tol, max_iter, damping, None)[0]
 
 
 def _ik_kinematics(robot: Robot, targets, q_start, space: str, frame: str | None, tol: float,
-                   max_iter: int, damping: float):
+                   max_iter: int, damping: float, progress: Callable[[int], None] | None):
     """The IK loop of :func:`solve_ik_path`; with ``frame``, also ``J``, ``dJ`` at each point.
 
     The kinematic Hessian is requested from the second iteration of each point on: the
@@ -220,8 +223,15 @@ def _ik_kinematics(robot: Robot, targets, q_start, space: str, frame: str | None
     J = np.empty((P, m, n)) if keep else None
     dJ = np.empty((P, m, n, n)) if keep else None
     vector_joints = robot.nq == n  # revolute/prismatic only: integrate is addition
+    # redundant arms: the solution nearest q_start (a function of the target, so the joint
+    # path closes), by a full step in the null space of J at each iteration
+    redundant = n > m
+    q_ref = q.copy()
+    every = max(1, P // 100)
     for i in range(P):
         target = targets[i]
+        if progress is not None and i % every == 0:
+            progress(i)
         if i >= 2:
             if vector_joints:
                 q = 2.0 * qs[i - 1] - qs[i - 2]
@@ -233,9 +243,17 @@ def _ik_kinematics(robot: Robot, targets, q_start, space: str, frame: str | None
                 err = pin.log6(data.oMf[fid].actInv(target)).vector
             else:
                 err = target - data.oMf[fid].translation[rows]
-            if err @ err <= tol2:
+            if redundant:
+                Jt = J6[rows]
+                pull = pin.difference(model, q, q_ref)
+                null = pull - _dls_step(Jt, Jt @ pull, damping)
+                if err @ err <= tol2 and null @ null <= tol2:
+                    break
+                dq = _dls_step(Jt, err, damping) + null
+            elif err @ err <= tol2:
                 break
-            dq = _dls_step(J6[rows], err, damping)
+            else:
+                dq = _dls_step(J6[rows], err, damping)
             q = q + dq if vector_joints else pin.integrate(model, q, dq)
         else:
             raise StiffnessPinError(
@@ -248,24 +266,29 @@ def _ik_kinematics(robot: Robot, targets, q_start, space: str, frame: str | None
                 J6, dJ6 = compute_kinematics(robot, q, frame, True)
             J[i] = J6[rows]
             dJ[i] = dJ6[rows]
+    if progress is not None:
+        progress(P)
     return qs, J, dJ
 
 
 def robot_path(robot: Robot, alpha, targets, q_start, *, space: str = "planar",
                frame: str = "body", name: str | None = None, tol: float = 1e-12,
-               max_iter: int = 50, damping: float = 1e-9) -> ClosedPath:
+               max_iter: int = 50, damping: float = 1e-9,
+               progress: Callable[[int], None] | None = None) -> ClosedPath:
     """Solve the inverse kinematics along ``targets`` and collect ``J``, ``dJ`` at each point.
 
     ``J`` and ``dJ`` come from Pinocchio's frame Jacobian and kinematic Hessian
     (:func:`stiffness_pin.kinematics.compute_kinematics`) in the task frame of ``space``
     (``frame`` on se3, world_aligned otherwise). On planar/translation ``dx`` is the increment of
-    the target positions (68a); on se3 it is ``J dξ`` (79a).
+    the target positions (68a); on se3 it is ``J dξ`` (79a). ``progress(i)`` is called with
+    the number of points solved (about every 1 %).
     """
     alpha = as_float_array("alpha", alpha)
     if alpha.ndim != 1 or alpha.shape[0] != len(targets) or alpha.shape[0] < 3:
         raise InvalidInputError("alpha must be a vector with one value per target (>= 3)")
     tf = task_frame(frame, space)
-    qs, J, dJ = _ik_kinematics(robot, targets, q_start, space, tf, tol, max_iter, damping)
+    qs, J, dJ = _ik_kinematics(robot, targets, q_start, space, tf, tol, max_iter, damping,
+                               progress)
     model = robot.model
     P, n = len(qs), robot.nv
     if robot.nq == n:
@@ -297,7 +320,8 @@ def circle_points(center, radius: float, alpha: np.ndarray, axes: tuple[int, int
 
 def circle_path(robot: Robot, radius: float = 0.05, steps: int = 720, *,
                 plane: Plane = "xy", space: str | None = None, q0=None,
-                frame: str = "body") -> ClosedPath:
+                frame: str = "body",
+                progress: Callable[[int], None] | None = None) -> ClosedPath:
     """A circle of ``radius`` centred on the tip position at ``q0`` (default ``robot.q0``).
 
     On "planar" the circle lies in the world x–y plane; otherwise in ``plane`` ("xy", "yz",
@@ -322,7 +346,7 @@ def circle_path(robot: Robot, radius: float = 0.05, steps: int = 720, *,
     else:
         targets = pts[:, SPACE_ROWS[space]]
     return robot_path(robot, alpha, targets, q0, space=space, frame=frame,
-                      name=f"{robot.name} circle r={radius:g} m ({plane})")
+                      name=f"{robot.name} circle r={radius:g} m ({plane})", progress=progress)
 
 
 # -- the batched mapping and the integration ------------------------------------------------------

@@ -10,6 +10,7 @@ Stewart–Gough platform (Sec. VI-B, Figs. 7–8): see :mod:`stiffness_pin.stewa
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -86,13 +87,15 @@ def two_link_robot() -> Robot:
     return load_robot("two-link")
 
 
-def two_link_path(steps: int = PAPER_STEPS, robot: Robot | None = None) -> ClosedPath:
+def two_link_path(steps: int = PAPER_STEPS, robot: Robot | None = None,
+                  progress: Callable[[int], None] | None = None) -> ClosedPath:
     """The circle (60) solved by inverse kinematics on the two-link URDF (Pinocchio J, dJ)."""
     robot = two_link_robot() if robot is None else robot
     alpha = circle_alpha(steps)
     targets = circle_points(TWO_LINK_CENTER, TWO_LINK_RADIUS, alpha)
     q_start = robot.configuration_from_angles(TWO_LINK_XI0)
-    return robot_path(robot, alpha, targets, q_start, space="planar", name="two-link (60)")
+    return robot_path(robot, alpha, targets, q_start, space="planar", name="two-link (60)",
+                      progress=progress)
 
 
 def two_link_loop(k="K1", mapping: str = "cct", c=None, steps: int = PAPER_STEPS, *,

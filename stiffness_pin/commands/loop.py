@@ -1,0 +1,339 @@
+"""``stiffness-pin loop two-link|stewart|ROBOT``: force and work around a closed path (Sec. VI).
+
+Joint-based strategy (SPEC §3): τ integrated in joint space (68c), the Cartesian force with K_C
+(68a)/(79a), the work on both sides (68b), (68d)/(79b) with the force before each step. Targets:
+
+- ``two-link``: Sec. VI-A / Fig. 5 (circle (60), τ0 = [10, 20] N·m, K1–K4, c1–c3);
+- ``stewart``: Sec. VI-B / Fig. 7 (motion (70) ``--motion t3`` or (71) ``--motion se3``);
+- any other robot (catalog name or URDF): a circle of ``--radius`` around the tip position at
+  q0, in the x–y plane on the planar space, else in ``--plane`` with the orientation held (se3)
+  or free (translation).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..cli import (
+    JSON_ORDER,
+    Progress,
+    UsageError,
+    add_format_argument,
+    atomic_write,
+    parse_floats,
+    parse_lock,
+    print_json,
+)
+from ..errors import InvalidInputError
+from ..paths import LoopResult, circle_path, integrate_closed_path
+from ..validation import as_stiffness_matrix
+
+COMPONENTS = ("fx", "fy", "fz", "mx", "my", "mz")
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "loop", help="force and work around a closed path (Sec. VI, Figs. 5 and 7)",
+        description="Integrate the force and the work along a closed path with the joint-based "
+        "strategy of Sec. VI: joint torques by (68c), the Cartesian force by (68a)/(79a) with "
+        "K_C from the chosen mapping and F = J^-T tau, the work on both sides by (68b)/(79b) and "
+        "(68d). TARGET is 'two-link' (Sec. VI-A, Fig. 5), 'stewart' (Sec. VI-B, Fig. 7) or a "
+        "robot (catalog name or URDF path), which runs a circle of --radius around the tip "
+        "position at q0. Reports the closure figures: force_closure = |F_end - F_0|, the net "
+        "Cartesian and joint work. Order linear-angular, SI units.",
+        epilog="Examples: stiffness-pin loop two-link --k K4 --mapping cct;  "
+        "stiffness-pin loop two-link --all --plot fig5.png;  "
+        "stiffness-pin loop stewart --motion se3 --k K2;  stiffness-pin loop ur5 --radius 0.05")
+    p.add_argument("target", metavar="TARGET",
+                   help="two-link, stewart, or a robot (catalog name or URDF path)")
+    p.add_argument("--k", metavar="K",
+                   help="joint stiffness: K1..K4 (two-link, stewart), or a scalar, n values "
+                   "(diagonal) or n*n values (row-major) in N·m/rad or N/m. Default: K1 for "
+                   "the studies, the nominal stiffness for a robot")
+    p.add_argument("--mapping", choices=("ct", "cct", "ect"), default="cct",
+                   help="stiffness mapping (default cct)")
+    p.add_argument("--c", metavar="C",
+                   help="ECT parameter: c1..c3 (studies) or m comma-separated values")
+    p.add_argument("--all", action="store_true",
+                   help="run every (K, mapping) combination of Fig. 5 (two-link, stewart)")
+    p.add_argument("--steps", type=int, default=7200, help="steps around the loop (7200)")
+    p.add_argument("--motion", choices=("t3", "se3"),
+                   help="stewart: translation (70) or spatial motion (71) (default se3)")
+    p.add_argument("--radius", type=float, help="robot: circle radius in m (default 0.05)")
+    p.add_argument("--plane", choices=("xy", "yz", "zx"),
+                   help="robot: plane of the circle, world axes (default xy)")
+    p.add_argument("--space", choices=("planar", "translation", "se3"),
+                   help="robot: task space (default: the robot's; se3 holds the orientation)")
+    p.add_argument("--tip", help="robot: tip frame (link)")
+    p.add_argument("--lock", action="append", default=[], metavar="JOINT[=VALUE]",
+                   help="robot: lock joints (comma-separated or repeated)")
+    load = p.add_mutually_exclusive_group()
+    load.add_argument("--tau0", metavar="TAU",
+                      help="joint torques at the start (n values; two-link default 10,20; "
+                      "stewart default 10 N per leg)")
+    load.add_argument("--wrench", metavar="F",
+                      help="robot: tip wrench at the start, in the task frame (m values; "
+                      "tau0 = J^T F); default zero")
+    p.add_argument("--component", choices=COMPONENTS,
+                   help="force component for --plot and the CSV highlight (default fx, or mz "
+                   "on the SE(3) motion)")
+    add_format_argument(p)
+    p.add_argument("--csv", metavar="FILE", help="write the time series to FILE (CSV)")
+    p.add_argument("--plot", metavar="FILE.png",
+                   help="draw the force component and the work against alpha (needs matplotlib)")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.set_defaults(func=run)
+
+
+# -- parsing -----------------------------------------------------------------------------------
+
+def _stiffness(text: str | None, n: int, named: dict | None, default):
+    if text is None:
+        if default is None:
+            raise UsageError("--k is required: this robot has no nominal joint stiffness")
+        return default
+    key = text.strip()
+    if named is not None and key.upper() in named:
+        return key.upper()
+    values = parse_floats(text, "--k")
+    arr = values.reshape(n, n) if values.size == n * n and n > 1 else values
+    arr = float(arr[0]) if arr.size == 1 else arr
+    try:
+        return as_stiffness_matrix("--k", arr, n)
+    except InvalidInputError as exc:
+        names = f"{', '.join(named)}, or " if named else ""
+        raise UsageError(f"--k: expected {names}a scalar, {n} or {n * n} values; {exc}") from None
+
+
+def _c_vector(args, m: int, named: dict | None):
+    if args.mapping != "ect":
+        if args.c is not None:
+            raise UsageError("--c is only used with --mapping ect")
+        return None
+    if args.c is None:
+        hint = f" ({', '.join(named)} or {m} values)" if named else f" ({m} values)"
+        raise UsageError(f"--c is required with --mapping ect{hint}")
+    if named is not None and args.c.strip().lower() in named:
+        return args.c.strip().lower()
+    return parse_floats(args.c, "--c", m)
+
+
+def _reject(args, allowed: set[str], target: str) -> None:
+    for opt in ("motion", "radius", "plane", "space", "tip", "wrench"):
+        if opt not in allowed and getattr(args, opt) not in (None, []):
+            raise UsageError(f"--{opt} does not apply to {target}")
+    if "lock" not in allowed and args.lock:
+        raise UsageError(f"--lock does not apply to {target}")
+
+
+# -- running -----------------------------------------------------------------------------------
+
+def _run_cases(args, progress: Progress) -> tuple[dict[str, LoopResult], dict]:
+    from .. import studies
+
+    target = args.target
+    if args.steps < 2:
+        raise UsageError(f"--steps must be at least 2, got {args.steps}")
+    if target == "two-link":
+        _reject(args, set(), target)
+        path = studies.two_link_path(args.steps, progress=progress.update)
+        tau0 = studies.TWO_LINK_TAU0 if args.tau0 is None else parse_floats(args.tau0, "--tau0", 2)
+        named_k, named_c = studies.TWO_LINK_K, studies.TWO_LINK_C
+        info = {"target": "two-link", "section": "VI-A, Fig. 5"}
+    elif target == "stewart":
+        from .. import stewart
+
+        _reject(args, {"motion"}, target)
+        motion = args.motion or "se3"
+        path = stewart.stewart_path(motion, args.steps)
+        tau0 = stewart.TAU0 if args.tau0 is None else parse_floats(args.tau0, "--tau0", 6)
+        named_k, named_c = stewart.STEWART_K, stewart.STEWART_C
+        info = {"target": "stewart", "section": "VI-B, Fig. 7", "motion": motion,
+                "leg_pairing": ["-".join(p) for p in stewart.LEG_PAIRING]}
+    else:
+        return _run_robot(args, progress)
+    m = path.J.shape[1]
+    if args.all:
+        if args.k is not None or args.c is not None:
+            raise UsageError("--all runs the Fig. 5 set: do not combine it with --k or --c")
+        cases = [(cs.label, named_k[cs.k], cs.k, cs.mapping,
+                  None if cs.c is None else named_c[cs.c]) for cs in studies.FIG5_CASES]
+    else:
+        k = _stiffness(args.k, path.J.shape[2], named_k, "K1")
+        kval, kname = (named_k[k], k) if isinstance(k, str) else (k, "given")
+        c = _c_vector(args, m, named_c)
+        cval = named_c[c] if isinstance(c, str) else c
+        label = f"{args.mapping.upper()} {kname}" + (f" {c}" if isinstance(c, str) else "")
+        cases = [(label, kval, kname, args.mapping, cval)]
+    results = {label: integrate_closed_path(path, kv, tau0, mp, cv, k_name=kn)
+               for label, kv, kn, mp, cv in cases}
+    return results, info
+
+
+def _run_robot(args, progress: Progress) -> tuple[dict[str, LoopResult], dict]:
+    from ..kinematics import SPACE_DIM, SPACE_ROWS, compute_kinematics, task_frame
+    from ..robot import load_robot
+
+    if args.motion is not None:
+        raise UsageError("--motion applies to stewart only")
+    if args.all:
+        raise UsageError("--all applies to two-link and stewart only")
+    robot = load_robot(args.target, tip=args.tip, lock=parse_lock(args.lock))
+    space = args.space or robot.default_space
+    plane = args.plane or "xy"
+    radius = 0.05 if args.radius is None else args.radius
+    if not (np.isfinite(radius) and radius > 0):
+        raise UsageError(f"--radius must be a positive length in m, got {radius!r}")
+    if space == "planar" and plane != "xy":
+        raise UsageError("--plane must be xy on the planar space")
+    n, m = robot.nv, SPACE_DIM[space]
+    if n < m:
+        raise UsageError(f"{robot.name} has {n} joints for the {m} coordinates of space "
+                         f"{space!r}: choose a smaller --space")
+    default_k = None if robot.nominal_stiffness is None else \
+        as_stiffness_matrix("nominal stiffness", robot.nominal_stiffness, n)
+    k = _stiffness(args.k, n, None, default_k)
+    c = _c_vector(args, m, None)
+    path = circle_path(robot, radius, args.steps, plane=plane, space=space,
+                       progress=progress.update)
+    if args.tau0 is not None:
+        tau0 = parse_floats(args.tau0, "--tau0", n)
+    else:
+        F0 = np.zeros(m) if args.wrench is None else parse_floats(args.wrench, "--wrench", m)
+        tf = task_frame("body", space)
+        J6, _ = compute_kinematics(robot, path.q[0], tf, False)
+        tau0 = J6[SPACE_ROWS[space]].T @ F0
+    label = f"{args.mapping.upper()} {'given' if args.k else 'nominal'}"
+    result = integrate_closed_path(path, k, tau0, args.mapping, c,
+                                   k_name="given" if args.k else "nominal")
+    info = {"target": robot.name, "radius": radius, "plane": plane}
+    if n > m:
+        info["note"] = REDUNDANT_NOTE.format(n=n, m=m)
+    return {label: result}, info
+
+
+REDUNDANT_NOTE = (
+    "redundant arm ({n} joints, {m} task coordinates): the joint path is the inverse-kinematics "
+    "solution nearest q0 and F = J^-T tau is a least-squares wrench, while the compliance form "
+    "of K_C describes the joint motion that the stiffness itself would choose; the CCT force "
+    "closure is then not a pure discretisation error (Sec. VI assumes n = m)")
+
+
+# -- output ------------------------------------------------------------------------------------
+
+def _component(args, result: LoopResult) -> tuple[int, str]:
+    m = result.force.shape[1]
+    name = args.component or ("mz" if result.name.startswith("stewart SE(3)") else "fx")
+    idx = COMPONENTS.index(name)
+    if idx >= m:
+        raise UsageError(f"--component {name} does not exist on a {m}-dimensional task space")
+    return idx, name
+
+
+UNITS = {"force": "N (planar, translation) or [N, N, N, N·m, N·m, N·m] (se3)",
+         "work": "J", "torque": "N·m (revolute) or N (prismatic, Stewart legs)",
+         "alpha": "rad"}
+
+
+def _summary(label: str, r: LoopResult) -> dict:
+    return {"case": label, **r.summary()}
+
+
+def _table(results: dict[str, LoopResult], info: dict) -> str:
+    first = next(iter(results.values()))
+    head = (f"{first.name}: {first.steps} steps, space {first.space}, frame {first.frame}, "
+            f"joint closure |ξ_N − ξ_0| = {first.joint_closure:.2e}")
+    if "note" in info:
+        head += "\nnote: " + info["note"]
+    if "leg_pairing" in info:
+        head += "\nleg pairing: " + ", ".join(info["leg_pairing"])
+    unit = "N" if first.force.shape[1] < 6 else "|F|"
+    lines = [head, f"{'case':<14}{'force_closure':>16}{'work_cartesian':>16}{'work_joint':>14}"
+                   f"{'torque_closure':>16}",
+             f"{'':<14}{unit:>16}{'J':>16}{'J':>14}{'':>16}"]
+    for label, r in results.items():
+        lines.append(f"{label:<14}{r.force_closure:>16.4e}{r.work_cartesian:>16.4e}"
+                     f"{r.work_joint:>14.4e}{r.torque_closure:>16.4e}")
+    return "\n".join(lines)
+
+
+def _write_csv(path: Path, results: dict[str, LoopResult]) -> None:
+    first = next(iter(results.values()))
+    m, n = first.force.shape[1], first.tau.shape[1]
+    cols = ["case", "step", "alpha_rad"] + [f"force_{COMPONENTS[i]}" for i in range(m)] + \
+        [f"tau_{j + 1}" for j in range(n)] + [f"xi_{j + 1}" for j in range(n)] + \
+        ["W_cartesian", "W_joint"]
+    with open(path, "w", encoding="utf-8", newline="") as fh:
+        fh.write(",".join(cols) + "\n")
+        for label, r in results.items():
+            block = np.column_stack([np.arange(r.steps + 1), r.alpha, r.force, r.tau, r.xi,
+                                     r.W_cartesian, r.W_joint])
+            for row in block:
+                fh.write(label + "," + str(int(row[0])) + "," +
+                         ",".join(f"{v:.12g}" for v in row[1:]) + "\n")
+
+
+def _plot(path: Path, results: dict[str, LoopResult], args) -> None:
+    try:
+        import matplotlib
+    except ImportError:
+        raise UsageError("--plot needs matplotlib: pip install 'stiffness-pin[plot]' "
+                         "(or pip install matplotlib)") from None
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    first = next(iter(results.values()))
+    idx, comp = _component(args, first)
+    unit = "N·m" if comp.startswith("m") else "N"
+    fig, (ax_f, ax_w) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for label, r in results.items():
+        deg = np.rad2deg(r.alpha)
+        ax_f.plot(deg, r.force[:, idx], label=label)
+        ax_w.plot(deg, r.W_cartesian, label=label)
+    seen = set()
+    for r in results.values():  # joint-space work: one dashed line per distinct K
+        if r.k in seen:
+            continue
+        seen.add(r.k)
+        ax_w.plot(np.rad2deg(r.alpha), r.W_joint, "--", lw=1.4, label=f"joint work {r.k}")
+    ax_f.set(xlabel="α (deg)", ylabel=f"{comp} ({unit})", title=f"(a) force, {first.name}")
+    ax_w.set(xlabel="α (deg)", ylabel="W (J)", title="(b) work (dashed: joint space)")
+    for ax in (ax_f, ax_w):
+        ax.grid(alpha=0.3)
+        ax.set_xlim(0, 360)
+    ax_w.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, format="png", dpi=90)
+    plt.close(fig)
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.plot is not None and Path(args.plot).suffix.lower() != ".png":
+        raise UsageError(f"--plot: expected a .png file name, got {args.plot!r}")
+    progress = Progress(args.steps + 1, "loop: inverse kinematics", args.quiet, min_total=5000)
+    try:
+        results, info = _run_cases(args, progress)
+    finally:
+        progress.close()
+    first = next(iter(results.values()))
+    _component(args, first)  # validate --component before writing anything
+    if args.csv:
+        atomic_write(args.csv, lambda tmp: _write_csv(tmp, results))
+    if args.plot:
+        atomic_write(args.plot, lambda tmp: _plot(tmp, results, args))
+    if args.format == "json":
+        body = {**info, "order": JSON_ORDER, "units": UNITS}
+        if len(results) == 1 and not args.all:
+            label, r = next(iter(results.items()))
+            body.update(_summary(label, r))
+        else:
+            body.update({"steps": first.steps, "cases": [_summary(lb, r)
+                                                         for lb, r in results.items()]})
+        print_json(body)
+    else:
+        sys.stdout.write(_table(results, info) + "\n")
+    return 0
