@@ -9,6 +9,8 @@ sum of the absolute values of the terms that enter it (a few roundings of ε ≈
 
 from __future__ import annotations
 
+import contextlib
+import io
 import re
 from pathlib import Path
 
@@ -290,6 +292,13 @@ def test_readme_table_is_current():
     assert m, "README has no prompt section"
     table = P.format_comparison_table(P.comparison_table())
     assert table in m.group(1)
+    # the example prints what the README shows
+    code = re.findall(r"```python\n(.*?)```", m.group(1), re.S)[0]
+    shown = re.findall(r"```text\n(.*?)```", m.group(1), re.S)[0]
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(code, "README-prompt", "exec"), {})
+    assert out.getvalue().split() == shown.split()
 
 
 # -- degenerate and invalid inputs ---------------------------------------------------------
