@@ -204,12 +204,17 @@ def chol_dK(theta: np.ndarray, d: int) -> np.ndarray:
     return G + G.transpose(0, 2, 1)
 
 
+#: smallest eigenvalue of an identified K_pd relative to its largest (boundary optima, (92))
+EIGENVALUE_FLOOR = 1e-10
+
+
 def nearest_positive_definite(K: np.ndarray, floor: float = 1e-8) -> np.ndarray:
     """Symmetric ``K`` with eigenvalues clipped at ``floor · max(|λ|)`` (Frobenius projection)."""
     S = 0.5 * (K + K.T)
     w, V = np.linalg.eigh(S)
     lo = floor * max(float(np.abs(w).max()), np.finfo(float).tiny)
-    return (V * np.maximum(w, lo)) @ V.T
+    P = (V * np.maximum(w, lo)) @ V.T
+    return 0.5 * (P + P.T)
 
 
 def fit_spd_with_skew(loads, displacements, K_skew) -> CartesianIdentification:
@@ -240,10 +245,16 @@ def fit_spd_with_skew(loads, displacements, K_skew) -> CartesianIdentification:
         dK = chol_dK(theta, d)               # (p, d, d)
         return -(dK @ B).reshape(theta.size, -1).T
 
-    sol = least_squares(residual, theta0, jac=jac, method="trf", xtol=1e-15, ftol=1e-15,
-                        gtol=1e-15, max_nfev=2000)
+    with np.errstate(over="ignore", invalid="ignore"):   # rejected trial steps may overflow
+        sol = least_squares(residual, theta0, jac=jac, method="trf", xtol=1e-15, ftol=1e-15,
+                            gtol=1e-15, max_nfev=500)
     L = _chol_factor(sol.x, d)
     K_pd = L @ L.T
+    K_pd = 0.5 * (K_pd + K_pd.T)             # exactly symmetric, so skew(K) is K_skew alone
+    if np.linalg.eigvalsh(K_pd)[0] < EIGENVALUE_FLOOR * np.linalg.eigvalsh(K_pd)[-1]:
+        # the infimum of (92) over the open SPD cone lies on its boundary (a singular K_pd):
+        # L_ii → 0 and L Lᵀ loses definiteness to round-off; keep it SPD at a relative floor
+        K_pd = nearest_positive_definite(K_pd, EIGENVALUE_FLOOR)
     R = A - K_pd @ B
     # standard errors of the entries of K_pd from the linear symmetric model vec(A) = X s
     E = _sym_basis(d)

@@ -1,0 +1,547 @@
+"""Stiffness identification (Sec. VII-C (87)–(94), and joint stiffness from tip deflections).
+
+Tolerances: round-off checks use 1e-12–1e-14 relative to the matrix norm (a few dozen flops per
+entry); statistical checks are stated in standard errors (se) of the estimate, at 4–5 se so that
+a correct estimator fails with probability < 1e-4 per entry (normal tails), with fixed seeds.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from conftest import robot, well_conditioned_configuration
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import stiffness_pin as sp
+from stiffness_pin import identification as idf
+from stiffness_pin.errors import InvalidInputError, StiffnessPinError
+from stiffness_pin.identification import DataError, DeflectionSamples
+
+DATA = Path(__file__).parent / "data"
+K_STAR = idf.TABLE_IV_K
+M0 = idf.TABLE_IV_M0
+K_STAR_PD = 0.5 * (K_STAR + K_STAR.T)
+
+
+def _cost(res, dm, dw, m0):
+    A = dm.T - idf.rotational_skew(m0) @ dw.T
+    return float(np.sum((A - res.K_pd @ dw.T) ** 2))
+
+
+# ---------------------------------------------------------------------------------------------
+# A. Table IV, the skew structure, SPD by construction
+# ---------------------------------------------------------------------------------------------
+
+def test_table_iv_skew_part_is_half_cross_m0():
+    # Every entry of K_C* and m0 is printed to 4 decimals (rounding error ≤ 5e-5 each), so
+    # skew(K_C*)_ij = (K_ij − K_ji)/2 is known to ±5e-5 and ½[m0]_ij to ±2.5e-5: agreement to
+    # 7.5e-5 is "equal to the printed digits".
+    diff = idf.TABLE_IV_K - idf.TABLE_IV_K.T
+    err = np.abs(0.5 * diff - idf.rotational_skew(M0)).max()
+    assert err <= 7.5e-5
+    # in fact the printed digits agree exactly: K_ij − K_ji = [m0]_ij to the last digit
+    np.testing.assert_allclose(diff, sp.cross_matrix(M0), atol=1e-12)
+    # and the symmetric part is positive definite (eigenvalues 11.889, 15.109, 32.688)
+    np.testing.assert_allclose(np.linalg.eigvalsh(K_STAR_PD), [11.8886, 15.1090, 32.6882],
+                               atol=1e-4)
+
+
+def test_rotational_skew_is_the_angular_block_of_the_body_identity():
+    m0 = np.array([0.3, -1.2, 2.0])
+    S = idf.rotational_skew(m0)
+    np.testing.assert_array_equal(S, 0.5 * sp.cross_matrix(m0))
+    np.testing.assert_array_equal(S, sp.skew_identity(np.r_[0, 0, 0, m0], "body")[3:, 3:])
+
+
+def test_noise_free_recovery_of_table_iv():
+    rng = np.random.default_rng(1)
+    dm = 2.0 * rng.standard_normal((40, 3))
+    dm_meas, dw, _ = idf.simulate_rotational_samples(K_STAR, idf.TABLE_IV_R0, dm, rng=rng)
+    res = idf.identify_rotational_stiffness(dm_meas, dw, M0)
+    # exact data: everything is the true K to round-off (κ(B) ≈ 3, |K| ≈ 40)
+    np.testing.assert_allclose(res.K, K_STAR, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(res.K_unconstrained, K_STAR, rtol=0, atol=1e-11)
+    assert res.start_positive_definite and res.success
+    assert res.residual_rms < 1e-12
+
+
+@pytest.mark.parametrize("sigma", [0.005, 0.02, 0.1])
+def test_recovery_within_standard_errors_torque_noise(sigma):
+    # torque noise only: the linear model vec(A) = X s is exact, so the reported standard errors
+    # are the true ones; every entry of K_pd must be within 4.5 se of K*_pd.
+    rng = np.random.default_rng(int(sigma * 1e4))
+    dm = 2.0 * rng.standard_normal((40, 3))
+    dm_meas, dw, _ = idf.simulate_rotational_samples(K_STAR, idf.TABLE_IV_R0, dm,
+                                                     sigma_torque=sigma, rng=rng)
+    res = idf.identify_rotational_stiffness(dm_meas, dw, M0)
+    z = np.abs(res.K_pd - K_STAR_PD) / res.std_err
+    assert z.max() < 4.5
+    # the residual rms estimates the noise: σ √(1 − p/(N d)) = σ √(1 − 6/120) ≈ 0.975 σ, ±15 %
+    assert 0.8 * sigma < res.residual_rms < 1.15 * sigma
+
+
+def test_standard_errors_are_calibrated():
+    # Monte Carlo: 150 repetitions; the empirical std of each K_pd entry must match the mean
+    # reported se within 25 % (the sampling error of a std from 150 draws is ~6 %).
+    rng = np.random.default_rng(7)
+    dm = 2.0 * rng.standard_normal((40, 3))
+    _, dw, _ = idf.simulate_rotational_samples(K_STAR, idf.TABLE_IV_R0, dm, rng=rng)
+    ests, ses = [], []
+    for _ in range(150):
+        dm_meas = dm + 0.05 * rng.standard_normal(dm.shape)
+        res = idf.identify_rotational_stiffness(dm_meas, dw, M0)
+        ests.append(res.K_pd)
+        ses.append(res.std_err)
+    ratio = np.std(ests, axis=0, ddof=1) / np.mean(ses, axis=0)
+    assert np.all((ratio > 0.75) & (ratio < 1.25)), ratio
+
+
+def test_error_grows_with_noise_and_unconstrained_breaks_the_structure():
+    rows = idf.rotational_noise_study([(0.0, 0.0), (0.01, 0.001), (0.05, 0.005), (0.2, 0.02)],
+                                      n_trials=8, rng=3)
+    errs = [r.relative_error for r in rows]
+    assert errs[0] < 1e-14
+    assert errs[1] < errs[2] < errs[3]
+    # first-order scaling: 5× the noise gives about 5× the error (within a factor 2, 8 trials)
+    assert 2.5 < errs[2] / errs[1] < 10
+    # plain least squares: the skew part drifts from ½[m0] in proportion to the noise, while
+    # the structured estimate has it exactly (asserted elsewhere)
+    skew = [r.skew_violation_unconstrained for r in rows]
+    assert skew[0] < 1e-12 and skew[1] > 1e-3 and skew[1] < skew[2] < skew[3]
+    assert all(r.min_eigenvalue > 0 for r in rows)
+
+
+@settings(max_examples=20, deadline=None)
+@given(seed=st.integers(0, 2 ** 31 - 1), n=st.integers(3, 12),
+       noise=st.sampled_from([0.0, 0.1, 1.0, 5.0]), weak=st.sampled_from([1e-3, 1.0, 10.0]))
+def test_every_output_is_spd_with_skew_exactly_half_m0(seed, n, noise, weak):
+    # includes nearly singular true K_pd (weak = 1e-3) with heavy noise, where the symmetric
+    # start is often indefinite: the Cholesky form must still return K_pd ≻ 0
+    rng = np.random.default_rng(seed)
+    Q = np.linalg.qr(rng.standard_normal((3, 3)))[0]
+    K_pd = Q @ np.diag([weak, 5.0, 20.0]) @ Q.T
+    m0 = 3.0 * rng.standard_normal(3)
+    dw = 0.1 * rng.standard_normal((n, 3))
+    dm = dw @ (K_pd + idf.rotational_skew(m0)).T + noise * rng.standard_normal((n, 3))
+    res = idf.identify_rotational_stiffness(dm, dw, m0)
+    assert np.all(np.linalg.eigvalsh(res.K_pd) > 0)
+    np.testing.assert_array_equal(res.K_pd, res.K_pd.T)
+    skew = 0.5 * (res.K - res.K.T)
+    assert np.abs(skew - 0.5 * sp.cross_matrix(m0)).max() <= 1e-14 * max(1, np.abs(res.K).max())
+    # optimality: no worse than the projected symmetric start
+    clipped = idf.nearest_positive_definite(res.K_start)
+    A = dm.T - idf.rotational_skew(m0) @ dw.T
+    # (round-off allowance: 1e-20 ‖A‖², i.e. residual agreement to ~1e-10 relative)
+    assert _cost(res, dm, dw, m0) <= np.sum((A - clipped @ dw.T) ** 2) * (1 + 1e-9) + \
+        1e-20 * np.sum(A ** 2)
+
+
+def test_refinement_keeps_the_pd_lyapunov_optimum():
+    # (92) is convex; when the symmetric stationary point is PD it is the global optimum and the
+    # Cholesky refinement must stay on it (to the solver tolerance, 1e-9 relative)
+    rng = np.random.default_rng(11)
+    dm = 2.0 * rng.standard_normal((40, 3))
+    dm_meas, dw, _ = idf.simulate_rotational_samples(K_STAR, idf.TABLE_IV_R0, dm,
+                                                     sigma_torque=0.05, sigma_rotation=0.005,
+                                                     rng=rng)
+    res = idf.identify_rotational_stiffness(dm_meas, dw, M0)
+    assert res.start_positive_definite
+    np.testing.assert_allclose(res.K_pd, res.K_start, rtol=1e-9, atol=1e-9 * 30)
+    # gradient of (92) at the optimum is zero: sym((K B − A) Bᵀ) = 0
+    A = dm_meas.T - idf.rotational_skew(M0) @ dw.T
+    G = (res.K_pd @ dw.T - A) @ dw
+    assert np.abs(G + G.T).max() < 1e-9 * np.abs(A @ dw).max()
+
+
+def test_indefinite_start_is_refined_to_a_better_spd_point():
+    # true K_pd nearly singular, large noise: the symmetric start is indefinite
+    rng = np.random.default_rng(5)
+    K_pd = np.diag([1e-4, 5.0, 20.0])
+    dw = 0.1 * rng.standard_normal((6, 3))
+    dm = dw @ K_pd.T + 2.0 * rng.standard_normal((6, 3))
+    res = idf.identify_rotational_stiffness(dm, dw, np.zeros(3))
+    assert not res.start_positive_definite
+    assert np.all(res.eigenvalues > 0)
+    A = dm.T
+    clipped = idf.nearest_positive_definite(res.K_start)
+    c_ref = np.sum((A - clipped @ dw.T) ** 2)
+    assert _cost(res, dm, dw, np.zeros(3)) < c_ref
+    # and no random SPD perturbation of the answer does better (convexity: local = global)
+    for _ in range(200):
+        E = 1e-3 * rng.standard_normal((3, 3))
+        Kp = res.K_pd + E + E.T
+        if np.linalg.eigvalsh(Kp)[0] > 0:
+            assert _cost(res, dm, dw, np.zeros(3)) <= np.sum((A - Kp @ dw.T) ** 2) + 1e-12
+
+
+def test_cholesky_derivative_matches_central_differences():
+    rng = np.random.default_rng(2)
+    for d in (3, 6):
+        theta = rng.standard_normal(d * (d + 1) // 2)
+        dK = idf.chol_dK(theta, d)
+        h = 1e-6
+        for p in range(theta.size):
+            e = np.zeros_like(theta)
+            e[p] = h
+            Kp = idf._chol_factor(theta + e, d) @ idf._chol_factor(theta + e, d).T
+            Km = idf._chol_factor(theta - e, d) @ idf._chol_factor(theta - e, d).T
+            # central differences: O(h²) truncation (~1e-12) + O(ε/h) rounding (~1e-10)
+            np.testing.assert_allclose((Kp - Km) / (2 * h), dK[p], atol=1e-8)
+
+
+# ---------------------------------------------------------------------------------------------
+# A. Pose prediction (94) and Table V
+# ---------------------------------------------------------------------------------------------
+
+def test_prediction_inverts_the_model_and_error_is_the_rotation_angle():
+    R0 = idf.project_rotation(idf.TABLE_IV_R0)
+    dm = idf.TABLE_V_DM
+    R_est = idf.predict_orientation(R0, K_STAR, dm)
+    dw = np.linalg.solve(K_STAR, dm.T).T
+    for R, w in zip(R_est, dw, strict=True):
+        np.testing.assert_allclose(pin.log3(R0.T @ R), w, atol=1e-12)
+        assert idf.orientation_error(R, R) < 1e-12
+        e = np.array([0.01, -0.02, 0.015])
+        assert idf.orientation_error(R @ pin.exp3(e), R) == pytest.approx(np.linalg.norm(e),
+                                                                           rel=1e-10)
+
+
+def test_table_v_predicted_rotations():
+    # Table V, rows 1, 2, 4, 5: the rotation K_C*⁻¹ Δm the model predicts (rad). The printed
+    # errors E_θ are 17 %, 43 %, 29 % and 70 % of these: the measured postures (unpublished)
+    # deviate from the linear model by much more than its round-off.
+    rot = np.linalg.norm(np.linalg.solve(K_STAR, idf.TABLE_V_DM.T), axis=0)
+    np.testing.assert_allclose(rot, [0.28550, 0.14269, 0.23578, 0.09740], atol=5e-5)
+    np.testing.assert_allclose(idf.TABLE_V_ERRORS / rot, [0.175, 0.427, 0.288, 0.701], atol=2e-3)
+
+
+def test_heldout_error_is_the_tracker_noise():
+    # Table V procedure on 5 held-out samples (the 4 printed loads + 1 drawn), torque noise 0:
+    # E_θ is dominated by the tracker noise on R_real, whose norm has mean σ √(8/π) ≈ 1.596 σ
+    # (chi distribution, 3 dof); the prediction error from K adds a little (≤ 20 % here).
+    sigma = 0.01
+    row = idf.rotational_noise_study([(0.0, sigma)], n_trials=40, rng=8)[0]
+    assert 1.45 * sigma < row.heldout_error < 1.596 * sigma * 1.2
+
+
+def test_se3_identification_and_pose_prediction():
+    rng = np.random.default_rng(4)
+    Q = np.linalg.qr(rng.standard_normal((6, 6)))[0]
+    K_pd = Q @ np.diag([300.0, 400.0, 500.0, 2e4, 3e4, 4e4]) @ Q.T
+    w0 = np.array([20.0, -10.0, 40.0, 2.0, -1.5, 3.0])
+    K = K_pd + sp.skew_identity(w0, "body")
+    dF = np.hstack([50 * rng.standard_normal((30, 3)), 2 * rng.standard_normal((30, 3))])
+    dX = np.linalg.solve(K, dF.T).T
+    res = idf.identify_se3_stiffness(dF, dX, w0)
+    np.testing.assert_allclose(res.K, K, atol=1e-9 * np.abs(K).max())
+    assert np.all(res.eigenvalues > 0)
+    assert sp.skew_residual(res.K, w0, "body", relative=False) < 1e-12 * np.abs(K).max()
+    # with noise: SPD, the exact skew part, and the entries within 5 se
+    noisy = dX + 1e-6 * rng.standard_normal(dX.shape)
+    dF_noisy = dF + 0.05 * rng.standard_normal(dF.shape)
+    res = idf.identify_se3_stiffness(dF_noisy, noisy, w0)
+    assert np.all(res.eigenvalues > 0)
+    assert sp.skew_residual(res.K, w0, "body", relative=False) < 1e-12 * np.abs(K).max()
+    assert res.skew_violation_unconstrained > 1e-3
+    # spatial frame: skew part −½[...] (47)
+    res_s = idf.identify_se3_stiffness(dF, dX @ np.eye(6), w0, frame="spatial")
+    assert sp.skew_residual(res_s.K, w0, "spatial", relative=False) < 1e-12 * np.abs(K).max()
+    # pose prediction: M_est = M0 exp(K⁻¹ ΔF) reproduces the body twist
+    M0 = pin.SE3(idf.project_rotation(idf.TABLE_IV_R0), np.array([0.1, 0.2, 0.3]))
+    M = idf.predict_pose(M0, K, dF[0])
+    np.testing.assert_allclose(pin.log6(M0.inverse() * M).vector, dX[0], atol=1e-12)
+    assert max(idf.pose_error(M, M)) < 1e-12
+
+
+def test_part_a_bad_input():
+    rng = np.random.default_rng(0)
+    dw = rng.standard_normal((10, 3))
+    with pytest.raises(DataError, match="fewer samples than unknowns"):
+        idf.identify_rotational_stiffness(dw[:2], dw[:2], M0)
+    planar = dw.copy()
+    planar[:, 2] = 0.0          # rotations about z never excited
+    with pytest.raises(DataError, match="rank-deficient excitation.*2 of 3"):
+        idf.identify_rotational_stiffness(dw, planar, M0)
+    with pytest.raises(InvalidInputError, match="dm must be an"):
+        idf.identify_rotational_stiffness(dw[:, :2], dw, M0)
+    with pytest.raises(InvalidInputError, match="m0 must be a vector of length 3"):
+        idf.identify_rotational_stiffness(dw, dw, [1, 2])
+    bad = dw.copy()
+    bad[3, 1] = np.nan
+    with pytest.raises(InvalidInputError, match="dw must contain only finite"):
+        idf.identify_rotational_stiffness(dw, bad, M0)
+    with pytest.raises(InvalidInputError, match="R0 must be a rotation"):
+        idf.predict_orientation(2 * np.eye(3), K_STAR, dw[0])
+
+
+# ---------------------------------------------------------------------------------------------
+# B. Joint stiffness from deflections
+# ---------------------------------------------------------------------------------------------
+
+TWO_K = np.array([10.0, 20.0])
+
+
+def _two_link_postures(rng, n):
+    r = robot("two-link")
+    return np.array([r.configuration_from_angles(rng.uniform([-1.0, 0.4], [1.0, 2.4]))
+                     for _ in range(n)])
+
+
+def _directions(rng, n, scale):
+    a = rng.uniform(0, 2 * np.pi, n)
+    return scale * np.column_stack([np.cos(a), np.sin(a)])
+
+
+def _ur5_postures(rng, n, space="se3"):
+    r = robot("ur5")
+    return np.array([well_conditioned_configuration(r, rng, space) for _ in range(n)])
+
+
+@pytest.mark.parametrize("noise", [1e-7, 1e-6, 1e-5])
+@pytest.mark.parametrize("method", ["lm", "trf"])
+def test_two_link_cct_recovery_within_noise(noise, method):
+    rng = np.random.default_rng(int(noise * 1e8))
+    r = robot("two-link")
+    q = _two_link_postures(rng, 20)
+    s = idf.simulate_deflections(r, q, _directions(rng, 20, 4.0), rng.standard_normal((20, 2)),
+                                 TWO_K, space="planar", exact=False, noise=noise, rng=rng)
+    res = idf.identify_joint_stiffness(r, s, model="cct", method=method)
+    assert res.success
+    # the model is exact, so the estimate is within 4.5 se (and se shrinks with the noise)
+    assert np.all(np.abs(res.k_theta - TWO_K) < 4.5 * res.std_err), (res.k_theta, res.std_err)
+    assert np.all(res.std_err < 2e3 * noise * TWO_K)
+    assert 0.7 * noise < res.residual_rms < 1.3 * noise
+
+
+@pytest.mark.parametrize("noise", [1e-7, 1e-6])
+def test_ur5_recovery_within_noise_se3(noise):
+    rng = np.random.default_rng(3)
+    r = robot("ur5")
+    k = r.nominal_stiffness
+    n = 12
+    q = _ur5_postures(rng, n)
+    pre = np.hstack([300 * rng.standard_normal((n, 3)), 30 * rng.standard_normal((n, 3))])
+    inc = np.hstack([30 * rng.standard_normal((n, 3)), 3 * rng.standard_normal((n, 3))])
+    s = idf.simulate_deflections(r, q, pre, inc, k, space="se3", exact=False, noise=noise,
+                                 rng=rng)
+    for method in ("lm", "trf"):
+        res = idf.identify_joint_stiffness(r, s, model="cct", method=method)
+        assert np.all(np.abs(res.k_theta - k) < 4.5 * res.std_err)
+    # CT ignores the 300 N preload: its residual is far above the noise at 1e-7
+    ct = idf.identify_joint_stiffness(r, s, model="ct")
+    cct = idf.identify_joint_stiffness(r, s, model="cct")
+    assert cct.residual_rms < 1.3 * noise
+    if noise == 1e-7:
+        assert ct.residual_rms > 3 * cct.residual_rms
+
+
+def test_ct_equals_cct_without_preload():
+    rng = np.random.default_rng(9)
+    r = robot("two-link")
+    q = _two_link_postures(rng, 10)
+    s = idf.simulate_deflections(r, q, np.zeros((10, 2)), rng.standard_normal((10, 2)), TWO_K,
+                                 space="planar", exact=False, noise=1e-6, rng=rng)
+    ct = idf.identify_joint_stiffness(r, s, model="ct")
+    cct = idf.identify_joint_stiffness(r, s, model="cct")
+    np.testing.assert_allclose(ct.k_theta, cct.k_theta, rtol=1e-9)
+    np.testing.assert_allclose(ct.std_err, cct.std_err, rtol=1e-6)
+
+
+def test_cct_beats_ct_under_large_loads_exact_response():
+    # exact elastostatics (dead load, Newton equilibrium), small increments about a preload:
+    # the CCT fit is the tangent, CT misses K_g. Measured (seed 12, 20 samples, noise 0.1 µm):
+    # preload 4 N: CCT error 0.6 %, CT error ~3 %; CT residual ~100× the CCT one.
+    rng = np.random.default_rng(12)
+    r = robot("two-link")
+    q = _two_link_postures(rng, 20)
+    inc = 0.02 * rng.standard_normal((20, 2))
+    out = {}
+    for pre in (0.0, 4.0):
+        s = idf.simulate_deflections(r, q, _directions(rng, 20, pre), inc, TWO_K, space="planar",
+                                     noise=1e-7, rng=rng)
+        out[pre] = {m: idf.identify_joint_stiffness(r, s, model=m) for m in ("ct", "cct")}
+    err = {(p, m): np.abs(out[p][m].k_theta / TWO_K - 1).max() for p in out for m in out[p]}
+    # without preload both models coincide and are close (curvature of the finite increment only)
+    assert err[0.0, "ct"] == pytest.approx(err[0.0, "cct"], rel=1e-6) and err[0.0, "ct"] < 0.01
+    assert err[4.0, "cct"] < 0.01
+    assert err[4.0, "ct"] > 2 * err[4.0, "cct"]
+    assert out[4.0]["ct"].residual_rms > 20 * out[4.0]["cct"].residual_rms
+
+
+def test_cct_beats_ct_ur5_translation_exact_response():
+    # UR5 with wrist_3 locked (the tool0 point lies on its axis: translation deflections cannot
+    # see it), 3000 N preloads, 50 N increments, exact equilibrium, noise 1 µm
+    rng = np.random.default_rng(13)
+    r = sp.load_robot("ur5", lock=("wrist_3_joint",))
+    k = r.nominal_stiffness
+    n = 12
+    q = np.array([well_conditioned_configuration(r, rng, "translation") for _ in range(n)])
+    pre = 3000 * rng.standard_normal((n, 3)) / np.sqrt(3)
+    s = idf.simulate_deflections(r, q, pre, 50 * rng.standard_normal((n, 3)), k,
+                                 space="translation", noise=1e-6, rng=rng)
+    ct = idf.identify_joint_stiffness(r, s, model="ct")
+    cct = idf.identify_joint_stiffness(r, s, model="cct", method="trf")
+    assert np.all(np.abs(cct.k_theta - k) < 5 * cct.std_err)
+    assert ct.residual_rms > 2 * cct.residual_rms
+    assert np.abs(ct.k_theta / k - 1).max() > 2 * np.abs(cct.k_theta / k - 1).max()
+
+
+def test_full_spd_joint_stiffness():
+    rng = np.random.default_rng(21)
+    r = robot("two-link")
+    K = np.array([[10.0, 3.0], [3.0, 20.0]])
+    q = _two_link_postures(rng, 25)
+    s = idf.simulate_deflections(r, q, _directions(rng, 25, 3.0), rng.standard_normal((25, 2)),
+                                 K, space="planar", exact=False, noise=1e-6, rng=rng)
+    for model in ("ct", "cct"):
+        res = idf.identify_joint_stiffness(r, s, model=model, structure="full")
+        assert np.all(np.linalg.eigvalsh(res.K) > 0)
+        np.testing.assert_array_equal(res.K, res.K.T)
+        if model == "cct":
+            assert np.all(np.abs(res.K - K) < 4.5 * res.std_err)
+    # a diagonal fit of the coupled stiffness leaves a residual far above the noise
+    diag = idf.identify_joint_stiffness(r, s, model="cct")
+    assert diag.residual_rms > 10 * res.residual_rms
+
+
+def test_deflection_jacobian_matches_central_differences():
+    rng = np.random.default_rng(6)
+    r = robot("ur5")
+    q = _ur5_postures(rng, 3)
+    pre = 200 * rng.standard_normal((3, 6))
+    s = DeflectionSamples(q, pre, rng.standard_normal((3, 6)), np.zeros((3, 6)), "se3", "body")
+    Js, Kgs = idf.sample_kinematics(r, s)
+    K = np.diag(r.nominal_stiffness) + 500 * np.ones((6, 6))
+    basis = idf._sym_basis(6)
+    G = idf._deflection_jacobian(Js, Kgs, s.load, K, basis, "cct")
+    h = 1e-2   # K ~ 1e4–1e5: relative step 1e-7, truncation O(h²)
+    for p in range(basis.shape[0]):
+        fd = (idf.predicted_deflections(Js, Kgs, s.load, K + h * basis[p]) -
+              idf.predicted_deflections(Js, Kgs, s.load, K - h * basis[p])) / (2 * h)
+        np.testing.assert_allclose(G[:, p], fd.ravel(), rtol=1e-5, atol=1e-6 * np.abs(G).max())
+
+
+def test_static_equilibrium_and_its_cct_tangent():
+    rng = np.random.default_rng(14)
+    r = robot("two-link")
+    q_ref = r.configuration_from_angles([0.3, 1.2])
+    F = np.array([2.0, -3.0])
+    q = idf.static_equilibrium(r, q_ref, F, TWO_K, space="planar")
+    J = sp.task_jacobian(r, q, "world_aligned", "planar")
+    # equilibrium K (q − q_ref) = J(q)ᵀ F to round-off
+    np.testing.assert_allclose(TWO_K * (q - q_ref), J.T @ F, atol=1e-12)
+    # the finite response to ΔF approaches the CCT prediction as O(|ΔF|²): halving ΔF divides
+    # the discrepancy by ~4
+    res = sp.cartesian_stiffness(r, q, TWO_K, F, mapping="cct", space="planar")
+    d = rng.standard_normal(2)
+    errs = []
+    for t in (0.02, 0.01):
+        q1 = idf.static_equilibrium(r, q_ref, F + t * d, TWO_K, space="planar", start=q)
+        dx = r.tip_position(q1)[:2] - r.tip_position(q)[:2]
+        errs.append(np.linalg.norm(dx - res.compliance @ (t * d)))
+    assert 3.5 < errs[0] / errs[1] < 4.5
+    # the arm straight up under a 200 N compressive load: τ = 0, so q_ref is an equilibrium,
+    # but K_θ − K_g (K_g ~ 200 N · 0.5 m ≫ 10 N·m/rad) is indefinite: buckled, unstable
+    up = r.configuration_from_angles([np.pi / 2, 0.0])
+    with pytest.raises(StiffnessPinError, match="unstable"):
+        idf.static_equilibrium(r, up, np.array([0.0, -200.0]), TWO_K, space="planar")
+
+
+def test_part_b_bad_excitation():
+    rng = np.random.default_rng(15)
+    r = robot("two-link")
+    q = _two_link_postures(rng, 4)
+    one = DeflectionSamples(q[:1], np.zeros((1, 2)), np.ones((1, 2)), np.ones((1, 2)), "planar")
+    # diagonal: 2 unknowns, 1 sample gives 2 equations (ok for the count) but full needs 3
+    with pytest.raises(DataError, match="fewer samples than unknowns.*need at least 2"):
+        idf.identify_joint_stiffness(r, one, structure="full")
+    # every sample at one posture with one load direction: proportional equations, so a full
+    # symmetric compliance (3 unknowns) is not determined (rank 2 < 3)
+    same = DeflectionSamples(np.repeat(q[:1], 4, axis=0), np.zeros((4, 2)),
+                             np.outer(np.arange(1, 5), [1.0, 0.5]), np.ones((4, 2)), "planar")
+    with pytest.raises(DataError, match="rank-deficient excitation.*rank 2 < 3"):
+        idf.identify_joint_stiffness(r, same, structure="full")
+    # loads along the second link pass through joint 2's axis: τ_2 = 0, joint2 never loaded
+    p1 = r.tip_placement(q[0]).translation[:2]
+    elbow = np.array([0.29 * np.cos(q[0][0]), 0.29 * np.sin(q[0][0])])
+    along = np.outer(np.arange(1, 5), (p1 - elbow) / np.linalg.norm(p1 - elbow))
+    line = DeflectionSamples(np.repeat(q[:1], 4, axis=0), np.zeros((4, 2)), along,
+                             np.ones((4, 2)), "planar")
+    with pytest.raises(DataError, match="rank-deficient excitation.*never depend on joint2"):
+        idf.identify_joint_stiffness(r, line)
+    # UR5, translation: the tool0 point is on the wrist_3 axis, so that joint is never seen
+    u = robot("ur5")
+    n = 6
+    qu = _ur5_postures(rng, n, "translation")
+    s = idf.simulate_deflections(u, qu, np.zeros((n, 3)), rng.standard_normal((n, 3)),
+                                 u.nominal_stiffness, space="translation", exact=False)
+    with pytest.raises(DataError, match="rank-deficient excitation.*wrist_3_joint"):
+        idf.identify_joint_stiffness(u, s)
+    with pytest.raises(InvalidInputError, match="load must be an"):
+        idf.identify_joint_stiffness(r, DeflectionSamples(q, np.zeros((4, 2)), np.zeros((4, 3)),
+                                                          np.zeros((4, 2)), "planar"))
+    with pytest.raises(InvalidInputError, match="model must be one of"):
+        idf.identify_joint_stiffness(r, one, model="ect")
+
+
+# ---------------------------------------------------------------------------------------------
+# CSV formats
+# ---------------------------------------------------------------------------------------------
+
+def test_sample_files_read_and_identify():
+    dm, dw = idf.read_cartesian_csv(DATA / "identification_cartesian.csv")
+    assert dm.shape == dw.shape == (40, 3)
+    res = idf.identify_rotational_stiffness(dm, dw, M0)
+    # generated from K_C* with σ_m = 0.02 N·m, σ_θ = 0.002 rad: within 5 se of K*_pd
+    assert np.all(np.abs(res.K_pd - K_STAR_PD) < 5 * res.std_err)
+    two = robot("two-link")
+    s = idf.read_deflection_csv(DATA / "identification_two_link.csv", two)
+    assert s.space == "planar" and s.n_samples == 16
+    assert idf.infer_space(DATA / "identification_ur5.csv") == "se3"
+
+
+def test_deflection_csv_round_trip(tmp_path):
+    rng = np.random.default_rng(16)
+    r = robot("ur5")
+    q = _ur5_postures(rng, 3)
+    s = idf.simulate_deflections(r, q, rng.standard_normal((3, 6)), rng.standard_normal((3, 6)),
+                                 r.nominal_stiffness, space="se3", exact=False)
+    path = tmp_path / "d.csv"
+    idf.write_deflection_csv(path, r, s)
+    t = idf.read_deflection_csv(path, r)
+    assert t.space == "se3" and t.frame == "body"
+    for a in ("q", "preload", "load", "deflection"):
+        np.testing.assert_array_equal(getattr(t, a), getattr(s, a))
+
+
+@pytest.mark.parametrize("content, message", [
+    ("dm_x,dm_y,dm_z,dw_x,dw_y\n1,2,3,4,5\n", r"missing column\(s\) dw_z"),
+    ("dm_x,dm_y,dm_z,dw_x,dw_y,dw_z\n1,2,3,4,5,6\n1,2,abc,4,5,6\n",
+     r"row 2 \(line 3\), column dm_z: not a number \('abc'\)"),
+    ("dm_x,dm_y,dm_z,dw_x,dw_y,dw_z\n1,2,3,4,,6\n", r"row 1 \(line 2\), column dw_y: empty cell"),
+    ("# comment\ndm_x,dm_y,dm_z,dw_x,dw_y,dw_z\n1,2,3,4,5,6\n1,2,3,nan,5,6\n",
+     r"row 2 \(line 4\), column dw_x: nan is not a finite number"),
+    ("dm_x,dm_y,dm_z,dw_x,dw_y,dw_z\n1,2,3,4,5,6\n1,2,3\n", r"row 2 \(line 3\) has 3 cells"),
+    ("dm_x,dm_y,dm_z,dw_x,dw_y,dw_z\n", "no data rows"),
+    ("", "empty file"),
+])
+def test_csv_errors_name_row_and_column(tmp_path, content, message):
+    path = tmp_path / "bad.csv"
+    path.write_text(content)
+    with pytest.raises(DataError, match=message):
+        idf.read_cartesian_csv(path)
+
+
+def test_csv_missing_file_and_part_b_columns(tmp_path):
+    with pytest.raises(DataError, match="cannot read"):
+        idf.read_cartesian_csv(tmp_path / "nope.csv")
+    path = tmp_path / "b.csv"
+    path.write_text("q1,q2,f0_x,f0_y,df_x,df_y,dp_x\n0,1,0,0,1,0,0\n")
+    with pytest.raises(DataError, match=r"missing column\(s\) dp_y"):
+        idf.read_deflection_csv(path, robot("two-link"))
+    assert idf.deflection_columns(2, "planar") == [
+        "q1", "q2", "f0_x", "f0_y", "df_x", "df_y", "dp_x", "dp_y"]
