@@ -354,7 +354,8 @@ def test_ct_equals_cct_without_preload():
 def test_cct_beats_ct_under_large_loads_exact_response():
     # exact elastostatics (dead load, Newton equilibrium), small increments about a preload:
     # the CCT fit is the tangent, CT misses K_g. Measured (seed 12, 20 samples, noise 0.1 µm):
-    # preload 4 N: CCT error 0.6 %, CT error ~3 %; CT residual ~100× the CCT one.
+    # no preload: both 0.07 %; preload 4 N: CCT 0.14 %, CT 15.6 % (largest relative error of
+    # k1, k2), residual rms 4.9e-7 m (CCT) vs 3.4e-5 m (CT). Asserted with margins of ~5×.
     rng = np.random.default_rng(12)
     r = robot("two-link")
     q = _two_link_postures(rng, 20)
@@ -368,13 +369,14 @@ def test_cct_beats_ct_under_large_loads_exact_response():
     # without preload both models coincide and are close (curvature of the finite increment only)
     assert err[0.0, "ct"] == pytest.approx(err[0.0, "cct"], rel=1e-6) and err[0.0, "ct"] < 0.01
     assert err[4.0, "cct"] < 0.01
-    assert err[4.0, "ct"] > 2 * err[4.0, "cct"]
+    assert err[4.0, "ct"] > 20 * err[4.0, "cct"]
     assert out[4.0]["ct"].residual_rms > 20 * out[4.0]["cct"].residual_rms
 
 
 def test_cct_beats_ct_ur5_translation_exact_response():
     # UR5 with wrist_3 locked (the tool0 point lies on its axis: translation deflections cannot
-    # see it), 3000 N preloads, 50 N increments, exact equilibrium, noise 1 µm
+    # see it), 3000 N preloads, 50 N increments, exact equilibrium, noise 1 µm. Measured: largest
+    # relative error CCT 2.8 % (within 5 se), CT 13.6 %; residual rms 0.87 µm vs 5.2 µm.
     rng = np.random.default_rng(13)
     r = sp.load_robot("ur5", lock=("wrist_3_joint",))
     k = r.nominal_stiffness
