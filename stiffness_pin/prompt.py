@@ -111,7 +111,8 @@ def primer_ratios(a) -> np.ndarray:
 
     ``r_1 = −1``, ``r_{i+1} = a_i/a_{i+1} − 1`` for ``i = 1 … n−2``, ``r_n = a_{n−1}/a_n + 1``,
     so that ``Σ a_i r_i = a_n`` (the sum telescopes). ``a_2 … a_n`` are divisors and must be
-    non-zero (:class:`ZeroCoefficientError`); ``a_1`` may be anything.
+    non-zero (:class:`ZeroCoefficientError`; ``|a_i| <= 1e-12 max|a|`` counts as zero, since the
+    ratios then carry no reliable digits of the other coefficients); ``a_1`` may be anything.
     """
     a = _coefficients("a", a)
     n = a.size

@@ -91,3 +91,13 @@ def test_theorem_degenerate_stiffness_ratio_is_exit_2(capsys):
     # a 1 µm wire: K_θ13 = K33 is 1e-12 of K_θ11, the divisor of P(10) counts as zero
     code, out, err = run(capsys, "--theta", "0.5,0", "--section", "solid:1e-6")
     assert code == 2 and out == "" and "K_θ13" in err
+
+
+def test_comparison_table_flag(capsys):
+    code, out, err = run(capsys, "--table", "--section", "hollow:0.04,0.03", "--Fy", "-100")
+    assert code == 0 and err == ""
+    rows = P.comparison_table(section=P.hollow_circular_section(0.04, 0.03), f_y=-100.0)
+    assert out.strip() == P.format_comparison_table(rows)
+    code, out, _ = run(capsys, "--table", "--format", "json")
+    doc = json.loads(out)
+    assert code == 0 and doc["rows"] == json.loads(json.dumps(P.comparison_table()))

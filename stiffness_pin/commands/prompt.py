@@ -13,6 +13,8 @@ from ..prompt import (
     L1,
     L2,
     compare_prompt,
+    comparison_table,
+    format_comparison_table,
     link_stiffness,
     parse_section,
     wrist_arm,
@@ -47,6 +49,10 @@ def register(subparsers) -> None:
                    help="beam length L of P(1), m (default l1, as in Appendix I)")
     p.add_argument("--Fy", dest="Fy", type=float, default=DEFAULT_FY,
                    help=f"payload F_y, N (default {DEFAULT_FY})")
+    p.add_argument("--table", action="store_true",
+                   help="print instead the comparison table over the configurations (θ1, θ2) = "
+                   "(1.21, -1.09), (0.5, 1), (0.3, 2) and the materials steel, aluminium, for "
+                   "the given section, F_y, lengths and L (--theta and --E are not used)")
     p.add_argument("--format", choices=("table", "json"), default="table",
                    help="output: a table for people (default) or one JSON object")
     p.set_defaults(func=run)
@@ -172,7 +178,28 @@ def _print_table(out: dict) -> None:
           f"{_vec(c['delta_theta_solve_9'])}; relative to CCT {c['relative_solve_error']:.6g}")
 
 
+def comparison(args: argparse.Namespace) -> list[dict]:
+    """The rows of :func:`stiffness_pin.prompt.comparison_table` for the flags given."""
+    for flag, value in (("--l1", args.l1), ("--l2", args.l2), ("--Fy", args.Fy),
+                        ("--length", args.length)):
+        if value is not None and not np.isfinite(value):
+            raise UsageError(f"{flag}: must be finite, got {value}")
+    wrist_arm(args.l1, args.l2)
+    return comparison_table(section=parse_section(args.section), f_y=args.Fy, l1=args.l1,
+                            l2=args.l2, length=args.length)
+
+
 def run(args: argparse.Namespace) -> int:
+    if args.table:
+        rows = comparison(args)
+        if args.format == "json":
+            print_json({"order": "linear-angular", "task_coordinates": list(_TASK),
+                        "units": {"length": "m", "angle": "rad", "force": "N",
+                                  "eigenvalue": "N·m/rad"},
+                        "section": args.section, "Fy": args.Fy, "rows": rows})
+        else:
+            print(format_comparison_table(rows))
+        return 0
     out = analyse(args)
     if args.format == "json":
         print_json(out)
