@@ -1,0 +1,294 @@
+"""Closed-path integration (68a–d) and the two-link study of Sec. VI-A (Fig. 5).
+
+The scheme is first order (matrices at the start of each step), so a point function shows a
+closure error that halves when the steps double; tests compare runs at N and 2N steps. N = 900
+keeps the whole file to a few seconds; the paper's 7200-step figures are in the README and the
+benchmarks. Tolerance on the ratio: 0.5 ± 0.05 — the next term of the error is O(1/N²), a
+relative correction of order 1/N·(curvature) ≪ 10 % at these step counts (measured ratios are
+0.500 ± 0.002).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from stiffness_pin import InvalidInputError, StiffnessPinError, load_robot
+from stiffness_pin.mappings import cartesian_stiffness
+from stiffness_pin.paths import (
+    JointStiffnessField,
+    circle_path,
+    convergence,
+    integrate_closed_path,
+    path_from_arrays,
+    path_stiffness,
+    solve_ik_path,
+)
+from stiffness_pin.studies import (
+    FIG5_CASES,
+    TWO_LINK_C,
+    TWO_LINK_CENTER,
+    TWO_LINK_K,
+    TWO_LINK_RADIUS,
+    TWO_LINK_TAU0,
+    TWO_LINK_XI0,
+    two_link_loop,
+    two_link_path,
+    two_link_robot,
+)
+
+N = 900
+L1, L2 = 0.29, 0.23
+
+
+def halves(a: float, b: float) -> bool:
+    """Closure at 2N over closure at N is 0.5 ± 0.05 (first-order point function)."""
+    return 0.45 <= abs(b) / abs(a) <= 0.55
+
+
+def converged(a: float, b: float, rel: float = 0.02) -> bool:
+    """A non-point closure: the 2N value is within ``rel`` of the N value (it does not shrink)."""
+    return abs(b - a) <= rel * abs(a)
+
+
+@pytest.fixture(scope="module")
+def paths():
+    return {N: two_link_path(N), 2 * N: two_link_path(2 * N)}
+
+
+@pytest.fixture(scope="module")
+def runs(paths):
+    return {(s, cs.label): two_link_loop(cs.k, cs.mapping, cs.c, path=paths[s])
+            for s in paths for cs in FIG5_CASES}
+
+
+def pair(runs, label):
+    return runs[(N, label)], runs[(2 * N, label)]
+
+
+# -- the path -------------------------------------------------------------------------------
+
+def test_ik_path_follows_circle_60_and_closes(paths):
+    robot = two_link_robot()
+    p = paths[N]
+    pts = np.array([robot.tip_position(q)[:2] for q in p.q[:: N // 9]])
+    alpha = p.alpha[:: N // 9]
+    exact = TWO_LINK_CENTER + TWO_LINK_RADIUS * np.column_stack([np.cos(alpha), np.sin(alpha)])
+    assert np.abs(pts - exact).max() < 1e-11          # IK tolerance 1e-12 m
+    assert p.joint_closure < 1e-10
+    # the paper's ξ0 is the start of the circle to its 2-3 printed digits
+    assert np.abs(p.xi[0] - TWO_LINK_XI0).max() < 5e-3
+
+
+def test_path_jacobian_and_derivative_match_closed_form(paths):
+    p = paths[N]
+    t1, t2 = p.xi[:, 0], p.xi[:, 0] + p.xi[:, 1]
+    s1, s12, c1, c12 = np.sin(t1), np.sin(t2), np.cos(t1), np.cos(t2)
+    J = np.stack([np.stack([-L1 * s1 - L2 * s12, -L2 * s12], -1),
+                  np.stack([L1 * c1 + L2 * c12, L2 * c12], -1)], 1)
+    assert np.abs(p.J - J).max() < 1e-13
+    # ∂J/∂ξ1 = ∂J/∂ξ2 for column 2, etc.: dJ[:, r, j, k] = ∂J[r, j]/∂ξ_k
+    d = np.zeros_like(p.dJ)
+    d[:, 0, 0, 0], d[:, 1, 0, 0] = -L1 * c1 - L2 * c12, -L1 * s1 - L2 * s12
+    for (j, k) in ((0, 1), (1, 0), (1, 1)):
+        d[:, 0, j, k], d[:, 1, j, k] = -L2 * c12, -L2 * s12
+    assert np.abs(p.dJ - d).max() < 1e-13
+
+
+def test_batched_mapping_matches_core_cartesian_stiffness(paths, runs):
+    robot = two_link_robot()
+    p = paths[N]
+    for label, c in (("CT K1", None), ("CCT K3", None), ("ECT K2 c1", TWO_LINK_C["c1"])):
+        r = runs[(N, label)]
+        for i in (0, 137, 450, 899):
+            core = cartesian_stiffness(robot, p.q[i], k_at(r, i), r.wrench[i],
+                                       mapping=r.mapping, space="planar", c=c)
+            assert np.allclose(r.K_cartesian[i], core.K, rtol=1e-11, atol=1e-9), (label, i)
+
+
+def k_at(r, i):
+    k = TWO_LINK_K[r.k]
+    return k(r.xi[i]) if isinstance(k, JointStiffnessField) else k
+
+
+def test_initial_force_is_virtual_work(runs):
+    r = runs[(N, "CCT K1")]
+    J0 = two_link_path(2).J[0]
+    assert np.allclose(J0.T @ r.force[0], TWO_LINK_TAU0, rtol=1e-12)
+    assert np.allclose(r.force[0], r.wrench[0])
+
+
+def test_work_uses_force_before_the_step():
+    # identity Jacobian, constant SPD K: f is exactly linear, so the trapezoid (68b) with the
+    # force before the step integrates the closed loop to zero up to rounding; the printed
+    # reading (f after the update) would add Σ dxᵀ K dx > 0.
+    steps = 64
+    alpha = np.linspace(0, 2 * np.pi, steps + 1)
+    x = np.column_stack([np.cos(alpha), np.sin(alpha)])
+    J = np.broadcast_to(np.eye(2), (steps + 1, 2, 2))
+    path = path_from_arrays("synthetic", alpha, x, J, np.zeros((steps + 1, 2, 2, 2)),
+                            space="planar", frame="world_aligned", dx=np.diff(x, axis=0))
+    K = np.array([[3.0, 1.0], [1.0, 2.0]])
+    r = integrate_closed_path(path, K, [1.0, -2.0], "cct")
+    assert abs(r.work_cartesian) < 1e-13 and abs(r.work_joint) < 1e-13
+    spurious = np.einsum("pi,ij,pj->", path.dx, K, path.dx)
+    assert spurious > 0.1  # what the after-update reading would have added
+
+
+# -- the six observations of Sec. VI-A -------------------------------------------------------
+
+def test_observation1_ct_nonzero_work_cct_vanishing(runs):
+    ct, ct2 = pair(runs, "CT K1")
+    cct, cct2 = pair(runs, "CCT K1")
+    # CT: symmetric K_C but a non-zero, converged net work (measured 2.42 J at 7200 steps)
+    assert np.abs(ct.K_cartesian - ct.K_cartesian.transpose(0, 2, 1)).max() < 1e-9
+    assert ct.work_cartesian > 1.0 and converged(ct.work_cartesian, ct2.work_cartesian)
+    # CCT: symmetric, exact: work and force closure vanish with the step size
+    assert np.abs(cct.K_cartesian - cct.K_cartesian.transpose(0, 2, 1)).max() < 1e-9
+    assert halves(cct.work_cartesian, cct2.work_cartesian)
+    assert halves(cct.force_closure, cct2.force_closure)
+    assert abs(cct2.work_cartesian) < 0.01 * ct2.work_cartesian
+
+
+def test_observation2_cct_k2_and_ect_k1_close_the_force_with_asymmetric_kc(runs):
+    for label in ("CCT K2", "ECT K1 c1"):
+        a, b = pair(runs, label)
+        skew = np.abs(a.K_cartesian - a.K_cartesian.transpose(0, 2, 1)).max()
+        assert skew > 10.0, label           # N/m; ‖K_C‖ ~ 10³ N/m: clearly asymmetric
+        assert halves(a.force_closure, b.force_closure), label
+        assert b.force_closure < 1.0        # N, against f0 ≈ 120 N
+
+
+def test_observation3_ect_work_grows_with_c(runs):
+    w = [runs[(2 * N, f"ECT K1 {c}")].work_cartesian for c in ("c1", "c2", "c3")]
+    skew = [np.abs(runs[(2 * N, f"ECT K1 {c}")].K_cartesian
+                   - runs[(2 * N, f"ECT K1 {c}")].K_cartesian.transpose(0, 2, 1)).max()
+            for c in ("c1", "c2", "c3")]
+    assert 0 < w[0] < w[1] < w[2] and skew[0] < skew[1] < skew[2]
+    # the net work is ∮ W_joint (c·dx) − 0 for K1: linear in c (|c3| = 3 |c1|), up to the O(1/N)
+    # error of the CCT part (|CCT work| ≈ 0.01 J against 4.3 J)
+    assert w[1] / w[0] == pytest.approx(2.0, rel=0.01)
+    assert w[2] / w[0] == pytest.approx(3.0, rel=0.01)
+    assert all(converged(runs[(N, f"ECT K1 {c}")].work_cartesian, wi)
+               for c, wi in zip(("c1", "c2", "c3"), w, strict=True))
+
+
+def test_observation4_ect_k2_force_is_not_a_point_function(runs):
+    k1, k1b = pair(runs, "ECT K1 c1")
+    k2, k2b = pair(runs, "ECT K2 c1")
+    assert halves(k1.force_closure, k1b.force_closure)
+    assert k2b.force_closure > 10.0 and converged(k2.force_closure, k2b.force_closure)
+
+
+def test_observation5_cct_k3_closes_k4_does_not(runs):
+    k3, k3b = pair(runs, "CCT K3")
+    k4, k4b = pair(runs, "CCT K4")
+    assert halves(k3.force_closure, k3b.force_closure)
+    assert k4b.force_closure > 10.0 and converged(k4.force_closure, k4b.force_closure)
+    # K4 is symmetric but not exact: the joint torque itself does not close
+    assert k4b.torque_closure > 1.0 and halves(k3.torque_closure, k3b.torque_closure)
+
+
+def test_observation6_joint_work_equals_cartesian_only_under_cct(runs):
+    k1 = [cs.label for cs in FIG5_CASES if cs.k == "K1"]
+    base = runs[(2 * N, "CCT K1")].W_joint
+    for label in k1:  # same K1: the same joint-space work curve, whatever the mapping
+        assert np.array_equal(runs[(2 * N, label)].W_joint, base)
+    for label in [cs.label for cs in FIG5_CASES]:
+        a, b = pair(runs, label)
+        gap_a = np.abs(a.W_cartesian - a.W_joint).max()
+        gap_b = np.abs(b.W_cartesian - b.W_joint).max()
+        if a.mapping == "cct":  # Prop. 3: equal for any K_θ, up to the O(1/N) step error
+            assert halves(gap_a, gap_b), label
+            assert gap_b < 0.1, label    # J; measured 0.057 J at 1800 steps
+        else:
+            assert gap_b > 1.0 and converged(gap_a, gap_b, rel=0.05), label
+
+
+# -- convergence helper ----------------------------------------------------------------------
+
+def test_convergence_helper_point_and_non_point():
+    point = convergence(lambda s: two_link_loop("K1", "cct", steps=s), 450)
+    assert point.steps == (450, 900)
+    assert point.ratio("force_closure") == pytest.approx(0.5, abs=0.05)
+    assert point.ratio("work_cartesian") == pytest.approx(0.5, abs=0.05)
+    assert point.point_function()
+    non = convergence(lambda s: two_link_loop("K4", "cct", steps=s), 450)
+    assert non.ratio("force_closure") == pytest.approx(1.0, abs=0.05)
+    assert not non.point_function()
+
+
+@settings(max_examples=12, deadline=None)
+@given(st.lists(st.floats(-10, 10), min_size=2, max_size=2),
+       st.floats(5, 40), st.floats(5, 40))
+def test_any_constant_joint_stiffness_gives_a_point_force_under_cct(paths, off, d1, d2):
+    # a constant K_θ is exact (Corollary 1): under CCT the force is a point function for any
+    # (possibly asymmetric) K_θ, and the Cartesian work equals the joint work (Prop. 3)
+    K = np.array([[d1, off[0]], [off[1], d2]])
+    a = integrate_closed_path(paths[N], K, TWO_LINK_TAU0, "cct")
+    b = integrate_closed_path(paths[2 * N], K, TWO_LINK_TAU0, "cct")
+    assert 0.4 <= b.force_closure / a.force_closure <= 0.6
+    gap = np.abs(b.W_cartesian - b.W_joint).max()
+    assert gap <= 0.6 * np.abs(a.W_cartesian - a.W_joint).max()
+
+
+# -- any catalog arm ---------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def ur5():
+    return load_robot("ur5")
+
+
+def test_circle_on_a_six_dof_arm(ur5):
+    runs = []
+    for steps in (240, 480):
+        p = circle_path(ur5, 0.05, steps, plane="yz", space="se3")
+        M0 = ur5.tip_placement(ur5.q0)
+        Ms = [ur5.tip_placement(q) for q in p.q[:: steps // 8]]
+        # orientation held, centre at the q0 tip position, radius 0.05 m in the y–z plane
+        assert max(np.linalg.norm(pin.log3(M.rotation.T @ M0.rotation)) for M in Ms) < 1e-10
+        d = np.array([M.translation - M0.translation for M in Ms])
+        assert np.allclose(np.linalg.norm(d[:, 1:], axis=1), 0.05, atol=1e-10)
+        assert np.abs(d[:, 0]).max() < 1e-10
+        assert p.joint_closure < 1e-9
+        tau0 = p.J[0].T @ np.array([0, 0, -50.0, 0, 0, 0])
+        runs.append((integrate_closed_path(p, ur5.nominal_stiffness, tau0, "cct"),
+                     integrate_closed_path(p, ur5.nominal_stiffness, tau0, "ct")))
+    (cct_a, ct_a), (cct_b, ct_b) = runs
+    assert halves(cct_a.force_closure, cct_b.force_closure)
+    assert converged(ct_a.force_closure, ct_b.force_closure)
+    assert ct_b.force_closure > 20 * cct_b.force_closure
+
+
+# -- bad input ---------------------------------------------------------------------------------
+
+def test_bad_input_is_rejected_with_the_parameter_named(paths, ur5):
+    p = paths[N]
+    with pytest.raises(InvalidInputError, match="mapping"):
+        integrate_closed_path(p, TWO_LINK_K["K1"], TWO_LINK_TAU0, "symmetric")
+    with pytest.raises(InvalidInputError, match="c is required"):
+        integrate_closed_path(p, TWO_LINK_K["K1"], TWO_LINK_TAU0, "ect")
+    with pytest.raises(InvalidInputError, match="only used"):
+        integrate_closed_path(p, TWO_LINK_K["K1"], TWO_LINK_TAU0, "cct", c=[1, 2])
+    with pytest.raises(InvalidInputError, match="tau0"):
+        integrate_closed_path(p, TWO_LINK_K["K1"], [1, 2, 3], "cct")
+    with pytest.raises(InvalidInputError, match="k_theta"):
+        integrate_closed_path(p, np.eye(3), TWO_LINK_TAU0, "cct")
+    with pytest.raises(InvalidInputError, match="k"):
+        two_link_loop("K9", steps=10)
+    with pytest.raises(InvalidInputError, match="radius"):
+        circle_path(ur5, -1.0, 10)
+    with pytest.raises(InvalidInputError, match="steps"):
+        circle_path(ur5, 0.05, 1)
+    with pytest.raises(StiffnessPinError, match="inverse kinematics did not converge"):
+        solve_ik_path(two_link_robot(), np.array([[0.1, 0.1], [2.0, 0.0]]),
+                      two_link_robot().q0, space="planar")
+
+
+def test_path_stiffness_refuses_fewer_joints_than_task_rows():
+    J = np.zeros((3, 6, 2))
+    with pytest.raises(InvalidInputError, match="2 joints for 6"):
+        path_stiffness(J, np.zeros((3, 6, 2, 2)), np.zeros((3, 2, 2)), np.zeros((3, 2)))
