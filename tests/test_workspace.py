@@ -1,0 +1,216 @@
+"""Workspace stiffness maps (stiffness_pin.workspace): numbers against the single-configuration
+API, wrench frame changes against Pinocchio's SE(3) action, sampling, grids, singular samples and
+process-level parallelism."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from conftest import robot
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import stiffness_pin as sp
+from stiffness_pin.kinematics import SPACE_DIM
+from stiffness_pin.workspace import (
+    GridAxis,
+    change_wrench_frame,
+    change_wrench_frame_arrays,
+    grid_angles,
+    parse_grid_axes,
+    sample_angles,
+    stiffness_map,
+)
+
+FRAMES = ("body", "spatial", "world_aligned")
+LOAD = np.array([3.0, -4.0, -50.0, 0.7, -0.2, 0.4])  # N, N·m: a 50 N class tip load
+
+
+def _placement(rng) -> pin.SE3:
+    return pin.SE3(pin.exp3(rng.normal(size=3)), rng.normal(size=3))
+
+
+def _frame_pose(M: pin.SE3, frame: str) -> pin.SE3:
+    """The placement in the world of each wrench frame, for Pinocchio's own action."""
+    if frame == "body":
+        return M
+    if frame == "world_aligned":
+        return pin.SE3(np.eye(3), M.translation)
+    return pin.SE3.Identity()
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), a=st.sampled_from(FRAMES), b=st.sampled_from(FRAMES))
+def test_wrench_frame_change_matches_pinocchio_force_action(seed, a, b):
+    # frame a -> world: oMa.act(F); world -> frame b: oMb.actInv(F), on pin.Force.
+    # A handful of flops on O(1) numbers: agreement to 1e-12 is rounding only.
+    rng = np.random.default_rng(seed)
+    M = _placement(rng)
+    F = rng.normal(size=6) * [50, 50, 50, 5, 5, 5]
+    ref = _frame_pose(M, b).actInv(_frame_pose(M, a).act(pin.Force(F))).vector
+    got = change_wrench_frame_arrays(F, M.rotation, M.translation, a, b)
+    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12 * np.abs(F).max())
+    back = change_wrench_frame_arrays(got, M.rotation, M.translation, b, a)
+    np.testing.assert_allclose(back, F, rtol=0, atol=1e-12 * np.abs(F).max())
+
+
+def test_wrench_frame_change_by_hand_and_power_invariance(rng):
+    r = robot("ur5")
+    q = r.q0
+    M = r.tip_placement(q)
+    Fw = np.array([0.0, 0.0, -50.0, 0.0, 0.0, 0.0])  # a weight hanging at the tip
+    # spatial: the same force, with its moment about the world origin p × f
+    Fs = change_wrench_frame(r, q, Fw, "world_aligned", "spatial")
+    np.testing.assert_allclose(Fs[:3], Fw[:3], atol=1e-12)
+    np.testing.assert_allclose(Fs[3:], np.cross(M.translation, Fw[:3]), atol=1e-12)
+    # body: the force in tip axes, no moment (same point)
+    Fb = change_wrench_frame(r, q, Fw, "world_aligned", "body")
+    np.testing.assert_allclose(Fb, np.r_[M.rotation.T @ Fw[:3], 0, 0, 0], atol=1e-12)
+    # the power F·V of any joint motion is the same in every frame (the definition of a dual)
+    qd = rng.normal(size=r.nv)
+    F = rng.normal(size=6) * 10
+    powers = [change_wrench_frame(r, q, F, "body", f) @ (sp.jacobian(r, q, f) @ qd)
+              for f in FRAMES]
+    np.testing.assert_allclose(powers, powers[0], rtol=1e-11)
+
+
+def test_samples_are_the_robot_random_configurations_and_inside_limits():
+    r = robot("kinova")  # three continuous joints: drawn in [-π, π]
+    A = sample_angles(r, 40, seed=7)
+    rng = np.random.default_rng(7)
+    seq = np.array([r.angles_from_configuration(r.random_configuration(rng)) for _ in range(40)])
+    np.testing.assert_allclose(A, seq, atol=1e-12)  # continuous angles round-trip via atan2
+    lo, hi = r.angle_limits()
+    lo, hi = np.where(np.isfinite(lo), lo, -np.pi), np.where(np.isfinite(hi), hi, np.pi)
+    assert np.all((A >= lo) & (A <= hi))
+    np.testing.assert_array_equal(sample_angles(r, 40, seed=7), A)
+    assert not np.array_equal(sample_angles(r, 40, seed=8), A)
+
+
+def test_grid_is_the_cartesian_product_with_the_rest_at_base():
+    r = robot("ur5")
+    base = r.angles_from_configuration(r.q0)
+    G = grid_angles(r, parse_grid_axes(["shoulder_lift_joint=-2:-1:3", "wrist_3_joint=0:1:2"]))
+    assert G.shape == (6, 6)
+    np.testing.assert_allclose(G[:, 1], [-2, -2, -1.5, -1.5, -1, -1])  # first axis slowest
+    np.testing.assert_allclose(G[:, 5], [0, 1, 0, 1, 0, 1])
+    np.testing.assert_array_equal(G[:, [0, 2, 3, 4]], np.tile(base[[0, 2, 3, 4]], (6, 1)))
+    with pytest.raises(sp.InvalidInputError, match="not a movable joint"):
+        grid_angles(r, [GridAxis("nope", 0, 1, 2)])
+    with pytest.raises(sp.InvalidInputError, match="JOINT=LO:HI:COUNT"):
+        parse_grid_axes(["shoulder_lift_joint=0:1"])
+
+
+@pytest.mark.parametrize("name,space", [("ur5", "se3"), ("panda", "se3"), ("kinova", "se3"),
+                                        ("so101", "translation"), ("two-link", "planar")])
+@pytest.mark.parametrize("frame", ["body", "spatial"])
+def test_map_rows_equal_cartesian_stiffness(name, space, frame):
+    r = robot(name)
+    m = SPACE_DIM[space]
+    W = LOAD[:m] if space == "se3" else np.array([2.0, -3.0, -5.0])[:m]
+    A = sample_angles(r, 30, seed=3)
+    wm = stiffness_map(r, A, r.nominal_stiffness, W, frame=frame, space=space)
+    assert wm.n == 30
+    checked = 0
+    for i in range(30):
+        q = r.configuration_from_angles(A[i])
+        F = change_wrench_frame(r, q, W, "world_aligned", frame) if space == "se3" else W
+        try:
+            ref = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, frame=frame, space=space)
+        except sp.SingularConfigurationError:
+            assert wm.singular[i] and np.isnan(wm.K[i]).all()
+            continue
+        if wm.singular[i]:  # only the deflection screen (κ₁ of K_C) may flag more rows
+            continue
+        checked += 1
+        # the same LAPACK calls on the same numbers: equal up to rounding of batched vs single
+        scale = np.abs(ref.K).max()
+        np.testing.assert_allclose(wm.K[i], ref.K, rtol=0, atol=1e-10 * scale)
+        np.testing.assert_allclose(wm.wrench[i], F, atol=1e-12 * 50)
+        d = ref.compliance @ F
+        np.testing.assert_allclose(wm.deflection[i], d, rtol=1e-9, atol=1e-15)
+        w, V = np.linalg.eigh(ref.symmetric[:m, :m] if space != "se3" else ref.symmetric[:3, :3])
+        np.testing.assert_allclose(wm.k_min[i], w[0], rtol=1e-9)
+        np.testing.assert_allclose(wm.k_max[i], w[-1], rtol=1e-9)
+        assert abs(abs(wm.k_min_direction[i] @ V[:, 0]) - 1) < 1e-9
+        np.testing.assert_allclose(wm.condition_number[i], ref.condition_number, rtol=1e-9)
+        np.testing.assert_allclose(wm.tip_position[i], r.tip_position(q), atol=1e-14)
+    assert checked >= 25
+
+
+def test_deflection_is_the_joint_space_equilibrium():
+    # δθ solves (K_θ − K_g) δθ = Jᵀ F and the tip moves by J δθ: an independent path to C F
+    # for a square arm (Table II); the two differ by the rounding of two solves (cond ≲ 1e3).
+    r = robot("ur5")
+    A = sample_angles(r, 20, seed=11)
+    wm = stiffness_map(r, A, r.nominal_stiffness, LOAD)
+    for i in np.flatnonzero(~wm.singular):
+        q = wm.q[i]
+        J = sp.jacobian(r, q)
+        F = wm.wrench[i]
+        Kg = sp.geometric_stiffness(r, q, F)
+        dtheta = np.linalg.solve(r.nominal_stiffness * np.eye(6) - Kg, J.T @ F)
+        np.testing.assert_allclose(wm.deflection[i], J @ dtheta, rtol=1e-8,
+                                   atol=1e-10 * np.abs(J @ dtheta).max())
+
+
+def test_zero_load_cct_is_ct_and_the_load_matters():
+    r = robot("panda")
+    A = sample_angles(r, 50, seed=5)
+    cct0 = stiffness_map(r, A, r.nominal_stiffness, None)
+    ct = stiffness_map(r, A, r.nominal_stiffness, LOAD, mapping="ct")
+    cct = stiffness_map(r, A, r.nominal_stiffness, LOAD)
+    ok = ~(cct.singular | ct.singular)
+    np.testing.assert_allclose(cct0.K[ok], ct.K[ok], rtol=1e-12, atol=1e-6)
+    # K_g of a 50 N load changes k_min by a measurable fraction (here > 1e-4 relative)
+    rel = np.abs(cct.k_min[ok] - ct.k_min[ok]) / ct.k_min[ok]
+    assert rel.max() > 1e-4
+    assert np.all(np.isfinite(cct0.deflection[~cct0.singular]))
+    np.testing.assert_array_equal(cct0.deflection[~cct0.singular], 0.0)
+
+
+def test_singular_samples_are_counted_not_raised():
+    r = robot("ur5")
+    # wrist_2 = 0 aligns the wrist axes: J is singular for every value of the other joints
+    G = grid_angles(r, [GridAxis("wrist_2_joint", -0.5, 0.5, 5)])
+    wm = stiffness_map(r, G, r.nominal_stiffness, LOAD)
+    np.testing.assert_array_equal(wm.singular, [False, False, True, False, False])
+    assert wm.singular_jacobian[2] and wm.condition_number[2] > 1e8
+    assert np.isnan(wm.K[2]).all() and np.isnan(wm.k_min[2]) and np.isnan(wm.deflection[2]).all()
+    s = wm.summary()
+    assert s["singular"] == 1 and s["singular_jacobian"] == 1 and s["samples"] == 5
+    assert np.isfinite(s["k_min"]["min"]) and s["worst_k_min"]["sample"] != 2
+    names, table = wm.columns()
+    assert table.shape == (5, len(names)) and table[2, names.index("singular")] == 1.0
+
+
+def test_workers_give_identical_results():
+    r = robot("panda")
+    A = sample_angles(r, 700, seed=2)
+    one = stiffness_map(r, A, r.nominal_stiffness, LOAD, chunk_size=128, csv=True)
+    two = stiffness_map(r, A, r.nominal_stiffness, LOAD, chunk_size=128, workers=2, csv=True)
+    for key in ("K", "deflection", "k_min", "k_min_direction", "condition_number", "singular",
+                "tip_position", "q"):
+        np.testing.assert_array_equal(getattr(one, key), getattr(two, key), err_msg=key)
+    assert one.csv_text() == two.csv_text()
+    # the worker-formatted CSV is the one formatted from the arrays afterwards
+    plain = stiffness_map(r, A, r.nominal_stiffness, LOAD, chunk_size=128)
+    assert plain.csv_text() == one.csv_text()
+
+
+def test_map_input_errors():
+    r = robot("ur5")
+    A = sample_angles(r, 4, seed=0)
+    with pytest.raises(sp.InvalidInputError, match="angles must be an"):
+        stiffness_map(r, A[:, :5], 1e4)
+    with pytest.raises(sp.InvalidInputError, match="wrench must be a vector of length 6"):
+        stiffness_map(r, A, 1e4, [1, 2, 3])
+    with pytest.raises(sp.InvalidInputError, match="k_theta"):
+        stiffness_map(r, A, np.ones((3, 3)))
+    with pytest.raises(sp.InvalidInputError, match="wrench_frame"):
+        stiffness_map(r, A, 1e4, [1, 2, 3], space="translation", wrench_frame="body")
+    with pytest.raises(sp.InvalidInputError, match="no finite"):
+        stiffness_map(robot("so101"), sample_angles(robot("so101"), 3), 1e3, space="se3")
+    with pytest.raises(sp.InvalidInputError, match="positive integer"):
+        sample_angles(r, 0)
