@@ -547,3 +547,26 @@ def test_csv_missing_file_and_part_b_columns(tmp_path):
         idf.read_deflection_csv(path, robot("two-link"))
     assert idf.deflection_columns(2, "planar") == [
         "q1", "q2", "f0_x", "f0_y", "df_x", "df_y", "dp_x", "dp_y"]
+
+
+@pytest.mark.parametrize("name, space", [("ur5", "se3"), ("two-link", "planar")])
+def test_deflection_model_agrees_with_the_core_mapping(name, space):
+    # Δx = J (K_θ − K_g)⁻¹ Jᵀ ΔF must be the compliance of cartesian_stiffness (CCT, (32))
+    # applied to ΔF; and CT the compliance of the CT mapping (round-off, κ(J) < 200)
+    rng = np.random.default_rng(17)
+    r = robot(name)
+    m = 6 if space == "se3" else 2
+    q = np.array([well_conditioned_configuration(r, rng, space) for _ in range(3)])
+    pre = (100.0 if name == "ur5" else 2.0) * rng.standard_normal((3, m))
+    inc = rng.standard_normal((3, m))
+    k = r.nominal_stiffness
+    s = DeflectionSamples(q, pre, inc, np.zeros((3, m)), space,
+                          "body" if space == "se3" else "world_aligned")
+    Js, Kgs = idf.sample_kinematics(r, s)
+    for model in ("cct", "ct"):
+        pred = idf.predicted_deflections(Js, Kgs, inc, np.diag(k), model)
+        for i in range(3):
+            res = sp.cartesian_stiffness(r, q[i], k, pre[i], mapping=model, frame="body",
+                                         space=space)
+            ref = res.compliance @ inc[i]
+            np.testing.assert_allclose(pred[i], ref, rtol=1e-8, atol=1e-10 * np.abs(ref).max())
