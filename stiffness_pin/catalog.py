@@ -116,6 +116,9 @@ CATALOG: dict[str, CatalogEntry] = {
                      "planar two-link arm of Sec. VI-A (l1 = 0.29 m, l2 = 0.23 m), "
                      "K1 = diag(10, 20)",
                      (1.21, -1.09), (10.0, 20.0), space="planar"),
+        CatalogEntry("two-link-wrist", "project:two_link_wrist.urdf", "tip",
+                     "the two-link arm with a wrist joint at the tip (PROMPT paper, Appendix I)",
+                     (1.21, -1.09, 0.3), (10.0, 20.0, 5.0), space="planar"),
     ]
 }
 
