@@ -1,0 +1,69 @@
+"""Group 3 of issue 8: batched CCT (body frame, one tip wrench) per configuration, Panda.
+
+The median of one batch is divided by N, to be set against the bare Pinocchio calls of
+test_bench_core.py (target: at most 2x). ``singular="mask"``: a random sample of a 7-dof arm
+holds a few ill-conditioned rows, which a workspace map counts rather than dies on.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from stiffness_pin.batch import cartesian_stiffness_batch
+
+#: rounds per size: a batch of 1e5 takes about a second, so few rounds suffice for a median
+ROUNDS = {10_000: 5, 100_000: 3}
+
+
+@pytest.mark.parametrize("N", sorted(ROUNDS))
+def test_batch_cct_panda(benchmark, record, robots, tools, N):
+    robot = robots["panda"]
+    Q = tools.configurations(robot, N, seed=1)
+    k = tools.joint_stiffness_of(robot)
+    res = benchmark.pedantic(cartesian_stiffness_batch, args=(robot, Q, k, tools.WRENCH),
+                             kwargs=dict(mapping="cct", frame="body", singular="mask"),
+                             rounds=ROUNDS[N], iterations=1, warmup_rounds=0)
+    record(f"batch cct panda N={N}", per=N)
+    assert res.K.shape == (N, 6, 6)
+    # the masked rows are the rare ill-conditioned ones; every other row is finite
+    assert res.singular.mean() < 0.05
+    assert np.isfinite(res.K[~res.singular]).all()
+
+
+def bare_calls_loop(robot, Q: np.ndarray) -> None:
+    """Group 1's bare Pinocchio calls of one CCT, for each row of ``Q`` in a Python loop."""
+    model, data, tip, rf = robot.model, robot.data, robot.tip_id, pin.LOCAL
+    for q in Q:
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        pin.getFrameJacobian(model, data, tip, rf)
+        pin.computeJointKinematicHessians(model, data)
+        pin.getFrameKinematicHessian(model, data, tip, rf)
+
+
+def test_batch_over_bare_calls_interleaved(benchmark, record, robots, tools):
+    """The target ratio measured robustly: each round times the bare calls over the same rows,
+    then the batch, back to back, so that both see the same machine speed; the recorded figure
+    is the median of the per-round ratios (batch / bare calls)."""
+    robot, N = robots["panda"], 10_000
+    Q = tools.configurations(robot, N, seed=1)
+    k = tools.joint_stiffness_of(robot)
+    ratios = []
+
+    def pair():
+        t0 = time.perf_counter()
+        bare_calls_loop(robot, Q)
+        t1 = time.perf_counter()
+        cartesian_stiffness_batch(robot, Q, k, tools.WRENCH, singular="mask")
+        t2 = time.perf_counter()
+        ratios.append((t2 - t1) / (t1 - t0))
+
+    benchmark.pedantic(pair, rounds=5, iterations=1, warmup_rounds=0)
+    if not benchmark.disabled:
+        tools.results["ratio batch/bare panda N=10000"] = float(np.median(ratios))
+        benchmark.extra_info["median ratio batch/bare"] = float(np.median(ratios))
+    assert ratios and all(r > 0 for r in ratios)
