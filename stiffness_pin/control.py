@@ -515,8 +515,10 @@ def simulate(controller: VariableStiffnessController, duration: float, *, xi_ini
     phi_start = segment_torque(controller.stiffness, controller.xi0, xi_start)
     y0 = np.concatenate([xi_start, v_start, phi_start, np.zeros(3)])
     t_eval = np.linspace(0.0, float(duration), int(samples))
-    sol = solve_ivp(rhs, (0.0, float(duration)), y0, method=method, t_eval=t_eval,
-                    rtol=rtol, atol=atol)
+    # an explicit first step: scipy's initial-step guess can probe far off (overflow) when the
+    # state scales are disparate (tiny wrist inertias); the step control grows it at once
+    sol = solve_ivp(rhs, (0.0, duration), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
+                    first_step=min(1e-4, duration / 10))
     if not sol.success:
         raise StiffnessPinError(f"the integrator failed: {sol.message}")
     Y = sol.y.T
@@ -664,13 +666,20 @@ def parse_stiffness_expression(text: str, n: int, xi0) -> StiffnessField:
     def K(xi):
         xi = np.asarray(xi, dtype=float)
         with np.errstate(all="ignore"):
-            val = fn(xi, xi - x0)
-        try:
-            return as_stiffness_matrix("k_ctrl", val, n)
-        except InvalidInputError as exc:
-            raise InvalidInputError(f"k_ctrl {text!r}: {exc}") from None
+            val = np.asarray(fn(xi, xi - x0), dtype=float)
+        if val.ndim == 0:
+            return float(val) * np.eye(n)
+        if val.shape == (n,):
+            return np.diag(val)
+        if val.shape == (n, n):
+            return val
+        raise InvalidInputError(f"k_ctrl {text!r} must give a scalar, {n} values or an ({n}, {n})"
+                                f" matrix; got shape {val.shape}")
 
-    K(x0)  # shape errors surface now, not mid-run
+    # shape errors and a field undefined at the rest point surface now, not mid-run (values
+    # that turn non-finite elsewhere are caught by the controller during the run)
+    if not np.all(np.isfinite(K(x0))):
+        raise InvalidInputError(f"k_ctrl {text!r} is not finite at xi0 = {x0.tolist()}")
     return K
 
 
