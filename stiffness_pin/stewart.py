@@ -124,17 +124,36 @@ class StewartGough:
         return -np.einsum("pab,pkbc,pcj->pajk", J, D, J)
 
     def forward_kinematics(self, xi, guess: pin.SE3, tol: float = 1e-12,
-                           max_iter: int = 50) -> pin.SE3:
-        """The pose with leg lengths ``xi``: Newton ``g ← g exp6(J (ξ* − ξ(g)))`` from ``guess``."""
+                           max_iter: int = 100) -> pin.SE3:
+        """The pose with leg lengths ``xi``: Newton ``g ← g exp6(s J (ξ* − ξ(g)))`` from ``guess``.
+
+        The step ``s`` is halved until the leg-length error decreases (far from the solution a
+        full Newton step can jump to another assembly mode); near it ``s = 1``.
+        """
         xi = np.asarray(xi, dtype=float)
         g = pin.SE3(guess)
+
+        def error(pose: pin.SE3) -> np.ndarray:
+            return xi - self.leg_lengths(pose.rotation[None], pose.translation[None])[0]
+
+        err = error(g)
         for _ in range(max_iter):
-            R, p = g.rotation[None], g.translation[None]
-            err = xi - self.leg_lengths(R, p)[0]
             if np.linalg.norm(err) <= tol:
                 return g
-            g = g * pin.exp6(pin.Motion(self.jacobian(R, p)[0] @ err))
-        raise StiffnessPinError("Stewart forward kinematics did not converge")
+            step = self.jacobian(g.rotation[None], g.translation[None])[0] @ err
+            s = 1.0
+            while s > 1e-6:
+                trial = g * pin.exp6(pin.Motion(s * step))
+                e_trial = error(trial)
+                if np.linalg.norm(e_trial) < np.linalg.norm(err):
+                    break
+                s *= 0.5
+            else:
+                break
+            g, err = trial, e_trial
+        raise StiffnessPinError(
+            f"Stewart forward kinematics did not converge (leg-length error "
+            f"{np.linalg.norm(err):.3g} m): give a guess closer to the pose")
 
 
 def stewart_platform() -> StewartGough:
