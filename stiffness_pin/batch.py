@@ -156,21 +156,24 @@ def _kinematics_into(robot: Robot, Q: np.ndarray, frame: str, J6: np.ndarray,
     model, data, tip = robot.model, robot.data, robot.tip_id
     rf = REFERENCE_FRAMES[frame]
     get_J = pin.getFrameJacobian
+    b = Q.shape[0]
+    nv = J6.shape[-1]
+    # list comprehensions, then one concatenate into the buffer: cheaper than b item
+    # assignments or np.stack
     if H is None:
         jacobians = pin.computeJointJacobians
-        for i, q in enumerate(Q):
-            jacobians(model, data, q)
-            J6[i] = get_J(model, data, tip, rf)
+        np.concatenate([(jacobians(model, data, q), get_J(model, data, tip, rf))[1] for q in Q],
+                       out=J6[:b].reshape(b * 6, nv))
         return
     # computeJointKinematicHessians(q) runs computeJointJacobians itself; the frame getters
     # compose the frame placement from the joint's, so no updateFramePlacements is needed
     # (bit-identical to kinematics.compute_kinematics, tested).
     hessians = pin.computeJointKinematicHessians
     get_H = pin.getFrameKinematicHessian
-    for i, q in enumerate(Q):
-        hessians(model, data, q)
-        J6[i] = get_J(model, data, tip, rf)
-        H[i] = get_H(model, data, tip, rf)
+    out = [(hessians(model, data, q), get_J(model, data, tip, rf), get_H(model, data, tip, rf))
+           for q in Q]
+    np.concatenate([o[1] for o in out], out=J6[:b].reshape(b * 6, nv))
+    np.concatenate([o[2] for o in out], out=H[:b].reshape(b * 6, nv, nv))
 
 
 def _hessian_tensors(H: np.ndarray) -> np.ndarray:
@@ -211,7 +214,7 @@ def _condition_numbers(M: np.ndarray) -> np.ndarray:
 
 def _norm1(M: np.ndarray) -> np.ndarray:
     """The matrix 1-norm (largest absolute column sum) of each matrix of a stack."""
-    return np.abs(M).sum(axis=-2).max(axis=-1)
+    return np.einsum("...ij->...j", np.abs(M)).max(axis=-1)
 
 
 def _solve_rows(M: np.ndarray, B: np.ndarray) -> np.ndarray:
@@ -256,11 +259,31 @@ _WHAT_A = "K_θ − K_g (compliance form)"
 _WHAT_C = "the Cartesian compliance J A⁻¹ Jᵀ"
 
 
+def _kappa1(M: np.ndarray) -> np.ndarray:
+    """Exact ``κ₁ = ‖M‖₁ ‖M⁻¹‖₁`` of each matrix of a stack (NaN where exactly singular)."""
+    return _norm1(M) * _norm1(_solve_rows(M, np.eye(M.shape[-1])))
+
+
+def _certified(A: np.ndarray, Kg: np.ndarray, kt_inv_norm: float,
+               max_condition: float) -> np.ndarray:
+    """Rows where ``κ₁(K_θ − K_g) ≤ max_condition`` is certain without inverting ``A``.
+
+    Neumann bound: ``A = K_θ (I − K_θ⁻¹ K_g)`` so, with ``t = ‖K_θ⁻¹‖₁ ‖K_g‖₁ < 1``,
+    ``‖A⁻¹‖₁ ≤ ‖K_θ⁻¹‖₁ / (1 − t)``. The small margin covers the rounding of the bound itself.
+    """
+    t = kt_inv_norm * _norm1(Kg)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        bound = _norm1(A) * kt_inv_norm / (1.0 - t)
+    return (t < 1.0) & (bound * (1.0 + 1e-9) <= max_condition)
+
+
 def _chunk_stiffness(J: np.ndarray, A: np.ndarray, policy: str, max_condition: float,
-                     K: np.ndarray, C: np.ndarray | None, singular: np.ndarray) -> None:
+                     K: np.ndarray, C: np.ndarray | None, singular: np.ndarray,
+                     A_ok: np.ndarray | None = None) -> None:
     """Fill ``K`` (and ``C`` in the compliance form) and ``singular`` for one chunk.
 
-    ``J`` (B, m, n), ``A`` (B, n, n) the joint matrix (K_θ − K_g, K_θ or K_θ + S).
+    ``J`` (B, m, n), ``A`` (B, n, n) the joint matrix (K_θ − K_g, K_θ or K_θ + S); ``A_ok``
+    (compliance form only) marks rows already known to pass the screening of ``A``.
     """
     B, m, n = J.shape
     rcond = 1.0 / max_condition
@@ -284,19 +307,29 @@ def _chunk_stiffness(J: np.ndarray, A: np.ndarray, policy: str, max_condition: f
         singular[:] = bad
         return
     # compliance form (n > m): C = J A⁻¹ Jᵀ, K = C⁻¹
-    X, bad_A = _screened_solve(A, JT, max_condition)
+    X = _solve_rows(A, JT)
+    bad_A = np.zeros(B, dtype=bool)
+    unknown = np.ones(B, dtype=bool) if A_ok is None else ~A_ok
+    if unknown.any():
+        with np.errstate(invalid="ignore"):
+            bad_A[unknown] = ~(_kappa1(A[unknown]) <= max_condition)
     if policy == "raise" and bad_A.any():
         first_A = int(np.argmax(bad_A))
     else:
         first_A = B
     ok_A = ~bad_A
-    C[ok_A] = J[ok_A] @ X[ok_A]
-    Cok = C[ok_A]
-    K_ok = _solve_rows(Cok, np.eye(m))
-    with np.errstate(invalid="ignore"):
-        bad_C = ~(_norm1(Cok) * _norm1(K_ok) <= max_condition)
-    bad = bad_A.copy()
-    bad[ok_A] = bad_C
+    if ok_A.all():
+        np.matmul(J, X, out=C)
+        K_ok = _solve_rows(C, np.eye(m))
+        with np.errstate(invalid="ignore"):
+            bad = ~(_norm1(C) * _norm1(K_ok) <= max_condition)
+    else:
+        C[ok_A] = J[ok_A] @ X[ok_A]
+        Cok = C[ok_A]
+        K_ok = _solve_rows(Cok, np.eye(m))
+        bad = bad_A.copy()
+        with np.errstate(invalid="ignore"):
+            bad[ok_A] = ~(_norm1(Cok) * _norm1(K_ok) <= max_condition)
     if policy == "raise" and bad.any():
         i = int(np.argmax(bad))
         if i == first_A:
@@ -370,6 +403,14 @@ def cartesian_stiffness_batch(robot: Robot, Q, k_theta, wrenches=None, *,
         A_const = Kt
     else:
         A_const = None
+    A_ok = None
+    if m != n:  # compliance form: screen the constant A once, or prepare the Neumann bound
+        with np.errstate(invalid="ignore"):
+            if A_const is not None:
+                A_ok = np.full(min(CHUNK, N), bool(_kappa1(A_const[None])[0] <= max_condition))
+            else:
+                kt_inv_norm = float(_norm1(_solve_rows(Kt[None], np.eye(n)))[0])
+                kt_inv_norm = kt_inv_norm if np.isfinite(kt_inv_norm) else np.inf
 
     J_out = np.empty((N, m, n))
     Kg_out = np.zeros((N, n, n))
@@ -391,11 +432,14 @@ def cartesian_stiffness_batch(robot: Robot, Q, k_theta, wrenches=None, *,
             Kg = Kg_out[start:stop]
             Kg[:] = np.einsum("bkjr,br->bjk", raw, F[start:stop])
             A = Kt - Kg
+            if m != n:
+                A_ok = _certified(A, Kg, kt_inv_norm, max_condition)
         else:
             A = np.broadcast_to(A_const, (b, n, n))
         try:
             _chunk_stiffness(J, A, singular, max_condition, K_out[start:stop],
-                             None if C_out is None else C_out[start:stop], sing[start:stop])
+                             None if C_out is None else C_out[start:stop], sing[start:stop],
+                             None if A_ok is None else A_ok[:b])
         except _Singular as e:
             cond = float(_condition_numbers(e.matrix[None])[0])
             err = SingularConfigurationError(
