@@ -633,9 +633,9 @@ def identify_joint_stiffness(robot: Robot, samples: DeflectionSamples, *, model:
     else:
         K = np.linalg.inv(C)
         K = 0.5 * (K + K.T)
-    if k0 is not None:
-        K = np.asarray(_as_k(k0, n, structure), dtype=float)
     if model == "cct":
+        if k0 is not None:                   # a user start replaces the CT estimate
+            K = _as_k(k0, n, structure)
         K, nfev, success, message = _fit_cct(Js, Kgs, s.load, dx, K, structure, method)
     # residuals and standard errors at the solution, in the reported entries of K
     pred = predicted_deflections(Js, Kgs, s.load, K, model)

@@ -570,3 +570,21 @@ def test_deflection_model_agrees_with_the_core_mapping(name, space):
                                          space=space)
             ref = res.compliance @ inc[i]
             np.testing.assert_allclose(pred[i], ref, rtol=1e-8, atol=1e-10 * np.abs(ref).max())
+
+
+def test_cct_start_does_not_change_the_optimum():
+    # a user start k0 far from the answer (×3, ×0.4) reaches the same least-squares optimum
+    rng = np.random.default_rng(18)
+    r = robot("two-link")
+    q = _two_link_postures(rng, 15)
+    s = idf.simulate_deflections(r, q, _directions(rng, 15, 3.0), rng.standard_normal((15, 2)),
+                                 TWO_K, space="planar", exact=False, noise=1e-6, rng=rng)
+    ref = idf.identify_joint_stiffness(r, s)
+    for method in ("lm", "trf"):
+        res = idf.identify_joint_stiffness(r, s, method=method, k0=[30.0, 8.0])
+        np.testing.assert_allclose(res.k_theta, ref.k_theta, rtol=1e-7)
+    # k0 is a CCT start only: the linear CT fit ignores it
+    ct = idf.identify_joint_stiffness(r, s, model="ct", k0=[30.0, 8.0])
+    np.testing.assert_allclose(ct.k_theta, TWO_K, rtol=0.05)
+    with pytest.raises(InvalidInputError, match="k0 must be symmetric positive definite"):
+        idf.identify_joint_stiffness(r, s, k0=[-1.0, 8.0])
