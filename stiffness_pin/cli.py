@@ -144,10 +144,8 @@ def atomic_write(path: str | os.PathLike, write: Callable[[Path], None]) -> Path
     ``write(tmp_path)`` fills the temporary file; on any failure it is removed and ``path`` is
     left untouched, so a failed run leaves no partial file.
     """
-    target = Path(path)
-    folder = target.parent if str(target.parent) else Path(".")
-    if not folder.is_dir():
-        raise UsageError(f"cannot write {target}: folder {folder} does not exist")
+    target = check_output_path(path)
+    folder = target.parent
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
     except OSError as exc:
@@ -157,9 +155,25 @@ def atomic_write(path: str | os.PathLike, write: Callable[[Path], None]) -> Path
     try:
         write(tmp_path)
         os.replace(tmp_path, target)
+    except OSError as exc:
+        tmp_path.unlink(missing_ok=True)
+        raise UsageError(f"cannot write {target}: {exc.strerror or exc}") from None
     except BaseException:
         tmp_path.unlink(missing_ok=True)
         raise
+    return target
+
+
+def check_output_path(path: str | os.PathLike, option: str = "") -> Path:
+    """Fail early (usage error) when ``path`` cannot be an output file: a folder, or in a
+    folder that does not exist. Call it before a long computation."""
+    target = Path(path)
+    where = f"{option}: " if option else ""
+    if target.is_dir():
+        raise UsageError(f"{where}cannot write {target}: it is a directory, expected a file name")
+    folder = target.parent if str(target.parent) else Path(".")
+    if not folder.is_dir():
+        raise UsageError(f"{where}cannot write {target}: folder {folder} does not exist")
     return target
 
 

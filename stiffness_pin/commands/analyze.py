@@ -25,6 +25,7 @@ from ..cli import (
     add_robot_arguments,
     angular_coordinates,
     atomic_write,
+    check_output_path,
     format_matrix,
     format_vector,
     parse_configuration,
@@ -212,6 +213,8 @@ def _inputs(args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.output:
+        check_output_path(args.output, "--output")
     robot, space, q, q_label, Kt, k_label, wrench, mappings, c, S = _inputs(args)
     try:
         report = analyze(robot, q, Kt, wrench, wrench_frame=args.wrench_frame, frame=args.frame,

@@ -21,6 +21,7 @@ from ..cli import (
     add_robot_arguments,
     angular_coordinates,
     atomic_write,
+    check_output_path,
     format_vector,
     parse_configuration,
     parse_floats,
@@ -95,16 +96,6 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def _check_target(path: str, option: str) -> Path:
-    target = Path(path)
-    if target.is_dir():
-        raise UsageError(f"{option}: {path} is a directory, expected a file name")
-    folder = target.parent if str(target.parent) else Path(".")
-    if not folder.is_dir():
-        raise UsageError(f"{option}: cannot write {path}: folder {folder} does not exist")
-    return target
-
-
 def _angles(args: argparse.Namespace, robot) -> tuple[np.ndarray, dict]:
     if args.grid:
         if args.samples is not None:
@@ -150,9 +141,9 @@ def run(args: argparse.Namespace) -> int:
     if space != "se3" and args.wrench_frame != "world_aligned":
         raise UsageError(f"--wrench-frame {args.wrench_frame}: on space {space!r} the load is a "
                          "force in world axes (world_aligned)")
-    csv_path = None if args.output == "-" else _check_target(
+    csv_path = None if args.output == "-" else check_output_path(
         args.output or f"{robot.name}_map.csv", "--output")
-    npz_path = _check_target(args.npz, "--npz") if args.npz else None
+    npz_path = check_output_path(args.npz, "--npz") if args.npz else None
     Kt, k_label = parse_joint_stiffness(robot, args.joint_stiffness)
     wrench = None if args.wrench is None else parse_floats(args.wrench, "--wrench", m)
     angles, sampling = _angles(args, robot)

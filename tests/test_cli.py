@@ -1,0 +1,258 @@
+"""The command line, end to end: each subcommand runs as a process on a built-in robot and on a
+URDF path, and its JSON is compared numerically with the Python API for the same inputs.
+
+Each process costs about a second of imports, so checks are grouped per call. JSON carries
+doubles exactly (repr round-trip), so CLI and API agree to rounding only: tolerances below are
+1e-12 relative unless stated.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import robot
+
+import stiffness_pin as sp
+from stiffness_pin.cli import main
+from stiffness_pin.properties import skew_identity, skew_residual
+from stiffness_pin.workspace import change_wrench_frame, sample_angles, stiffness_map
+
+DATA = Path(__file__).resolve().parent / "data"
+RRP = DATA / "rrp_arm.urdf"
+ANALYZE_KEYS = {"command", "robot", "source", "tip", "nq", "nv", "joint_names", "locked", "q",
+                "angles", "joint_stiffness", "joint_stiffness_source", "wrench_given",
+                "wrench_frame", "wrench", "frame", "space", "order", "max_condition",
+                "tip_position", "tip_rotation", "mappings", "results", "skipped", "units",
+                "q_source"}
+RESULT_KEYS = {"mapping", "finite", "note", "K", "symmetric", "skew", "skew_identity",
+               "skew_residual", "skew_residual_abs", "compliance", "k_g",
+               "principal_stiffnesses", "principal_directions", "deflection", "deflection_mm",
+               "deflection_norm_mm", "rotation_mrad", "rotation_norm_mrad", "condition_number",
+               "pseudo_inverse", "c", "S"}
+
+
+def run_cli(*args: str, cwd: Path | None = None, exe: list[str] | None = None):
+    cmd = (exe or [sys.executable, "-m", "stiffness_pin"]) + [str(a) for a in args]
+    return subprocess.run(cmd, capture_output=True, text=True, cwd=cwd, timeout=300)
+
+
+def ok_json(*args: str, cwd: Path | None = None) -> dict:
+    p = run_cli(*args, "--format", "json", cwd=cwd)
+    assert p.returncode == 0, p.stderr
+    assert "Traceback" not in p.stderr
+    return json.loads(p.stdout)
+
+
+def close(a, b, rtol=1e-12, atol=0.0):
+    np.testing.assert_allclose(np.asarray(a, dtype=float), np.asarray(b, dtype=float),
+                               rtol=rtol, atol=atol)
+
+
+def check_result(res: dict, ref: sp.StiffnessResult, F: np.ndarray, frame: str, space: str):
+    """One mapping's JSON block against the API result for the same inputs."""
+    assert set(res) == RESULT_KEYS
+    scale = np.abs(ref.K).max()
+    close(res["K"], ref.K, atol=1e-12 * scale)
+    close(res["symmetric"], ref.symmetric, atol=1e-12 * scale)
+    close(res["skew"], ref.skew, atol=1e-12 * scale)
+    close(res["compliance"], ref.compliance, atol=1e-12 * np.abs(ref.compliance).max())
+    close(res["principal_stiffnesses"], ref.principal_stiffnesses)
+    close(res["condition_number"], ref.condition_number)
+    d = ref.compliance @ F
+    t = 2 if space == "planar" else 3
+    close(res["deflection"], d, atol=1e-15)
+    close(res["deflection_mm"], 1e3 * d[:t], atol=1e-12)
+    if space == "se3":
+        close(res["rotation_mrad"], 1e3 * d[3:], atol=1e-12)
+    if space == "se3" and frame in ("body", "spatial"):
+        close(res["skew_residual"], skew_residual(ref.K, F, frame), rtol=1e-9, atol=1e-18)
+        close(res["skew_identity"], skew_identity(F, frame), atol=1e-14)
+    else:
+        assert res["skew_residual"] is None
+
+
+def test_analyze_quick_start_json_matches_api():
+    """The README's main-job command: UR5, q0, nominal stiffness, 50 N down in world axes."""
+    out = ok_json("analyze", "ur5", "--wrench", "0,0,-50,0,0,0")
+    assert set(out) == ANALYZE_KEYS
+    assert out["order"] == "linear-angular" and out["frame"] == "body"
+    assert out["space"] == "se3" and out["mappings"] == ["cct"]
+    assert out["joint_stiffness_source"] == "nominal" and out["q_source"] == "q0"
+    assert out["wrench_frame"] == "world_aligned"
+    r = robot("ur5")
+    F = change_wrench_frame(r, r.q0, [0, 0, -50, 0, 0, 0], "world_aligned", "body")
+    close(out["wrench"], F, atol=1e-12)
+    close(out["q"], r.q0)
+    close(out["joint_stiffness"], np.diag(r.nominal_stiffness))
+    ref = sp.cartesian_stiffness(r, r.q0, r.nominal_stiffness, F)
+    check_result(out["results"]["cct"], ref, F, "body", "se3")
+    # CCT on SE(3) obeys (44)/(45): the residual is rounding (‖K‖ ~ 1e6, so ~1e-16 relative)
+    assert out["results"]["cct"]["skew_residual"] < 1e-12
+
+
+def test_analyze_table_via_console_script():
+    exe = Path(sys.executable).with_name("stiffness-pin")
+    assert exe.exists(), "the stiffness-pin console script is not installed in this venv"
+    p = run_cli("analyze", "ur5", "--wrench", "0,0,-50,0,0,0", exe=[str(exe)])
+    assert p.returncode == 0, p.stderr
+    text = p.stdout
+    for needle in ("CCT (32)", "nominal", "symmetric part", "skew part",
+                   "skew residual vs the SE(3) identity (44)/(45)",
+                   "principal translational stiffnesses (N/m)", "mm", "mrad",
+                   "condition number of J", "order linear-angular"):
+        assert needle in text, needle
+    ref = sp.cartesian_stiffness(robot("ur5"), robot("ur5").q0, robot("ur5").nominal_stiffness,
+                                 change_wrench_frame(robot("ur5"), robot("ur5").q0,
+                                                     [0, 0, -50, 0, 0, 0], "world_aligned",
+                                                     "body"))
+    assert f"condition number of J: {ref.condition_number:.4g}" in text
+
+
+def test_analyze_urdf_all_mappings_degrees_and_files(tmp_path):
+    """A URDF path with a prismatic joint: --degrees converts only the angles; K_θ from .npy,
+    S from .csv, every mapping compared with the API on the translation space."""
+    K = np.array([[300.0, 20.0, 0.0], [20.0, 200.0, 5.0], [0.0, 5.0, 5000.0]])
+    np.save(tmp_path / "K.npy", K)
+    S = np.array([[10.0, 1.0, 0.0], [1.0, 5.0, 0.0], [0.0, 0.0, 2.0]])
+    np.savetxt(tmp_path / "S.csv", S, delimiter=",")
+    out = ok_json("analyze", RRP, "--space", "translation", "--q", "30,-20,0.1", "--degrees",
+                  "--joint-stiffness", tmp_path / "K.npy", "--S", tmp_path / "S.csv",
+                  "--mapping", "all", "--c", "1,2,3", "--wrench", "1,2,-30")
+    assert out["mappings"] == ["ct", "cct", "ect", "symmetric"] and out["skipped"] == {}
+    r = sp.load_robot(RRP)
+    q = np.array([np.deg2rad(30), np.deg2rad(-20), 0.1])  # the slide stays in metres
+    close(out["q"], q)
+    F = np.array([1.0, 2.0, -30.0])
+    assert out["frame"] == "world_aligned" and out["joint_stiffness_source"] == "given"
+    for name in out["mappings"]:
+        ref = sp.cartesian_stiffness(r, q, K, F, mapping=name, space="translation",
+                                     c=[1, 2, 3] if name == "ect" else None,
+                                     S=S if name == "symmetric" else None)
+        check_result(out["results"][name], ref, F, "world_aligned", "translation")
+    # ECT (58): K_ECT = K_CCT − c Fᵀ, read back from the JSON
+    close(np.array(out["results"]["ect"]["K"]),
+          np.array(out["results"]["cct"]["K"]) - np.outer([1, 2, 3], F), rtol=1e-12, atol=1e-9)
+
+
+def test_analyze_continuous_joints_spatial_frame_and_wrench_frame():
+    """Kinova (continuous joints, nq = 9 ≠ nv = 6): --q takes angles; the wrench is given in the
+    body frame and analysed in the spatial one; ECT and symmetric are skipped with a note."""
+    angles = [0.3, 2.9, 1.3, -2.07, 1.4, 0.5]
+    Fb = [5.0, -3.0, -20.0, 0.4, 0.1, -0.2]
+    out = ok_json("analyze", "kinova", "--q", ",".join(map(str, angles)), "--frame", "spatial",
+                  "--wrench-frame", "body", "--wrench", ",".join(map(str, Fb)),
+                  "--mapping", "all")
+    r = robot("kinova")
+    q = r.configuration_from_angles(angles)
+    assert len(out["q"]) == 9
+    close(out["q"], q, atol=1e-15)
+    Fs = change_wrench_frame(r, q, Fb, "body", "spatial")
+    close(out["wrench"], Fs, atol=1e-12)
+    assert out["mappings"] == ["ct", "cct"]
+    assert "--c" in out["skipped"]["ect"] and "--S" in out["skipped"]["symmetric"]
+    for name in ("ct", "cct"):
+        ref = sp.cartesian_stiffness(r, q, r.nominal_stiffness, Fs, mapping=name,
+                                     frame="spatial")
+        check_result(out["results"][name], ref, Fs, "spatial", "se3")
+    assert out["results"]["cct"]["skew_residual"] < 1e-12  # (47) holds for CCT
+    assert out["results"]["ct"]["skew_residual"] > 1e-6    # ...and not for CT under a load
+
+
+def test_robots_json_is_the_catalog():
+    out = ok_json("robots")
+    names = [e.name for e in sp.catalog()]
+    assert [r["name"] for r in out["robots"]] == names
+    for row, e in zip(out["robots"], sp.catalog(), strict=True):
+        assert row["dof"] == e.dof and row["tip"] == e.tip and row["space"] == e.space
+        assert Path(row["path"]).is_file()
+
+
+def test_robots_table_and_help(capsys):
+    assert main(["robots"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].split() == ["name", "dof", "tip", "space", "source"]
+    assert len(lines) == 1 + len(sp.catalog())
+    assert lines[2].split()[:3] == ["ur5", "6", "tool0"]
+    for cmd in ("robots", "info", "analyze", "map"):
+        with pytest.raises(SystemExit) as exc:
+            main([cmd, "--help"])
+        assert exc.value.code == 0
+        assert f"usage: stiffness-pin {cmd}" in capsys.readouterr().out
+
+
+def test_info_builtin_and_urdf():
+    out = ok_json("info", "panda")
+    r = robot("panda")
+    assert out["joints"][0]["name"] == "panda_joint1" and len(out["joints"]) == 7
+    assert [j["name"] for j in out["joints"]] == r.joint_names
+    close([j["lower"] for j in out["joints"]], r.angle_limits()[0])
+    assert set(out["locked"]) == {"panda_finger_joint1", "panda_finger_joint2"}
+    close(out["q0"], r.q0)
+    close(out["tip_position_q0"], r.tip_position(r.q0))
+    p = run_cli("info", RRP, "--degrees")
+    assert p.returncode == 0, p.stderr
+    assert "prismatic" in p.stdout and "revolute" in p.stdout and "nq = 3, nv = 3" in p.stdout
+    assert "143.2" in p.stdout  # the yaw limit 2.5 rad in degrees; the slide stays in m
+    assert "none (pass --joint-stiffness to analyze)" in p.stdout
+
+
+def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    return rows[0], np.array(rows[1:], dtype=float)
+
+
+def test_map_workers_give_the_same_csv_and_match_the_api(tmp_path):
+    # 2100 samples: two chunks of 2048 rows, so that two workers really share the work
+    args = ("map", "ur5", "-n", "2100", "--seed", "4", "--wrench", "0,0,-50,0,0,0", "--quiet")
+    one = ok_json(*args, "--workers", "1", "-o", "one.csv", cwd=tmp_path)
+    two = ok_json(*args, "--workers", "2", "-o", "two.csv", cwd=tmp_path)
+    assert (tmp_path / "one.csv").read_bytes() == (tmp_path / "two.csv").read_bytes()
+    assert one["summary"] == two["summary"]
+    r = robot("ur5")
+    wm = stiffness_map(r, sample_angles(r, 2100, seed=4), r.nominal_stiffness,
+                       [0, 0, -50, 0, 0, 0])
+    names, table = _read_csv(tmp_path / "one.csv")
+    assert table.shape == (2100, len(names))
+    # the CSV keeps ten significant digits (CSV_FORMAT)
+    col = {n: table[:, i] for i, n in enumerate(names)}
+    ok = ~wm.singular
+    close(col["k_min"][ok], wm.k_min[ok], rtol=1e-9)
+    close(col["deflection_mm"][ok], wm.deflection_mm[ok], rtol=1e-9)
+    close(col["condition_number"], wm.condition_number, rtol=1e-9)
+    close(col["tip_z"], wm.tip_position[:, 2], rtol=1e-9, atol=1e-12)
+    close(col["shoulder_lift_joint"], wm.angles[:, 1], rtol=1e-9)
+    s = one["summary"]
+    assert s["samples"] == 2100 and s["singular"] == int(wm.singular.sum())
+    close(s["k_min"]["min"], np.nanmin(wm.k_min), rtol=1e-12)
+    assert one["order"] == "linear-angular" and one["mapping"] == "cct"
+
+
+def test_map_urdf_grid_npz_and_table(tmp_path):
+    K = "400,300,8000"
+    p = run_cli("map", RRP, "--space", "translation", "--joint-stiffness", K,
+                "--grid", "yaw=-90:90:5", "--grid", "pitch=-30:30:3", "--degrees",
+                "--wrench", "0,0,-20", "-o", "grid.csv", "--npz", "grid.npz", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert "grid of 15 configurations" in p.stdout and "softest" in p.stdout
+    assert "wrote grid.csv, grid.npz" in p.stdout
+    names, table = _read_csv(tmp_path / "grid.csv")
+    assert table.shape[0] == 15 and "rotation_mrad" not in names
+    z = np.load(tmp_path / "grid.npz")
+    assert z["K"].shape == (15, 3, 3)
+    r = sp.load_robot(RRP)
+    yaw = np.repeat(np.deg2rad([-90, -45, 0, 45, 90]), 3)
+    pitch = np.tile(np.deg2rad([-30, 0, 30]), 5)
+    close(z["angles"], np.c_[yaw, pitch, np.zeros(15)], atol=1e-15)
+    for i in (0, 7, 14):
+        ref = sp.cartesian_stiffness(r, z["q"][i], [400, 300, 8000], [0, 0, -20],
+                                     space="translation")
+        close(z["K"][i], ref.K, rtol=1e-12, atol=1e-9)
+    meta = json.loads(str(z["meta"]))
+    assert meta["space"] == "translation" and meta["sampling"]["kind"] == "grid"

@@ -1,0 +1,154 @@
+"""Bad input on the command line: exit code 2 for a usage error, 1 for an analysis error, one
+line on stderr naming the problem, no traceback, no output file left behind.
+
+The corpus runs through :func:`stiffness_pin.cli.main` in this process (capturing the file
+descriptors, so that C++ output from Pinocchio or urdfdom would show too); three cases also run as
+real processes to check the exit status and stderr of ``python -m stiffness_pin`` itself.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from stiffness_pin.cli import UsageError, atomic_write, main, parse_floats
+
+BAD = Path(__file__).resolve().parent / "data" / "bad_urdf"
+RRP = Path(__file__).resolve().parent / "data" / "rrp_arm.urdf"
+
+
+@pytest.fixture
+def files(tmp_path):
+    np.savetxt(tmp_path / "k3.csv", np.eye(3) * 1e4, delimiter=",")   # 3×3 for a 6-dof arm
+    (tmp_path / "corrupt.npy").write_bytes(b"\x93NUMPY garbage")
+    (tmp_path / "words.json").write_text('["stiff", "very"]')
+    return tmp_path
+
+
+#: (id, argv, exit code, words the one-line message must contain)
+CORPUS = [
+    ("missing file", ["analyze", str(BAD / "missing.urdf")], 1, ["missing.urdf", "no such file"]),
+    ("empty file", ["analyze", str(BAD / "empty.urdf")], 1, ["empty.urdf", "empty"]),
+    ("not XML", ["info", str(BAD / "not_xml.urdf")], 1, ["not_xml.urdf", "not valid XML"]),
+    ("XML but not URDF", ["analyze", str(BAD / "not_urdf.xml")], 1,
+     ["not_urdf.xml", "not a URDF", "<html>"]),
+    ("no movable joint", ["map", str(BAD / "no_movable_joint.urdf"), "-o", "-"], 1,
+     ["no_movable_joint.urdf", "no movable joint"]),
+    ("floating joint", ["analyze", str(BAD / "floating_base.urdf")], 1, ["floating", "'free'"]),
+    ("unknown robot name", ["analyze", "ur55"], 1, ["unknown robot", "'ur55'"]),
+    ("unknown tip", ["analyze", "ur5", "--tip", "gripper"], 1, ["unknown tip", "'gripper'"]),
+    ("unknown locked joint", ["analyze", "panda", "--lock", "elbow"], 1,
+     ["cannot lock", "'elbow'"]),
+    ("q of the wrong length", ["analyze", "ur5", "--q", "0,1,2"], 2,
+     ["--q", "expected 6 joint coordinates", "got 3"]),
+    ("NaN in q", ["analyze", "ur5", "--q", "0,nan,0,0,0,0"], 2, ["--q", "finite"]),
+    ("q not numbers", ["analyze", "ur5", "--q", "zero"], 2, ["--q", "'zero'"]),
+    ("non-numeric stiffness", ["analyze", "ur5", "--joint-stiffness", "stiff"], 2,
+     ["--joint-stiffness", "'stiff'"]),
+    ("non-numeric stiffness file", ["analyze", "ur5", "--joint-stiffness", "{tmp}/words.json"],
+     2, ["--joint-stiffness", "words.json"]),
+    ("stiffness matrix of the wrong shape",
+     ["analyze", "ur5", "--joint-stiffness", "{tmp}/k3.csv"], 2,
+     ["--joint-stiffness", "(6, 6)", "(3, 3)"]),
+    ("corrupt .npy", ["analyze", "ur5", "--joint-stiffness", "{tmp}/corrupt.npy"], 2,
+     ["--joint-stiffness", "corrupt.npy"]),
+    ("missing stiffness file", ["analyze", "ur5", "--joint-stiffness", "{tmp}/nope.npy"], 2,
+     ["--joint-stiffness", "no such file"]),
+    ("URDF without nominal stiffness", ["analyze", str(RRP)], 2,
+     ["--joint-stiffness is required", "rrp_arm"]),
+    ("wrench of the wrong length", ["analyze", "ur5", "--wrench", "0,0,-50"], 2,
+     ["--wrench", "expected 6 values", "got 3"]),
+    ("wrench not finite", ["analyze", "ur5", "--wrench", "0,0,inf,0,0,0"], 2,
+     ["--wrench", "finite"]),
+    ("singular configuration", ["analyze", "ur5", "--q", "0,0,0,0,0,0"], 1,
+     ["singular", "ur5", "condition number", "--pinv"]),
+    ("unwritable output path", ["map", "ur5", "-n", "5", "-o", "{tmp}/no/such/dir/map.csv"], 2,
+     ["--output", "does not exist", "map.csv"]),
+    ("output path is a folder", ["analyze", "ur5", "-o", "{tmp}"], 2, ["--output", "is a directory"]),
+    ("bad choice", ["analyze", "ur5", "--mapping", "cdt"], 2, ["--mapping", "invalid choice"]),
+    ("ect without c", ["analyze", "ur5", "--mapping", "ect"], 2, ["--c", "ect"]),
+    ("c of the wrong length", ["analyze", "ur5", "--mapping", "ect", "--c", "1,2"], 2,
+     ["--c", "expected 6 values"]),
+    ("S not symmetric", ["analyze", "ur5", "--mapping", "symmetric", "--S", "{tmp}/S.csv"], 2,
+     ["--S", "symmetric"]),
+    ("bad grid", ["map", "ur5", "--grid", "elbow_joint=0:1", "-o", "-"], 2,
+     ["--grid", "JOINT=LO:HI:COUNT"]),
+    ("grid joint unknown", ["map", "ur5", "--grid", "knee=0:1:3", "-o", "-"], 2,
+     ["--grid", "'knee'"]),
+    ("zero workers", ["map", "ur5", "-n", "5", "--workers", "0", "-o", "-"], 2, ["--workers"]),
+    ("bad lock value", ["analyze", "panda", "--lock", "panda_joint7=abc"], 2,
+     ["--lock", "'abc'"]),
+    ("wrench frame on a translation space",
+     ["analyze", "so101", "--wrench", "0,0,-5", "--wrench-frame", "body"], 2,
+     ["--wrench-frame", "translation"]),
+    ("not a command", ["anlyze", "ur5"], 2, ["invalid choice", "'anlyze'"]),
+]
+
+
+@pytest.mark.parametrize("argv,code,words", [c[1:] for c in CORPUS], ids=[c[0] for c in CORPUS])
+def test_bad_input(argv, code, words, files, capfd, monkeypatch):
+    monkeypatch.chdir(files)
+    S = np.array([[1.0, 2.0] + [0] * 4] + [[0.0] * 6] * 5)  # not symmetric
+    np.savetxt(files / "S.csv", S, delimiter=",")
+    before = sorted(p.name for p in files.rglob("*"))
+    argv = [a.replace("{tmp}", str(files)) for a in argv]
+    assert main(argv) == code
+    out, err = capfd.readouterr()
+    assert "Traceback" not in err and "Traceback" not in out
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err  # one line: the message
+    assert lines[0].startswith("stiffness-pin")
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+    assert sorted(p.name for p in files.rglob("*")) == before  # no file written or left behind
+    assert out == ""
+
+
+@pytest.mark.parametrize("argv,code,word", [
+    (["analyze", str(BAD / "missing.urdf")], 1, "no such file"),
+    (["analyze", "ur5", "--q", "0,0,0,0,0,0"], 1, "singular"),
+    (["map", "ur5", "-n", "5", "-o", "/nonexistent-folder/map.csv"], 2, "does not exist"),
+])
+def test_bad_input_as_a_process(argv, code, word):
+    p = subprocess.run([sys.executable, "-m", "stiffness_pin", *argv], capture_output=True,
+                       text=True, timeout=120)
+    assert p.returncode == code
+    assert "Traceback" not in p.stderr and word in p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1 and p.stdout == ""
+
+
+def test_debug_shows_the_traceback(capfd):
+    assert main(["--debug", "analyze", str(BAD / "empty.urdf")]) == 1
+    err = capfd.readouterr().err
+    assert "Traceback" in err and "RobotModelError" in err and "empty" in err
+
+
+def test_atomic_write_leaves_nothing_on_failure(tmp_path):
+    target = tmp_path / "out.csv"
+
+    def half(p: Path) -> None:
+        p.write_text("a,b\n1,")
+        raise RuntimeError("disk full")
+
+    with pytest.raises(RuntimeError):
+        atomic_write(target, half)
+    assert list(tmp_path.iterdir()) == []
+    target.write_text("old")
+    with pytest.raises(RuntimeError):
+        atomic_write(target, half)
+    assert target.read_text() == "old" and len(list(tmp_path.iterdir())) == 1
+    atomic_write(target, lambda p: p.write_text("new"))
+    assert target.read_text() == "new" and len(list(tmp_path.iterdir())) == 1
+
+
+def test_parse_floats():
+    np.testing.assert_array_equal(parse_floats("1, 2,3e2", "--x"), [1, 2, 300])
+    for bad in ("", "1,,a", "nan"):
+        with pytest.raises(UsageError, match="--x"):
+            parse_floats(bad, "--x")
+    with pytest.raises(UsageError, match="expected 2 values"):
+        parse_floats("1,2,3", "--x", 2)
