@@ -20,6 +20,7 @@ import numpy as np
 
 from ..cli import (
     JSON_ORDER,
+    AnalysisError,
     Progress,
     UsageError,
     add_format_argument,
@@ -277,12 +278,17 @@ def _write_csv(path: Path, results: dict[str, LoopResult]) -> None:
                          ",".join(f"{v:.12g}" for v in row[1:]) + "\n")
 
 
-def _plot(path: Path, results: dict[str, LoopResult], args) -> None:
+def _require_matplotlib():
     try:
         import matplotlib
     except ImportError:
-        raise UsageError("--plot needs matplotlib: pip install 'stiffness-pin[plot]' "
-                         "(or pip install matplotlib)") from None
+        raise AnalysisError("--plot needs matplotlib, which is not installed: pip install "
+                            "'stiffness-pin[plot]' (or pip install matplotlib)") from None
+    return matplotlib
+
+
+def _plot(path: Path, results: dict[str, LoopResult], args) -> None:
+    matplotlib = _require_matplotlib()
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -314,6 +320,8 @@ def _plot(path: Path, results: dict[str, LoopResult], args) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.plot is not None and Path(args.plot).suffix.lower() != ".png":
         raise UsageError(f"--plot: expected a .png file name, got {args.plot!r}")
+    if args.plot is not None:
+        _require_matplotlib()  # before any work or any file is written
     progress = Progress(args.steps + 1, "loop: inverse kinematics", args.quiet, min_total=5000)
     try:
         results, info = _run_cases(args, progress)

@@ -1,0 +1,132 @@
+"""``stiffness-pin loop``: output formats, files, and errors (one line, exit code, no file)."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import numpy as np
+import pytest
+
+from stiffness_pin.cli import main
+from stiffness_pin.studies import two_link_loop
+
+STEPS = "360"
+
+
+def run(capsys, *argv):
+    code = main(["loop", *argv, "--quiet"])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_json_single_case_matches_the_api(capsys):
+    code, out, err = run(capsys, "two-link", "--k", "K3", "--mapping", "cct", "--steps", STEPS,
+                         "--format", "json")
+    assert code == 0 and err == ""
+    body = json.loads(out)
+    for key in ("force_closure", "work_cartesian", "work_joint", "steps", "mapping", "k", "c",
+                "order", "units"):
+        assert key in body
+    assert body["steps"] == 360 and body["mapping"] == "cct" and body["k"] == "K3"
+    assert body["c"] is None and body["order"] == "linear-angular"
+    api = two_link_loop("K3", "cct", steps=360)
+    assert body["force_closure"] == pytest.approx(api.force_closure, rel=1e-12)
+    assert body["work_cartesian"] == pytest.approx(api.work_cartesian, rel=1e-12)
+    assert body["work_joint"] == pytest.approx(api.work_joint, rel=1e-12, abs=1e-15)
+
+
+def test_ect_with_named_and_numeric_c(capsys):
+    _, out, _ = run(capsys, "two-link", "--mapping", "ect", "--c", "c2", "--steps", STEPS,
+                    "--format", "json")
+    named = json.loads(out)
+    _, out, _ = run(capsys, "two-link", "--mapping", "ect", "--c", "10,20", "--steps", STEPS,
+                    "--format", "json")
+    numeric = json.loads(out)
+    assert named["c"] == numeric["c"] == [10.0, 20.0]
+    assert named["work_cartesian"] == pytest.approx(numeric["work_cartesian"], rel=1e-12)
+
+
+def test_all_cases_table_and_csv(capsys, tmp_path):
+    csv = tmp_path / "fig5.csv"
+    code, out, _ = run(capsys, "two-link", "--all", "--steps", STEPS, "--csv", str(csv))
+    assert code == 0
+    for label in ("CT K1", "CCT K4", "ECT K1 c3", "ECT K2 c1"):
+        assert label in out
+    lines = csv.read_text().splitlines()
+    header = lines[0].split(",")
+    assert header[:5] == ["case", "step", "alpha_rad", "force_fx", "force_fy"]
+    assert header[-2:] == ["W_cartesian", "W_joint"]
+    assert len(lines) == 1 + 9 * 361
+    rows = [ln.split(",") for ln in lines[1:] if ln.startswith("CT K1,")]
+    W = np.array([float(r[header.index("W_cartesian")]) for r in rows])
+    assert W[0] == 0.0 and W[-1] == pytest.approx(two_link_loop("K1", "ct", steps=360)
+                                                  .work_cartesian, rel=1e-10)
+
+
+def test_stewart_json_lists_the_pairing(capsys):
+    code, out, _ = run(capsys, "stewart", "--motion", "t3", "--k", "K2", "--steps", STEPS,
+                       "--format", "json")
+    body = json.loads(out)
+    assert code == 0 and body["motion"] == "t3" and body["k"] == "K2"
+    assert body["leg_pairing"] == ["O-r", "O-s", "P-s", "P-t", "Q-t", "Q-r"]
+    assert len(body["force_start"]) == 6
+
+
+def test_robot_circle(capsys):
+    code, out, _ = run(capsys, "ur5", "--radius", "0.03", "--plane", "zx", "--steps", "200",
+                       "--wrench", "0,0,-50,0,0,0", "--format", "json")
+    body = json.loads(out)
+    assert code == 0 and body["target"] == "ur5" and body["plane"] == "zx"
+    assert body["joint_closure"] < 1e-9 and body["space"] == "se3"
+
+
+def test_plot_writes_a_png(capsys, tmp_path):
+    pytest.importorskip("matplotlib")
+    png = tmp_path / "f.png"
+    code, _, _ = run(capsys, "two-link", "--all", "--steps", "120", "--plot", str(png))
+    assert code == 0 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_plot_without_matplotlib_says_so_and_writes_nothing(capsys, tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # import matplotlib -> ImportError
+    png, csv = tmp_path / "f.png", tmp_path / "f.csv"
+    code, out, err = run(capsys, "two-link", "--steps", "120", "--plot", str(png),
+                         "--csv", str(csv))
+    assert code == 1 and out == ""
+    assert "matplotlib" in err and "pip install" in err and len(err.strip().splitlines()) == 1
+    assert not png.exists() and not csv.exists()
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["two-link", "--k", "K9"], "--k"),
+    (["two-link", "--mapping", "ect"], "--c is required"),
+    (["two-link", "--c", "c1"], "only used with --mapping ect"),
+    (["two-link", "--motion", "se3"], "--motion"),
+    (["two-link", "--steps", "1"], "--steps"),
+    (["two-link", "--all", "--k", "K2"], "--all"),
+    (["stewart", "--radius", "1"], "--radius"),
+    (["stewart", "--mapping", "ect", "--c", "1,2"], "6 values"),
+    (["ur5", "--radius", "-1"], "--radius"),
+    (["two-link", "--plot", "x.pdf"], ".png"),
+    (["two-link", "--tau0", "1,2,3"], "--tau0"),
+])
+def test_usage_errors_exit_2_with_one_line(capsys, tmp_path, argv, needle):
+    csv = tmp_path / "never.csv"
+    code, out, err = run(capsys, *argv, "--csv", str(csv))
+    assert code == 2, err
+    assert needle in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert out == "" and not csv.exists()
+
+
+def test_csv_into_missing_folder_is_refused(capsys, tmp_path):
+    code, _, err = run(capsys, "two-link", "--steps", "50", "--csv",
+                       str(tmp_path / "nope" / "a.csv"))
+    assert code == 2 and "does not exist" in err
+
+
+def test_unknown_robot_and_unreachable_path_are_analysis_errors(capsys):
+    code, _, err = run(capsys, "nosuchbot")
+    assert code == 1 and "unknown robot" in err and "Traceback" not in err
+    code, _, err = run(capsys, "twodofs", "--radius", "0.5", "--steps", "50")
+    assert code == 1 and "inverse kinematics did not converge" in err
