@@ -221,7 +221,9 @@ def fit_spd_with_skew(loads, displacements, K_skew) -> CartesianIdentification:
     """Solve (92) for ``K_pd ≻ 0`` with a known skew part: the array core of part A.
 
     ``loads`` (N, d) are the ``Δm_i`` (or ``ΔF_i``), ``displacements`` (N, d) the ``Δω_i`` (or
-    twists), ``K_skew`` (d, d) the skew part fixed by the initial load.
+    twists), ``K_skew`` (d, d) the skew part fixed by the initial load. When the infimum of
+    (92) lies on the boundary of the SPD cone (a singular ``K_pd``, possible with few or noisy
+    samples), the result is held at eigenvalues ≥ :data:`EIGENVALUE_FLOOR` · λ_max.
     """
     dW = np.asarray(loads, dtype=float)
     dX = np.asarray(displacements, dtype=float)
@@ -324,7 +326,8 @@ def project_rotation(R) -> np.ndarray:
 def predict_orientation(R0, K, dm) -> np.ndarray:
     """``R_est = R0 exp([K⁻¹ Δm])`` (body frame), the prediction of (94); ``dm`` (3,) or (N, 3).
 
-    Returns (3, 3) or (N, 3, 3).
+    Returns (3, 3) or (N, 3, 3). ``R0`` is first projected to the nearest rotation, since
+    printed matrices such as Table IV's are rounded (‖R0ᵀR0 − I‖ ≈ 1e-4 there).
     """
     R0m = project_rotation(_rotation("R0", R0))
     Km = as_square_matrix("K", K, 3)
@@ -625,11 +628,12 @@ def identify_joint_stiffness(robot: Robot, samples: DeflectionSamples, *, model:
         C, nfev, success = _refine_ct_compliance(Js, s.load, dx, C)
         message = "the linear CT compliance was indefinite; refined in Cholesky form"
     if structure == "diagonal":
-        if np.any(c <= 0):
+        if np.any(c <= 0) and not (model == "cct" and k0 is not None):
             bad = [names[i] for i in np.flatnonzero(c <= 0)]
+            hint = "; pass k0 to start the CCT fit elsewhere" if model == "cct" else ""
             raise StiffnessPinError(f"the CT estimate of the compliance of {', '.join(bad)} is "
-                                    "not positive: the data do not determine it")
-        K = np.diag(1.0 / c)
+                                    f"not positive: the data do not determine it{hint}")
+        K = np.diag(1.0 / np.where(c > 0, c, 1.0))
     else:
         K = np.linalg.inv(C)
         K = 0.5 * (K + K.T)
