@@ -588,3 +588,17 @@ def test_cct_start_does_not_change_the_optimum():
     np.testing.assert_allclose(ct.k_theta, TWO_K, rtol=0.05)
     with pytest.raises(InvalidInputError, match="k0 must be symmetric positive definite"):
         idf.identify_joint_stiffness(r, s, k0=[-1.0, 8.0])
+
+
+def test_non_positive_ct_compliance_is_reported():
+    # deflections opposite to the load (a sign error in the data): negative compliances
+    rng = np.random.default_rng(19)
+    r = robot("two-link")
+    q = _two_link_postures(rng, 6)
+    s = idf.simulate_deflections(r, q, np.zeros((6, 2)), rng.standard_normal((6, 2)), TWO_K,
+                                 space="planar", exact=False)
+    flipped = DeflectionSamples(s.q, s.preload, s.load, -s.deflection, "planar")
+    with pytest.raises(StiffnessPinError, match="joint1, joint2 is not positive$"):
+        idf.identify_joint_stiffness(r, flipped, model="ct")
+    with pytest.raises(StiffnessPinError, match="pass k0"):
+        idf.identify_joint_stiffness(r, flipped, model="cct")
