@@ -598,7 +598,7 @@ def test_non_positive_ct_compliance_is_reported():
     s = idf.simulate_deflections(r, q, np.zeros((6, 2)), rng.standard_normal((6, 2)), TWO_K,
                                  space="planar", exact=False)
     flipped = DeflectionSamples(s.q, s.preload, s.load, -s.deflection, "planar")
-    with pytest.raises(StiffnessPinError, match="joint1, joint2 is not positive$"):
+    with pytest.raises(StiffnessPinError, match="joint1, joint2 is not positive: the data do not determine it$"):
         idf.identify_joint_stiffness(r, flipped, model="ct")
     with pytest.raises(StiffnessPinError, match="pass k0"):
         idf.identify_joint_stiffness(r, flipped, model="cct")
