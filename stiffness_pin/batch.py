@@ -264,16 +264,18 @@ def _kappa1(M: np.ndarray) -> np.ndarray:
     return _norm1(M) * _norm1(_solve_rows(M, np.eye(M.shape[-1])))
 
 
-def _certified(A: np.ndarray, Kg: np.ndarray, kt_inv_norm: float,
+def _certified(Kg: np.ndarray, kt_norm: float, kt_inv_norm: float,
                max_condition: float) -> np.ndarray:
-    """Rows where ``κ₁(K_θ − K_g) ≤ max_condition`` is certain without inverting ``A``.
+    """Rows where ``κ₁(K_θ − K_g) ≤ max_condition`` is certain without inverting it.
 
     Neumann bound: ``A = K_θ (I − K_θ⁻¹ K_g)`` so, with ``t = ‖K_θ⁻¹‖₁ ‖K_g‖₁ < 1``,
-    ``‖A⁻¹‖₁ ≤ ‖K_θ⁻¹‖₁ / (1 − t)``. The small margin covers the rounding of the bound itself.
+    ``‖A⁻¹‖₁ ≤ ‖K_θ⁻¹‖₁ / (1 − t)``, and ``‖A‖₁ ≤ ‖K_θ‖₁ + ‖K_g‖₁``. The small margin covers
+    the rounding of the bound itself.
     """
-    t = kt_inv_norm * _norm1(Kg)
+    g = _norm1(Kg)
+    t = kt_inv_norm * g
     with np.errstate(divide="ignore", invalid="ignore"):
-        bound = _norm1(A) * kt_inv_norm / (1.0 - t)
+        bound = (kt_norm + g) * kt_inv_norm / (1.0 - t)
     return (t < 1.0) & (bound * (1.0 + 1e-9) <= max_condition)
 
 
@@ -335,7 +337,10 @@ def _chunk_stiffness(J: np.ndarray, A: np.ndarray, policy: str, max_condition: f
         if i == first_A:
             raise _Singular(i, _WHAT_A, A[i])
         raise _Singular(i, _WHAT_C, C[i])
-    K[ok_A] = K_ok
+    if ok_A.all():
+        K[:] = K_ok
+    else:
+        K[ok_A] = K_ok
     if bad.any():
         if policy == "pinv":
             if bad_A.any():
@@ -409,6 +414,7 @@ def cartesian_stiffness_batch(robot: Robot, Q, k_theta, wrenches=None, *,
             if A_const is not None:
                 A_ok = np.full(min(CHUNK, N), bool(_kappa1(A_const[None])[0] <= max_condition))
             else:
+                kt_norm = float(_norm1(Kt))
                 kt_inv_norm = float(_norm1(_solve_rows(Kt[None], np.eye(n)))[0])
                 kt_inv_norm = kt_inv_norm if np.isfinite(kt_inv_norm) else np.inf
 
@@ -423,17 +429,21 @@ def cartesian_stiffness_batch(robot: Robot, Q, k_theta, wrenches=None, *,
     for start in range(0, N, CHUNK):
         stop = min(start + CHUNK, N)
         b = stop - start
-        _kinematics_into(robot, Q[start:stop], tf, J6, H)
         J = J_out[start:stop]
-        J[:] = J6[:b, :m]
+        if m == 6:  # se3: the Jacobians go straight into the output
+            _kinematics_into(robot, Q[start:stop], tf, J, H)
+        else:
+            _kinematics_into(robot, Q[start:stop], tf, J6, H)
+            J[:] = J6[:b, :m]
         if need_hessian:
-            # (32): K_g[j, k] = Σ_r dJ[r, j, k] F[r]; the raw buffer is indexed [k, j, r]
-            raw = H[:b].reshape(b, n, n, 6)[..., :m]
+            # (32): K_g[j, k] = Σ_r dJ[r, j, k] F[r]; the raw buffer is indexed [k n + j, r]
+            raw = H[:b].reshape(b, n * n, 6)[..., :m]
             Kg = Kg_out[start:stop]
-            Kg[:] = np.einsum("bkjr,br->bjk", raw, F[start:stop])
+            prod = np.matmul(raw.reshape(b, n * n, m), F[start:stop, :, None])
+            Kg[:] = prod.reshape(b, n, n).transpose(0, 2, 1)
             A = Kt - Kg
             if m != n:
-                A_ok = _certified(A, Kg, kt_inv_norm, max_condition)
+                A_ok = _certified(Kg, kt_norm, kt_inv_norm, max_condition)
         else:
             A = np.broadcast_to(A_const, (b, n, n))
         try:
