@@ -256,3 +256,45 @@ def test_map_urdf_grid_npz_and_table(tmp_path):
         close(z["K"][i], ref.K, rtol=1e-12, atol=1e-9)
     meta = json.loads(str(z["meta"]))
     assert meta["space"] == "translation" and meta["sampling"]["kind"] == "grid"
+
+
+def _json_main(capsys, *argv) -> dict:
+    assert main([*map(str, argv), "--format", "json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_analyze_options_in_process(capsys, tmp_path):
+    """--q random:SEED, --lock JOINT=VALUE, the three --joint-stiffness forms, --output."""
+    r = robot("ur5")
+    out = _json_main(capsys, "analyze", "ur5", "--q", "random:5", "--joint-stiffness", "2e4")
+    q = r.random_configuration(np.random.default_rng(5))
+    close(out["q"], q)
+    assert out["q_source"] == "random (seed 5)"
+    ref = sp.cartesian_stiffness(r, q, 2e4)  # no load: CCT is CT
+    close(out["results"]["cct"]["K"], ref.K, atol=1e-12 * np.abs(ref.K).max())
+    # a comma list is the diagonal, a .json file a full matrix: the same K_θ both ways
+    diag = [1e5, 9e4, 5e4, 2e4, 2e4, 1e4]
+    (tmp_path / "K.json").write_text(json.dumps(np.diag(diag).tolist()))
+    a = _json_main(capsys, "analyze", "ur5", "--joint-stiffness", ",".join(map(str, diag)))
+    b = _json_main(capsys, "analyze", "ur5", "--joint-stiffness", tmp_path / "K.json",
+                   "--output", tmp_path / "b.json")
+    assert a["results"] == b["results"]
+    assert json.loads((tmp_path / "b.json").read_text()) == b
+    # lock the Panda's last joint at 0.3 rad: a 6-dof arm, nominal values of the other joints
+    out = _json_main(capsys, "analyze", "panda", "--lock", "panda_joint7=0.3",
+                     "--wrench", "0,0,-50,0,0,0")
+    rl = sp.load_robot("panda", lock={"panda_joint7": 0.3})
+    assert out["nv"] == 6 and out["locked"]["panda_joint7"] == 0.3
+    F = change_wrench_frame(rl, rl.q0, [0, 0, -50, 0, 0, 0], "world_aligned", "body")
+    ref = sp.cartesian_stiffness(rl, rl.q0, rl.nominal_stiffness, F)
+    check_result(out["results"]["cct"], ref, F, "body", "se3")
+    # a 3-dof arm on se3 has no finite K_C: the compliance alone, and a note saying so
+    out = _json_main(capsys, "analyze", RRP, "--joint-stiffness", "100,100,1000",
+                     "--wrench", "0,0,-10,0,0,0")
+    res = out["results"]["cct"]
+    assert res["finite"] is False and res["K"] is None and "3 joints" in res["note"]
+    r3 = sp.load_robot(RRP)
+    F = change_wrench_frame(r3, r3.q0, [0, 0, -10, 0, 0, 0], "world_aligned", "body")
+    ref = sp.cartesian_stiffness(r3, r3.q0, [100, 100, 1000], F)
+    close(res["compliance"], ref.compliance, atol=1e-15)
+    close(res["deflection"], ref.compliance @ F, atol=1e-15)
