@@ -413,6 +413,8 @@ class LoopResult:
     W_joint: np.ndarray
     K_cartesian: np.ndarray = field(repr=False)
     joint_closure: float = 0.0
+    #: whether ``K_θ`` was symmetric at every point (the skew identity (44) needs it)
+    k_symmetric: bool = True
 
     @property
     def steps(self) -> int:
@@ -486,9 +488,33 @@ def integrate_closed_path(path: ClosedPath, k_theta, tau0, mapping: LoopMapping 
     dWj = np.einsum("pi,pi->p", tau[:-1], dxi) + 0.5 * np.einsum("pi,pi->p", dxi, dtau)
     Wc = np.concatenate([[0.0], np.cumsum(dWc)])
     Wj = np.concatenate([[0.0], np.cumsum(dWj)])
+    k_sym = bool(np.abs(Kt - np.swapaxes(Kt, 1, 2)).max() <= 1e-12 * max(np.abs(Kt).max(), 1))
     return LoopResult(path.name, mapping, _field_name(k_theta, k_name), cv, path.space,
                       path.frame, path.alpha, xi, tau, force, F, Wc, Wj, K,
-                      path.joint_closure)
+                      path.joint_closure, k_sym)
+
+
+def wrench_from_skew_path(result: LoopResult) -> tuple[np.ndarray, float]:
+    """Fig. 8: the wrench recovered from ``skew(K_C)`` at each point, (44) in the body frame.
+
+    Returns ``(recovered (P, 6), d)`` with ``d = max_t |F_rec − F_int| / max_t |F_int|``, the
+    largest difference from the integrated wrench (79a) relative to the largest wrench on the
+    path (a pointwise ratio would blow up where the wrench crosses zero). Needs a CCT run on
+    se3, body frame, with a symmetric ``K_θ`` (otherwise ``skew(K_C)`` also holds
+    ``J⁻ᵀ skew(K_θ) J⁻¹``).
+    """
+    from .properties import wrench_from_skew
+
+    if result.space != "se3" or result.frame != "body" or result.mapping != "cct":
+        raise InvalidInputError(
+            "the skew identity (44) needs a CCT run on se3 in the body frame; got "
+            f"mapping {result.mapping!r}, space {result.space!r}, frame {result.frame!r}")
+    if not result.k_symmetric:
+        raise InvalidInputError(
+            f"the skew identity (44) needs a symmetric joint stiffness; {result.k} is not")
+    rec = np.array([wrench_from_skew(K, "body") for K in result.K_cartesian])
+    scale = float(np.linalg.norm(result.force, axis=1).max())
+    return rec, float(np.linalg.norm(rec - result.force, axis=1).max() / scale)
 
 
 # -- convergence ---------------------------------------------------------------------------------

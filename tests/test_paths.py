@@ -26,6 +26,7 @@ from stiffness_pin.paths import (
     path_from_arrays,
     path_stiffness,
     solve_ik_path,
+    wrench_from_skew_path,
 )
 from stiffness_pin.studies import (
     FIG5_CASES,
@@ -261,6 +262,9 @@ def test_circle_on_a_six_dof_arm(ur5):
     assert halves(cct_a.force_closure, cct_b.force_closure)
     assert converged(ct_a.force_closure, ct_b.force_closure)
     assert ct_b.force_closure > 20 * cct_b.force_closure
+    # Fig. 8 on a serial arm: the body-frame skew part of K_C gives the wrench (44)
+    d = [wrench_from_skew_path(r)[1] for r in (cct_a, cct_b)]
+    assert d[1] < 0.01 and halves(d[0], d[1])
 
 
 # -- bad input ---------------------------------------------------------------------------------

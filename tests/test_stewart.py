@@ -14,6 +14,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.linalg import expm
 
+from stiffness_pin import InvalidInputError
+from stiffness_pin.paths import wrench_from_skew_path
 from stiffness_pin.properties import cross_matrix, skew_residual, wrench_from_skew
 from stiffness_pin.stewart import (
     BASE,
@@ -246,3 +248,17 @@ def test_observation6_fig8_wrench_from_skew_part_of_body_kc(runs):
     # integration error, 0.87 % at 900 steps, halving with the steps (0.11 % at 7200)
     assert rels[1] < 0.01
     assert halves(rels[0], rels[1])
+    # the API figure (relative to the largest wrench on the path) behaves the same way
+    d = [wrench_from_skew_path(runs[("se3", s, "CCT K1")])[1] for s in (N, 2 * N)]
+    assert d[1] < 0.01 and halves(d[0], d[1])
+
+
+def test_fig8_needs_cct_and_a_symmetric_joint_stiffness(runs):
+    with pytest.raises(InvalidInputError, match="symmetric"):
+        wrench_from_skew_path(runs[("se3", N, "CCT K2")])   # skew(K_θ) adds to skew(K_C)
+    with pytest.raises(InvalidInputError, match="CCT"):
+        wrench_from_skew_path(runs[("se3", N, "CT K1")])
+    # and indeed for K2 the skew part no longer gives the wrench
+    r = runs[("se3", N, "CCT K2")]
+    rec = np.array([wrench_from_skew(K, "body") for K in r.K_cartesian])
+    assert np.abs(rec - r.wrench).max() > 0.1 * np.abs(r.wrench).max()

@@ -30,7 +30,7 @@ from ..cli import (
     print_json,
 )
 from ..errors import InvalidInputError
-from ..paths import LoopResult, circle_path, integrate_closed_path
+from ..paths import LoopResult, circle_path, integrate_closed_path, wrench_from_skew_path
 from ..validation import as_stiffness_matrix
 
 COMPONENTS = ("fx", "fy", "fz", "mx", "my", "mz")
@@ -240,8 +240,19 @@ UNITS = {"force": "N (planar, translation) or [N, N, N, N·m, N·m, N·m] (se3)"
          "alpha": "rad"}
 
 
+def _fig8(r: LoopResult):
+    """The Fig. 8 comparison when it applies (CCT on se3, body frame), else ``None``."""
+    if r.mapping != "cct" or r.space != "se3" or r.frame != "body" or not r.k_symmetric:
+        return None
+    return wrench_from_skew_path(r)
+
+
 def _summary(label: str, r: LoopResult) -> dict:
-    return {"case": label, **r.summary()}
+    out = {"case": label, **r.summary()}
+    fig8 = _fig8(r)
+    if fig8 is not None:
+        out["skew_wrench_max_relative_difference"] = fig8[1]
+    return out
 
 
 def _table(results: dict[str, LoopResult], info: dict) -> str:
@@ -259,6 +270,12 @@ def _table(results: dict[str, LoopResult], info: dict) -> str:
     for label, r in results.items():
         lines.append(f"{label:<14}{r.force_closure:>16.4e}{r.work_cartesian:>16.4e}"
                      f"{r.work_joint:>14.4e}{r.torque_closure:>16.4e}")
+    fig8 = [(label, _fig8(r)) for label, r in results.items()]
+    fig8 = [(label, f[1]) for label, f in fig8 if f is not None]
+    if fig8:
+        lines.append("Fig. 8, wrench from skew(K_C) (44) vs the integrated wrench, largest "
+                     "difference / largest wrench: "
+                     + ", ".join(f"{lb} {d:.2e}" for lb, d in fig8))
     return "\n".join(lines)
 
 
@@ -299,13 +316,19 @@ def _plot(path: Path, results: dict[str, LoopResult], args) -> None:
     for label, r in results.items():
         deg = np.rad2deg(r.alpha)
         ax_f.plot(deg, r.force[:, idx], label=label)
+        fig8 = _fig8(r) if len(results) == 1 else None
+        if fig8 is not None:  # Fig. 8: the same component recovered from skew(K_C)
+            ax_f.plot(deg, fig8[0][:, idx], "k--", lw=1.2, label="from skew(K_C), (44)")
+            ax_f.legend(fontsize=8)
         ax_w.plot(deg, r.W_cartesian, label=label)
-    seen = set()
-    for r in results.values():  # joint-space work: one dashed line per distinct K
+    seen: list[str] = []
+    styles = ("--", ":", "-.", (0, (6, 2, 1, 2, 1, 2)))
+    for r in results.values():  # joint-space work: one black broken line per distinct K
         if r.k in seen:
             continue
-        seen.add(r.k)
-        ax_w.plot(np.rad2deg(r.alpha), r.W_joint, "--", lw=1.4, label=f"joint work {r.k}")
+        seen.append(r.k)
+        ax_w.plot(np.rad2deg(r.alpha), r.W_joint, color="k", lw=1.3,
+                  ls=styles[(len(seen) - 1) % len(styles)], label=f"joint work {r.k}")
     ax_f.set(xlabel="α (deg)", ylabel=f"{comp} ({unit})", title=f"(a) force, {first.name}")
     ax_w.set(xlabel="α (deg)", ylabel="W (J)", title="(b) work (dashed: joint space)")
     for ax in (ax_f, ax_w):
