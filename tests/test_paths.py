@@ -115,6 +115,15 @@ def k_at(r, i):
     return k(r.xi[i]) if isinstance(k, JointStiffnessField) else k
 
 
+def test_per_point_callable_equals_the_batched_field(paths, runs):
+    # K3 (63) written as a plain callable of one ξ gives the same run as the batched field
+    k3 = lambda xi: np.diag([10 * np.sin(xi[0]), 20 * np.cos(xi[1])])
+    r = integrate_closed_path(paths[N], k3, TWO_LINK_TAU0, "cct")
+    ref = runs[(N, "CCT K3")]
+    assert np.allclose(r.force, ref.force, rtol=1e-13) and r.k == "<lambda>"
+    assert np.allclose(r.W_cartesian, ref.W_cartesian, rtol=1e-12, atol=1e-14)
+
+
 def test_initial_force_is_virtual_work(runs):
     r = runs[(N, "CCT K1")]
     J0 = two_link_path(2).J[0]

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.linalg import expm
 
@@ -112,8 +112,7 @@ def test_inverse_jacobian_and_its_derivative_by_finite_differences(platform, a, 
     # ξ(g exp(hδ)) − ξ(g exp(−hδ)) / 2h = J⁻¹ δ ; the same for J⁻¹ itself (D J⁻¹[δ]).
     # Central differences, h = 1e-6: truncation ~h² ‖∂³‖ ~ 1e-12, rounding ~ε ξ/h ~ 1e-9.
     delta = np.asarray(d)
-    if np.linalg.norm(delta) < 1e-3:
-        return
+    assume(np.linalg.norm(delta) > 1e-3)
     R, p = motion("se3", np.array([a]))
     g = pin.SE3(R[0], p[0])
     h = 1e-6
