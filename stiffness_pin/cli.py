@@ -345,9 +345,12 @@ def parse_joint_stiffness(robot, text: str | None) -> tuple[np.ndarray, str]:
     return K, "given"
 
 
-def format_matrix(M: np.ndarray, indent: str = "  ", width: int = 12) -> str:
-    """Rows of ``M`` with aligned ``%.5g`` numbers."""
+def format_matrix(M: np.ndarray, indent: str = "  ", width: int = 12,
+                  zero_below: float = 0.0) -> str:
+    """Rows of ``M`` with aligned ``%.5g`` numbers; entries with ``|x| < zero_below`` print as 0
+    (rounding noise of a matrix whose scale is much larger; JSON keeps every digit)."""
     M = np.atleast_2d(np.asarray(M, dtype=float))
+    M = np.where(np.abs(M) < zero_below, 0.0, M)
     return "\n".join(indent + " ".join(f"{x:>{width}.5g}" for x in row) for row in M)
 
 

@@ -353,13 +353,14 @@ def _evaluate_chunk(robot: Robot, job: _Job, angles: np.ndarray,
                                     max_condition=job.max_condition, singular="mask")
     bad = res.singular.copy()
     K = res.K
-    if m == robot.nv:  # square J: C = K⁻¹, screened like every other inverse
-        Ks = K.copy()
-        Ks[bad] = np.eye(m)
-        C = np.linalg.solve(Ks, np.broadcast_to(np.eye(m), Ks.shape))
-        with np.errstate(invalid="ignore", over="ignore"):
-            kappa = (np.abs(Ks).sum(axis=1).max(axis=1) * np.abs(C).sum(axis=1).max(axis=1))
-        bad |= ~(kappa <= job.max_condition)
+    if m == robot.nv:
+        # square J: the compliance C = K⁻¹ = J (K_θ − K_g)⁻¹ Jᵀ (32) straight from the joint
+        # matrix, whose condition is that of K_θ − K_g, not the ~κ(J)² of K_C itself
+        J = np.where(bad[:, None, None], np.eye(m), res.J)
+        A = np.where(bad[:, None, None], np.eye(m), job.k_theta - res.k_g)
+        X, bad_a = _solve_screened(A, np.swapaxes(J, 1, 2), job.max_condition)
+        bad |= bad_a
+        C = J @ X
     else:  # compliance form: the batch hands out C = J A⁻¹ Jᵀ itself
         C = res.compliance
     cond = _condition_numbers(res.J)
@@ -382,6 +383,25 @@ def _evaluate_chunk(robot: Robot, job: _Job, angles: np.ndarray,
     if job.csv:  # formatting costs as much as the mechanics: do it where the rows are made
         out["csv"] = format_csv_rows(map_columns(out, list(job.joint_names), job.space, start)[1])
     return out
+
+
+def _solve_screened(A: np.ndarray, B: np.ndarray, limit: float) -> tuple[np.ndarray, np.ndarray]:
+    """Batched ``A⁻¹ B`` and the rows whose ``κ₁(A) = ‖A‖₁ ‖A⁻¹‖₁`` exceeds ``limit`` (or
+    that are exactly singular), with one LU per row (``A⁻¹`` from the identity appended to B)."""
+    n, k = A.shape[-1], B.shape[-1]
+    rhs = np.concatenate([B, np.broadcast_to(np.eye(n), A.shape[:1] + (n, n))], axis=2)
+    try:
+        Y = np.linalg.solve(A, rhs)
+    except np.linalg.LinAlgError:  # numpy refuses the whole stack: redo row by row
+        Y = np.full(rhs.shape, np.nan)
+        for i in range(A.shape[0]):
+            try:
+                Y[i] = np.linalg.solve(A[i], rhs[i])
+            except np.linalg.LinAlgError:
+                pass
+    with np.errstate(invalid="ignore", over="ignore"):
+        kappa = np.abs(A).sum(axis=1).max(axis=1) * np.abs(Y[..., k:]).sum(axis=1).max(axis=1)
+    return Y[..., :k], ~(kappa <= limit)
 
 
 def _condition_numbers(J: np.ndarray) -> np.ndarray:

@@ -121,15 +121,17 @@ def test_map_rows_equal_cartesian_stiffness(name, space, frame):
         except sp.SingularConfigurationError:
             assert wm.singular[i] and np.isnan(wm.K[i]).all()
             continue
-        if wm.singular[i]:  # only the deflection screen (κ₁ of K_C) may flag more rows
-            continue
+        assert not wm.singular[i]  # the map flags exactly the rows the API refuses
         checked += 1
         # the same LAPACK calls on the same numbers: equal up to rounding of batched vs single
         scale = np.abs(ref.K).max()
         np.testing.assert_allclose(wm.K[i], ref.K, rtol=0, atol=1e-10 * scale)
         np.testing.assert_allclose(wm.wrench[i], F, atol=1e-12 * 50)
+        # the map takes C = J (K_θ − K_g)⁻¹ Jᵀ, the API K_C⁻¹: they agree to rounding times
+        # κ(K_C) ~ κ(J)², the accuracy of inverting K_C (tested against J δθ below)
         d = ref.compliance @ F
-        np.testing.assert_allclose(wm.deflection[i], d, rtol=1e-9, atol=1e-15)
+        tol = max(1e-9, 1e-15 * np.linalg.cond(ref.K))
+        np.testing.assert_allclose(wm.deflection[i], d, rtol=tol, atol=tol * np.abs(d).max())
         w, V = np.linalg.eigh(ref.symmetric[:m, :m] if space != "se3" else ref.symmetric[:3, :3])
         np.testing.assert_allclose(wm.k_min[i], w[0], rtol=1e-9)
         np.testing.assert_allclose(wm.k_max[i], w[-1], rtol=1e-9)

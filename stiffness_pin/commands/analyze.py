@@ -251,7 +251,7 @@ def print_table(r: dict, robot, degrees: bool = False) -> None:
     label = ("nominal: round demo values, not identified" if r["joint_stiffness_source"] ==
              "nominal" else "given")
     print(f"K_theta      {'diag ' + format_vector(np.diag(Kt), '.4g') if diag else '(matrix)'}"
-          f" N·m/rad ({label})")
+          f" N·m/rad or N/m ({label})")
     if not diag:
         print(format_matrix(Kt, indent="             "))
     wl = "N, N·m" if se3 else "N"
@@ -269,14 +269,16 @@ def print_table(r: dict, robot, degrees: bool = False) -> None:
         if not res["finite"]:
             print(res["note"])
             print("compliance C (m/N):")
-            print(format_matrix(res["compliance"]))
+            print(format_matrix(res["compliance"],
+                                zero_below=1e-12 * float(np.abs(res["compliance"]).max())))
         else:
-            print(f"K_C ({units}):")
-            print(format_matrix(res["K"]))
+            tiny = 1e-12 * float(np.abs(res["K"]).max())
+            print(f"K_C ({units}; |entries| < 1e-12 max|K_C| shown as 0):")
+            print(format_matrix(res["K"], zero_below=tiny))
             print("symmetric part ½(K_C + K_Cᵀ):")
-            print(format_matrix(res["symmetric"]))
+            print(format_matrix(res["symmetric"], zero_below=tiny))
             print("skew part ½(K_C - K_Cᵀ):")
-            print(format_matrix(res["skew"]))
+            print(format_matrix(res["skew"], zero_below=tiny))
             if res["skew_residual"] is not None:
                 eq = "(44)/(45)" if r["frame"] == "body" else "(47)"
                 print(f"skew residual vs the SE(3) identity {eq}: "

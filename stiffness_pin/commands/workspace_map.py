@@ -199,9 +199,9 @@ def _print_summary(r: dict, wmap) -> None:
     print(f"map          {r['robot']}, tip {r['tip']}: {how}")
     print(f"load         {format_vector(r['wrench_given'], '.6g')} in {r['wrench_frame']}; "
           f"mapping {r['mapping']}, frame {r['frame']}, space {r['space']}")
-    print(f"singular     {s['singular']} of {s['samples']} (J ill-conditioned: "
-          f"{s['singular_jacobian']}; K_θ - K_g or K_C: "
-          f"{s['singular'] - s['singular_jacobian']})"
+    print(f"singular     {s['singular']} of {s['samples']} (J itself: "
+          f"{s['singular_jacobian']}; K_θ - K_g, C or K_C to invert: "
+          f"{s['singular'] - s['singular_jacobian']}; max_condition {r['max_condition']:g})"
           + (f"; not positive definite: {s['not_positive_definite']}"
              if s["not_positive_definite"] else ""))
     rows = [("k_min (N/m)", "k_min"), ("k_max (N/m)", "k_max"),
