@@ -195,8 +195,9 @@ def solve_ik_path(robot: Robot, targets, q_start, *, space: str = "planar", tol:
     ``log6(M⁻¹ M*)``) Jacobian until the error (m, or the norm of ``log6``) is below ``tol``.
     A redundant arm (n > m) takes the solution nearest ``q_start``: damped least squares
     (``damping`` λ) plus a full step towards ``q_start`` in the null space of ``J``, until that
-    step is below ``tol`` too; this makes ``q`` a function of the target, so a closed path
-    of targets gives a closed joint path (plain resolved rates would drift in the null space).
+    step is below ``max(tol, 1e-10)`` rad too; this makes ``q`` a function of the target, so a
+    closed path of targets gives a closed joint path (plain resolved rates would drift in the
+    null space).
     """
     return _ik_kinematics(robot, targets, q_start, space, None, tol, max_iter, damping, None)[0]
 
@@ -227,6 +228,7 @@ def _ik_kinematics(robot: Robot, targets, q_start, space: str, frame: str | None
     # path closes), by a full step in the null space of J at each iteration
     redundant = n > m
     q_ref = q.copy()
+    null_tol2 = max(tol, 1e-10) ** 2  # the null-space iteration converges linearly
     every = max(1, P // 100)
     for i in range(P):
         target = targets[i]
@@ -247,7 +249,7 @@ def _ik_kinematics(robot: Robot, targets, q_start, space: str, frame: str | None
                 Jt = J6[rows]
                 pull = pin.difference(model, q, q_ref)
                 null = pull - _dls_step(Jt, Jt @ pull, damping)
-                if err @ err <= tol2 and null @ null <= tol2:
+                if err @ err <= tol2 and null @ null <= null_tol2:
                     break
                 dq = _dls_step(Jt, err, damping) + null
             elif err @ err <= tol2:
