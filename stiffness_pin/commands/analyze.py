@@ -248,8 +248,8 @@ def print_table(r: dict, robot, degrees: bool = False) -> None:
     print(f"q            {format_vector(a, '.6g')} {unit} ({r['q_source']})")
     Kt = r["joint_stiffness"]
     diag = np.allclose(Kt, np.diag(np.diag(Kt)))
-    label = ("nominal: round demo values, not identified" if r["joint_stiffness_source"] ==
-             "nominal" else "given")
+    label = ("nominal: the catalog value, not an identified stiffness"
+             if r["joint_stiffness_source"] == "nominal" else "given")
     print(f"K_theta      {'diag ' + format_vector(np.diag(Kt), '.4g') if diag else '(matrix)'}"
           f" N·m/rad or N/m ({label})")
     if not diag:

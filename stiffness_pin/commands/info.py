@@ -94,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
     nominal = robot.nominal_stiffness
     print("nominal joint stiffness   "
           + ("none (pass --joint-stiffness to analyze)" if nominal is None
-             else f"{format_vector(nominal)} N·m/rad (round demo values, not identified)"))
+             else f"{format_vector(nominal)} N·m/rad (the catalog value, not an identified "
+             "stiffness)"))
     print(f"tip position at q0        {format_vector(info['tip_position_q0'])} m")
     return 0
