@@ -298,3 +298,22 @@ def test_analyze_options_in_process(capsys, tmp_path):
     ref = sp.cartesian_stiffness(r3, r3.q0, [100, 100, 1000], F)
     close(res["compliance"], ref.compliance, atol=1e-15)
     close(res["deflection"], ref.compliance @ F, atol=1e-15)
+
+
+def test_map_progress_on_stderr_and_quiet(capsys, tmp_path):
+    argv = ["map", "two-link", "-n", "6000", "-o", str(tmp_path / "m.csv"), "--format", "json"]
+    assert main(argv) == 0
+    cap = capsys.readouterr()
+    assert "map two-link: 6000/6000 (100%)" in cap.err
+    out = json.loads(cap.out)  # stdout stays one JSON object
+    assert out["summary"]["samples"] == 6000 and out["space"] == "planar"
+    assert main([*argv, "--quiet"]) == 0
+    cap = capsys.readouterr()
+    assert cap.err == "" and json.loads(cap.out)["summary"] == out["summary"]
+
+
+def test_no_command_prints_help_and_exits_2(capsys):
+    assert main([]) == 2
+    err = capsys.readouterr().err
+    for cmd in ("analyze", "info", "map", "robots"):
+        assert cmd in err
