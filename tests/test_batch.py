@@ -106,6 +106,9 @@ def test_no_wrench_is_ct(arms, name):
     np.testing.assert_array_equal(cct.K, ct.K)
 
 
+_ARMS = {n: load_robot(n) for n in ("ur5", "panda")}  # module level: hypothesis calls many times
+
+
 @settings(max_examples=15, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), rows=st.integers(1, 5),
        name=st.sampled_from(["ur5", "panda"]))
@@ -118,7 +121,15 @@ def test_batch_equals_single_random(seed, rows, name):
     _compare(robot, Q, robot.nominal_stiffness, W, mapping="cct", singular="pinv")
 
 
-_ARMS = {n: load_robot(n) for n in ("ur5", "panda")}
+def test_continuous_joints(arms):
+    """Kinova: continuous joints, nq = 9 > nv = 6 (Q rows are Pinocchio configurations)."""
+    robot = load_robot("kinova")
+    assert robot.nq > robot.nv
+    Q = _configs(robot, 4, seed=12)
+    W = np.random.default_rng(12).normal(scale=10.0, size=(4, 6))
+    _compare(robot, Q, robot.nominal_stiffness, W, mapping="cct", singular="pinv")
+    with pytest.raises(InvalidInputError, match=r"nq=9"):
+        cartesian_stiffness_batch(robot, Q[:, :6], robot.nominal_stiffness)
 
 
 def test_chunks_do_not_change_rows(arms, monkeypatch):
