@@ -3,8 +3,8 @@
 Pinocchio runs once per configuration (``computeJointKinematicHessians(q)``, which also fills the
 joint Jacobians and placements, then ``getFrameJacobian`` and ``getFrameKinematicHessian``; or
 ``computeJointJacobians`` alone when ``K_g`` is not needed). All the linear algebra of Table II is
-then done on stacks of matrices with numpy (batched ``einsum``, ``solve``, ``svd``), in chunks that
-stay in cache:
+then done on stacks of matrices with numpy (batched ``matmul``, ``solve``, ``svd``), in chunks
+that stay in cache:
 
 - CT ``K = J⁻ᵀ K_θ J⁻¹``; CCT (32) ``K = J⁻ᵀ (K_θ − K_g) J⁻¹``; ECT (58) ``K = CCT − c Fᵀ``;
   symmetric (51) ``K = J⁻ᵀ (K_θ + S) J⁻¹``, with ``K_g[:, k] = (∂J/∂ξ^k)ᵀ F`` (32);
@@ -19,6 +19,14 @@ LAPACK's ``dgecon`` estimates in the single-configuration path; the estimate nev
 the exact 2-norm condition number of the offending matrix; ``"pinv"`` uses Moore–Penrose
 pseudo-inverses on that row as :func:`~stiffness_pin.mappings.cartesian_stiffness` does;
 ``"mask"`` flags the row in ``singular`` and fills its ``K`` and ``compliance`` with NaN.
+
+The compliance form's screening of ``A = K_θ − K_g`` needs no inverse in the usual case: the
+Neumann bound ``‖A⁻¹‖₁ ≤ ‖K_θ⁻¹‖₁ / (1 − ‖K_θ⁻¹‖₁ ‖K_g‖₁)`` certifies most rows, and only the
+others get the exact ``κ₁``; ``κ₁(C) = ‖C‖₁ ‖K‖₁`` comes free with ``K = C⁻¹``.
+
+As in :class:`~stiffness_pin.mappings.StiffnessResult`, ``compliance`` (when not a by-product)
+and ``condition_number`` (2-norm, of ``J``: a batched SVD, the costliest step) are computed on
+first access.
 
 Arms with fewer joints than task rows (``n < m``) have no finite Cartesian stiffness; where the
 single-configuration API returns ``K=None`` with the compliance, the batch refuses them with
