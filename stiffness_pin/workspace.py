@@ -247,12 +247,21 @@ class WorkspaceMap:
 
     def csv_text(self) -> str:
         """The CSV file: a header row, then one row per configuration (``CSV_FORMAT``)."""
+        return "".join(self._csv_parts())
+
+    def write_csv(self, fh) -> None:
+        """Write :meth:`csv_text` to the text file ``fh`` piece by piece (no giant string)."""
+        for part in self._csv_parts():
+            fh.write(part)
+
+    def _csv_parts(self):
+        names = map_columns({k: getattr(self, k)[:1] for k in _COLUMN_SOURCES},
+                            self.joint_names, self.space, 0)[0]
+        yield ",".join(names) + "\n"
         if "csv" in self.extras:  # formatted by the workers, chunk by chunk
-            names = map_columns({k: getattr(self, k)[:1] for k in _COLUMN_SOURCES},
-                                self.joint_names, self.space, 0)[0]
-            return ",".join(names) + "\n" + "".join(self.extras["csv"])
-        names, table = self.columns()
-        return ",".join(names) + "\n" + format_csv_rows(table)
+            yield from self.extras["csv"]
+        else:
+            yield format_csv_rows(self.columns()[1])
 
 
 #: the fields the CSV columns are built from

@@ -156,8 +156,10 @@ def run(args: argparse.Namespace) -> int:
     finally:
         progress.close()
     if csv_path is not None:
-        text = wmap.csv_text()
-        atomic_write(csv_path, lambda p: p.write_text(text, encoding="utf-8"))
+        def write_csv(p: Path) -> None:
+            with open(p, "w", encoding="utf-8", newline="") as fh:
+                wmap.write_csv(fh)
+        atomic_write(csv_path, write_csv)
     if npz_path is not None:
         def write_npz(p: Path) -> None:
             with open(p, "wb") as fh:
