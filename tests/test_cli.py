@@ -317,3 +317,18 @@ def test_no_command_prints_help_and_exits_2(capsys):
     err = capsys.readouterr().err
     for cmd in ("analyze", "info", "map", "robots"):
         assert cmd in err
+
+
+def test_analyze_world_aligned_frame_has_no_skew_identity(capsys):
+    r = robot("ur5")
+    q = r.q0
+    out = _json_main(capsys, "analyze", "ur5", "--frame", "world_aligned",
+                     "--wrench-frame", "spatial", "--wrench", "2,0,-50,0,1,0")
+    F = change_wrench_frame(r, q, [2, 0, -50, 0, 1, 0], "spatial", "world_aligned")
+    # spatial -> world_aligned keeps the force and moves the moment to the tip point: m - p × f
+    close(F[3:], np.array([0, 1, 0]) - np.cross(r.tip_position(q), [2, 0, -50]), atol=1e-12)
+    close(out["wrench"], F, atol=1e-12)
+    ref = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, frame="world_aligned")
+    check_result(out["results"]["cct"], ref, F, "world_aligned", "se3")
+    assert main(["analyze", "ur5", "--frame", "world_aligned", "--wrench", "0,0,-50,0,0,0"]) == 0
+    assert "no SE(3) identity in the world_aligned frame" in capsys.readouterr().out
