@@ -442,7 +442,8 @@ def simulate(controller: VariableStiffnessController, duration: float, *, xi_ini
              frame: str = "world_aligned", space: str | None = None, samples: int = 401,
              rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL, method: Method = "DOP853",
              check_points=None, require_conservative: bool = False,
-             progress: Callable[[float], None] | None = None) -> ControlRun:
+             progress: Callable[[float], None] | None = None,
+             max_evaluations: int = 2_000_000) -> ControlRun:
     """Integrate the closed loop (81) under (83) with ``scipy.integrate.solve_ivp``.
 
     The state is ``[ξ, ξ̇, φ, E_in, E_d, W_s]``: ``ξ̈ = aba(q, ξ̇, τ_c + τ_e)`` (Pinocchio's
@@ -454,7 +455,8 @@ def simulate(controller: VariableStiffnessController, duration: float, *, xi_ini
     Integrator: explicit DOP853 (8th order) by default with ``rtol = atol = 1e-10``; the run's
     ``balance_error`` measures what that costs in energy. Before the run, (84) is checked at
     ``check_points``; ``require_conservative`` raises when it fails. ``progress(fraction)`` is
-    called as the integrator advances (for a progress line).
+    called as the integrator advances (for a progress line). More than ``max_evaluations``
+    right-hand-side calls (a singular or very stiff loop) raise ``StiffnessPinError``.
     """
     robot = controller.robot
     n = controller.n
@@ -496,7 +498,14 @@ def simulate(controller: VariableStiffnessController, duration: float, *, xi_ini
 
     reached = [0.0]  # RK stages probe ahead and steps get rejected: report the furthest t
 
+    calls = [0]
+
     def rhs(t, y):
+        calls[0] += 1
+        if calls[0] > max_evaluations:
+            raise StiffnessPinError(
+                f"the integrator needed more than {max_evaluations} evaluations before "
+                f"t = {t:.6g} s of {duration:g} s: the closed loop is singular or very stiff there")
         if progress is not None and t > reached[0]:
             reached[0] = t
             progress(t / duration)
@@ -685,7 +694,9 @@ def parse_stiffness_expression(text: str, n: int, xi0) -> StiffnessField:
 
 def _compile(node: ast.AST, names: dict, n: int, text: str):
     def err(what: str):
-        return InvalidInputError(f"k_ctrl: {what} is not allowed in {text!r}. {EXPRESSION_HELP}")
+        return InvalidInputError(
+            f"k_ctrl: {what} is not allowed in {text!r} (allowed: numbers, pi, xi1..xi{n}, "
+            f"d1..d{n}, + - * / ** @, {', '.join(_FUNCS1)}, diag, eye, [..] lists)")
 
     if isinstance(node, ast.Constant):
         if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):

@@ -364,6 +364,8 @@ def test_bad_input_is_rejected_with_named_parameters():
         simulate(c, 0.1, tip_wrench=lambda t, x, v: np.zeros(2), space="plane")
     with pytest.raises(InvalidInputError, match=r"fails \(84\)"):
         simulate(VariableStiffnessController(r, k4_shifted()), 0.1, require_conservative=True)
+    with pytest.raises(StiffnessPinError, match="more than 500 evaluations"):
+        simulate(c, 10.0, joint_torque=sinusoid([1.0, 1.0], 1.0), max_evaluations=500)
     with pytest.raises(InvalidInputError, match="not finite at xi0"):
         parse_stiffness_expression("diag(1/d1, 1)", 2, [0.5, 0.5])
     singular = parse_stiffness_expression("diag(1/(xi1 - 0.6), 1)", 2, [0.5, 0.5])

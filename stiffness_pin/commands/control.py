@@ -80,7 +80,8 @@ def register(subparsers) -> None:
                    "the space se3/translation/planar (N, N·m); applied as F sin(2 pi f t)")
     p.add_argument("--torque", metavar="TAU",
                    help="joint torque amplitude, nv comma-separated values (N·m), applied as "
-                   "TAU sin(2 pi f t)")
+                   "TAU sin(2 pi f t); write --torque=-5,0 when the first value is negative "
+                   "(likewise --wrench=, --xi0=, --start=)")
     p.add_argument("--frequency", type=float, default=DEFAULT_FREQUENCY, metavar="HZ",
                    help=f"frequency of --wrench/--torque, Hz (default {DEFAULT_FREQUENCY:g})")
     p.add_argument("--frame", choices=("body", "spatial", "world_aligned"),
