@@ -40,7 +40,7 @@ from __future__ import annotations
 import ast
 import functools
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -481,6 +481,8 @@ def simulate(controller: VariableStiffnessController, duration: float, *, xi_ini
     fcheck = controller.check(check_points)
     if require_conservative and not fcheck.conservative:
         raise InvalidInputError("k_ctrl fails (84): " + fcheck.summary())
+    for p in fcheck.points:  # a D(ξ) callable must stay positive semidefinite (E_d ≥ 0)
+        _check_psd("damping", controller.damping(p))
 
     model, data = robot.model, robot.data
     m_wrench = SPACE_DIM[space]
@@ -748,13 +750,3 @@ def _compile(node: ast.AST, names: dict, n: int, text: str):
 def default_stiffness_expression(n: int, k: float = 20.0) -> str:
     """The documented exact default: ``k·diag(1 + d1**2, ..., 1 + dn**2)`` (N·m/rad)."""
     return f"{k:g}*diag(" + ", ".join(f"1 + d{i + 1}**2" for i in range(n)) + ")"
-
-
-def as_points(value: Sequence, n: int) -> np.ndarray:
-    """An (m, n) array of joint coordinates (helper for check points)."""
-    arr = check_finite("points", as_float_array("points", value))
-    if arr.ndim == 1:
-        arr = arr[None, :]
-    if arr.ndim != 2 or arr.shape[1] != n:
-        raise InvalidInputError(f"points must be an (m, {n}) array; got shape {arr.shape}")
-    return arr

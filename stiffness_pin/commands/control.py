@@ -307,10 +307,10 @@ def _print_table(out: dict, run: ControlRun) -> None:
             ("balance error  max|dW - (E_in - E_d)|", bal),
             ("balance error with int phi.dxi dt", out["kinetic_balance_error_max_J"])]
     for label, value in rows:
-        shown = "n/a (no V_f)" if value is None else f"{value:.6g}"
-        print(f"  {label:<40s} {shown:>14s} J")
+        shown = "n/a (no V_f)" if value is None else f"{value:.6g} J"
+        print(f"  {label:<40s} {shown:>16s}")
     print(f"  {'path dependence max|phi - segment int|':<40s} "
-          f"{out['path_dependence_max']:>14.3g} N·m")
+          f"{out['path_dependence_max']:>12.3g} N·m")
     verdict = "PASSIVE" if out["passive"] else "NOT PASSIVE"
     print(f"  verdict: {verdict} (margin ≥ −1e-6 × energy scale at every sample)")
     if "plot" in out:
