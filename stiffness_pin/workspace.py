@@ -5,7 +5,9 @@ or a grid over chosen joints), with ``F_i`` the load expressed in the analysis f
 
 - ``K_C = J⁻ᵀ (K_θ − K_g) J⁻¹`` (32), or for a redundant arm (``n > m``) the compliance form
   ``C = J (K_θ − K_g)⁻¹ Jᵀ``, ``K_C = C⁻¹`` (same as :func:`stiffness_pin.cartesian_stiffness`);
-- the tip deflection ``δx = C F`` (translation in mm, rotation in mrad);
+- the tip deflection ``δx = C F`` (translation in mm, rotation in mrad); in the spatial frame
+  the linear part of ``δx`` is that of the point at the world origin, so the tip point's
+  translation is reported, ``δp = δv + δθ × p`` (:func:`tip_translation`);
 - the smallest eigenvalue of the symmetric part of the translational block ``K_C[:3, :3]`` and its
   unit direction (in the axes of the analysis frame), and the largest;
 - the condition number of ``J`` and the tip position in the world.
@@ -195,8 +197,9 @@ class WorkspaceMap:
 
     @property
     def translation_deflection(self) -> np.ndarray:
-        """The translational part of ``deflection`` (m): 3 rows (2 on planar)."""
-        return self.deflection[:, :3]
+        """The tip point's translation (m) under the load: 3 components (2 on planar), in the
+        axes of ``frame`` (world axes for spatial; see :func:`tip_translation`)."""
+        return tip_translation(self.deflection, self.tip_position, self.frame, self.space)
 
     @property
     def deflection_mm(self) -> np.ndarray:
@@ -243,7 +246,7 @@ class WorkspaceMap:
     def columns(self) -> tuple[list[str], np.ndarray]:
         """CSV columns (names and an (N, c) float array), one row per configuration."""
         arrays = {k: getattr(self, k) for k in _COLUMN_SOURCES}
-        return map_columns(arrays, self.joint_names, self.space, start=0)
+        return map_columns(arrays, self.joint_names, self.space, self.frame, start=0)
 
     def csv_text(self) -> str:
         """The CSV file: a header row, then one row per configuration (``CSV_FORMAT``)."""
@@ -256,7 +259,7 @@ class WorkspaceMap:
 
     def _csv_parts(self):
         names = map_columns({k: getattr(self, k)[:1] for k in _COLUMN_SOURCES},
-                            self.joint_names, self.space, 0)[0]
+                            self.joint_names, self.space, self.frame, 0)[0]
         yield ",".join(names) + "\n"
         if "csv" in self.extras:  # formatted by the workers, chunk by chunk
             yield from self.extras["csv"]
@@ -267,23 +270,38 @@ class WorkspaceMap:
 #: the fields the CSV columns are built from
 _COLUMN_SOURCES = ("angles", "tip_position", "condition_number", "singular", "deflection",
                    "k_min", "k_min_direction", "k_max")
+
+
+def tip_translation(deflection: np.ndarray, tip_position: np.ndarray, frame: str,
+                    space: str) -> np.ndarray:
+    """The tip point's translation from small twists ``δx = [δv; δθ]`` (..., m) in ``frame``.
+
+    body and world_aligned twists are taken at the tip point: ``δp = δv``. A spatial twist's
+    linear part is the motion of the body point at the world origin, so the tip point at ``p``
+    moves by ``δp = δv + δθ × p`` (world axes). Translation/planar tasks are tip displacements.
+    """
+    t = 2 if space == "planar" else 3
+    dp = deflection[..., :t]
+    if space == "se3" and frame == "spatial":
+        dp = dp + np.cross(deflection[..., 3:], tip_position)
+    return dp
 #: ten significant digits: far below any modelling error, and a fixed text for a fixed number
 CSV_FORMAT = "%.10g"
 
 
-def map_columns(a: dict, joint_names: list[str], space: str,
+def map_columns(a: dict, joint_names: list[str], space: str, frame: str,
                 start: int = 0) -> tuple[list[str], np.ndarray]:
     """Column names and values of the CSV for rows ``start, start + 1, …`` of the arrays ``a``.
 
     Columns: ``sample``, the joint coordinates (rad, m), ``tip_x/y/z`` (m), ``condition_number``,
-    ``singular`` (0/1), the translational deflection per axis and its norm (mm), on se3 the
+    ``singular`` (0/1), the tip point's translation per axis and its norm (mm), on se3 the
     rotation per axis and its norm (mrad), ``k_min`` (N/m), its unit direction ``k_min_dir_*``
     (axes of the analysis frame) and ``k_max`` (N/m).
     """
     n = a["angles"].shape[0]
     t = a["k_min_direction"].shape[1]
     axes = "xyz"[:t]
-    dp = 1e3 * a["deflection"][:, :t]
+    dp = 1e3 * tip_translation(a["deflection"], a["tip_position"], frame, space)
     names = (["sample"] + list(joint_names) + ["tip_x", "tip_y", "tip_z", "condition_number",
                                                "singular"]
              + [f"deflection_{x}_mm" for x in axes] + ["deflection_mm"])
@@ -390,7 +408,8 @@ def _evaluate_chunk(robot: Robot, job: _Job, angles: np.ndarray,
            "condition_number": cond, "singular": bad, "singular_jacobian": bad_j,
            "k_min": w[:, 0], "k_min_direction": d, "k_max": w[:, -1]}
     if job.csv:  # formatting costs as much as the mechanics: do it where the rows are made
-        out["csv"] = format_csv_rows(map_columns(out, list(job.joint_names), job.space, start)[1])
+        cols = map_columns(out, list(job.joint_names), job.space, job.frame, start)[1]
+        out["csv"] = format_csv_rows(cols)
     return out
 
 

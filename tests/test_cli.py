@@ -54,8 +54,10 @@ def close(a, b, rtol=1e-12, atol=0.0):
                                rtol=rtol, atol=atol)
 
 
-def check_result(res: dict, ref: sp.StiffnessResult, F: np.ndarray, frame: str, space: str):
-    """One mapping's JSON block against the API result for the same inputs."""
+def check_result(res: dict, ref: sp.StiffnessResult, F: np.ndarray, frame: str, space: str,
+                 tip=None):
+    """One mapping's JSON block against the API result for the same inputs (``tip``: the tip
+    position, needed in the spatial frame)."""
     assert set(res) == RESULT_KEYS
     scale = np.abs(ref.K).max()
     close(res["K"], ref.K, atol=1e-12 * scale)
@@ -67,7 +69,9 @@ def check_result(res: dict, ref: sp.StiffnessResult, F: np.ndarray, frame: str, 
     d = ref.compliance @ F
     t = 2 if space == "planar" else 3
     close(res["deflection"], d, atol=1e-15)
-    close(res["deflection_mm"], 1e3 * d[:t], atol=1e-12)
+    # the tip point's translation; a spatial twist's linear part is the world origin's: δv + δθ × p
+    dp = d[:t] + (np.cross(d[3:], tip) if frame == "spatial" else 0.0)
+    close(res["deflection_mm"], 1e3 * dp, atol=1e-12)
     if space == "se3":
         close(res["rotation_mrad"], 1e3 * d[3:], atol=1e-12)
     if space == "se3" and frame in ("body", "spatial"):
@@ -159,7 +163,7 @@ def test_analyze_continuous_joints_spatial_frame_and_wrench_frame():
     for name in ("ct", "cct"):
         ref = sp.cartesian_stiffness(r, q, r.nominal_stiffness, Fs, mapping=name,
                                      frame="spatial")
-        check_result(out["results"][name], ref, Fs, "spatial", "se3")
+        check_result(out["results"][name], ref, Fs, "spatial", "se3", r.tip_position(q))
     assert out["results"]["cct"]["skew_residual"] < 1e-12  # (47) holds for CCT
     assert out["results"]["ct"]["skew_residual"] > 1e-6    # ...and not for CT under a load
 

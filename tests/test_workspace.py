@@ -21,6 +21,7 @@ from stiffness_pin.workspace import (
     parse_grid_axes,
     sample_angles,
     stiffness_map,
+    tip_translation,
 )
 
 FRAMES = ("body", "spatial", "world_aligned")
@@ -216,3 +217,26 @@ def test_map_input_errors():
         stiffness_map(robot("so101"), sample_angles(robot("so101"), 3), 1e3, space="se3")
     with pytest.raises(sp.InvalidInputError, match="positive integer"):
         sample_angles(r, 0)
+
+
+def test_tip_translation_is_the_same_physical_motion_in_every_frame():
+    # With no K_g (CT) the joint deflection δθ = K_θ⁻¹ Jᵀ F is the same for one physical wrench
+    # whatever the frame, so the tip point must move the same: body δp rotated to the world,
+    # world_aligned δp, and spatial δv + δθ × p all agree (to rounding of cond(J) ≲ 1e3).
+    r = robot("ur5")
+    A = sample_angles(r, 25, seed=9)
+    maps = {f: stiffness_map(r, A, r.nominal_stiffness, LOAD, frame=f, mapping="ct")
+            for f in FRAMES}
+    ok = ~np.any([m.singular for m in maps.values()], axis=0)
+    R = np.array([r.tip_placement(q).rotation for q in maps["body"].q])
+    body_world = np.einsum("nij,nj->ni", R, maps["body"].translation_deflection)
+    for f in ("world_aligned", "spatial"):
+        np.testing.assert_allclose(maps[f].translation_deflection[ok], body_world[ok],
+                                   rtol=1e-8, atol=1e-12)
+    # the raw spatial twist is not the tip motion (the lever arm of δθ about the origin)
+    raw = maps["spatial"].deflection[ok, :3]
+    assert np.abs(raw - body_world[ok]).max() > 1e-2 * np.abs(body_world[ok]).max()
+    d = maps["spatial"].deflection[ok]
+    p = maps["spatial"].tip_position[ok]
+    np.testing.assert_allclose(tip_translation(d, p, "spatial", "se3"),
+                               d[:, :3] + np.cross(d[:, 3:], p), rtol=0, atol=0)

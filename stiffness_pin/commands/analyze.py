@@ -39,7 +39,7 @@ from ..errors import SingularConfigurationError
 from ..kinematics import SPACE_DIM
 from ..mappings import MAX_CONDITION, cartesian_stiffness
 from ..properties import skew_identity, skew_residual
-from ..workspace import change_wrench_frame_arrays
+from ..workspace import change_wrench_frame_arrays, tip_translation
 
 FRAMES = ("body", "spatial", "world_aligned")
 SPACES = ("se3", "translation", "planar")
@@ -137,7 +137,7 @@ def analyze(robot, q, k_theta, wrench_given=None, *, wrench_frame: str = "world_
                                   c=c if name == "ect" else None,
                                   S=S if name == "symmetric" else None,
                                   max_condition=max_condition, singular=singular)
-        results[name] = _result(res, F, tf, space)
+        results[name] = _result(res, F, tf, space, M.translation)
     return {
         "command": "analyze", "robot": robot.name, "source": robot.source, "tip": robot.tip,
         "nq": robot.nq, "nv": robot.nv, "joint_names": robot.joint_names,
@@ -150,17 +150,17 @@ def analyze(robot, q, k_theta, wrench_given=None, *, wrench_frame: str = "world_
     }
 
 
-def _result(res, F: np.ndarray, frame: str, space: str) -> dict:
+def _result(res, F: np.ndarray, frame: str, space: str, tip_position: np.ndarray) -> dict:
     C = res.compliance
     defl = C @ F
-    t = 2 if space == "planar" else 3
+    dp = tip_translation(defl, tip_position, frame, space)  # the tip point, also for spatial
     out = {
         "mapping": res.mapping, "finite": res.finite, "note": res.note,
         "K": res.K, "symmetric": None, "skew": None, "skew_identity": None,
         "skew_residual": None, "skew_residual_abs": None, "compliance": C, "k_g": res.k_g,
         "principal_stiffnesses": None, "principal_directions": None,
-        "deflection": defl, "deflection_mm": 1e3 * defl[:t],
-        "deflection_norm_mm": 1e3 * float(np.linalg.norm(defl[:t])),
+        "deflection": defl, "deflection_mm": 1e3 * dp,
+        "deflection_norm_mm": 1e3 * float(np.linalg.norm(dp)),
         "rotation_mrad": 1e3 * defl[3:] if space == "se3" else None,
         "rotation_norm_mrad": 1e3 * float(np.linalg.norm(defl[3:])) if space == "se3" else None,
         "condition_number": res.condition_number, "pseudo_inverse": res.pseudo_inverse,
@@ -290,7 +290,8 @@ def print_table(r: dict, robot, degrees: bool = False) -> None:
             print("principal translational stiffnesses (N/m): "
                   + format_vector(res["principal_stiffnesses"], ".6g"))
         dm = res["deflection_mm"]
-        line = (f"deflection   δp = {format_vector(dm, '.4g')} mm "
+        at = " (tip point, world axes)" if r["frame"] == "spatial" and se3 else ""
+        line = (f"deflection   δp = {format_vector(dm, '.4g')} mm{at} "
                 f"(|δp| = {res['deflection_norm_mm']:.4g} mm)")
         if se3:
             line += (f", δθ = {format_vector(res['rotation_mrad'], '.4g')} mrad "
