@@ -59,7 +59,7 @@ StiffnessField = Callable[[np.ndarray], np.ndarray]
 Input = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
 Method = Literal["DOP853", "RK45", "Radau", "LSODA"]
 
-#: default integrator tolerances: local error ≲ 1e-10 relative, energy balance ~1e-9 relative
+#: default integrator tolerances (DOP853): measured energy balance ~1e-11 J on runs of ~1 J
 DEFAULT_RTOL = 1e-10
 DEFAULT_ATOL = 1e-10
 _GL_NODES = 16
@@ -318,9 +318,32 @@ class GuidedCycle:
     period: float
     cycles: int = 1
     joints: tuple[int, int] = (0, 1)
-    hand_stiffness: float = 500.0
-    hand_damping: float = 20.0
+    hand_stiffness: float = 200.0
+    hand_damping: float = 1.0
     direction: Literal[1, -1] = 1
+
+    def __post_init__(self):
+        c = check_finite("center", as_float_array("center", self.center))
+        if c.ndim != 1:
+            raise InvalidInputError(f"center must be a vector of joint coordinates; got shape "
+                                    f"{c.shape}")
+        object.__setattr__(self, "center", c.copy())
+        for name in ("amplitude", "period"):
+            val = getattr(self, name)
+            if not (np.isfinite(val) and val > 0):
+                raise InvalidInputError(f"{name} must be a positive number; got {val!r}")
+        for name in ("hand_stiffness", "hand_damping"):
+            val = getattr(self, name)
+            if not (np.isfinite(val) and val >= 0):
+                raise InvalidInputError(f"{name} must be a non-negative number; got {val!r}")
+        if int(self.cycles) != self.cycles or self.cycles < 1:
+            raise InvalidInputError(f"cycles must be a positive integer; got {self.cycles!r}")
+        i, j = self.joints
+        if i == j or not (0 <= i < c.size and 0 <= j < c.size):
+            raise InvalidInputError(f"joints must be two different indices in 0..{c.size - 1}; "
+                                    f"got {self.joints!r}")
+        if self.direction not in (1, -1):
+            raise InvalidInputError(f"direction must be 1 or -1; got {self.direction!r}")
 
     @property
     def cycle_time(self) -> float:

@@ -364,6 +364,10 @@ def test_bad_input_is_rejected_with_named_parameters():
         simulate(c, 0.1, tip_wrench=lambda t, x, v: np.zeros(2), space="plane")
     with pytest.raises(InvalidInputError, match=r"fails \(84\)"):
         simulate(VariableStiffnessController(r, k4_shifted()), 0.1, require_conservative=True)
+    with pytest.raises(InvalidInputError, match="joints must be two different"):
+        GuidedCycle(center=[0.0, 0.0], amplitude=0.3, period=4.0, joints=(1, 1))
+    with pytest.raises(InvalidInputError, match="amplitude must be a positive"):
+        GuidedCycle(center=[0.0, 0.0], amplitude=-0.3, period=4.0)
     with pytest.raises(StiffnessPinError, match="more than 500 evaluations"):
         simulate(c, 10.0, joint_torque=sinusoid([1.0, 1.0], 1.0), max_evaluations=500)
     with pytest.raises(InvalidInputError, match="not finite at xi0"):
