@@ -1,1 +1,4 @@
-"""CLI subcommands: each module here defines ``register(subparsers)``; see :mod:`stiffness_pin.cli`."""
+"""CLI subcommands: each module defines ``register(subparsers)``.
+
+See :mod:`stiffness_pin.cli`; modules here are discovered, so a new command is a new file.
+"""
