@@ -9,6 +9,7 @@ doubles exactly (repr round-trip), so CLI and API agree to rounding only: tolera
 from __future__ import annotations
 
 import csv
+import functools
 import json
 import subprocess
 import sys
@@ -16,7 +17,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import robot
 
 import stiffness_pin as sp
 from stiffness_pin.cli import main
@@ -35,6 +35,13 @@ RESULT_KEYS = {"mapping", "finite", "note", "K", "symmetric", "skew", "skew_iden
                "principal_stiffnesses", "principal_directions", "deflection", "deflection_mm",
                "deflection_norm_mm", "rotation_mrad", "rotation_norm_mrad", "condition_number",
                "pseudo_inverse", "c", "S"}
+
+
+@functools.cache
+def robot(name: str) -> sp.Robot:
+    """Robots loaded once per session (a local loader: ``import conftest`` is ambiguous when
+    tests/ and benchmarks/ are collected together)."""
+    return sp.load_robot(name)
 
 
 def run_cli(*args: str, cwd: Path | None = None, exe: list[str] | None = None):

@@ -4,10 +4,11 @@ process-level parallelism."""
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import robot
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -26,6 +27,13 @@ from stiffness_pin.workspace import (
 
 FRAMES = ("body", "spatial", "world_aligned")
 LOAD = np.array([3.0, -4.0, -50.0, 0.7, -0.2, 0.4])  # N, N·m: a 50 N class tip load
+
+
+@functools.cache
+def robot(name: str) -> sp.Robot:
+    """Robots loaded once per session (a local loader: ``import conftest`` is ambiguous when
+    tests/ and benchmarks/ are collected together)."""
+    return sp.load_robot(name)
 
 
 def _placement(rng) -> pin.SE3:
