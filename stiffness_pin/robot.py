@@ -187,8 +187,6 @@ def _default_tip(tree: UrdfTree, source: str) -> str:
     depth = {lk: tree.depth(lk) for lk in leaves}
     deepest = max(depth.values())
     best = [lk for lk in leaves if depth[lk] == deepest]
-    if len(best) == 1 and len(leaves) == 1:
-        return best[0]
     if len(best) == 1:
         return best[0]
     raise RobotModelError(
@@ -203,9 +201,9 @@ def build_robot(text: str, *, name: str, source: str, tip: str | None = None,
     """Build a :class:`Robot` from URDF ``text`` (checked, parsed by yourdfpy, then Pinocchio).
 
     ``q0`` (joint coordinates, one per velocity coordinate) defaults to the neutral
-    configuration; ``source`` names the text in error messages.
+    configuration; ``source`` names the text in error messages. The model is reduced to the
+    chain ending at ``tip``.
     """
-    """Check URDF ``text``, build the model and reduce it to the chain ending at ``tip``."""
     tree = check_urdf(text, source)
     parse_with_yourdfpy(text, source)
     full = build_pinocchio_model(text, source)

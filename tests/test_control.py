@@ -14,9 +14,9 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import robot
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from support import robot
 
 from stiffness_pin.control import (
     GuidedCycle,

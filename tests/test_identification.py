@@ -12,9 +12,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import robot, well_conditioned_configuration
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from support import robot, well_conditioned_configuration
 
 import stiffness_pin as sp
 from stiffness_pin import identification as idf
@@ -598,7 +598,8 @@ def test_non_positive_ct_compliance_is_reported():
     s = idf.simulate_deflections(r, q, np.zeros((6, 2)), rng.standard_normal((6, 2)), TWO_K,
                                  space="planar", exact=False)
     flipped = DeflectionSamples(s.q, s.preload, s.load, -s.deflection, "planar")
-    with pytest.raises(StiffnessPinError, match="joint1, joint2 is not positive: the data do not determine it$"):
+    with pytest.raises(StiffnessPinError,
+                       match="joint1, joint2 is not positive: the data do not determine it$"):
         idf.identify_joint_stiffness(r, flipped, model="ct")
     with pytest.raises(StiffnessPinError, match="pass k0"):
         idf.identify_joint_stiffness(r, flipped, model="cct")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import robot
+from support import robot
 
 import stiffness_pin as sp
 from stiffness_pin.kinematics import REFERENCE_FRAMES

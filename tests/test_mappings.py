@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import robot, well_conditioned_configuration
+from support import robot, well_conditioned_configuration
 
 import stiffness_pin as sp
 

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import robot, well_conditioned_configuration
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from support import robot, well_conditioned_configuration
 
 import stiffness_pin as sp
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import robot
+from support import robot
 
 import stiffness_pin as sp
 
