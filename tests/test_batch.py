@@ -22,6 +22,7 @@ from stiffness_pin import (
     jacobian,
     jacobian_derivative,
     load_robot,
+    skew_identity,
 )
 from stiffness_pin.batch import (
     BatchStiffnessResult,
@@ -130,6 +131,25 @@ def test_continuous_joints(arms):
     _compare(robot, Q, robot.nominal_stiffness, W, mapping="cct", singular="pinv")
     with pytest.raises(InvalidInputError, match=r"nq=9"):
         cartesian_stiffness_batch(robot, Q[:, :6], robot.nominal_stiffness)
+
+
+@pytest.mark.parametrize("name", ["ur5", "panda"])
+@pytest.mark.parametrize("frame", ["body", "spatial"])
+def test_skew_part_fixed_by_the_wrench(arms, name, frame):
+    """CCT on SE(3), (44)–(47): skew(K) = ±½ [[0, [f]], [[f], [m]]] on every row, whatever the
+    configuration (a property of the batch by itself, not a comparison with the single API).
+
+    Tolerance 1e-9 of max|K| (~1e5-1e6 N/m): the skew part is a difference of entries of K, so
+    its rounding error is that of K (≲1e-15·κ·max|K|), far below; |skew| ~ 10 here.
+    """
+    robot = arms[name]
+    Q = _configs(robot, 8, seed=13)
+    W = np.random.default_rng(13).normal(scale=[30, 30, 30, 3, 3, 3], size=(8, 6))
+    b = cartesian_stiffness_batch(robot, Q, robot.nominal_stiffness, W, frame=frame)
+    for i in range(len(Q)):
+        expected = skew_identity(W[i], frame)
+        assert np.abs(expected).max() > 1.0
+        np.testing.assert_allclose(b.skew[i], expected, rtol=0, atol=1e-9 * np.abs(b.K[i]).max())
 
 
 def test_chunks_do_not_change_rows(arms, monkeypatch):
