@@ -153,3 +153,18 @@ def test_parse_floats():
             parse_floats(bad, "--x")
     with pytest.raises(UsageError, match="expected 2 values"):
         parse_floats("1,2,3", "--x", 2)
+
+
+def test_atomic_write_gives_the_usual_file_mode(tmp_path):
+    import os
+    import stat
+
+    from stiffness_pin.cli import atomic_write
+
+    mask = os.umask(0o022)
+    try:
+        out = atomic_write(tmp_path / "out.txt", lambda p: p.write_text("x"))
+    finally:
+        os.umask(mask)
+    assert stat.S_IMODE(out.stat().st_mode) == 0o644
+    assert out.read_text() == "x"
