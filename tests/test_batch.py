@@ -140,7 +140,7 @@ def test_skew_part_fixed_by_the_wrench(arms, name, frame):
     configuration (a property of the batch by itself, not a comparison with the single API).
 
     Tolerance 1e-11 of max|K| (~1e5–1e6 N/m): the skew part is a difference of entries of K, so
-    its rounding error is that of K, ≲1e-15·κ(K)·max|K| with κ(K) < 1e4 on these rows (observed
+    its rounding error is that of K, ≲1e-15·κ(K)·max|K| with κ(K) < 2e5 on these rows (observed
     ≤ 5e-16); |skew| ~ 10 here, so a wrong sign or factor fails by orders of magnitude.
     """
     robot = arms[name]
