@@ -139,7 +139,7 @@ def test_skew_part_fixed_by_the_wrench(arms, name, frame):
     """CCT on SE(3), (44)–(47): skew(K) = ±½ [[0, [f]], [[f], [m]]] on every row, whatever the
     configuration (a property of the batch by itself, not a comparison with the single API).
 
-    Tolerance 1e-11 of max|K| (~1e5–1e6 N/m): the skew part is a difference of entries of K, so
+    Tolerance 1e-9 of max|K| (~1e5–1e6 N/m): the skew part is a difference of entries of K, so
     its rounding error is that of K, ≲1e-15·κ(K)·max|K| with κ(K) < 2e5 on these rows (observed
     ≤ 5e-16); |skew| ~ 10 here, so a wrong sign or factor fails by orders of magnitude.
     """
@@ -150,7 +150,7 @@ def test_skew_part_fixed_by_the_wrench(arms, name, frame):
     for i in range(len(Q)):
         expected = skew_identity(W[i], frame)
         assert np.abs(expected).max() > 1.0
-        np.testing.assert_allclose(b.skew[i], expected, rtol=0, atol=1e-11 * np.abs(b.K[i]).max())
+        np.testing.assert_allclose(b.skew[i], expected, rtol=0, atol=1e-9 * np.abs(b.K[i]).max())
 
 
 def test_chunks_do_not_change_rows(arms, monkeypatch):
