@@ -5,13 +5,22 @@ geometric paper orders angular first, see :func:`reorder`); frames ``"body"`` (`
 ``"spatial"`` (``pin.WORLD``) and ``"world_aligned"`` (``pin.LOCAL_WORLD_ALIGNED``); SI units.
 """
 
+from . import batch, control, identification, paths, prompt, stewart, studies, workspace
 from .batch import BatchStiffnessResult, cartesian_stiffness_batch
 from .catalog import CatalogEntry, catalog
+from .control import VariableStiffnessController, check_control_stiffness
 from .errors import (
     InvalidInputError,
     RobotModelError,
     SingularConfigurationError,
     StiffnessPinError,
+)
+from .identification import (
+    identify_joint_stiffness,
+    identify_rotational_stiffness,
+    identify_se3_stiffness,
+    orientation_error,
+    predict_orientation,
 )
 from .kinematics import jacobian, jacobian_derivative, task_jacobian
 from .mappings import (
@@ -21,6 +30,8 @@ from .mappings import (
     geometric_stiffness,
     joint_stiffness,
 )
+from .paths import LoopResult, circle_path, convergence, integrate_closed_path
+from .prompt import compare_prompt, link_stiffness, primer_value, prompt_procedure
 from .properties import (
     FieldReport,
     check_field,
@@ -35,6 +46,9 @@ from .properties import (
     wrench_from_skew,
 )
 from .robot import Robot, load_robot
+from .stewart import StewartGough, stewart_platform
+from .studies import fig5_study, fig7_study, stewart_loop, two_link_loop
+from .workspace import WorkspaceMap, change_wrench_frame, grid_angles, sample_angles, stiffness_map
 
 __version__ = "0.1.0"
 
@@ -43,29 +57,63 @@ __all__ = [
     "CatalogEntry",
     "FieldReport",
     "InvalidInputError",
+    "LoopResult",
     "Robot",
     "RobotModelError",
     "SingularConfigurationError",
+    "StewartGough",
     "StiffnessPinError",
     "StiffnessResult",
+    "VariableStiffnessController",
+    "WorkspaceMap",
+    "batch",
     "cartesian_stiffness",
     "cartesian_stiffness_batch",
     "catalog",
+    "change_wrench_frame",
+    "check_control_stiffness",
     "check_field",
+    "circle_path",
+    "compare_prompt",
+    "control",
+    "convergence",
     "cross_matrix",
     "deflection",
+    "fig5_study",
+    "fig7_study",
     "from_paper_order",
     "geometric_stiffness",
+    "grid_angles",
+    "identification",
+    "identify_joint_stiffness",
+    "identify_rotational_stiffness",
+    "identify_se3_stiffness",
+    "integrate_closed_path",
     "is_exact",
     "is_symmetric",
     "jacobian",
     "jacobian_derivative",
     "joint_stiffness",
+    "link_stiffness",
     "load_robot",
+    "orientation_error",
+    "paths",
+    "predict_orientation",
+    "primer_value",
+    "prompt",
+    "prompt_procedure",
     "reorder",
+    "sample_angles",
     "skew_identity",
     "skew_residual",
+    "stewart",
+    "stewart_loop",
+    "stewart_platform",
+    "stiffness_map",
+    "studies",
     "task_jacobian",
     "to_paper_order",
+    "two_link_loop",
+    "workspace",
     "wrench_from_skew",
 ]

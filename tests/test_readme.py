@@ -49,3 +49,16 @@ def test_python_api_example_prints_what_the_readme_shows():
     with contextlib.redirect_stdout(out):
         exec(compile(code, "README-api", "exec"), {})
     assert out.getvalue().split() == shown.split()
+
+
+def test_equation_map_names_exist():
+    import stiffness_pin as sp
+
+    section = _section("Equation map")
+    names = set(re.findall(r"`([a-z_]+(?:\.[A-Za-z_]+)?)(?:\(|`)", section))
+    assert len(names) > 20
+    for name in names:
+        obj = sp
+        for part in name.split("."):
+            assert hasattr(obj, part), f"README equation map names {name}, which does not exist"
+            obj = getattr(obj, part)
