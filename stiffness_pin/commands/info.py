@@ -85,10 +85,11 @@ def run(args: argparse.Namespace) -> int:
     print(head)
     for i, j in enumerate(info["joints"]):
         s = scale[j["idx_v"]]
-        fmt = lambda x: "-inf/inf" if x is None else f"{x * s:.4g}"  # noqa: B023
+        lower = "-inf" if j["lower"] is None else f"{j['lower'] * s:.4g}"
+        upper = "inf" if j["upper"] is None else f"{j['upper'] * s:.4g}"
         u = unit if j["unit"] == "rad" else "m"
-        print(f"  {i:>2}  {j['name']:<28} {j['kind']:<12} {fmt(j['lower']):>10} "
-              f"{fmt(j['upper']):>10} {j['q0'] * s:>10.4g}  {u}")
+        print(f"  {i:>2}  {j['name']:<28} {j['kind']:<12} {lower:>10} "
+              f"{upper:>10} {j['q0'] * s:>10.4g}  {u}")
     print()
     print(f"q0 (configuration, nq)    {format_vector(robot.q0)}")
     nominal = robot.nominal_stiffness
