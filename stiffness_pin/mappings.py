@@ -157,6 +157,23 @@ def _factor(A: np.ndarray, B: np.ndarray, what: str, max_condition: float, raise
     return None
 
 
+def mapping_parameters(mapping: str, c, S, n: int, m: int):
+    """Validate the extra parameter of a mapping: ``c`` (length m) for ECT (57), ``S`` (n×n,
+    symmetric) for (51). Returns ``(c, S)`` as arrays, ``None`` where the mapping has none."""
+    cv = Sm = None
+    if mapping == "ect":
+        if c is None:
+            raise InvalidInputError(f"c is required for mapping 'ect': a vector of length {m}")
+        cv = as_vector("c", c, m)
+    elif mapping == "symmetric":
+        if S is None:
+            raise InvalidInputError(f"S is required for mapping 'symmetric': a ({n}, {n}) matrix")
+        Sm = as_square_matrix("S", S, n)
+        if not np.allclose(Sm, Sm.T, rtol=1e-10, atol=1e-12 * max(1.0, np.abs(Sm).max())):
+            raise InvalidInputError("S must be symmetric for mapping 'symmetric' (51)")
+    return cv, Sm
+
+
 def _task_wrench(wrench, m: int) -> np.ndarray:
     if wrench is None:
         return np.zeros(m)
@@ -230,18 +247,7 @@ def cartesian_stiffness(robot: Robot, q, k_theta, wrench=None, *, mapping: Mappi
     n, m = robot.nv, SPACE_DIM[space]
     Kt = as_stiffness_matrix("k_theta", k_theta, n)
     F = _task_wrench(wrench, m)
-    cv = None
-    if mapping == "ect":
-        if c is None:
-            raise InvalidInputError(f"c is required for mapping 'ect': a vector of length {m}")
-        cv = as_vector("c", c, m)
-    Sm = None
-    if mapping == "symmetric":
-        if S is None:
-            raise InvalidInputError(f"S is required for mapping 'symmetric': a ({n}, {n}) matrix")
-        Sm = as_square_matrix("S", S, n)
-        if not np.allclose(Sm, Sm.T, rtol=1e-10, atol=1e-12 * max(1.0, np.abs(Sm).max())):
-            raise InvalidInputError("S must be symmetric for mapping 'symmetric' (51)")
+    cv, Sm = mapping_parameters(mapping, c, S, n, m)
     need_hessian = (mapping == "cct" or mapping == "ect") and F.any()
     J, dJ = compute_kinematics(robot, q, tf, hessian=need_hessian)
     if m < 6:  # Pinocchio hands out fresh arrays: only the task rows need copying
@@ -332,17 +338,14 @@ def joint_stiffness(robot: Robot, q, k_cart, wrench=None, *, mapping: Mapping = 
     J6, dJ6 = compute_kinematics(robot, q, tf, hessian=mapping in ("cct", "ect"))
     rows = SPACE_ROWS[space]
     J = J6[rows]
+    cv, Sm = mapping_parameters(mapping, c, S, n, m)
     if mapping == "ct":
         return J.T @ Kc @ J
     if mapping == "symmetric":
-        if S is None:
-            raise InvalidInputError(f"S is required for mapping 'symmetric': a ({n}, {n}) matrix")
-        return J.T @ Kc @ J - as_square_matrix("S", S, n)
+        return J.T @ Kc @ J - Sm
     Kg = geometric_stiffness_from(dJ6[rows], F)
     if mapping == "ect":
-        if c is None:
-            raise InvalidInputError(f"c is required for mapping 'ect': a vector of length {m}")
-        Kc = Kc + np.outer(as_vector("c", c, m), F)
+        Kc = Kc + np.outer(cv, F)
     return J.T @ Kc @ J + Kg
 
 

@@ -36,6 +36,7 @@ from scipy.linalg.lapack import dgesv as _gesv
 
 from .errors import InvalidInputError, SingularConfigurationError, StiffnessPinError
 from .kinematics import SPACE_DIM, SPACE_ROWS, compute_kinematics, task_frame
+from .mappings import mapping_parameters
 from .robot import Robot
 from .validation import as_float_array, as_stiffness_matrix, as_vector, check_option
 
@@ -466,12 +467,8 @@ def integrate_closed_path(path: ClosedPath, k_theta, tau0, mapping: LoopMapping 
     check_option("mapping", mapping, LOOP_MAPPINGS)
     P, m, n = path.J.shape
     tau0 = as_vector("tau0", tau0, n)
-    cv = None
-    if mapping == "ect":
-        if c is None:
-            raise InvalidInputError(f"c is required for mapping 'ect': a vector of length {m}")
-        cv = as_vector("c", c, m)
-    elif c is not None:
+    cv, _ = mapping_parameters(mapping, c, None, n, m)
+    if mapping != "ect" and c is not None:
         raise InvalidInputError(f"c is only used by mapping 'ect' (got mapping {mapping!r})")
     xi, dxi, dx = path.xi, path.dxi, path.dx
     Kt = evaluate_stiffness(k_theta, xi)
