@@ -45,13 +45,11 @@ import pinocchio as pin
 
 from .errors import InvalidInputError, SingularConfigurationError
 from .kinematics import REFERENCE_FRAMES, SPACE_DIM, Frame, Space, task_frame
-from .mappings import MAPPINGS, MAX_CONDITION, Mapping
+from .mappings import MAPPINGS, MAX_CONDITION, Mapping, mapping_parameters
 from .robot import Robot
 from .validation import (
     as_float_array,
-    as_square_matrix,
     as_stiffness_matrix,
-    as_vector,
     check_finite,
     check_option,
 )
@@ -398,17 +396,7 @@ def cartesian_stiffness_batch(robot: Robot, Q, k_theta, wrenches=None, *,
     N = Q.shape[0]
     Kt = as_stiffness_matrix("k_theta", k_theta, n)
     F = _as_wrenches(wrenches, N, m)
-    cv = Sm = None
-    if mapping == "ect":
-        if c is None:
-            raise InvalidInputError(f"c is required for mapping 'ect': a vector of length {m}")
-        cv = as_vector("c", c, m)
-    if mapping == "symmetric":
-        if S is None:
-            raise InvalidInputError(f"S is required for mapping 'symmetric': a ({n}, {n}) matrix")
-        Sm = as_square_matrix("S", S, n)
-        if not np.allclose(Sm, Sm.T, rtol=1e-10, atol=1e-12 * max(1.0, np.abs(Sm).max())):
-            raise InvalidInputError("S must be symmetric for mapping 'symmetric' (51)")
+    cv, Sm = mapping_parameters(mapping, c, S, n, m)
     need_hessian = mapping in ("cct", "ect") and bool(F.any())
     if mapping == "symmetric":
         A_const = Kt + Sm
