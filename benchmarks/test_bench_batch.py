@@ -15,8 +15,9 @@ import pytest
 
 from stiffness_pin.batch import cartesian_stiffness_batch
 
-#: rounds per size: a batch of 1e5 takes about a second, so few rounds suffice for a median
-ROUNDS = {10_000: 5, 100_000: 3}
+#: rounds per size: a batch of 1e5 takes about a second; 5 rounds give a median robust to one
+#: disturbed round on the shared machine
+ROUNDS = {10_000: 7, 100_000: 5}
 
 
 @pytest.mark.parametrize("N", sorted(ROUNDS))
