@@ -34,7 +34,7 @@ from typing import Literal
 import numpy as np
 import pinocchio as pin
 
-from .batch import cartesian_stiffness_batch
+from .batch import _screened_solve, cartesian_stiffness_batch
 from .errors import InvalidInputError
 from .kinematics import SPACE_DIM, Frame, Space, task_frame
 from .mappings import MAX_CONDITION
@@ -385,7 +385,7 @@ def _evaluate_chunk(robot: Robot, job: _Job, angles: np.ndarray,
         # matrix, whose condition is that of K_θ − K_g, not the ~κ(J)² of K_C itself
         J = np.where(bad[:, None, None], np.eye(m), res.J)
         A = np.where(bad[:, None, None], np.eye(m), job.k_theta - res.k_g)
-        X, bad_a = _solve_screened(A, np.swapaxes(J, 1, 2), job.max_condition)
+        X, bad_a = _screened_solve(A, np.swapaxes(J, 1, 2), job.max_condition)
         bad |= bad_a
         C = J @ X
     else:  # compliance form: the batch hands out C = J A⁻¹ Jᵀ itself
@@ -411,25 +411,6 @@ def _evaluate_chunk(robot: Robot, job: _Job, angles: np.ndarray,
         cols = map_columns(out, list(job.joint_names), job.space, job.frame, start)[1]
         out["csv"] = format_csv_rows(cols)
     return out
-
-
-def _solve_screened(A: np.ndarray, B: np.ndarray, limit: float) -> tuple[np.ndarray, np.ndarray]:
-    """Batched ``A⁻¹ B`` and the rows whose ``κ₁(A) = ‖A‖₁ ‖A⁻¹‖₁`` exceeds ``limit`` (or
-    that are exactly singular), with one LU per row (``A⁻¹`` from the identity appended to B)."""
-    n, k = A.shape[-1], B.shape[-1]
-    rhs = np.concatenate([B, np.broadcast_to(np.eye(n), A.shape[:1] + (n, n))], axis=2)
-    try:
-        Y = np.linalg.solve(A, rhs)
-    except np.linalg.LinAlgError:  # numpy refuses the whole stack: redo row by row
-        Y = np.full(rhs.shape, np.nan)
-        for i in range(A.shape[0]):
-            try:
-                Y[i] = np.linalg.solve(A[i], rhs[i])
-            except np.linalg.LinAlgError:
-                pass
-    with np.errstate(invalid="ignore", over="ignore"):
-        kappa = np.abs(A).sum(axis=1).max(axis=1) * np.abs(Y[..., k:]).sum(axis=1).max(axis=1)
-    return Y[..., :k], ~(kappa <= limit)
 
 
 def _condition_numbers(J: np.ndarray) -> np.ndarray:
