@@ -282,15 +282,15 @@ def stiffness_from_arrays(J: np.ndarray, k_theta: np.ndarray, k_g: np.ndarray, F
     note = ""
     pinv = False
     if m == n:
-        # K = J⁻ᵀ A J⁻¹: X = J⁻ᵀ A, then Kᵀ = J⁻ᵀ Xᵀ with the same LU factors of Jᵀ
+        # K = J⁻ᵀ A J⁻¹: X = J⁻ᵀ A, then Kᵀ = J⁻ᵀ Xᵀ. A second dgesv rather than dgetrs on the
+        # kept factors: OpenBLAS threads the small dgetrs, which stalls when the other core is busy
         fac = _factor(J.T, A, "the Jacobian", max_condition, raise_)
         if fac is None:
             pinv = True
             Jp = np.linalg.pinv(J, rcond=rcond)
             K = Jp.T @ A @ Jp
         else:
-            lu, piv, X = fac
-            K = _lapack.dgetrs(lu, piv, X.T)[0].T
+            K = _lapack.dgesv(J.T, fac[2].T)[2].T
     else:
         fac = _factor(A, J.T, "K_θ − K_g (compliance form)", max_condition, raise_)
         if fac is None:
