@@ -139,6 +139,7 @@ def test_bad_json_file_and_unknown_robot(capsys, tmp_path):
 
 
 def test_failed_run_leaves_no_plot(capsys, tmp_path):
+    pytest.importorskip("matplotlib")  # without it --plot is refused up front (exit 2)
     target = tmp_path / "e.png"
     # a field that turns NaN during the run (log of a negative number once ξ1 < ξ0_1 − 0.001):
     # analysis error, exit 1, no file
