@@ -61,15 +61,18 @@ def compute_kinematics(robot: Robot, q: np.ndarray, frame: str, hessian: bool):
     """Jacobian (6, nv) and, if asked, its derivative (6, nv, nv) at a checked ``q``.
 
     The functional core used by every mapping: one pass of Pinocchio calls, no validation.
+    Afterwards ``robot.data.oMf`` holds the frame placements at ``q``.
     """
     model, data = robot.model, robot.data
     rf = REFERENCE_FRAMES[frame]
-    pin.computeJointJacobians(model, data, q)
-    pin.updateFramePlacements(model, data)
+    if hessian:  # the q-overload also runs the forward kinematics and the joint Jacobians
+        pin.computeJointKinematicHessians(model, data, q)
+    else:
+        pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)  # data.oMf is part of the contract (IK uses it)
     J = pin.getFrameJacobian(model, data, robot.tip_id, rf)
     if not hessian:
         return J, None
-    pin.computeJointKinematicHessians(model, data)
     H = pin.getFrameKinematicHessian(model, data, robot.tip_id, rf)
     return J, _hessian_tensor(H, model.nv)
 

@@ -71,6 +71,8 @@ class StiffnessResult:
     #: rcond of the max_condition check, for pinv: the cut-off of small singular values
     rcond: float = 1.0 / MAX_CONDITION
     _compliance: np.ndarray | None = field(default=None, repr=False)
+    #: the joint-space matrix A of K = J⁻ᵀ A J⁻¹ (square J, not ECT): for the compliance
+    _congruence: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def finite(self) -> bool:
@@ -87,6 +89,10 @@ class StiffnessResult:
         if self._compliance is not None:
             return self._compliance
         K = self._require_K()
+        if self._congruence is not None and not self.pseudo_inverse:
+            # square J, no ECT term: C = J A⁻¹ Jᵀ is conditioned like A, while inverting
+            # K = J⁻ᵀ A J⁻¹ would square the conditioning of J
+            return self.J @ np.linalg.solve(self._congruence, self.J.T)
         if self.pseudo_inverse:
             return np.linalg.pinv(K, rcond=self.rcond)
         return np.linalg.solve(K, np.eye(K.shape[0]))
@@ -315,7 +321,8 @@ def stiffness_from_arrays(J: np.ndarray, k_theta: np.ndarray, k_g: np.ndarray, F
         C = None
     return StiffnessResult(K=K, J=J, k_theta=k_theta, k_g=k_g, wrench=F, mapping=mapping,
                            frame=frame, space=space, q=q, c=c, S=S, note=note,
-                           pseudo_inverse=pinv, dJ=dJ, rcond=rcond, _compliance=C)
+                           pseudo_inverse=pinv, dJ=dJ, rcond=rcond, _compliance=C,
+                           _congruence=A if m == n and mapping != "ect" else None)
 
 
 def joint_stiffness(robot: Robot, q, k_cart, wrench=None, *, mapping: Mapping = "cct",

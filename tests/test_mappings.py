@@ -203,3 +203,18 @@ def test_k_theta_forms_are_equivalent(rng):
     b = sp.cartesian_stiffness(r, q, np.full(6, 1e4)).K
     c = sp.cartesian_stiffness(r, q, 1e4 * np.eye(6)).K
     assert np.array_equal(a, b) and np.array_equal(b, c)
+
+
+def test_square_compliance_is_j_a_inverse_jt_near_a_singularity():
+    """C = J (K_θ − K_g)⁻¹ Jᵀ directly: inverting K = J⁻ᵀ A J⁻¹ would square cond(J)."""
+    r = robot("ur5")
+    q = np.array([0.0, -1.2, 2e-3, -1.9, -1.5708, 0.3])  # elbow nearly straight
+    F = np.array([0.0, 0.0, -50.0, 0.0, 0.0, 0.0])
+    res = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, max_condition=1e12)
+    assert res.condition_number > 1e3
+    A = np.diag(r.nominal_stiffness) - res.k_g
+    C = res.J @ np.linalg.solve(A, res.J.T)
+    assert np.allclose(res.compliance, C, rtol=0, atol=1e-14 * np.abs(C).max())
+    # the deflection under the load is the joint-space one mapped through J
+    dq = np.linalg.solve(A, res.J.T @ F)
+    assert np.allclose(sp.deflection(res, F), res.J @ dq, rtol=1e-12, atol=1e-15)
