@@ -225,7 +225,8 @@ def test_heldout_error_is_the_tracker_noise():
     # (chi distribution, 3 dof); the prediction error from K adds a little (≤ 20 % here).
     sigma = 0.01
     row = idf.rotational_noise_study([(0.0, sigma)], n_trials=40, rng=8)[0]
-    assert 1.45 * sigma < row.heldout_error < 1.596 * sigma * 1.2
+    chi_mean = 1.596 * sigma
+    assert row.heldout_error > 1.45 * sigma and row.heldout_error < 1.2 * chi_mean
 
 
 def test_se3_identification_and_pose_prediction():
