@@ -5,22 +5,13 @@ geometric paper orders angular first, see :func:`reorder`); frames ``"body"`` (`
 ``"spatial"`` (``pin.WORLD``) and ``"world_aligned"`` (``pin.LOCAL_WORLD_ALIGNED``); SI units.
 """
 
-from . import batch, control, identification, paths, prompt, stewart, studies, workspace
 from .batch import BatchStiffnessResult, cartesian_stiffness_batch
 from .catalog import CatalogEntry, catalog
-from .control import VariableStiffnessController, check_control_stiffness
 from .errors import (
     InvalidInputError,
     RobotModelError,
     SingularConfigurationError,
     StiffnessPinError,
-)
-from .identification import (
-    identify_joint_stiffness,
-    identify_rotational_stiffness,
-    identify_se3_stiffness,
-    orientation_error,
-    predict_orientation,
 )
 from .kinematics import jacobian, jacobian_derivative, task_jacobian
 from .mappings import (
@@ -30,8 +21,6 @@ from .mappings import (
     geometric_stiffness,
     joint_stiffness,
 )
-from .paths import LoopResult, circle_path, convergence, integrate_closed_path
-from .prompt import compare_prompt, link_stiffness, primer_value, prompt_procedure
 from .properties import (
     FieldReport,
     check_field,
@@ -46,9 +35,38 @@ from .properties import (
     wrench_from_skew,
 )
 from .robot import Robot, load_robot
-from .stewart import StewartGough, stewart_platform
-from .studies import fig5_study, fig7_study, stewart_loop, two_link_loop
-from .workspace import WorkspaceMap, change_wrench_frame, grid_angles, sample_angles, stiffness_map
+
+# The studies and applications load on first use (PEP 562): they pull in scipy.integrate and
+# scipy.optimize, which a user of the core mappings should not wait for at import.
+_LAZY = {
+    "control": ("VariableStiffnessController", "check_control_stiffness"),
+    "identification": ("identify_joint_stiffness", "identify_rotational_stiffness",
+                       "identify_se3_stiffness", "orientation_error", "predict_orientation"),
+    "paths": ("LoopResult", "circle_path", "convergence", "integrate_closed_path"),
+    "prompt": ("compare_prompt", "link_stiffness", "primer_value", "prompt_procedure"),
+    "stewart": ("StewartGough", "stewart_platform"),
+    "studies": ("fig5_study", "fig7_study", "stewart_loop", "two_link_loop"),
+    "workspace": ("WorkspaceMap", "change_wrench_frame", "grid_angles", "sample_angles",
+                  "stiffness_map"),
+}
+_LAZY_NAMES = {name: module for module, names in _LAZY.items() for name in names}
+
+
+def __getattr__(name: str):
+    import importlib
+
+    if name in _LAZY:
+        return importlib.import_module(f".{name}", __name__)
+    if name in _LAZY_NAMES:
+        value = getattr(importlib.import_module(f".{_LAZY_NAMES[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY) | set(_LAZY_NAMES))
+
 
 __version__ = "0.1.0"
 
