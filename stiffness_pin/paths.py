@@ -34,9 +34,10 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg.lapack import dgesv as _gesv
 
+from .batch import _chunk_stiffness, _Singular, _solve_rows
 from .errors import InvalidInputError, SingularConfigurationError, StiffnessPinError
 from .kinematics import SPACE_DIM, SPACE_ROWS, compute_kinematics, task_frame
-from .mappings import mapping_parameters
+from .mappings import MAX_CONDITION, condition_number, mapping_parameters
 from .robot import Robot
 from .validation import as_float_array, as_stiffness_matrix, as_vector, check_option
 
@@ -355,10 +356,11 @@ def circle_path(robot: Robot, radius: float = 0.05, steps: int = 720, *,
 # -- the batched mapping and the integration ------------------------------------------------------
 
 def _solve_transpose(J: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """``J⁻ᵀ B`` on stacks (least squares when J is not square)."""
+    """``J⁻ᵀ B`` on stacks (least squares when J is not square); exactly singular rows come
+    back as NaN, for the screening of :func:`path_stiffness` to report."""
     Jt = np.swapaxes(J, -1, -2)
     if J.shape[-1] == J.shape[-2]:
-        return np.linalg.solve(Jt, B)
+        return _solve_rows(Jt, B)
     return np.linalg.pinv(Jt) @ B
 
 
@@ -379,12 +381,17 @@ def path_stiffness(J: np.ndarray, dJ: np.ndarray, k_theta: np.ndarray, tau: np.n
             "along the path (choose a smaller space)")
     F = _solve_transpose(J, tau[..., None])[..., 0]
     A = k_theta if mapping == "ct" else k_theta - np.einsum("prjk,pr->pjk", dJ, F)
-    if m == n:
-        X = np.linalg.solve(np.swapaxes(J, 1, 2), A)                      # J⁻ᵀ A
-        K = np.swapaxes(np.linalg.solve(np.swapaxes(J, 1, 2), np.swapaxes(X, 1, 2)), 1, 2)
-    else:
-        C = J @ np.linalg.solve(A, np.swapaxes(J, 1, 2))
-        K = np.linalg.inv(C)
+    # the batch engine's algebra, with its screening: a path through a singularity is refused
+    K = np.empty((P, m, m))
+    C = None if m == n else np.empty((P, m, m))
+    try:
+        _chunk_stiffness(J, np.ascontiguousarray(A), "raise", MAX_CONDITION, K, C,
+                         np.zeros(P, dtype=bool))
+    except _Singular as e:
+        cond = condition_number(e.matrix)
+        raise SingularConfigurationError(
+            f"step {e.row} of the path: {e.what} is singular or ill-conditioned (condition "
+            f"number {cond:.3g}, limit {MAX_CONDITION:.3g})", cond, MAX_CONDITION) from None
     if mapping == "ect":
         K = K - np.asarray(c, dtype=float)[None, :, None] * F[:, None, :]
     return K, F

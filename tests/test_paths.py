@@ -16,7 +16,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from stiffness_pin import InvalidInputError, StiffnessPinError, load_robot
+from stiffness_pin import (
+    InvalidInputError,
+    SingularConfigurationError,
+    StiffnessPinError,
+    load_robot,
+)
 from stiffness_pin.mappings import cartesian_stiffness
 from stiffness_pin.paths import (
     JointStiffnessField,
@@ -305,3 +310,14 @@ def test_path_stiffness_refuses_fewer_joints_than_task_rows():
     J = np.zeros((3, 6, 2))
     with pytest.raises(InvalidInputError, match="2 joints for 6"):
         path_stiffness(J, np.zeros((3, 6, 2, 2)), np.zeros((3, 2, 2)), np.zeros((3, 2)))
+
+
+def test_path_stiffness_refuses_a_singular_step():
+    """A path through a singular Jacobian is refused, naming the step (no silent garbage)."""
+    rng = np.random.default_rng(3)
+    J = rng.normal(size=(4, 2, 2)) + 3 * np.eye(2)
+    J[2] = [[1.0, 2.0], [2.0, 4.0]]  # rank 1
+    Kt = np.broadcast_to(np.diag([10.0, 20.0]), (4, 2, 2))
+    with pytest.raises(SingularConfigurationError, match="step 2 of the path") as info:
+        path_stiffness(J, np.zeros((4, 2, 2, 2)), Kt, np.ones((4, 2)), "ct")
+    assert info.value.condition_number > 1e8
