@@ -20,7 +20,7 @@ import os
 import pytest
 
 from stiffness_pin import load_robot
-from stiffness_pin.cli import main
+from stiffness_pin.cli.app import main
 from stiffness_pin.workspace import sample_angles, stiffness_map
 
 N = int(os.environ.get("STIFFNESS_PIN_BENCH_MAP_N", "10000"))

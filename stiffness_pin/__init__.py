@@ -6,7 +6,6 @@ geometric paper orders angular first, see :func:`reorder`); frames ``"body"`` (`
 """
 
 from .batch import BatchStiffnessResult, cartesian_stiffness_batch
-from .catalog import CatalogEntry, catalog
 from .errors import (
     InvalidInputError,
     RobotModelError,
@@ -35,6 +34,7 @@ from .properties import (
     wrench_from_skew,
 )
 from .robot import Robot, load_robot
+from .robot_catalog import CatalogEntry, catalog
 
 # The studies and applications load on first use (PEP 562): they pull in scipy.integrate and
 # scipy.optimize, which a user of the core mappings should not wait for at import.
@@ -43,8 +43,8 @@ _LAZY = {
     "identification": ("identify_joint_stiffness", "identify_rotational_stiffness",
                        "identify_se3_stiffness", "orientation_error", "predict_orientation"),
     "paths": ("LoopResult", "circle_path", "convergence", "integrate_closed_path"),
-    "prompt": ("compare_prompt", "link_stiffness", "primer_value", "prompt_procedure"),
-    "stewart": ("StewartGough", "stewart_platform"),
+    "studies.prompt": ("compare_prompt", "link_stiffness", "primer_value", "prompt_procedure"),
+    "studies.stewart": ("StewartGough", "stewart_platform"),
     "studies": ("fig5_study", "fig7_study", "stewart_loop", "two_link_loop"),
     "workspace": ("WorkspaceMap", "change_wrench_frame", "grid_angles", "sample_angles",
                   "stiffness_map"),
@@ -52,11 +52,15 @@ _LAZY = {
 _LAZY_NAMES = {name: module for module, names in _LAZY.items() for name in names}
 
 
+#: the studies' modules, also reachable by their old top-level names (``sp.prompt``)
+_MODULE_ALIASES = {"prompt": "studies.prompt", "stewart": "studies.stewart"}
+
+
 def __getattr__(name: str):
     import importlib
 
-    if name in _LAZY:
-        return importlib.import_module(f".{name}", __name__)
+    if name in _LAZY or name in _MODULE_ALIASES:
+        return importlib.import_module(f".{_MODULE_ALIASES.get(name, name)}", __name__)
     if name in _LAZY_NAMES:
         value = getattr(importlib.import_module(f".{_LAZY_NAMES[name]}", __name__), name)
         globals()[name] = value
@@ -65,7 +69,8 @@ def __getattr__(name: str):
 
 
 def __dir__():
-    return sorted(set(globals()) | set(_LAZY) | set(_LAZY_NAMES))
+    return sorted(set(globals()) | {k for k in _LAZY if "." not in k} | set(_MODULE_ALIASES)
+                  | set(_LAZY_NAMES))
 
 
 __version__ = "0.1.0"

@@ -18,8 +18,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .catalog import CatalogEntry, catalog_entry
 from .errors import InvalidInputError, RobotModelError
+from .robot_catalog import CatalogEntry, catalog_entry
 from .urdf import UrdfTree, build_pinocchio_model, check_urdf, parse_with_yourdfpy, read_urdf
 from .validation import as_float_array, check_finite
 

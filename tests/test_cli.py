@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 import stiffness_pin as sp
-from stiffness_pin.cli import main
+from stiffness_pin.cli.app import main
 from stiffness_pin.properties import skew_identity, skew_residual
 from stiffness_pin.workspace import change_wrench_frame, sample_angles, stiffness_map
 

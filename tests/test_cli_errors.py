@@ -1,7 +1,7 @@
 """Bad input on the command line: exit code 2 for a usage error, 1 for an analysis error, one
 line on stderr naming the problem, no traceback, no output file left behind.
 
-The corpus runs through :func:`stiffness_pin.cli.main` in this process (capturing the file
+The corpus runs through :func:`stiffness_pin.cli.app` in this process (capturing the file
 descriptors, so that C++ output from Pinocchio or urdfdom would show too); three cases also run as
 real processes to check the exit status and stderr of ``python -m stiffness_pin`` itself.
 """
@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from stiffness_pin.cli import UsageError, atomic_write, main, parse_floats
+from stiffness_pin.cli.app import UsageError, atomic_write, main, parse_floats
 
 BAD = Path(__file__).resolve().parent / "data" / "bad_urdf"
 RRP = Path(__file__).resolve().parent / "data" / "rrp_arm.urdf"
@@ -159,7 +159,7 @@ def test_atomic_write_gives_the_usual_file_mode(tmp_path):
     import os
     import stat
 
-    from stiffness_pin.cli import atomic_write
+    from stiffness_pin.cli.app import atomic_write
 
     mask = os.umask(0o022)
     try:

@@ -10,7 +10,7 @@ import json
 
 import pytest
 
-from stiffness_pin.cli import main
+from stiffness_pin.cli.app import main
 
 K4_SHIFTED = "diag(20 + 10*sin(xi2), 10 + 20*cos(xi1))"
 

@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 from support import robot, well_conditioned_configuration
 
 import stiffness_pin as sp
-from stiffness_pin import identification as idf
+from stiffness_pin.identification import cartesian as idf
 from stiffness_pin.errors import InvalidInputError, StiffnessPinError
 from stiffness_pin.identification import DataError, DeflectionSamples
 

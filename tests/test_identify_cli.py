@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from stiffness_pin import cross_matrix
-from stiffness_pin.cli import main
+from stiffness_pin.cli.app import main
 from stiffness_pin.identification import TABLE_IV_K, TABLE_IV_M0
 
 DATA = Path(__file__).parent / "data"

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 import pytest
 
-from stiffness_pin.cli import main
+from stiffness_pin.cli.app import main
 from stiffness_pin.studies import two_link_loop
 
 STEPS = "360"

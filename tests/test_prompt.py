@@ -20,8 +20,8 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq
 
-from stiffness_pin import prompt as P
-from stiffness_pin.catalog import project_robots_dir
+from stiffness_pin.studies import prompt as P
+from stiffness_pin.robot_catalog import project_robots_dir
 from stiffness_pin.errors import InvalidInputError, SingularConfigurationError
 from stiffness_pin.kinematics import jacobian
 from stiffness_pin.mappings import stiffness_from_arrays

@@ -8,7 +8,7 @@ import pytest
 from support import robot
 
 import stiffness_pin as sp
-from stiffness_pin.catalog import CATALOG, project_robots_dir
+from stiffness_pin.robot_catalog import CATALOG, project_robots_dir
 
 REQUIRED = {"ur3", "ur5", "ur10", "panda", "kinova", "xarm7", "z1", "twodofs", "two-link"}
 

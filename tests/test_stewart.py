@@ -17,7 +17,7 @@ from scipy.linalg import expm
 from stiffness_pin import InvalidInputError
 from stiffness_pin.paths import wrench_from_skew_path
 from stiffness_pin.properties import cross_matrix, skew_residual, wrench_from_skew
-from stiffness_pin.stewart import (
+from stiffness_pin.studies.stewart import (
     BASE,
     LEG_PAIRING,
     MOTION_AXES,

@@ -27,9 +27,9 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .errors import InvalidInputError, StiffnessPinError
-from .paths import ClosedPath, JointStiffnessField, circle_alpha, diagonal_field, path_from_arrays
-from .validation import check_option
+from ..errors import InvalidInputError, StiffnessPinError
+from ..paths import ClosedPath, JointStiffnessField, circle_alpha, diagonal_field, path_from_arrays
+from ..validation import check_option
 
 #: (69), m
 BASE = {"O": np.array([0.0, 0.0, 0.0]), "P": np.array([7.0, 0.0, 0.0]),

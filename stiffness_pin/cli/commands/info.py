@@ -6,7 +6,7 @@ import argparse
 
 import numpy as np
 
-from ..cli import (
+from ..app import (
     add_format_argument,
     add_robot_arguments,
     angular_coordinates,

@@ -34,12 +34,12 @@ from typing import Literal
 import numpy as np
 import pinocchio as pin
 
-from .batch import _screened_solve, cartesian_stiffness_batch
-from .errors import InvalidInputError
-from .kinematics import SPACE_DIM, Frame, Space, task_frame
-from .mappings import MAX_CONDITION
-from .robot import Robot
-from .validation import as_float_array, as_stiffness_matrix, as_vector, check_option
+from ..batch import _screened_solve, cartesian_stiffness_batch
+from ..errors import InvalidInputError
+from ..kinematics import SPACE_DIM, Frame, Space, task_frame
+from ..mappings import MAX_CONDITION
+from ..robot import Robot
+from ..validation import as_float_array, as_stiffness_matrix, as_vector, check_option
 
 WorkspaceMapping = Literal["cct", "ct"]
 FRAMES = ("body", "spatial", "world_aligned")

@@ -18,7 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cli import (
+from ...errors import InvalidInputError
+from ...paths import LoopResult, circle_path, integrate_closed_path, wrench_from_skew_path
+from ...validation import as_stiffness_matrix
+from ..app import (
     JSON_ORDER,
     AnalysisError,
     Progress,
@@ -29,9 +32,6 @@ from ..cli import (
     parse_lock,
     print_json,
 )
-from ..errors import InvalidInputError
-from ..paths import LoopResult, circle_path, integrate_closed_path, wrench_from_skew_path
-from ..validation import as_stiffness_matrix
 
 COMPONENTS = ("fx", "fy", "fz", "mx", "my", "mz")
 
@@ -134,7 +134,7 @@ def _reject(args, allowed: set[str], target: str) -> None:
 # -- running -----------------------------------------------------------------------------------
 
 def _run_cases(args, progress: Progress) -> tuple[dict[str, LoopResult], dict]:
-    from .. import studies
+    from ... import studies
 
     target = args.target
     if args.steps < 2:
@@ -146,7 +146,7 @@ def _run_cases(args, progress: Progress) -> tuple[dict[str, LoopResult], dict]:
         named_k, named_c = studies.TWO_LINK_K, studies.TWO_LINK_C
         info = {"target": "two-link", "section": "VI-A, Fig. 5"}
     elif target == "stewart":
-        from .. import stewart
+        from ...studies import stewart
 
         _reject(args, {"motion"}, target)
         motion = args.motion or "se3"
@@ -176,8 +176,8 @@ def _run_cases(args, progress: Progress) -> tuple[dict[str, LoopResult], dict]:
 
 
 def _run_robot(args, progress: Progress) -> tuple[dict[str, LoopResult], dict]:
-    from ..kinematics import SPACE_DIM, SPACE_ROWS, compute_kinematics, task_frame
-    from ..robot import load_robot
+    from ...kinematics import SPACE_DIM, SPACE_ROWS, compute_kinematics, task_frame
+    from ...robot import load_robot
 
     if args.motion is not None:
         raise UsageError("--motion applies to stewart only")

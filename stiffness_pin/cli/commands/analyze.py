@@ -17,7 +17,12 @@ from contextlib import redirect_stdout
 
 import numpy as np
 
-from ..cli import (
+from ...errors import SingularConfigurationError
+from ...kinematics import SPACE_DIM
+from ...mappings import MAX_CONDITION, cartesian_stiffness
+from ...properties import skew_identity, skew_residual
+from ...workspace import change_wrench_frame_arrays, tip_translation
+from ..app import (
     JSON_ORDER,
     AnalysisError,
     UsageError,
@@ -35,11 +40,6 @@ from ..cli import (
     robot_from_args,
     to_jsonable,
 )
-from ..errors import SingularConfigurationError
-from ..kinematics import SPACE_DIM
-from ..mappings import MAX_CONDITION, cartesian_stiffness
-from ..properties import skew_identity, skew_residual
-from ..workspace import change_wrench_frame_arrays, tip_translation
 
 FRAMES = ("body", "spatial", "world_aligned")
 SPACES = ("se3", "translation", "planar")

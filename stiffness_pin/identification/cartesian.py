@@ -48,12 +48,12 @@ import pinocchio as pin
 from scipy.linalg import solve_continuous_lyapunov
 from scipy.optimize import least_squares
 
-from .errors import InvalidInputError, StiffnessPinError
-from .kinematics import SPACE_DIM, SPACE_ROWS, compute_kinematics, task_frame
-from .mappings import geometric_stiffness_from
-from .properties import skew_identity
-from .robot import Robot
-from .validation import as_float_array, as_square_matrix, as_vector, check_finite, check_option
+from ..errors import InvalidInputError, StiffnessPinError
+from ..kinematics import SPACE_DIM, SPACE_ROWS, compute_kinematics, task_frame
+from ..mappings import geometric_stiffness_from
+from ..properties import skew_identity
+from ..robot import Robot
+from ..validation import as_float_array, as_square_matrix, as_vector, check_finite, check_option
 
 Model = Literal["ct", "cct"]
 Structure = Literal["diagonal", "full"]
@@ -662,7 +662,7 @@ def identify_joint_stiffness(robot: Robot, samples: DeflectionSamples, *, model:
 
 
 def _as_k(k0, n: int, structure: str) -> np.ndarray:
-    from .validation import as_stiffness_matrix
+    from ..validation import as_stiffness_matrix
 
     K = as_stiffness_matrix("k0", k0, n)
     if np.linalg.eigvalsh(0.5 * (K + K.T))[0] <= 0:

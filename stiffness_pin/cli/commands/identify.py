@@ -13,17 +13,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..cli import (
-    AnalysisError,
-    add_format_argument,
-    add_robot_arguments,
-    format_matrix,
-    format_vector,
-    parse_floats,
-    print_json,
-    robot_from_args,
-)
-from ..identification import (
+from ...identification import (
     DataError,
     DeflectionSamples,
     identify_joint_stiffness,
@@ -32,6 +22,16 @@ from ..identification import (
     read_cartesian_csv,
     read_deflection_csv,
     read_se3_csv,
+)
+from ..app import (
+    AnalysisError,
+    add_format_argument,
+    add_robot_arguments,
+    format_matrix,
+    format_vector,
+    parse_floats,
+    print_json,
+    robot_from_args,
 )
 
 

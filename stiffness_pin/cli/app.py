@@ -23,8 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
-from .errors import InvalidInputError, StiffnessPinError
+from .. import __version__
+from ..errors import InvalidInputError, StiffnessPinError
 
 
 class UsageError(Exception):
@@ -66,7 +66,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _fail(exc, 2, debug)
     except InvalidInputError as exc:
         # a bad value reaching the API from a flag is a usage error; a bad file is an analysis one
-        from .errors import RobotModelError
+        from ..errors import RobotModelError
 
         return _fail(exc, 1 if isinstance(exc, RobotModelError) else 2, debug)
     except StiffnessPinError as exc:
@@ -232,7 +232,7 @@ def parse_lock(specs: Sequence[str]) -> dict[str, float | None]:
 
 def robot_from_args(args: argparse.Namespace):
     """Load ``args.robot`` with ``args.tip`` and ``args.lock`` (errors: RobotModelError, exit 1)."""
-    from .robot import load_robot
+    from ..robot import load_robot
 
     return load_robot(args.robot, tip=args.tip, lock=parse_lock(getattr(args, "lock", [])))
 
@@ -319,7 +319,7 @@ MATRIX_SUFFIXES = (".npy", ".csv", ".json", ".txt")
 
 def parse_matrix_option(robot, text: str, option: str) -> np.ndarray:
     """A scalar, a comma list or a ``.npy``/``.csv``/``.json`` file, as an (nv, nv) matrix."""
-    from .validation import as_stiffness_matrix
+    from ..validation import as_stiffness_matrix
 
     if Path(text).suffix.lower() in MATRIX_SUFFIXES:
         arr = _load_matrix_file(Path(text))
@@ -344,7 +344,7 @@ def parse_joint_stiffness(robot, text: str | None) -> tuple[np.ndarray, str]:
                 f"--joint-stiffness is required for {robot.name}: it has no nominal joint "
                 f"stiffness (give a scalar, {robot.nv} comma-separated values, or a "
                 ".npy/.csv/.json matrix file)")
-        from .validation import as_stiffness_matrix
+        from ..validation import as_stiffness_matrix
 
         return as_stiffness_matrix("nominal_stiffness", robot.nominal_stiffness, robot.nv), \
             "nominal"

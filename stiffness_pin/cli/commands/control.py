@@ -20,8 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cli import Progress, UsageError, atomic_write, parse_floats, print_json
-from ..control import (
+from ...control import (
     DEFAULT_RTOL,
     EXPRESSION_HELP,
     ControlRun,
@@ -32,10 +31,11 @@ from ..control import (
     simulate,
     sinusoid,
 )
-from ..errors import InvalidInputError
-from ..kinematics import SPACE_DIM
-from ..robot import load_robot
-from ..validation import as_stiffness_matrix
+from ...errors import InvalidInputError
+from ...kinematics import SPACE_DIM
+from ...robot import load_robot
+from ...validation import as_stiffness_matrix
+from ..app import Progress, UsageError, atomic_write, parse_floats, print_json
 
 PLOT_SUFFIXES = (".png", ".pdf", ".svg")
 DEFAULT_DAMPING = 0.2

@@ -48,11 +48,11 @@ import numpy as np
 import pinocchio as pin
 from scipy.integrate import solve_ivp
 
-from .errors import InvalidInputError, StiffnessPinError
-from .kinematics import SPACE_DIM, SPACE_ROWS, compute_kinematics, task_frame, task_jacobian
-from .properties import FieldReport, check_field
-from .robot import Robot
-from .validation import as_float_array, as_stiffness_matrix, as_vector, check_finite, check_option
+from ..errors import InvalidInputError, StiffnessPinError
+from ..kinematics import SPACE_DIM, SPACE_ROWS, compute_kinematics, task_frame, task_jacobian
+from ..properties import FieldReport, check_field
+from ..robot import Robot
+from ..validation import as_float_array, as_stiffness_matrix, as_vector, check_finite, check_option
 
 StiffnessField = Callable[[np.ndarray], np.ndarray]
 #: an external input: ``f(t, ξ, ξ̇) -> array`` (a pure function of time ignores ξ and ξ̇)

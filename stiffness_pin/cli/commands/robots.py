@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from ..catalog import catalog
-from ..cli import add_format_argument, print_json
+from ...robot_catalog import catalog
+from ..app import add_format_argument, print_json
 
 
 def register(subparsers) -> None:

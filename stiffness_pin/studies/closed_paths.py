@@ -16,8 +16,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from .errors import InvalidInputError
-from .paths import (
+from ..errors import InvalidInputError
+from ..paths import (
     ClosedPath,
     JointStiffnessField,
     LoopResult,
@@ -27,7 +27,7 @@ from .paths import (
     integrate_closed_path,
     robot_path,
 )
-from .robot import Robot, load_robot
+from ..robot import Robot, load_robot
 
 #: Sec. VI-A parameters
 TWO_LINK_TAU0 = np.array([10.0, 20.0])          # N·m

@@ -43,11 +43,11 @@ from functools import lru_cache
 
 import numpy as np
 
-from .errors import InvalidInputError, SingularConfigurationError
-from .kinematics import jacobian, jacobian_derivative
-from .mappings import geometric_stiffness_from
-from .robot import Robot, build_robot
-from .validation import as_float_array, as_stiffness_matrix, as_vector, check_finite
+from ..errors import InvalidInputError, SingularConfigurationError
+from ..kinematics import jacobian, jacobian_derivative
+from ..mappings import geometric_stiffness_from
+from ..robot import Robot, build_robot
+from ..validation import as_float_array, as_stiffness_matrix, as_vector, check_finite
 
 #: link lengths of the two-link arm (Sec. VI-A of the geometric paper), the default arm (m)
 L1 = 0.29

@@ -13,7 +13,17 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cli import (
+from ...errors import InvalidInputError
+from ...kinematics import SPACE_DIM
+from ...mappings import MAX_CONDITION
+from ...workspace import (
+    GridAxis,
+    grid_angles,
+    parse_grid_axes,
+    sample_angles,
+    stiffness_map,
+)
+from ..app import (
     JSON_ORDER,
     Progress,
     UsageError,
@@ -28,16 +38,6 @@ from ..cli import (
     parse_joint_stiffness,
     robot_from_args,
     to_jsonable,
-)
-from ..errors import InvalidInputError
-from ..kinematics import SPACE_DIM
-from ..mappings import MAX_CONDITION
-from ..workspace import (
-    GridAxis,
-    grid_angles,
-    parse_grid_axes,
-    sample_angles,
-    stiffness_map,
 )
 
 FRAMES = ("body", "spatial", "world_aligned")

@@ -7,8 +7,7 @@ import argparse
 
 import numpy as np
 
-from ..cli import UsageError, parse_floats, print_json
-from ..prompt import (
+from ...studies.prompt import (
     DEFAULT_FY,
     L1,
     L2,
@@ -20,6 +19,7 @@ from ..prompt import (
     wrist_arm,
     youngs_modulus,
 )
+from ..app import UsageError, parse_floats, print_json
 
 _TASK = ("x", "y", "phi")
 

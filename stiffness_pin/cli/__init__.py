@@ -1,0 +1,2 @@
+"""The ``stiffness-pin`` command line: :mod:`.app` is the entry point, :mod:`.commands` the
+subcommands."""
