@@ -17,9 +17,9 @@ from hypothesis import strategies as st
 from support import robot, well_conditioned_configuration
 
 import stiffness_pin as sp
-from stiffness_pin.identification import cartesian as idf
 from stiffness_pin.errors import InvalidInputError, StiffnessPinError
 from stiffness_pin.identification import DataError, DeflectionSamples
+from stiffness_pin.identification import cartesian as idf
 
 DATA = Path(__file__).parent / "data"
 K_STAR = idf.TABLE_IV_K

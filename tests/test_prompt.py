@@ -20,12 +20,12 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq
 
-from stiffness_pin.studies import prompt as P
-from stiffness_pin.robot_catalog import project_robots_dir
 from stiffness_pin.errors import InvalidInputError, SingularConfigurationError
 from stiffness_pin.kinematics import jacobian
 from stiffness_pin.mappings import stiffness_from_arrays
 from stiffness_pin.robot import load_robot
+from stiffness_pin.robot_catalog import project_robots_dir
+from stiffness_pin.studies import prompt as P
 
 RTOL = 1e-12
 REPO = Path(__file__).resolve().parent.parent

@@ -7,8 +7,8 @@ import json
 import numpy as np
 import pytest
 
-from stiffness_pin.studies import prompt as P
 from stiffness_pin.cli.app import main
+from stiffness_pin.studies import prompt as P
 
 
 def run(capsys, *argv):

@@ -17,6 +17,7 @@ from scipy.linalg import expm
 from stiffness_pin import InvalidInputError
 from stiffness_pin.paths import wrench_from_skew_path
 from stiffness_pin.properties import cross_matrix, skew_residual, wrench_from_skew
+from stiffness_pin.studies import FIG5_CASES, stewart_loop
 from stiffness_pin.studies.stewart import (
     BASE,
     LEG_PAIRING,
@@ -28,7 +29,6 @@ from stiffness_pin.studies.stewart import (
     stewart_path,
     stewart_platform,
 )
-from stiffness_pin.studies import FIG5_CASES, stewart_loop
 
 N = 900
 

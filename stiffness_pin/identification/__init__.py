@@ -1,4 +1,4 @@
-"""Stiffness identification from measurements: Cartesian (Sec. VII, Table IV/V) and joint (CT/CCT)."""
+"""Stiffness identification from measurements: Cartesian (Sec. VII, Tables IV–V) and joint."""
 
 from .cartesian import (
     CARTESIAN_COLUMNS,
