@@ -76,3 +76,15 @@ def as_stiffness_matrix(name: str, value: Any, size: int) -> np.ndarray:
             f"got shape {arr.shape}"
         )
     return check_finite(name, out)
+
+
+def check_max_condition(value: Any) -> float:
+    """``max_condition``: the largest accepted condition number, a real number ``≥ 1`` (``inf``
+    accepts every non-singular matrix). Refuses booleans, strings, NaN and values below 1."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer,
+                                                                      np.floating)):
+        raise InvalidInputError(f"max_condition must be a number >= 1; got {value!r}")
+    value = float(value)
+    if not value >= 1.0:
+        raise InvalidInputError(f"max_condition must be a number >= 1; got {value!r}")
+    return value
