@@ -12,9 +12,8 @@ that stay in cache:
   form ``C = J A⁻¹ Jᵀ``, ``K = C⁻¹`` with ``A`` the joint matrix above.
 
 Singular rows. Every matrix that is inverted (``Jᵀ`` when square; ``A`` and ``C`` in the compliance
-form) is screened with its exact 1-norm condition number ``κ₁ = ‖M‖₁ ‖M⁻¹‖₁`` (the quantity that
-LAPACK's ``dgecon`` estimates in the single-configuration path; the estimate never exceeds
-``κ₁``). A row with ``κ₁ > max_condition`` (or an exactly singular matrix) is handled by
+form) is screened with its exact 1-norm condition number ``κ₁ = ‖M‖₁ ‖M⁻¹‖₁``, as in the
+single-configuration path (:mod:`stiffness_pin.screening`). A row with ``κ₁ > max_condition`` (or an exactly singular matrix) is handled by
 ``singular``: ``"raise"`` raises :class:`SingularConfigurationError` naming the first such row and
 the exact 2-norm condition number of the offending matrix; ``"pinv"`` uses Moore–Penrose
 pseudo-inverses on that row as :func:`~stiffness_pin.mappings.cartesian_stiffness` does;
@@ -24,35 +23,60 @@ The compliance form's screening of ``A = K_θ − K_g`` needs no inverse in the 
 Neumann bound ``‖A⁻¹‖₁ ≤ ‖K_θ⁻¹‖₁ / (1 − ‖K_θ⁻¹‖₁ ‖K_g‖₁)`` certifies most rows, and only the
 others get the exact ``κ₁``; ``κ₁(C) = ‖C‖₁ ‖K‖₁`` comes free with ``K = C⁻¹``.
 
-As in :class:`~stiffness_pin.mappings.StiffnessResult`, ``compliance`` (when not a by-product)
-and ``condition_number`` (2-norm, of ``J``: a batched SVD, the costliest step) are computed on
-first access.
+As in :class:`~stiffness_pin.mappings.StiffnessResult`, ``compliance`` (when not a by-product:
+``C = J A⁻¹ Jᵀ``, conditioned like ``A``, not ``K⁻¹``) and ``condition_number`` (2-norm, of ``J``)
+are computed on first access.
 
-Arms with fewer joints than task rows (``n < m``) have no finite Cartesian stiffness; where the
-single-configuration API returns ``K=None`` with the compliance, the batch refuses them with
-:class:`InvalidInputError` (choose a smaller ``space``).
+Arms with fewer joints than task rows (``n < m``) have no finite Cartesian stiffness: as in the
+single-configuration API, ``K`` is ``None`` (``finite`` false, ``note`` says why) and only the
+compliance ``C = J (K_θ − K_g)⁻¹ Jᵀ`` is returned.
+
+The formulas and the screening are those of :mod:`stiffness_pin.congruence`, applied chunk by
+chunk; this module adds the Pinocchio loop and the stacking.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
-from numbers import Real
 from typing import Literal
 
 import numpy as np
-import pinocchio as pin
 
-from .errors import InvalidInputError, SingularConfigurationError
-from .kinematics import REFERENCE_FRAMES, SPACE_DIM, Frame, Space, task_frame
-from .mappings import MAPPINGS, MAX_CONDITION, Mapping, mapping_parameters
+from .congruence import (
+    MAPPINGS,
+    WHAT_K,
+    Mapping,
+    compliance_from,
+    congruence_stiffness,
+    ect_stiffness,
+    geometric_stiffness_from,
+    invert_screened,
+    joint_matrix,
+)
+from .errors import InvalidInputError
+from .kinematics import (
+    SPACE_DIM,
+    Frame,
+    Space,
+    as_configurations,
+    hessian_tensors,
+    kinematics_batch,
+    kinematics_into,
+    task_frame,
+)
+from .mappings import MAX_CONDITION, mapping_parameters
 from .robot import Robot
+from .screening import certified_perturbation, condition_numbers, kappa1, norm1, solve_rows
 from .validation import (
     as_float_array,
     as_stiffness_matrix,
     check_finite,
+    check_max_condition,
     check_option,
 )
+
+__all__ = ["BatchStiffnessResult", "cartesian_stiffness_batch", "kinematics_batch"]
 
 BatchSingular = Literal["raise", "pinv", "mask"]
 SINGULAR_POLICIES = ("raise", "pinv", "mask")
@@ -70,7 +94,7 @@ class BatchStiffnessResult:
     masked with NaN (``"mask"``); it is all false with ``"raise"``.
     """
 
-    K: np.ndarray  # (N, m, m); NaN rows where masked
+    K: np.ndarray | None  # (N, m, m); NaN rows where masked; None when nv < m
     J: np.ndarray  # (N, m, nv) task Jacobians
     k_g: np.ndarray  # (N, nv, nv) geometric stiffness (32)
     wrenches: np.ndarray  # (N, m)
@@ -83,45 +107,71 @@ class BatchStiffnessResult:
     c: np.ndarray | None = None
     S: np.ndarray | None = None
     rcond: float = 1.0 / MAX_CONDITION
+    note: str = ""
     _compliance: np.ndarray | None = field(default=None, repr=False)
 
     def __len__(self) -> int:
-        return self.K.shape[0]
+        return self.J.shape[0]
+
+    @property
+    def finite(self) -> bool:
+        """False when the arm has fewer joints than task rows: then ``K`` is ``None``."""
+        return self.K is not None
+
+    def _require_K(self) -> np.ndarray:
+        if self.K is None:
+            raise InvalidInputError(self.note)
+        return self.K
 
     @cached_property
     def compliance(self) -> np.ndarray:
         """``C = K⁻¹`` per row, (N, m, m): NaN where masked, the pseudo-inverse where ``pinv``."""
         if self._compliance is not None:
             return self._compliance
-        K = self.K
-        m = K.shape[-1]
-        C = np.full_like(K, np.nan)
+        K = self._require_K()
         regular = ~self.singular
-        if regular.any():
-            C[regular] = _solve_rows(K[regular], np.eye(m))
-        if self.policy == "pinv" and self.singular.any():
-            C[self.singular] = np.linalg.pinv(K[self.singular], rcond=self.rcond)
+        C = np.full_like(K, np.nan)
+        # masked and pseudo-inverted rows are handled below: give them a harmless stand-in
+        J = np.where(regular[:, None, None], self.J, np.eye(*self.J.shape[1:]))
+        policy = "mask" if self.policy == "pinv" else self.policy
+        if self.mapping == "ect":  # (58) has no joint-space form: invert K itself
+            Kr = np.where(regular[:, None, None], K, np.eye(K.shape[-1]))
+            C, _ = invert_screened(Kr, what=WHAT_K, max_condition=1.0 / self.rcond,
+                                   singular=policy, hint=_HINT)
+        else:
+            # C = J A⁻¹ Jᵀ: conditioned like A, while inverting K = J⁻ᵀ A J⁻¹ squares κ(J)
+            A = joint_matrix(self.mapping, self.k_theta, self.k_g, self.S)
+            A = np.where(regular[:, None, None], A, np.eye(A.shape[-1]))
+            C, _ = compliance_from(J, A, max_condition=1.0 / self.rcond, singular=policy,
+                                   hint=_HINT)
+        if self.singular.any():
+            C[self.singular] = (np.linalg.pinv(K[self.singular], rcond=self.rcond)
+                                if self.policy == "pinv" else np.nan)
         return C
 
     @cached_property
     def condition_number(self) -> np.ndarray:
-        """2-norm condition number of each task Jacobian (N,), by a batched SVD (inf: singular)."""
-        return _condition_numbers(self.J)
+        """2-norm condition number of each task Jacobian (N,) (inf: singular); see
+        :func:`~stiffness_pin.screening.condition_numbers`."""
+        return condition_numbers(self.J)
 
     @cached_property
     def symmetric(self) -> np.ndarray:
         """``½ (K + Kᵀ)`` per row."""
-        return 0.5 * (self.K + self.K.transpose(0, 2, 1))
+        K = self._require_K()
+        return 0.5 * (K + K.transpose(0, 2, 1))
 
     @cached_property
     def skew(self) -> np.ndarray:
         """``½ (K − Kᵀ)`` per row: for CCT on SE(3) fixed by the wrench, (44)–(47)."""
-        return 0.5 * (self.K - self.K.transpose(0, 2, 1))
+        K = self._require_K()
+        return 0.5 * (K - K.transpose(0, 2, 1))
 
     @cached_property
     def translational_block(self) -> np.ndarray:
         """``K[:, :3, :3]`` on se3, all of ``K`` otherwise."""
-        return self.K[:, :3, :3] if self.space == "se3" else self.K
+        K = self._require_K()
+        return K[:, :3, :3] if self.space == "se3" else K
 
     @cached_property
     def _principal(self) -> tuple[np.ndarray, np.ndarray]:
@@ -145,217 +195,18 @@ class BatchStiffnessResult:
         return self._principal[1]
 
 
-# -- kinematics ---------------------------------------------------------------------------------
-
-def _as_configurations(robot: Robot, Q) -> np.ndarray:
-    arr = as_float_array("Q", Q)
-    if arr.ndim != 2 or arr.shape[1] != robot.nq or arr.shape[0] == 0:
-        raise InvalidInputError(
-            f"Q must be an (N, nq={robot.nq}) array of configurations for {robot.name} with "
-            f"N >= 1; got shape {arr.shape}")
-    return np.ascontiguousarray(check_finite("Q", arr))
-
-
-def _kinematics_into(robot: Robot, Q: np.ndarray, frame: str, J6: np.ndarray,
-                     H: np.ndarray | None) -> None:
-    """Fill ``J6`` (B, 6, nv) and, if given, ``H`` (B, 6, nv, nv) raw Hessian buffers."""
-    model, data, tip = robot.model, robot.data, robot.tip_id
-    rf = REFERENCE_FRAMES[frame]
-    get_J = pin.getFrameJacobian
-    b = Q.shape[0]
-    nv = J6.shape[-1]
-    # list comprehensions, then one concatenate into the buffer: cheaper than b item
-    # assignments or np.stack
-    if H is None:
-        jacobians = pin.computeJointJacobians
-        np.concatenate([(jacobians(model, data, q), get_J(model, data, tip, rf))[1] for q in Q],
-                       out=J6[:b].reshape(b * 6, nv))
-        return
-    # computeJointKinematicHessians(q) runs computeJointJacobians itself; the frame getters
-    # compose the frame placement from the joint's, so no updateFramePlacements is needed
-    # (bit-identical to kinematics.compute_kinematics, tested).
-    hessians = pin.computeJointKinematicHessians
-    get_H = pin.getFrameKinematicHessian
-    out = [(hessians(model, data, q), get_J(model, data, tip, rf), get_H(model, data, tip, rf))
-           for q in Q]
-    np.concatenate([o[1] for o in out], out=J6[:b].reshape(b * 6, nv))
-    np.concatenate([o[2] for o in out], out=H[:b].reshape(b * 6, nv, nv))
-
-
-def _hessian_tensors(H: np.ndarray) -> np.ndarray:
-    """Raw (B, 6, nv, nv) getters' output -> ``dJ`` (B, 6, nv, nv), ``dJ[:, r, j, k] = ∂J_rj/∂ξ^k``.
-
-    pin 4.1 hands out the column-major tensor's memory under a C-order header (see
-    :func:`stiffness_pin.kinematics._hessian_tensor`): element (r, j, k) sits at flat index
-    ``r + 6 j + 6 nv k``, i.e. at ``[k, j, r]`` of a C-order (nv, nv, 6) view.
-    """
-    B, _, nv, _ = H.shape
-    return H.reshape(B, nv, nv, 6).transpose(0, 3, 2, 1)
-
-
-def kinematics_batch(robot: Robot, Q, frame: Frame = "body",
-                     hessian: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
-    """Jacobians (N, 6, nv) and, if asked, their derivatives (N, 6, nv, nv) at each row of ``Q``.
-
-    Row by row the same arrays as :func:`stiffness_pin.kinematics.jacobian` and
-    :func:`~stiffness_pin.kinematics.jacobian_derivative` (``dJ[i, :, j, k] = ∂J[:, j]/∂ξ^k``).
-    """
-    check_option("frame", frame, REFERENCE_FRAMES)
-    Q = _as_configurations(robot, Q)
-    N, nv = Q.shape[0], robot.nv
-    J6 = np.empty((N, 6, nv))
-    H = np.empty((N, 6, nv, nv)) if hessian else None
-    _kinematics_into(robot, Q, frame, J6, H)
-    return J6, None if H is None else np.ascontiguousarray(_hessian_tensors(H))
-
-
-# -- batched linear algebra ---------------------------------------------------------------------
-
-def _condition_numbers(M: np.ndarray) -> np.ndarray:
-    """``σ_max / σ_min`` of each matrix of a stack (inf where ``σ_min = 0``)."""
-    s = np.linalg.svd(M, compute_uv=False)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(s[:, -1] > 0, s[:, 0] / s[:, -1], np.inf)
-
-
-def _norm1(M: np.ndarray) -> np.ndarray:
-    """The matrix 1-norm (largest absolute column sum) of each matrix of a stack."""
-    return np.einsum("...ij->...j", np.abs(M)).max(axis=-1)
-
-
-def _solve_rows(M: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """Batched ``solve(M, B)``; rows whose ``M`` is exactly singular come back as NaN."""
-    try:
-        return np.linalg.solve(M, B)
-    except np.linalg.LinAlgError:  # numpy refuses the whole stack: redo row by row
-        Bs = np.broadcast_to(B, M.shape[:1] + B.shape[-2:])
-        out = np.full(Bs.shape, np.nan)
-        for i in range(M.shape[0]):
-            try:
-                out[i] = np.linalg.solve(M[i], Bs[i])
-            except np.linalg.LinAlgError:
-                pass
-        return out
-
-
-def _screened_solve(M: np.ndarray, B: np.ndarray, max_condition: float):
-    """``X = M⁻¹ B`` and the rows whose ``κ₁(M) = ‖M‖₁ ‖M⁻¹‖₁`` exceed ``max_condition``.
-
-    ``M⁻¹`` is had from the same LU as ``X`` by appending the identity to the right-hand side.
-    """
-    n, k = M.shape[-1], B.shape[-1]
-    rhs = np.empty(M.shape[:1] + (n, k + n))
-    rhs[..., :k] = B
-    rhs[..., k:] = np.eye(n)
-    Y = _solve_rows(M, rhs)
-    with np.errstate(invalid="ignore"):
-        bad = ~(_norm1(M) * _norm1(Y[..., k:]) <= max_condition)
-    return Y[..., :k], bad
-
-
-class _Singular(Exception):
-    """Internal: the first ill-conditioned row of a chunk (for ``singular="raise"``)."""
-
-    def __init__(self, row: int, what: str, matrix: np.ndarray):
-        self.row, self.what, self.matrix = row, what, matrix
-
-
-_WHAT_J = "the Jacobian"
-_WHAT_A = "K_θ − K_g (compliance form)"
-_WHAT_C = "the Cartesian compliance J A⁻¹ Jᵀ"
-
-
-def _kappa1(M: np.ndarray) -> np.ndarray:
-    """Exact ``κ₁ = ‖M‖₁ ‖M⁻¹‖₁`` of each matrix of a stack (NaN where exactly singular)."""
-    return _norm1(M) * _norm1(_solve_rows(M, np.eye(M.shape[-1])))
-
-
-def _certified(Kg: np.ndarray, kt_norm: float, kt_inv_norm: float,
-               max_condition: float) -> np.ndarray:
-    """Rows where ``κ₁(K_θ − K_g) ≤ max_condition`` is certain without inverting it.
-
-    Neumann bound: ``A = K_θ (I − K_θ⁻¹ K_g)`` so, with ``t = ‖K_θ⁻¹‖₁ ‖K_g‖₁ < 1``,
-    ``‖A⁻¹‖₁ ≤ ‖K_θ⁻¹‖₁ / (1 − t)``, and ``‖A‖₁ ≤ ‖K_θ‖₁ + ‖K_g‖₁``. The small margin covers
-    the rounding of the bound itself.
-    """
-    g = _norm1(Kg)
-    t = kt_inv_norm * g
-    with np.errstate(divide="ignore", invalid="ignore"):
-        bound = (kt_norm + g) * kt_inv_norm / (1.0 - t)
-    return (t < 1.0) & (bound * (1.0 + 1e-9) <= max_condition)
-
-
-def _chunk_stiffness(J: np.ndarray, A: np.ndarray, policy: str, max_condition: float,
-                     K: np.ndarray, C: np.ndarray | None, singular: np.ndarray,
-                     A_ok: np.ndarray | None = None) -> None:
-    """Fill ``K`` (and ``C`` in the compliance form) and ``singular`` for one chunk.
-
-    ``J`` (B, m, n), ``A`` (B, n, n) the joint matrix (K_θ − K_g, K_θ or K_θ + S); ``A_ok``
-    (compliance form only) marks rows already known to pass the screening of ``A``.
-    """
-    B, m, n = J.shape
-    rcond = 1.0 / max_condition
-    JT = J.transpose(0, 2, 1)
-    if m == n:
-        # K = J⁻ᵀ A J⁻¹: X = J⁻ᵀ A, then Kᵀ = J⁻ᵀ Xᵀ
-        X, bad = _screened_solve(JT, A, max_condition)
-        if policy == "raise" and bad.any():
-            i = int(np.argmax(bad))
-            raise _Singular(i, _WHAT_J, JT[i])
-        ok = ~bad
-        if ok.all():
-            K[:] = np.linalg.solve(JT, X.transpose(0, 2, 1)).transpose(0, 2, 1)
-        else:
-            K[ok] = np.linalg.solve(JT[ok], X[ok].transpose(0, 2, 1)).transpose(0, 2, 1)
-            if policy == "pinv":
-                Jp = np.linalg.pinv(J[bad], rcond=rcond)
-                K[bad] = Jp.transpose(0, 2, 1) @ A[bad] @ Jp
-            else:
-                K[bad] = np.nan
-        singular[:] = bad
-        return
-    # compliance form (n > m): C = J A⁻¹ Jᵀ, K = C⁻¹
-    X = _solve_rows(A, JT)
-    bad_A = np.zeros(B, dtype=bool)
-    unknown = np.ones(B, dtype=bool) if A_ok is None else ~A_ok
-    if unknown.any():
-        with np.errstate(invalid="ignore"):
-            bad_A[unknown] = ~(_kappa1(A[unknown]) <= max_condition)
-    if policy == "raise" and bad_A.any():
-        first_A = int(np.argmax(bad_A))
-    else:
-        first_A = B
-    ok_A = ~bad_A
-    if ok_A.all():
-        np.matmul(J, X, out=C)
-        K_ok = _solve_rows(C, np.eye(m))
-        with np.errstate(invalid="ignore"):
-            bad = ~(_norm1(C) * _norm1(K_ok) <= max_condition)
-    else:
-        C[ok_A] = J[ok_A] @ X[ok_A]
-        Cok = C[ok_A]
-        K_ok = _solve_rows(Cok, np.eye(m))
-        bad = bad_A.copy()
-        with np.errstate(invalid="ignore"):
-            bad[ok_A] = ~(_norm1(Cok) * _norm1(K_ok) <= max_condition)
-    if policy == "raise" and bad.any():
-        i = int(np.argmax(bad))
-        if i == first_A:
-            raise _Singular(i, _WHAT_A, A[i])
-        raise _Singular(i, _WHAT_C, C[i])
-    if ok_A.all():
-        K[:] = K_ok
-    else:
-        K[ok_A] = K_ok
-    if bad.any():
-        if policy == "pinv":
-            if bad_A.any():
-                C[bad_A] = J[bad_A] @ np.linalg.pinv(A[bad_A], rcond=rcond) @ JT[bad_A]
-            K[bad] = np.linalg.pinv(C[bad], rcond=rcond)
-        else:
-            K[bad] = np.nan
-            C[bad] = np.nan
-    singular[:] = bad
+def _validated(robot: Robot, Q, k_theta, wrenches, mapping, frame, space, c, S,
+               max_condition, singular):
+    check_option("mapping", mapping, MAPPINGS)
+    check_option("singular", singular, SINGULAR_POLICIES)
+    tf = task_frame(frame, space)
+    max_condition = check_max_condition(max_condition)
+    Q = as_configurations(robot, Q)
+    n, m = robot.nv, SPACE_DIM[space]
+    Kt = as_stiffness_matrix("k_theta", k_theta, n)
+    F = _as_wrenches(wrenches, Q.shape[0], m)
+    cv, Sm = mapping_parameters(mapping, c, S, n, m)
+    return tf, max_condition, Q, Kt, F, cv, Sm
 
 
 def cartesian_stiffness_batch(robot: Robot, Q, k_theta, wrenches=None, *,
@@ -380,43 +231,15 @@ def cartesian_stiffness_batch(robot: Robot, Q, k_theta, wrenches=None, *,
         ``"raise"`` | ``"pinv"`` | ``"mask"``: what to do with rows whose inverted matrix has a
         condition number above ``max_condition`` (see the module docstring).
     """
-    check_option("mapping", mapping, MAPPINGS)
-    check_option("singular", singular, SINGULAR_POLICIES)
-    tf = task_frame(frame, space)
-    n, m = robot.nv, SPACE_DIM[space]
-    if n < m:
-        raise InvalidInputError(
-            f"{robot.name} has {n} joints for {m} task coordinates of space {space!r}: no finite "
-            "Cartesian stiffness in every direction; choose a smaller space (e.g. 'translation' "
-            "or 'planar'), or cartesian_stiffness for the compliance alone")
-    if isinstance(max_condition, bool) or not isinstance(max_condition, Real) \
-            or not max_condition >= 1:
-        raise InvalidInputError(f"max_condition must be a number >= 1; got {max_condition!r}")
-    Q = _as_configurations(robot, Q)
-    N = Q.shape[0]
-    Kt = as_stiffness_matrix("k_theta", k_theta, n)
-    F = _as_wrenches(wrenches, N, m)
-    cv, Sm = mapping_parameters(mapping, c, S, n, m)
+    tf, max_condition, Q, Kt, F, cv, Sm = _validated(robot, Q, k_theta, wrenches, mapping, frame,
+                                                     space, c, S, max_condition, singular)
+    N, n, m = Q.shape[0], robot.nv, SPACE_DIM[space]
     need_hessian = mapping in ("cct", "ect") and bool(F.any())
-    if mapping == "symmetric":
-        A_const = Kt + Sm
-    elif not need_hessian:
-        A_const = Kt
-    else:
-        A_const = None
-    A_ok = None
-    if m != n:  # compliance form: screen the constant A once, or prepare the Neumann bound
-        with np.errstate(invalid="ignore"):
-            if A_const is not None:
-                A_ok = np.full(min(CHUNK, N), bool(_kappa1(A_const[None])[0] <= max_condition))
-            else:
-                kt_norm = float(_norm1(Kt))
-                kt_inv_norm = float(_norm1(_solve_rows(Kt[None], np.eye(n)))[0])
-                kt_inv_norm = kt_inv_norm if np.isfinite(kt_inv_norm) else np.inf
-
+    A_const = None if need_hessian else joint_matrix(mapping, Kt, None, Sm)
+    certify = _certifier(Kt, A_const, m, n, max_condition)
     J_out = np.empty((N, m, n))
     Kg_out = np.zeros((N, n, n))
-    K_out = np.empty((N, m, m))
+    K_out = np.empty((N, m, m)) if m <= n else None
     C_out = np.empty((N, m, m)) if m != n else None
     sing = np.zeros(N, dtype=bool)
     size = min(CHUNK, N)
@@ -426,42 +249,57 @@ def cartesian_stiffness_batch(robot: Robot, Q, k_theta, wrenches=None, *,
         stop = min(start + CHUNK, N)
         b = stop - start
         J = J_out[start:stop]
-        if m == 6:  # se3: the Jacobians go straight into the output
-            _kinematics_into(robot, Q[start:stop], tf, J, H)
-        else:
-            _kinematics_into(robot, Q[start:stop], tf, J6, H)
+        kinematics_into(robot, Q[start:stop], tf, J if m == 6 else J6, H)
+        if m != 6:
             J[:] = J6[:b, :m]
         if need_hessian:
-            # (32): K_g[j, k] = Σ_r dJ[r, j, k] F[r]; the raw buffer is indexed [k n + j, r]
-            raw = H[:b].reshape(b, n * n, 6)[..., :m]
             Kg = Kg_out[start:stop]
-            prod = np.matmul(raw.reshape(b, n * n, m), F[start:stop, :, None])
-            Kg[:] = prod.reshape(b, n, n).transpose(0, 2, 1)
-            A = Kt - Kg
-            if m != n:
-                A_ok = _certified(Kg, kt_norm, kt_inv_norm, max_condition)
+            Kg[:] = geometric_stiffness_from(hessian_tensors(H[:b])[:, :m], F[start:stop])
+            A = joint_matrix(mapping, Kt, Kg, Sm)
         else:
-            A = np.broadcast_to(A_const, (b, n, n))
-        try:
-            _chunk_stiffness(J, A, singular, max_condition, K_out[start:stop],
-                             None if C_out is None else C_out[start:stop], sing[start:stop],
-                             None if A_ok is None else A_ok[:b])
-        except _Singular as e:
-            cond = float(_condition_numbers(e.matrix[None])[0])
-            err = SingularConfigurationError(
-                f"row {start + e.row} of Q: {e.what} is singular or ill-conditioned (condition "
-                f"number {cond:.3g}, limit max_condition={max_condition:.3g}); pass "
-                "singular='pinv' or 'mask'", cond, max_condition)
-            err.row = start + e.row
-            raise err from None
-    if mapping == "ect":
-        # (58): K = K_CCT − c Fᵀ; masked rows stay NaN
-        K_out -= cv[None, :, None] * F[:, None, :]
+            Kg, A = Kg_out[start:stop], A_const
+        out = congruence_stiffness(J, A, max_condition=max_condition, singular=singular,
+                                   certified=certify(Kg, b), hint=_HINT, row_offset=start)
+        if K_out is not None:
+            K_out[start:stop] = out.K
+        if C_out is not None:
+            C_out[start:stop] = out.C
+        sing[start:stop] = out.bad
+    note = ""
+    if K_out is not None and mapping == "ect":
+        K_out = ect_stiffness(K_out, cv, F)  # masked rows stay NaN
         C_out = None
+    elif K_out is None:
+        note = (f"{robot.name} has {n} joints for {m} task coordinates of space {space!r}: no "
+                "finite Cartesian stiffness in every direction; only the compliance is defined "
+                "(choose a smaller space, e.g. 'translation' or 'planar')")
     return BatchStiffnessResult(
         K=K_out, J=J_out, k_g=Kg_out, wrenches=F, singular=sing, mapping=mapping, frame=tf,
         space=space, k_theta=Kt, policy=singular, c=cv, S=Sm, rcond=1.0 / max_condition,
-        _compliance=C_out)
+        note=note, _compliance=C_out)
+
+
+_HINT = "pass singular='pinv' or 'mask'"
+
+
+def _certifier(Kt: np.ndarray, A_const: np.ndarray | None, m: int, n: int,
+               max_condition: float):
+    """``certify(K_g, b)``: the rows of a chunk whose ``A`` needs no screening (compliance form).
+
+    A constant ``A`` is screened once; ``K_θ − K_g`` by the Neumann bound of
+    :func:`~stiffness_pin.screening.certified_perturbation`, so only doubtful rows are inverted.
+    """
+    if m == n:
+        return lambda Kg, b: None
+    if A_const is not None:
+        with np.errstate(invalid="ignore"):
+            ok = bool(kappa1(A_const[None])[0] <= max_condition)
+        return lambda Kg, b: np.full(b, True) if ok else None
+    kt_norm = float(norm1(Kt))
+    with np.errstate(invalid="ignore"):
+        kt_inv_norm = float(norm1(solve_rows(Kt[None], np.eye(n)))[0])
+    kt_inv_norm = kt_inv_norm if np.isfinite(kt_inv_norm) else np.inf
+    return lambda Kg, b: certified_perturbation(Kg, kt_norm, kt_inv_norm, max_condition)
 
 
 def _as_wrenches(wrenches, N: int, m: int) -> np.ndarray:

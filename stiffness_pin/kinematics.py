@@ -1,7 +1,7 @@
 """Frame Jacobians and their derivatives with respect to the joint coordinates, from Pinocchio.
 
-Conventions (SPEC §3): rows are ``[v; ω]`` (linear first); columns are velocity coordinates
-(``nv`` of them, which differs from ``nq`` for continuous joints).
+Conventions (README, "Conventions"): rows are ``[v; ω]`` (linear first); columns are velocity
+coordinates (``nv`` of them, which differs from ``nq`` for continuous joints).
 
 ``frame`` selects the Pinocchio reference frame:
 
@@ -21,8 +21,9 @@ from typing import Literal
 import numpy as np
 import pinocchio as pin
 
+from .errors import InvalidInputError
 from .robot import Robot
-from .validation import check_option
+from .validation import as_float_array, check_finite, check_option
 
 Frame = Literal["body", "spatial", "world_aligned"]
 Space = Literal["se3", "translation", "planar"]
@@ -51,7 +52,7 @@ def task_frame(frame: str, space: str) -> str:
     return frame if space == "se3" else "world_aligned"
 
 
-def _hessian_tensor(H, nv: int) -> np.ndarray:
+def hessian_tensor(H, nv: int) -> np.ndarray:
     # pin 4.1 returns the column-major (6, nv, nv) tensor's memory under a C-order header:
     # reinterpret it so that out[:, j, k] = ∂J[:, j]/∂q_k (validated by finite differences).
     return np.reshape(np.asarray(H).reshape(-1), (6, nv, nv), order="F")
@@ -74,7 +75,7 @@ def compute_kinematics(robot: Robot, q: np.ndarray, frame: str, hessian: bool):
     if not hessian:
         return J, None
     H = pin.getFrameKinematicHessian(model, data, robot.tip_id, rf)
-    return J, _hessian_tensor(H, model.nv)
+    return J, hessian_tensor(H, model.nv)
 
 
 def jacobian(robot: Robot, q, frame: Frame = "body") -> np.ndarray:
@@ -103,3 +104,68 @@ def task_jacobian(robot: Robot, q, frame: Frame = "body", space: Space = "se3") 
     """The rows of :func:`jacobian` that make the task ``space`` (see module docstring)."""
     tf = task_frame(frame, space)
     return jacobian(robot, q, tf)[SPACE_ROWS[space]]
+
+
+# -- batched -----------------------------------------------------------------------------------
+
+def as_configurations(robot: Robot, Q) -> np.ndarray:
+    """``Q`` as a finite, C-contiguous (N, nq) array of configurations, N ≥ 1."""
+    arr = as_float_array("Q", Q)
+    if arr.ndim != 2 or arr.shape[1] != robot.nq or arr.shape[0] == 0:
+        raise InvalidInputError(
+            f"Q must be an (N, nq={robot.nq}) array of configurations for {robot.name} with "
+            f"N >= 1; got shape {arr.shape}")
+    return np.ascontiguousarray(check_finite("Q", arr))
+
+
+def kinematics_into(robot: Robot, Q: np.ndarray, frame: str, J6: np.ndarray,
+                     H: np.ndarray | None) -> None:
+    """Fill ``J6`` (B, 6, nv) and, if given, ``H`` (B, 6, nv, nv) raw Hessian buffers."""
+    model, data, tip = robot.model, robot.data, robot.tip_id
+    rf = REFERENCE_FRAMES[frame]
+    get_J = pin.getFrameJacobian
+    b = Q.shape[0]
+    nv = J6.shape[-1]
+    # list comprehensions, then one concatenate into the buffer: cheaper than b item
+    # assignments or np.stack
+    if H is None:
+        jacobians = pin.computeJointJacobians
+        np.concatenate([(jacobians(model, data, q), get_J(model, data, tip, rf))[1] for q in Q],
+                       out=J6[:b].reshape(b * 6, nv))
+        return
+    # computeJointKinematicHessians(q) runs computeJointJacobians itself; the frame getters
+    # compose the frame placement from the joint's, so no updateFramePlacements is needed
+    # (bit-identical to compute_kinematics, tested).
+    hessians = pin.computeJointKinematicHessians
+    get_H = pin.getFrameKinematicHessian
+    out = [(hessians(model, data, q), get_J(model, data, tip, rf), get_H(model, data, tip, rf))
+           for q in Q]
+    np.concatenate([o[1] for o in out], out=J6[:b].reshape(b * 6, nv))
+    np.concatenate([o[2] for o in out], out=H[:b].reshape(b * 6, nv, nv))
+
+
+def hessian_tensors(H: np.ndarray) -> np.ndarray:
+    """Raw (B, 6, nv, nv) getters' output -> ``dJ`` (B, 6, nv, nv), ``dJ[:, r, j, k] = ∂J_rj/∂ξ^k``.
+
+    pin 4.1 hands out the column-major tensor's memory under a C-order header (see
+    :func:`hessian_tensor`): element (r, j, k) sits at flat index
+    ``r + 6 j + 6 nv k``, i.e. at ``[k, j, r]`` of a C-order (nv, nv, 6) view.
+    """
+    B, _, nv, _ = H.shape
+    return H.reshape(B, nv, nv, 6).transpose(0, 3, 2, 1)
+
+
+def kinematics_batch(robot: Robot, Q, frame: Frame = "body",
+                     hessian: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
+    """Jacobians (N, 6, nv) and, if asked, their derivatives (N, 6, nv, nv) at each row of ``Q``.
+
+    Row by row the same arrays as :func:`stiffness_pin.kinematics.jacobian` and
+    :func:`~stiffness_pin.kinematics.jacobian_derivative` (``dJ[i, :, j, k] = ∂J[:, j]/∂ξ^k``).
+    """
+    check_option("frame", frame, REFERENCE_FRAMES)
+    Q = as_configurations(robot, Q)
+    N, nv = Q.shape[0], robot.nv
+    J6 = np.empty((N, 6, nv))
+    H = np.empty((N, 6, nv, nv)) if hessian else None
+    kinematics_into(robot, Q, frame, J6, H)
+    return J6, None if H is None else np.ascontiguousarray(hessian_tensors(H))

@@ -22,9 +22,20 @@ from functools import cached_property
 from typing import Literal
 
 import numpy as np
-from scipy.linalg import lapack as _lapack
 
-from .errors import InvalidInputError, SingularConfigurationError
+from .congruence import (
+    MAPPINGS,
+    WHAT_K,
+    Mapping,
+    compliance_from,
+    congruence_stiffness,
+    ect_stiffness,
+    geometric_stiffness_from,
+    invert_screened,
+    joint_matrix,
+    joint_stiffness_from,
+)
+from .errors import InvalidInputError
 from .kinematics import (
     SPACE_DIM,
     SPACE_ROWS,
@@ -34,11 +45,16 @@ from .kinematics import (
     task_frame,
 )
 from .robot import Robot
-from .validation import as_square_matrix, as_stiffness_matrix, as_vector, check_option
+from .screening import condition_numbers
+from .validation import (
+    as_square_matrix,
+    as_stiffness_matrix,
+    as_vector,
+    check_max_condition,
+    check_option,
+)
 
-Mapping = Literal["ct", "cct", "ect", "symmetric"]
 Singular = Literal["raise", "pinv"]
-MAPPINGS = ("ct", "cct", "ect", "symmetric")
 
 #: default largest accepted condition number of J (and of K_θ − K_g when it is inverted)
 MAX_CONDITION = 1e8
@@ -89,18 +105,21 @@ class StiffnessResult:
         if self._compliance is not None:
             return self._compliance
         K = self._require_K()
-        if self._congruence is not None and not self.pseudo_inverse:
-            # square J, no ECT term: C = J A⁻¹ Jᵀ is conditioned like A, while inverting
-            # K = J⁻ᵀ A J⁻¹ would square the conditioning of J
-            return self.J @ np.linalg.solve(self._congruence, self.J.T)
+        max_condition = 1.0 / self.rcond
         if self.pseudo_inverse:
             return np.linalg.pinv(K, rcond=self.rcond)
-        return np.linalg.solve(K, np.eye(K.shape[0]))
+        if self._congruence is not None:
+            # C = J A⁻¹ Jᵀ is conditioned like A, while inverting K = J⁻ᵀ A J⁻¹ would square
+            # the conditioning of J
+            return compliance_from(self.J[None], self._congruence[None],
+                                   max_condition=max_condition, hint=_HINT, row_offset=None)[0][0]
+        return invert_screened(K[None], what=WHAT_K, max_condition=max_condition,
+                               singular="raise", hint=_HINT, row_offset=None)[0][0]
 
     @cached_property
     def condition_number(self) -> float:
         """The 2-norm condition number of the task Jacobian ``J`` (ratio of singular values)."""
-        return condition_number(self.J)
+        return float(condition_numbers(self.J[None])[0])
 
     @cached_property
     def symmetric(self) -> np.ndarray:
@@ -135,32 +154,6 @@ class StiffnessResult:
     def principal_directions(self) -> np.ndarray:
         """Unit eigenvectors as columns, matching :attr:`principal_stiffnesses`."""
         return self._principal[1]
-
-
-def condition_number(A: np.ndarray) -> float:
-    """The 2-norm condition number ``σ_max / σ_min`` (``inf`` when singular)."""
-    s = np.linalg.svd(A, compute_uv=False)
-    return float(s[0] / s[-1]) if s[-1] > 0 else float("inf")
-
-
-def _factor(A: np.ndarray, B: np.ndarray, what: str, max_condition: float, raise_: bool):
-    """Solve ``A X = B`` by LU and screen ``A`` with LAPACK's 1-norm condition estimate.
-
-    Returns ``(lu, piv, X)`` or ``None`` when ``A`` is too ill-conditioned and ``raise_`` is
-    false. The estimate (dgecon) is within a factor of the size of the exact 1-norm value, which
-    is itself within that factor of the 2-norm one; the error reports the exact 2-norm value.
-    """
-    lu, piv, X, info = _lapack.dgesv(A, B)
-    rc = _lapack.dgecon(lu, _lapack.dlange("1", A))[0] if info == 0 else 0.0
-    if rc * max_condition >= 1.0:
-        return lu, piv, X
-    if raise_:
-        cond = condition_number(A)
-        raise SingularConfigurationError(
-            f"{what} is singular or ill-conditioned (condition number {cond:.3g}, limit "
-            f"max_condition={max_condition:.3g}); pass singular='pinv' to use pseudo-inverses",
-            cond, max_condition)
-    return None
 
 
 def mapping_parameters(mapping: str, c, S, n: int, m: int):
@@ -201,24 +194,6 @@ def geometric_stiffness(robot: Robot, q, wrench, frame: Frame = "body",
     return geometric_stiffness_from(dJ[SPACE_ROWS[space]], F)
 
 
-def geometric_stiffness_from(dJ: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """The functional form of (32) on arrays: ``K_g[j, k] = Σ_r dJ[r, j, k] F[r]``."""
-    m, n, _ = dJ.shape
-    return (F @ dJ.reshape(m, n * n)).reshape(n, n)
-
-
-def _zeros(n: int) -> np.ndarray:
-    return np.zeros((n, n))
-
-
-_IDENTITIES = {k: np.eye(k) for k in range(1, 13)}
-
-
-def _identity(n: int) -> np.ndarray:
-    # dgesv copies its right-hand side, so sharing these read-only identities is safe
-    return _IDENTITIES[n] if n in _IDENTITIES else np.eye(n)
-
-
 def cartesian_stiffness(robot: Robot, q, k_theta, wrench=None, *, mapping: Mapping = "cct",
                         frame: Frame = "body", space: Space = "se3", c=None, S=None,
                         max_condition: float = MAX_CONDITION,
@@ -249,6 +224,7 @@ def cartesian_stiffness(robot: Robot, q, k_theta, wrench=None, *, mapping: Mappi
     if singular not in ("raise", "pinv"):
         check_option("singular", singular, ("raise", "pinv"))
     tf = task_frame(frame, space)
+    max_condition = check_max_condition(max_condition)
     q = robot.check_configuration(q)
     n, m = robot.nv, SPACE_DIM[space]
     Kt = as_stiffness_matrix("k_theta", k_theta, n)
@@ -259,7 +235,7 @@ def cartesian_stiffness(robot: Robot, q, k_theta, wrench=None, *, mapping: Mappi
     if m < 6:  # Pinocchio hands out fresh arrays: only the task rows need copying
         J = J[:m].copy()
         dJ = None if dJ is None else dJ[:m].copy()
-    Kg = geometric_stiffness_from(dJ, F) if dJ is not None else _zeros(n)
+    Kg = geometric_stiffness_from(dJ, F) if dJ is not None else np.zeros((n, n))
     return stiffness_from_arrays(J, Kt, Kg, F, mapping=mapping, c=cv, S=Sm, frame=tf,
                                  space=space, q=q, max_condition=max_condition,
                                  singular=singular, dJ=dJ)
@@ -269,60 +245,30 @@ def stiffness_from_arrays(J: np.ndarray, k_theta: np.ndarray, k_g: np.ndarray, F
                           *, mapping: str = "cct", c=None, S=None, frame: str = "body",
                           space: str = "se3", q=None, max_condition: float = MAX_CONDITION,
                           singular: str = "raise", dJ=None) -> StiffnessResult:
-    """The array core of :func:`cartesian_stiffness` (no robot, no validation of shapes).
-
-    Every matrix that is inverted (``Jᵀ`` when square; ``K_θ − K_g`` and the compliance ``C``
-    in the compliance form) is screened against ``max_condition``.
-    """
+    """:func:`cartesian_stiffness` on arrays (no robot, no validation of shapes): the joint matrix
+    and the screened congruence of :mod:`stiffness_pin.congruence`, on a stack of one."""
     m, n = J.shape
-    if mapping == "ct":
-        A = k_theta
-    elif mapping == "symmetric":
-        A = k_theta + S
-    else:
-        A = k_theta - k_g
-    raise_ = singular == "raise"
-    rcond = 1.0 / max_condition
-    K: np.ndarray | None = None
-    C = None
+    A = joint_matrix(mapping, k_theta, k_g, S)
+    out = congruence_stiffness(J[None], A[None], max_condition=max_condition, singular=singular,
+                               hint=_HINT, row_offset=None)
+    K = None if out.K is None else out.K[0]
+    C = None if out.C is None else out.C[0]
     note = ""
-    pinv = False
-    if m == n:
-        # K = J⁻ᵀ A J⁻¹: X = J⁻ᵀ A, then Kᵀ = J⁻ᵀ Xᵀ. A second dgesv rather than dgetrs on the
-        # kept factors: OpenBLAS threads the small dgetrs, which stalls when the other core is busy
-        fac = _factor(J.T, A, "the Jacobian", max_condition, raise_)
-        if fac is None:
-            pinv = True
-            Jp = np.linalg.pinv(J, rcond=rcond)
-            K = Jp.T @ A @ Jp
-        else:
-            K = _lapack.dgesv(J.T, fac[2].T)[2].T
-    else:
-        fac = _factor(A, J.T, "K_θ − K_g (compliance form)", max_condition, raise_)
-        if fac is None:
-            pinv = True
-            C = J @ np.linalg.pinv(A, rcond=rcond) @ J.T
-        else:
-            C = J @ fac[2]
-        if n < m:
-            note = (f"the arm has {n} joints for {m} task coordinates: no finite Cartesian "
-                    "stiffness in every direction; only the compliance is defined "
-                    "(choose a smaller space, e.g. 'translation' or 'planar')")
-        else:
-            fac = None if pinv else _factor(C, _identity(m), "the Cartesian compliance J A⁻¹ Jᵀ",
-                                            max_condition, raise_)
-            if fac is None:
-                pinv = True
-                K = np.linalg.pinv(C, rcond=rcond)
-            else:
-                K = fac[2]
+    if n < m:
+        note = (f"the arm has {n} joints for {m} task coordinates: no finite Cartesian "
+                "stiffness in every direction; only the compliance is defined "
+                "(choose a smaller space, e.g. 'translation' or 'planar')")
     if K is not None and mapping == "ect":
-        K = K - np.outer(c, F)
+        K = ect_stiffness(K, c, F)
         C = None
     return StiffnessResult(K=K, J=J, k_theta=k_theta, k_g=k_g, wrench=F, mapping=mapping,
                            frame=frame, space=space, q=q, c=c, S=S, note=note,
-                           pseudo_inverse=pinv, dJ=dJ, rcond=rcond, _compliance=C,
-                           _congruence=A if m == n and mapping != "ect" else None)
+                           pseudo_inverse=bool(out.bad[0]), dJ=dJ, rcond=1.0 / max_condition,
+                           _compliance=C, _congruence=A if mapping != "ect" else None)
+
+
+#: what the single-configuration errors suggest
+_HINT = "pass singular='pinv' to use pseudo-inverses"
 
 
 def joint_stiffness(robot: Robot, q, k_cart, wrench=None, *, mapping: Mapping = "cct",
@@ -346,14 +292,8 @@ def joint_stiffness(robot: Robot, q, k_cart, wrench=None, *, mapping: Mapping = 
     rows = SPACE_ROWS[space]
     J = J6[rows]
     cv, Sm = mapping_parameters(mapping, c, S, n, m)
-    if mapping == "ct":
-        return J.T @ Kc @ J
-    if mapping == "symmetric":
-        return J.T @ Kc @ J - Sm
-    Kg = geometric_stiffness_from(dJ6[rows], F)
-    if mapping == "ect":
-        Kc = Kc + np.outer(cv, F)
-    return J.T @ Kc @ J + Kg
+    Kg = geometric_stiffness_from(dJ6[rows], F) if dJ6 is not None else None
+    return joint_stiffness_from(J, Kc, Kg, mapping, c=cv, F=F, S=Sm)
 
 
 def deflection(result: StiffnessResult, wrench) -> np.ndarray:

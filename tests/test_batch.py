@@ -300,10 +300,21 @@ def test_bad_wrenches_and_options(arms):
         cartesian_stiffness_batch(robot, Q, 1e4, max_condition=0.5)
 
 
-def test_fewer_joints_than_task_rows_is_refused(arms):
-    """n < m: the single API returns only the compliance (K None); the batch refuses."""
+def test_fewer_joints_than_task_rows_gives_the_compliance_alone(arms):
+    """n < m: single and batch both return K None and the compliance J (K_θ − K_g)⁻¹ Jᵀ."""
     robot = arms["two-link"]
     Q = _configs(robot, 2, seed=11)
-    assert cartesian_stiffness(robot, Q[0], 1e3).K is None
+    F = np.array([1.0, -2.0, 0.0, 0.0, 0.0, 0.5])
+    b = cartesian_stiffness_batch(robot, Q, 1e3, F)
+    assert b.K is None and not b.finite and "2 joints for 6 task coordinates" in b.note
+    for i in range(2):
+        s = cartesian_stiffness(robot, Q[i], 1e3, F)
+        assert s.K is None
+        # independent reference: the joint-space compliance mapped by J (Pinocchio's J and dJ)
+        J = jacobian(robot, Q[i])
+        Kg = np.einsum("r,rjk->jk", F, jacobian_derivative(robot, Q[i]))
+        C = J @ np.linalg.solve(1e3 * np.eye(2) - Kg, J.T)
+        np.testing.assert_allclose(b.compliance[i], C, rtol=0, atol=1e-13 * np.abs(C).max())
+        np.testing.assert_allclose(s.compliance, C, rtol=0, atol=1e-13 * np.abs(C).max())
     with pytest.raises(InvalidInputError, match=r"2 joints for 6 task coordinates"):
-        cartesian_stiffness_batch(robot, Q, 1e3)
+        _ = b.symmetric
