@@ -3,18 +3,22 @@
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 import pytest
-from support import robot, well_conditioned_configuration
+from support import (
+    equilibrium_compliance,
+    fd_geometric_stiffness,
+    pin_geometric_stiffness,
+    pin_jacobian,
+    rel,
+    robot,
+    two_link_closed_form,
+    well_conditioned_configuration,
+)
 
 import stiffness_pin as sp
 
 SQUARE = ("ur5", "kinova", "z1")
 FRAMES = ("body", "spatial", "world_aligned")
-
-
-def _rel(a, b):
-    return np.abs(a - b).max() / max(np.abs(b).max(), 1e-300)
 
 
 def _random_spd(rng, n, scale):
@@ -25,20 +29,16 @@ def _random_spd(rng, n, scale):
 @pytest.mark.parametrize("name", SQUARE + ("panda",))
 @pytest.mark.parametrize("frame", FRAMES)
 def test_geometric_stiffness_is_the_derivative_of_joint_torque(name, frame, rng):
-    """K_g of (32) is ∂(Jᵀ F)/∂ξ at fixed F: central differences through pin.integrate."""
+    """K_g of (32) is ∂(Jᵀ F)/∂ξ at fixed F: central differences of pin.computeFrameJacobian
+    through pin.integrate, h = 1e-6."""
     r = robot(name)
     q = r.random_configuration(rng)
     F = rng.normal(size=6) * 20
     Kg = sp.geometric_stiffness(r, q, F, frame)
-    h = 1e-6
-    fd = np.empty((r.nv, r.nv))
-    for k in range(r.nv):
-        e = np.zeros(r.nv)
-        e[k] = h
-        tp = sp.jacobian(r, pin.integrate(r.model, q, e), frame).T @ F
-        tm = sp.jacobian(r, pin.integrate(r.model, q, -e), frame).T @ F
-        fd[:, k] = (tp - tm) / (2 * h)
-    assert np.abs(Kg - fd).max() <= 1e-6 * max(1.0, np.abs(Kg).max())
+    fd = fd_geometric_stiffness(r, q, F, frame, h=1e-6)
+    # truncation h²|∂³J||F| ~ 1e-11, rounding ε|J||F|/h ~ 1e-9 on |K_g| ~ 10–100:
+    # ~1e-10 relative (measured ≤ 3e-10); 1e-8 leaves a factor 30
+    assert np.abs(Kg - fd).max() <= 1e-8 * max(1.0, np.abs(Kg).max())
 
 
 @pytest.mark.parametrize("name", SQUARE + ("panda", "xarm7"))
@@ -48,45 +48,51 @@ def test_cct_equals_ct_without_load(name, rng):
     ct = sp.cartesian_stiffness(r, q, r.nominal_stiffness, mapping="ct")
     cct = sp.cartesian_stiffness(r, q, r.nominal_stiffness, np.zeros(6), mapping="cct")
     assert np.allclose(cct.K, ct.K, rtol=1e-12, atol=0)
-    assert np.allclose(cct.k_g, 0.0)
+    assert not cct.k_g.any()  # (32) is linear in F: exactly zero without a load
 
 
 @pytest.mark.parametrize("name", SQUARE)
 @pytest.mark.parametrize("frame", ("body", "spatial"))
 def test_ct_and_cct_match_the_explicit_inverse(name, frame, rng):
-    """Check the solve-based congruence against J⁻ᵀ(K_θ − K_g)J⁻¹ written with inverses."""
+    """Table II with explicit inverses, J and K_g from Pinocchio directly (computeFrameJacobian,
+    the Jacobian time variation): the package solves with LU and uses the kinematic Hessian."""
     r = robot(name)
     q = well_conditioned_configuration(r, rng)
     Kt = _random_spd(rng, r.nv, 1e4)
     F = rng.normal(size=6) * 50
-    J = sp.jacobian(r, q, frame)
+    J = pin_jacobian(r, q, frame)
     Ji = np.linalg.inv(J)
-    Kg = sp.geometric_stiffness(r, q, F, frame)
+    Kg = pin_geometric_stiffness(r, q, F, frame)
     ct = sp.cartesian_stiffness(r, q, Kt, F, mapping="ct", frame=frame)
     cct = sp.cartesian_stiffness(r, q, Kt, F, mapping="cct", frame=frame)
     # cond(J) < 200 and cond(K_θ) ≲ 10: the explicit inverse loses at most ~1e-12 relative
-    assert _rel(ct.K, Ji.T @ Kt @ Ji) < 1e-10
-    assert _rel(cct.K, Ji.T @ (Kt - Kg) @ Ji) < 1e-10
-    assert np.allclose(cct.k_g, Kg)
+    assert rel(ct.K, Ji.T @ Kt @ Ji) < 1e-10
+    assert rel(cct.K, Ji.T @ (Kt - Kg) @ Ji) < 1e-10
+    # two exact algorithms for ∂J (Hessian, time variation): rounding only
+    assert rel(cct.k_g, Kg) < 1e-12
 
 
 @pytest.mark.parametrize("name", SQUARE + ("panda",))
 def test_ect_is_cct_minus_c_f_transpose(name, rng):
-    """(58): K_ECT = K_CCT − c Fᵀ, and the joint-space form (57) with τ = Jᵀ F agrees."""
+    """The package computes ECT as (58), K_CCT − c Fᵀ; the reference is the joint-space form
+    (57) J⁻ᵀ (K_θ − K_g − Jᵀ c τᵀ) J⁻¹ with τ = Jᵀ F, from Pinocchio's J and ∂J (time
+    variation) and explicit inverses. The redundant Panda has no J⁻¹: there (58) is the
+    definition, checked on a CCT from the compliance form (Table II) written with inverses."""
     r = robot(name)
     q = well_conditioned_configuration(r, rng)
     F = rng.normal(size=6) * 30
     c = rng.normal(size=6)
-    Kt = r.nominal_stiffness
-    cct = sp.cartesian_stiffness(r, q, Kt, F)
-    ect = sp.cartesian_stiffness(r, q, Kt, F, mapping="ect", c=c)
-    assert _rel(ect.K, cct.K - np.outer(c, F)) < 1e-12
+    Kt = np.diag(r.nominal_stiffness)
+    ect = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, mapping="ect", c=c)
+    J = pin_jacobian(r, q)
+    Kg = pin_geometric_stiffness(r, q, F)
     if r.nv == 6:
-        J = sp.jacobian(r, q)
-        tau = J.T @ F
         Ji = np.linalg.inv(J)
-        eq57 = Ji.T @ (np.diag(Kt) - cct.k_g - J.T @ np.outer(c, tau)) @ Ji
-        assert _rel(ect.K, eq57) < 1e-9
+        ref = Ji.T @ (Kt - Kg - J.T @ np.outer(c, J.T @ F)) @ Ji
+    else:
+        ref = np.linalg.inv(J @ np.linalg.inv(Kt - Kg) @ J.T) - np.outer(c, F)
+    # cond(J) < 200, κ(K_θ) ≤ 7: explicit inverses and LU agree to ~1e-14 (measured ≤ 2e-13)
+    assert rel(ect.K, ref) < 1e-12
 
 
 def test_symmetric_mapping_51(rng):
@@ -95,9 +101,9 @@ def test_symmetric_mapping_51(rng):
     S = rng.normal(size=(6, 6))
     S = 100 * (S + S.T)
     res = sp.cartesian_stiffness(r, q, r.nominal_stiffness, mapping="symmetric", S=S)
-    J = sp.jacobian(r, q)
+    J = pin_jacobian(r, q)
     Ji = np.linalg.inv(J)
-    assert _rel(res.K, Ji.T @ (np.diag(r.nominal_stiffness) + S) @ Ji) < 1e-10
+    assert rel(res.K, Ji.T @ (np.diag(r.nominal_stiffness) + S) @ Ji) < 1e-10
     assert sp.is_symmetric(res.K, rtol=1e-10)
     with pytest.raises(sp.InvalidInputError, match="S must be symmetric"):
         sp.cartesian_stiffness(r, q, 1e4, mapping="symmetric", S=S + np.triu(np.ones((6, 6)), 1))
@@ -114,54 +120,65 @@ def test_inverse_mapping_round_trip(name, mapping, frame, rng):
     c = rng.normal(size=6) if mapping == "ect" else None
     res = sp.cartesian_stiffness(r, q, Kt, F, mapping=mapping, frame=frame, c=c)
     back = sp.joint_stiffness(r, q, res.K, F, mapping=mapping, frame=frame, c=c)
-    assert _rel(back, Kt) < 1e-9
+    assert rel(back, Kt) < 1e-9
     again = sp.cartesian_stiffness(r, q, back, F, mapping=mapping, frame=frame, c=c)
-    assert _rel(again.K, res.K) < 1e-9
+    assert rel(again.K, res.K) < 1e-9
 
 
 def test_compliance_form_for_a_redundant_arm(rng):
-    """n > m: C = J (K_θ − K_g)⁻¹ Jᵀ and K_C = C⁻¹ (SPEC §3)."""
+    """n > m: the compliance form of Table II, C = J (K_θ − K_g)⁻¹ Jᵀ and K_C = C⁻¹, is the
+    tangent compliance of the loaded elastostatic equilibrium (central differences of
+    K_θ Δξ = J(ξ)ᵀ F, see support.equilibrium_compliance)."""
     r = robot("panda")
     q = well_conditioned_configuration(r, rng)
-    F = np.array([5.0, -3.0, -40.0, 0.5, 1.0, -0.2])
+    F = np.array([5.0, -3.0, -40.0, 0.5, 1.0, -0.2])  # any load; ~40 N, a few N·m
     Kt = np.diag(r.nominal_stiffness)
     res = sp.cartesian_stiffness(r, q, Kt, F)
-    J = sp.jacobian(r, q)
-    C = J @ np.linalg.inv(Kt - res.k_g) @ J.T
-    assert _rel(res.compliance, C) < 1e-10
-    assert _rel(res.K, np.linalg.inv(C)) < 1e-9
+    # finite differences: ~(ε|F|/k)^⅔ ≈ 1e-13 relative (support.equilibrium_compliance)
+    C = equilibrium_compliance(r, q, Kt, F)
+    assert rel(res.compliance, C) < 1e-10
+    assert rel(res.K, np.linalg.inv(C)) < 1e-9
     twist = sp.deflection(res, F)
     assert np.allclose(twist, C @ F, rtol=1e-10, atol=0)
 
 
 def test_fewer_joints_than_task_rows_reports_only_the_compliance():
+    """The two-link arm (K1 = diag(10, 20) of (61), no load) on se3 has n = 2 < m = 6."""
     r = robot("two-link")
     res = sp.cartesian_stiffness(r, r.q0, [10.0, 20.0], space="se3")
     assert res.K is None and not res.finite
     assert "no finite Cartesian stiffness" in res.note
-    J = sp.jacobian(r, r.q0)
-    assert np.allclose(res.compliance, J @ np.diag([0.1, 0.05]) @ J.T)
+    J = pin_jacobian(r, r.q0)
+    # C = J K_θ⁻¹ Jᵀ, K_θ⁻¹ = diag(1/10, 1/20): a few roundings of O(1) numbers
+    assert rel(res.compliance, J @ np.diag([0.1, 0.05]) @ J.T) < 1e-14
     with pytest.raises(sp.InvalidInputError, match="no finite Cartesian stiffness"):
         res.symmetric  # noqa: B018
+    # on the plane n = m: the closed form of Sec. VI-A, K_C = adj(J)ᵀ K_θ adj(J) / det(J)²
     planar = sp.cartesian_stiffness(r, r.q0, [10.0, 20.0], space="planar")
-    Jp = sp.jacobian(r, r.q0, "world_aligned")[:2]
-    assert np.allclose(planar.K, np.linalg.inv(Jp @ np.diag([0.1, 0.05]) @ Jp.T))
+    _, _, C, K = two_link_closed_form(r.q0, [10.0, 20.0])
+    # cond(J(ξ0)) ≈ 4: rounding of two small LU solves, ~1e-15 (measured 6e-16)
+    assert rel(planar.K, K) < 1e-13
+    assert rel(planar.compliance, C) < 1e-13
 
 
 def test_translation_space_uses_world_aligned_rows(rng):
+    """T(3): a 50 N weight at the tip point, fixed in world axes. The reference is the tangent
+    compliance of that loaded equilibrium by finite differences (no mapping involved)."""
     r = robot("panda")
     q = well_conditioned_configuration(r, rng)
     f = np.array([0.0, 0.0, -50.0])
     res = sp.cartesian_stiffness(r, q, r.nominal_stiffness, f, space="translation")
     assert res.frame == "world_aligned" and res.K.shape == (3, 3)
-    J = sp.jacobian(r, q, "world_aligned")[:3]
-    Kg = np.einsum("rjk,r->jk", sp.jacobian_derivative(r, q, "world_aligned")[:3], f)
-    C = J @ np.linalg.inv(np.diag(r.nominal_stiffness) - Kg) @ J.T
-    assert _rel(res.K, np.linalg.inv(C)) < 1e-9
+    C = equilibrium_compliance(r, q, r.nominal_stiffness, f, "world_aligned", rows=slice(0, 3))
+    # C to ~(ε|f|/k)^⅔ ≈ 1e-13 relative, times κ(C) ≲ 1e3 for K_C = C⁻¹
+    assert rel(res.compliance, C) < 1e-11
+    assert rel(res.K, np.linalg.inv(C)) < 1e-9
     # principal stiffnesses: eigenvalues of the symmetric part, ascending, with unit directions
+    # (LAPACK eigh: residual and orthogonality ~ n ε relative)
     w, V = res.principal_stiffnesses, res.principal_directions
     assert np.all(np.diff(w) >= 0)
-    assert np.allclose(res.symmetric @ V, V * w, atol=1e-8 * w.max())
+    assert np.allclose(res.symmetric @ V, V * w, rtol=0, atol=1e-12 * w.max())
+    assert np.allclose(V.T @ V, np.eye(3), rtol=0, atol=1e-14)
 
 
 def test_deflection_under_a_load(rng):
@@ -170,15 +187,18 @@ def test_deflection_under_a_load(rng):
     F = np.array([0.0, 0.0, -50.0, 0.0, 0.0, 0.0])
     res = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F)
     dx = sp.deflection(res, F)
+    # K C = I to ~κ(K) ε ≲ 1e-11 with cond(J) < 200: 1e-9 of |F| = 50 N
     assert np.allclose(res.K @ dx, F, atol=1e-9 * 50)
 
 
 def test_singular_configuration_raises_with_the_condition_number():
     r = robot("ur5")
-    q = np.array([0.0, -1.2, 0.0, -1.9, -1.5708, 0.3])  # elbow straight: a singular arm
-    with pytest.raises(sp.SingularConfigurationError) as info:
+    # the catalog q0 of the UR5 with elbow_joint = 0: upper arm and forearm aligned, singular
+    q = np.array([0.0, -1.2, 0.0, -1.9, -1.5708, 0.3])
+    with pytest.raises(sp.SingularConfigurationError,
+                       match=r"the Jacobian is singular .*max_condition=1e\+08") as info:
         sp.cartesian_stiffness(r, q, r.nominal_stiffness)
-    assert info.value.condition_number > 1e8
+    assert info.value.condition_number > 1e8  # the default max_condition
     res = sp.cartesian_stiffness(r, q, r.nominal_stiffness, singular="pinv")
     assert res.pseudo_inverse and np.all(np.isfinite(res.K))
     # a loose limit accepts a merely ill-conditioned pose
@@ -186,17 +206,19 @@ def test_singular_configuration_raises_with_the_condition_number():
     q_near[2] = 1e-3
     cond = sp.cartesian_stiffness(r, q_near, 1e4, max_condition=1e12).condition_number
     assert 1e2 < cond < 1e12
-    with pytest.raises(sp.SingularConfigurationError):
+    with pytest.raises(sp.SingularConfigurationError, match="the Jacobian .*max_condition="):
         sp.cartesian_stiffness(r, q_near, 1e4, max_condition=cond / 100)
 
 
 def test_two_link_singular_when_stretched():
+    """ξ² = 0: det J = l1 l2 sin ξ² = 0 (Sec. VI-A closed form), whatever ξ¹."""
     r = robot("two-link")
-    with pytest.raises(sp.SingularConfigurationError):
+    with pytest.raises(sp.SingularConfigurationError, match="the Jacobian is singular"):
         sp.cartesian_stiffness(r, np.array([0.4, 0.0]), [10, 20], space="planar")
 
 
 def test_k_theta_forms_are_equivalent(rng):
+    """A scalar, a vector and a diagonal matrix of the same (arbitrary) 1e4 N·m/rad."""
     r = robot("ur5")
     q = well_conditioned_configuration(r, rng)
     a = sp.cartesian_stiffness(r, q, 1e4).K
@@ -206,15 +228,34 @@ def test_k_theta_forms_are_equivalent(rng):
 
 
 def test_square_compliance_is_j_a_inverse_jt_near_a_singularity():
-    """C = J (K_θ − K_g)⁻¹ Jᵀ directly: inverting K = J⁻ᵀ A J⁻¹ would square cond(J)."""
-    r = robot("ur5")
-    q = np.array([0.0, -1.2, 2e-3, -1.9, -1.5708, 0.3])  # elbow nearly straight
-    F = np.array([0.0, 0.0, -50.0, 0.0, 0.0, 0.0])
-    res = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, max_condition=1e12)
-    assert res.condition_number > 1e3
-    A = np.diag(r.nominal_stiffness) - res.k_g
-    C = res.J @ np.linalg.solve(A, res.J.T)
+    """C = J (K_θ − K_g)⁻¹ Jᵀ directly: inverting K = J⁻ᵀ A J⁻¹ would square cond(J).
+
+    Two-link arm of Sec. VI-A nearly stretched (ξ² = 1e-4, cond(J) ≈ 5e4) against its closed
+    form C = J adj(A) Jᵀ / det A: a handful of roundings of O(1) numbers, ~1e-16 relative,
+    while C = K⁻¹ loses ~cond(J)² ε ≈ 1e-7.
+    """
+    r = robot("two-link")
+    xi = np.array([0.4, 1e-4])
+    f = np.array([3.0, -5.0])  # N, world axes: any load small against K_θ
+    res = sp.cartesian_stiffness(r, xi, [10.0, 20.0], f, space="planar", max_condition=1e12)
+    assert res.condition_number > 1e4
+    _, _, C, _ = two_link_closed_form(xi, [10.0, 20.0], f)
     assert np.allclose(res.compliance, C, rtol=0, atol=1e-14 * np.abs(C).max())
-    # the deflection under the load is the joint-space one mapped through J
-    dq = np.linalg.solve(A, res.J.T @ F)
-    assert np.allclose(sp.deflection(res, F), res.J @ dq, rtol=1e-12, atol=1e-15)
+    assert rel(np.linalg.inv(res.K), C) > 1e-10  # the route the test rules out fails it
+    assert np.allclose(sp.deflection(res, f), C @ f, rtol=1e-12, atol=1e-15)
+
+
+def test_square_compliance_near_a_singularity_is_the_loaded_equilibrium():
+    """UR5 with the elbow nearly straight (cond(J) ≈ 6e4): C against the tangent compliance of
+    the loaded equilibrium by finite differences (~(ε|F|/k)^⅔ ≈ 1e-13 relative, whatever
+    cond(J): nothing is inverted but K_θ), which C = K⁻¹ (≈ 4e-9 off) would miss."""
+    r = robot("ur5")
+    q = np.array([0.0, -1.2, 2e-4, -1.9, -1.5708, 0.3])  # the catalog q0, elbow_joint = 2e-4
+    F = np.array([0.0, 0.0, -50.0, 0.0, 0.0, 0.0])  # a 50 N weight, body axes
+    res = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, max_condition=1e12)
+    assert res.condition_number > 1e4
+    C = equilibrium_compliance(r, q, r.nominal_stiffness, F)
+    assert rel(res.compliance, C) < 1e-12
+    assert rel(np.linalg.inv(res.K), C) > 1e-10
+    d = C @ F
+    assert np.allclose(sp.deflection(res, F), d, rtol=0, atol=1e-12 * np.abs(d).max())
