@@ -7,10 +7,15 @@ geometric paper orders angular first, see :func:`reorder`); frames ``"body"`` (`
 
 from .batch import BatchStiffnessResult, cartesian_stiffness_batch
 from .errors import (
+    DegenerateInputError,
+    EqualStiffnessError,
     InvalidInputError,
     RobotModelError,
     SingularConfigurationError,
     StiffnessPinError,
+    UntunableError,
+    ZeroAdapterDenominatorError,
+    ZeroCoefficientError,
 )
 from .kinematics import jacobian, jacobian_derivative, task_jacobian
 from .mappings import (
@@ -78,6 +83,8 @@ __version__ = "0.1.0"
 __all__ = [
     "BatchStiffnessResult",
     "CatalogEntry",
+    "DegenerateInputError",
+    "EqualStiffnessError",
     "FieldReport",
     "InvalidInputError",
     "LoopResult",
@@ -87,8 +94,11 @@ __all__ = [
     "StewartGough",
     "StiffnessPinError",
     "StiffnessResult",
+    "UntunableError",
     "VariableStiffnessController",
     "WorkspaceMap",
+    "ZeroAdapterDenominatorError",
+    "ZeroCoefficientError",
     "batch",
     "cartesian_stiffness",
     "cartesian_stiffness_batch",

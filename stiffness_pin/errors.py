@@ -38,3 +38,48 @@ class SingularConfigurationError(StiffnessPinError, ArithmeticError):
         super().__init__(message)
         self.condition_number = float(condition_number)
         self.limit = None if limit is None else float(limit)
+
+
+# -- the PROMPT procedure (stiffness_pin.studies.prompt) ----------------------------------------
+
+class DegenerateInputError(InvalidInputError):
+    """An input for which Hegde's primer value theorem or the PROMPT procedure is not defined."""
+
+
+class ZeroCoefficientError(DegenerateInputError):
+    """A pivotal coefficient ``a_i`` (i ≥ 2) that the primer value theorem divides by is zero.
+
+    Attributes: ``index`` (0-based) and ``value``.
+    """
+
+    def __init__(self, message: str, index: int, value: float):
+        super().__init__(message)
+        self.index = index
+        self.value = float(value)
+
+
+class ZeroAdapterDenominatorError(DegenerateInputError):
+    """The denominator of the primer adapter ``h`` vanishes: the constraint cannot fix ``h``.
+
+    Attribute ``denominator``.
+    """
+
+    def __init__(self, message: str, denominator: float):
+        super().__init__(message)
+        self.denominator = float(denominator)
+
+
+class EqualStiffnessError(ZeroAdapterDenominatorError):
+    """``K11 = K22`` in P(7): the primer adapter ``h = F_y / (K11 − K22)`` is undefined."""
+
+
+class UntunableError(DegenerateInputError):
+    """A joint rotation ``Δθ_i`` is zero, so the tuner ``λ_i`` of Sec. 4 of the PROMPT paper is
+    undefined.
+
+    Attribute ``index`` (0-based).
+    """
+
+    def __init__(self, message: str, index: int):
+        super().__init__(message)
+        self.index = index
