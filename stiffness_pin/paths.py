@@ -2,7 +2,7 @@
 
 The tip (or platform) follows a closed path ``x(α)``, ``α ∈ [0, 2π]``, in ``steps`` steps. At each
 path point the joint coordinates ``ξ`` come from inverse kinematics (warm-started Newton / damped
-least squares with Pinocchio). The joint-based strategy of SPEC §3 is then integrated, step
+least squares with Pinocchio). The joint-based strategy of Sec. VI is then integrated, step
 ``t`` going from point ``t−1`` to point ``t`` with every matrix taken at point ``t−1``:
 
 - joint side (68c), (68d): ``τ_t = τ_{t−1} + K_θ(ξ_{t−1}) dξ`` and
@@ -13,7 +13,7 @@ least squares with Pinocchio). The joint-based strategy of SPEC §3 is then inte
   ``W_t = W_{t−1} + f_{t−1}ᵀ dx + ½ dxᵀ K_C dx``, where ``dx`` is the path increment on
   planar/T(3) and ``J dξ`` on SE(3), as in (79a), (79b).
 
-The work uses the force *before* the step (SPEC §3): with ``f_t`` after the update, as printed,
+The work uses the force *before* the step (README, "Closed-path studies"): with ``f_t`` after the update, as printed,
 the sum would gain a spurious ``Σ dxᵀ K_C dx``. The scheme is first order: the closure of a point
 function (``f_N − f_0`` for an exact field, the net work for a conservative one) is an error that
 halves when the steps double (:func:`convergence`); a non-point function converges to a non-zero
@@ -34,11 +34,17 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg.lapack import dgesv as _gesv
 
-from .batch import _chunk_stiffness, _Singular, _solve_rows
+from .congruence import (
+    congruence_stiffness,
+    ect_stiffness,
+    geometric_stiffness_from,
+    joint_matrix,
+)
 from .errors import InvalidInputError, SingularConfigurationError, StiffnessPinError
 from .kinematics import SPACE_DIM, SPACE_ROWS, compute_kinematics, task_frame
-from .mappings import MAX_CONDITION, condition_number, mapping_parameters
+from .mappings import MAX_CONDITION, mapping_parameters
 from .robot import Robot
+from .screening import solve_rows
 from .validation import as_float_array, as_stiffness_matrix, as_vector, check_option
 
 LoopMapping = Literal["ct", "cct", "ect"]
@@ -360,19 +366,18 @@ def _solve_transpose(J: np.ndarray, B: np.ndarray) -> np.ndarray:
     back as NaN, for the screening of :func:`path_stiffness` to report."""
     Jt = np.swapaxes(J, -1, -2)
     if J.shape[-1] == J.shape[-2]:
-        return _solve_rows(Jt, B)
+        return solve_rows(Jt, B)
     return np.linalg.pinv(Jt) @ B
 
 
 def path_stiffness(J: np.ndarray, dJ: np.ndarray, k_theta: np.ndarray, tau: np.ndarray,
                    mapping: str = "cct", c=None) -> tuple[np.ndarray, np.ndarray]:
-    """Batched Table II on a path: ``(K_C, F)`` with ``F = J⁻ᵀ τ`` (virtual work).
+    """Table II along a path: ``(K_C, F)`` with ``F = J⁻ᵀ τ`` (virtual work).
 
     Shapes: ``J`` (P, m, n), ``dJ`` (P, m, n, n), ``k_theta`` (P, n, n), ``tau`` (P, n).
-    CT ``J⁻ᵀ K_θ J⁻¹``; CCT ``J⁻ᵀ (K_θ − K_g) J⁻¹`` with ``K_g[:, k] = (∂J/∂ξ^k)ᵀ F`` (32); ECT
-    (58) ``CCT − c Fᵀ``. For ``n > m`` the compliance form ``K_C = (J A⁻¹ Jᵀ)⁻¹`` is used and
-    ``F`` is the least-squares solution of ``Jᵀ F = τ``, as in
-    :func:`stiffness_pin.mappings.stiffness_from_arrays`.
+    The mappings and their screening are those of :mod:`stiffness_pin.congruence` (CT, CCT (32),
+    ECT (58)); for ``n > m``, ``F`` is the least-squares solution of ``Jᵀ F = τ``. A path through
+    a singular configuration raises :class:`SingularConfigurationError` naming the step.
     """
     P, m, n = J.shape
     if n < m:
@@ -380,20 +385,15 @@ def path_stiffness(J: np.ndarray, dJ: np.ndarray, k_theta: np.ndarray, tau: np.n
             f"the arm has {n} joints for {m} task coordinates: no finite Cartesian stiffness "
             "along the path (choose a smaller space)")
     F = _solve_transpose(J, tau[..., None])[..., 0]
-    A = k_theta if mapping == "ct" else k_theta - np.einsum("prjk,pr->pjk", dJ, F)
-    # the batch engine's algebra, with its screening: a path through a singularity is refused
-    K = np.empty((P, m, m))
-    C = None if m == n else np.empty((P, m, m))
+    A = joint_matrix(mapping, k_theta,
+                     None if mapping == "ct" else geometric_stiffness_from(dJ, F))
     try:
-        _chunk_stiffness(J, np.ascontiguousarray(A), "raise", MAX_CONDITION, K, C,
-                         np.zeros(P, dtype=bool))
-    except _Singular as e:
-        cond = condition_number(e.matrix)
-        raise SingularConfigurationError(
-            f"step {e.row} of the path: {e.what} is singular or ill-conditioned (condition "
-            f"number {cond:.3g}, limit {MAX_CONDITION:.3g})", cond, MAX_CONDITION) from None
+        K = congruence_stiffness(J, A, max_condition=MAX_CONDITION).K
+    except SingularConfigurationError as e:
+        raise SingularConfigurationError(f"step {e.row} of the path: {e.detail}",
+                                         e.condition_number, e.limit) from None
     if mapping == "ect":
-        K = K - np.asarray(c, dtype=float)[None, :, None] * F[:, None, :]
+        K = ect_stiffness(K, np.asarray(c, dtype=float), F)
     return K, F
 
 
@@ -489,7 +489,7 @@ def integrate_closed_path(path: ClosedPath, k_theta, tau0, mapping: LoopMapping 
             f"singular Jacobian or stiffness along the path ({exc})", float("inf"), 0.0) from None
     df = np.einsum("pij,pj->pi", K[:-1], dx)
     force = np.vstack([F[0], F[0] + np.cumsum(df, axis=0)])
-    # (68b)/(79b) and (68d) with the force before the step (SPEC §3)
+    # (68b)/(79b) and (68d) with the force before the step (see the module docstring)
     dWc = np.einsum("pi,pi->p", force[:-1], dx) + 0.5 * np.einsum("pi,pij,pj->p", dx, K[:-1], dx)
     dWj = np.einsum("pi,pi->p", tau[:-1], dxi) + 0.5 * np.einsum("pi,pi->p", dxi, dtau)
     Wc = np.concatenate([[0.0], np.cumsum(dWc)])

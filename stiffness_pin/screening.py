@@ -106,11 +106,11 @@ def singular_error(what: str, M: np.ndarray, max_condition: float, *, row: int |
     """The error for an ill-conditioned ``M``: names ``what`` (and the row of a batch), carries the
     exact 2-norm condition number and the limit."""
     cond = condition_number(M)
+    detail = (f"{what} is singular or ill-conditioned (condition number {cond:.3g}, limit "
+              f"max_condition={max_condition:.3g}){'; ' + hint if hint else ''}")
     where = "" if row is None else f"row {row} of Q: "
-    err = SingularConfigurationError(
-        f"{where}{what} is singular or ill-conditioned (condition number {cond:.3g}, limit "
-        f"max_condition={max_condition:.3g}){'; ' + hint if hint else ''}", cond, max_condition)
-    err.row = row
+    err = SingularConfigurationError(where + detail, cond, max_condition)
+    err.row, err.detail = row, detail
     return err
 
 

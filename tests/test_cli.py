@@ -228,7 +228,7 @@ def test_map_workers_give_the_same_csv_and_match_the_api(tmp_path):
     assert one["summary"] == two["summary"]
     r = robot("ur5")
     wm = stiffness_map(r, sample_angles(r, 2100, seed=4), r.nominal_stiffness,
-                       [0, 0, -50, 0, 0, 0])
+                       [0, 0, -50, 0, 0, 0], wrench_frame="world_aligned")  # the CLI's default
     names, table = _read_csv(tmp_path / "one.csv")
     assert table.shape == (2100, len(names))
     # the CSV keeps ten significant digits (CSV_FORMAT)

@@ -13,17 +13,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import stiffness_pin as sp
+from stiffness_pin.cli.arguments import parse_grid_axes
+from stiffness_pin.errors import UsageError
+from stiffness_pin.frames import change_wrench_frame, change_wrench_frame_arrays, tip_translation
 from stiffness_pin.kinematics import SPACE_DIM
-from stiffness_pin.workspace import (
-    GridAxis,
-    change_wrench_frame,
-    change_wrench_frame_arrays,
-    grid_angles,
-    parse_grid_axes,
-    sample_angles,
-    stiffness_map,
-    tip_translation,
-)
+from stiffness_pin.workspace import GridAxis, grid_angles, sample_angles, stiffness_map
 
 FRAMES = ("body", "spatial", "world_aligned")
 LOAD = np.array([3.0, -4.0, -50.0, 0.7, -0.2, 0.4])  # N, N·m: a 50 N class tip load
@@ -107,7 +101,7 @@ def test_grid_is_the_cartesian_product_with_the_rest_at_base():
     np.testing.assert_array_equal(G[:, [0, 2, 3, 4]], np.tile(base[[0, 2, 3, 4]], (6, 1)))
     with pytest.raises(sp.InvalidInputError, match="not a movable joint"):
         grid_angles(r, [GridAxis("nope", 0, 1, 2)])
-    with pytest.raises(sp.InvalidInputError, match="JOINT=LO:HI:COUNT"):
+    with pytest.raises(UsageError, match="JOINT=LO:HI:COUNT"):  # a CLI flag: exit code 2
         parse_grid_axes(["shoulder_lift_joint=0:1"])
 
 
@@ -119,7 +113,8 @@ def test_map_rows_equal_cartesian_stiffness(name, space, frame):
     m = SPACE_DIM[space]
     W = LOAD[:m] if space == "se3" else np.array([2.0, -3.0, -5.0])[:m]
     A = sample_angles(r, 30, seed=3)
-    wm = stiffness_map(r, A, r.nominal_stiffness, W, frame=frame, space=space)
+    wm = stiffness_map(r, A, r.nominal_stiffness, W, frame=frame, space=space,
+                       wrench_frame="world_aligned")
     assert wm.n == 30
     checked = 0
     for i in range(30):
@@ -148,6 +143,19 @@ def test_map_rows_equal_cartesian_stiffness(name, space, frame):
         np.testing.assert_allclose(wm.condition_number[i], ref.condition_number, rtol=1e-9)
         np.testing.assert_allclose(wm.tip_position[i], r.tip_position(q), atol=1e-14)
     assert checked >= 25
+
+
+@pytest.mark.parametrize("frame", FRAMES)
+def test_the_wrench_is_in_the_frame_of_j_by_default(frame):
+    # issue 16: one wrench means one thing in the Python API: the map's default is the frame of
+    # J, as for cartesian_stiffness, so the same F gives the same K_C (batched vs single rounding)
+    r = robot("ur5")
+    A = sample_angles(r, 8, seed=21)
+    wm = stiffness_map(r, A, r.nominal_stiffness, LOAD, frame=frame)
+    np.testing.assert_array_equal(wm.wrench, np.tile(LOAD, (8, 1)))
+    for i in np.flatnonzero(~wm.singular):
+        ref = sp.cartesian_stiffness(r, wm.q[i], r.nominal_stiffness, LOAD, frame=frame)
+        np.testing.assert_allclose(wm.K[i], ref.K, rtol=0, atol=1e-10 * np.abs(ref.K).max())
 
 
 def test_deflection_is_the_joint_space_equilibrium():
@@ -233,8 +241,8 @@ def test_tip_translation_is_the_same_physical_motion_in_every_frame():
     # world_aligned δp, and spatial δv + δθ × p all agree (to rounding of cond(J) ≲ 1e3).
     r = robot("ur5")
     A = sample_angles(r, 25, seed=9)
-    maps = {f: stiffness_map(r, A, r.nominal_stiffness, LOAD, frame=f, mapping="ct")
-            for f in FRAMES}
+    maps = {f: stiffness_map(r, A, r.nominal_stiffness, LOAD, frame=f, mapping="ct",
+                             wrench_frame="world_aligned") for f in FRAMES}
     ok = ~np.any([m.singular for m in maps.values()], axis=0)
     R = np.array([r.tip_placement(q).rotation for q in maps["body"].q])
     body_world = np.einsum("nij,nj->ni", R, maps["body"].translation_deflection)

@@ -1,37 +1,24 @@
-"""Workspace stiffness maps: the CCT stiffness (32) over many configurations."""
+"""Workspace stiffness maps: the CCT stiffness (32) over many configurations.
 
-from .sweep import (
-    CHUNK_SIZE,
-    CSV_FORMAT,
-    FRAMES,
-    GridAxis,
-    WorkspaceMap,
-    WorkspaceMapping,
-    change_wrench_frame,
-    change_wrench_frame_arrays,
-    format_csv_rows,
-    grid_angles,
-    map_columns,
-    parse_grid_axes,
-    sample_angles,
-    stiffness_map,
-    tip_translation,
-)
+:mod:`.sampling` makes the configuration sets, :mod:`.sweep` evaluates them in chunks (in worker
+processes), :mod:`.table` turns the results into CSV rows.
+"""
+
+from ..frames import change_wrench_frame
+from .sampling import GridAxis, configurations_from_angles, grid_angles, sample_angles
+from .sweep import CHUNK_SIZE, WorkspaceMap, stiffness_map
+from .table import CSV_FORMAT, format_csv_rows, map_columns
 
 __all__ = [
     "CHUNK_SIZE",
     "CSV_FORMAT",
-    "FRAMES",
     "GridAxis",
     "WorkspaceMap",
-    "WorkspaceMapping",
     "change_wrench_frame",
-    "change_wrench_frame_arrays",
+    "configurations_from_angles",
     "format_csv_rows",
     "grid_angles",
     "map_columns",
-    "parse_grid_axes",
     "sample_angles",
     "stiffness_map",
-    "tip_translation",
 ]

@@ -18,143 +18,42 @@ flagged ``singular`` with NaN results; they are counted, never raised.
 The batched linear algebra runs on fixed-size chunks of configurations whatever the number of
 worker processes, so ``workers=N`` returns bit-for-bit the arrays of ``workers=1``.
 
-The load is given once, in ``wrench_frame`` (by default ``"world_aligned"``: world axes at the tip
-point, e.g. a payload's weight), and re-expressed at every configuration in the analysis ``frame``
-with :func:`change_wrench_frame`.
+The load is given once. As everywhere in the Python API it is by default expressed in the frame of
+``J`` (the analysis ``frame``), so the same ``F`` gives the same ``K_C`` as
+:func:`~stiffness_pin.cartesian_stiffness`; with ``wrench_frame`` (e.g. ``"world_aligned"``: world
+axes at the tip point, a payload's weight, the CLI's default) it is re-expressed at every
+configuration in ``frame`` (:func:`stiffness_pin.frames.change_wrench_frame_arrays`).
 """
 
 from __future__ import annotations
 
 import multiprocessing
 import os
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
-import pinocchio as pin
 
-from ..batch import _screened_solve, cartesian_stiffness_batch
+from ..batch import cartesian_stiffness_batch
 from ..errors import InvalidInputError
+from ..frames import FRAMES, change_wrench_frame_arrays, tip_placements, tip_translation
 from ..kinematics import SPACE_DIM, Frame, Space, task_frame
 from ..mappings import MAX_CONDITION
 from ..robot import Robot
-from ..validation import as_float_array, as_stiffness_matrix, as_vector, check_option
+from ..validation import (
+    as_float_array,
+    as_stiffness_matrix,
+    as_vector,
+    check_max_condition,
+    check_option,
+)
+from .sampling import configurations_from_angles
+from .table import COLUMN_SOURCES, format_csv_rows, map_columns
 
 WorkspaceMapping = Literal["cct", "ct"]
-FRAMES = ("body", "spatial", "world_aligned")
 #: configurations per batched linear-algebra call (fixed, so results do not depend on workers)
 CHUNK_SIZE = 2048
-
-
-# -- wrench frames ----------------------------------------------------------------------------
-
-def _frame_placement(R: np.ndarray, p: np.ndarray, frame: str) -> tuple[np.ndarray, np.ndarray]:
-    """Rotation and origin (in world) of ``frame`` given the tip placement ``(R, p)``."""
-    if frame == "body":
-        return R, p
-    eye = np.broadcast_to(np.eye(3), R.shape)
-    if frame == "world_aligned":
-        return eye, p
-    return eye, np.zeros_like(p)  # spatial: the world frame, wrench referred to the origin
-
-
-def change_wrench_frame_arrays(F: np.ndarray, R: np.ndarray, p: np.ndarray, from_frame: str,
-                               to_frame: str) -> np.ndarray:
-    """Re-express wrenches ``F = [f; m]`` (..., 6) between tip-related frames, vectorised.
-
-    With ``(R_a, p_a)`` the placement of frame ``a`` in the world (body: the tip placement
-    ``(R, p)``; world_aligned: ``(I, p)``; spatial: ``(I, 0)``), a wrench goes to the world as
-    ``f_w = R_a f``, ``m_w = R_a m + p_a × f_w`` and back to frame ``b`` as
-    ``f_b = R_bᵀ f_w``, ``m_b = R_bᵀ (m_w − p_b × f_w)`` (the dual of the twist adjoint).
-    ``R`` (..., 3, 3) and ``p`` (..., 3) are the tip rotations and positions.
-    """
-    F = np.asarray(F, dtype=float)
-    Ra, pa = _frame_placement(R, p, from_frame)
-    Rb, pb = _frame_placement(R, p, to_frame)
-    fw = np.einsum("...ij,...j->...i", Ra, F[..., :3])
-    mw = np.einsum("...ij,...j->...i", Ra, F[..., 3:]) + np.cross(pa, fw)
-    fb = np.einsum("...ji,...j->...i", Rb, fw)
-    mb = np.einsum("...ji,...j->...i", Rb, mw - np.cross(pb, fw))
-    return np.concatenate([fb, mb], axis=-1)
-
-
-def change_wrench_frame(robot: Robot, q, wrench, from_frame: Frame, to_frame: Frame) -> np.ndarray:
-    """The tip wrench ``[f; m]`` given in ``from_frame``, expressed in ``to_frame`` at ``q``.
-
-    Frames as in :mod:`stiffness_pin.kinematics`: ``body`` (tip frame), ``spatial`` (world frame,
-    the moment referred to the world origin) and ``world_aligned`` (world axes at the tip point).
-    """
-    check_option("from_frame", from_frame, FRAMES)
-    check_option("to_frame", to_frame, FRAMES)
-    F = as_vector("wrench", wrench, 6)
-    M = robot.tip_placement(q)
-    return change_wrench_frame_arrays(F, M.rotation, M.translation, from_frame, to_frame)
-
-
-# -- configuration sets ----------------------------------------------------------------------
-
-def _finite_limits(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
-    lo, hi = robot.angle_limits()
-    return np.where(np.isfinite(lo), lo, -np.pi), np.where(np.isfinite(hi), hi, np.pi)
-
-
-def sample_angles(robot: Robot, n: int, seed: int | None = 0) -> np.ndarray:
-    """``n`` joint-angle vectors (n, nv) drawn uniformly inside the joint limits.
-
-    Unbounded (continuous) joints are drawn in [−π, π]. The draw is
-    ``default_rng(seed).uniform(lo, hi, (n, nv))``: the same numbers, in the same order, as ``n``
-    successive calls of :meth:`Robot.random_configuration` with that generator.
-    """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise InvalidInputError(f"n must be a positive integer number of samples; got {n!r}")
-    lo, hi = _finite_limits(robot)
-    return np.random.default_rng(seed).uniform(lo, hi, size=(int(n), robot.nv))
-
-
-@dataclass(frozen=True)
-class GridAxis:
-    """``count`` evenly spaced values of joint ``joint`` from ``lower`` to ``upper`` (inclusive)."""
-
-    joint: str
-    lower: float
-    upper: float
-    count: int
-
-
-def grid_angles(robot: Robot, axes: Sequence[GridAxis], base=None) -> np.ndarray:
-    """The Cartesian product of the ``axes`` (first axis slowest), other joints at ``base``.
-
-    ``base`` is a joint-angle vector (nv); default: the angles of ``robot.q0``.
-    Returns (Π count_i, nv) joint-angle vectors.
-    """
-    names = robot.joint_names
-    base = (robot.angles_from_configuration(robot.q0) if base is None
-            else as_vector("base", base, robot.nv))
-    if not axes:
-        raise InvalidInputError("grid needs at least one axis (joint, lower, upper, count)")
-    cols, values = [], []
-    for ax in axes:
-        if ax.joint not in names:
-            raise InvalidInputError(
-                f"grid joint {ax.joint!r} is not a movable joint of {robot.name} "
-                f"(joints: {', '.join(names)})")
-        j = robot.joints[names.index(ax.joint)]
-        if j.nv != 1:
-            raise InvalidInputError(f"grid joint {ax.joint!r} has {j.nv} velocity coordinates")
-        if ax.joint in [names[c] for c in cols]:
-            raise InvalidInputError(f"grid joint {ax.joint!r} is given twice")
-        if not (np.isfinite(ax.lower) and np.isfinite(ax.upper)):
-            raise InvalidInputError(f"grid bounds of {ax.joint!r} must be finite")
-        if int(ax.count) < 1:
-            raise InvalidInputError(f"grid count of {ax.joint!r} must be ≥ 1; got {ax.count}")
-        cols.append(j.idx_v)
-        values.append(np.linspace(ax.lower, ax.upper, int(ax.count)))
-    mesh = np.meshgrid(*values, indexing="ij")
-    out = np.tile(base, (mesh[0].size, 1))
-    for c, m in zip(cols, mesh, strict=True):
-        out[:, c] = m.ravel()
-    return out
 
 
 # -- the map ---------------------------------------------------------------------------------
@@ -245,7 +144,7 @@ class WorkspaceMap:
 
     def columns(self) -> tuple[list[str], np.ndarray]:
         """CSV columns (names and an (N, c) float array), one row per configuration."""
-        arrays = {k: getattr(self, k) for k in _COLUMN_SOURCES}
+        arrays = {k: getattr(self, k) for k in COLUMN_SOURCES}
         return map_columns(arrays, self.joint_names, self.space, self.frame, start=0)
 
     def csv_text(self) -> str:
@@ -258,90 +157,13 @@ class WorkspaceMap:
             fh.write(part)
 
     def _csv_parts(self):
-        names = map_columns({k: getattr(self, k)[:1] for k in _COLUMN_SOURCES},
+        names = map_columns({k: getattr(self, k)[:1] for k in COLUMN_SOURCES},
                             self.joint_names, self.space, self.frame, 0)[0]
         yield ",".join(names) + "\n"
         if "csv" in self.extras:  # formatted by the workers, chunk by chunk
             yield from self.extras["csv"]
         else:
             yield format_csv_rows(self.columns()[1])
-
-
-#: the fields the CSV columns are built from
-_COLUMN_SOURCES = ("angles", "tip_position", "condition_number", "singular", "deflection",
-                   "k_min", "k_min_direction", "k_max")
-
-
-def tip_translation(deflection: np.ndarray, tip_position: np.ndarray, frame: str,
-                    space: str) -> np.ndarray:
-    """The tip point's translation from small twists ``δx = [δv; δθ]`` (..., m) in ``frame``.
-
-    body and world_aligned twists are taken at the tip point: ``δp = δv``. A spatial twist's
-    linear part is the motion of the body point at the world origin, so the tip point at ``p``
-    moves by ``δp = δv + δθ × p`` (world axes). Translation/planar tasks are tip displacements.
-    """
-    t = 2 if space == "planar" else 3
-    dp = deflection[..., :t]
-    if space == "se3" and frame == "spatial":
-        dp = dp + np.cross(deflection[..., 3:], tip_position)
-    return dp
-#: ten significant digits: far below any modelling error, and a fixed text for a fixed number
-CSV_FORMAT = "%.10g"
-
-
-def map_columns(a: dict, joint_names: list[str], space: str, frame: str,
-                start: int = 0) -> tuple[list[str], np.ndarray]:
-    """Column names and values of the CSV for rows ``start, start + 1, …`` of the arrays ``a``.
-
-    Columns: ``sample``, the joint coordinates (rad, m), ``tip_x/y/z`` (m), ``condition_number``,
-    ``singular`` (0/1), the tip point's translation per axis and its norm (mm), on se3 the
-    rotation per axis and its norm (mrad), ``k_min`` (N/m), its unit direction ``k_min_dir_*``
-    (axes of the analysis frame) and ``k_max`` (N/m).
-    """
-    n = a["angles"].shape[0]
-    t = a["k_min_direction"].shape[1]
-    axes = "xyz"[:t]
-    dp = 1e3 * tip_translation(a["deflection"], a["tip_position"], frame, space)
-    names = (["sample"] + list(joint_names) + ["tip_x", "tip_y", "tip_z", "condition_number",
-                                               "singular"]
-             + [f"deflection_{x}_mm" for x in axes] + ["deflection_mm"])
-    parts = [np.arange(start, start + n)[:, None], a["angles"], a["tip_position"],
-             a["condition_number"][:, None], a["singular"][:, None].astype(float),
-             dp, np.linalg.norm(dp, axis=1)[:, None]]
-    if space == "se3":
-        dr = 1e3 * a["deflection"][:, 3:]
-        names += ["rotation_x_mrad", "rotation_y_mrad", "rotation_z_mrad", "rotation_mrad"]
-        parts += [dr, np.linalg.norm(dr, axis=1)[:, None]]
-    names += ["k_min"] + [f"k_min_dir_{x}" for x in axes] + ["k_max"]
-    parts += [a["k_min"][:, None], a["k_min_direction"], a["k_max"][:, None]]
-    return names, np.hstack(parts)
-
-
-def format_csv_rows(table: np.ndarray) -> str:
-    """Rows of ``table`` as CSV text (``CSV_FORMAT``, ``nan`` for NaN), each ending in a newline.
-
-    One ``%`` over the whole table: the same text as ``np.savetxt``, a quarter faster.
-    """
-    n, k = table.shape
-    if n == 0:
-        return ""
-    return ((",".join([CSV_FORMAT] * k) + "\n") * n) % tuple(table.ravel().tolist())
-
-
-def _tip_placements(robot: Robot, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Tip rotations (N, 3, 3) and positions (N, 3) in the world, one Pinocchio pass per row."""
-    model, data, fid = robot.model, robot.data, robot.tip_id
-    fk, frame = pin.forwardKinematics, pin.updateFramePlacement
-    T = np.array([(fk(model, data, q), frame(model, data, fid).homogeneous)[1] for q in Q])
-    return T[:, :3, :3], T[:, :3, 3]
-
-
-def _configurations(robot: Robot, angles: np.ndarray) -> np.ndarray:
-    """``q = integrate(neutral, angles)`` row by row (the identity without continuous joints)."""
-    if robot.nq == robot.nv:
-        return np.array(angles, dtype=float)
-    neutral = pin.neutral(robot.model)
-    return np.array([pin.integrate(robot.model, neutral, a) for a in angles])
 
 
 @dataclass(frozen=True)
@@ -367,10 +189,10 @@ def _evaluate_chunk(robot: Robot, job: _Job, angles: np.ndarray,
     """
     N = angles.shape[0]
     m = SPACE_DIM[job.space]
-    Q = _configurations(robot, angles)
-    R, p = _tip_placements(robot, Q)
+    Q = configurations_from_angles(robot, angles)
+    R, p = tip_placements(robot, Q)
     # the load in the analysis frame, at every configuration
-    if job.space == "se3":
+    if job.space == "se3" and job.wrench_frame != job.frame:
         F = change_wrench_frame_arrays(np.broadcast_to(job.wrench, (N, 6)), R, p,
                                        job.wrench_frame, job.frame)
     else:
@@ -378,19 +200,10 @@ def _evaluate_chunk(robot: Robot, job: _Job, angles: np.ndarray,
     res = cartesian_stiffness_batch(robot, Q, job.k_theta, F, mapping=job.mapping,
                                     frame=job.frame, space=job.space,
                                     max_condition=job.max_condition, singular="mask")
-    bad = res.singular.copy()
     K = res.K
-    if m == robot.nv:
-        # square J: the compliance C = K⁻¹ = J (K_θ − K_g)⁻¹ Jᵀ (32) straight from the joint
-        # matrix, whose condition is that of K_θ − K_g, not the ~κ(J)² of K_C itself
-        J = np.where(bad[:, None, None], np.eye(m), res.J)
-        A = np.where(bad[:, None, None], np.eye(m), job.k_theta - res.k_g)
-        X, bad_a = _screened_solve(A, np.swapaxes(J, 1, 2), job.max_condition)
-        bad |= bad_a
-        C = J @ X
-    else:  # compliance form: the batch hands out C = J A⁻¹ Jᵀ itself
-        C = res.compliance
-    cond = _condition_numbers(res.J)
+    C = res.compliance  # J (K_θ − K_g)⁻¹ Jᵀ, screened: NaN where it does not exist
+    bad = res.singular | np.isnan(C).any(axis=(1, 2))
+    cond = res.condition_number
     bad_j = ~(cond <= job.max_condition)
     bad |= bad_j
     defl = np.einsum("nij,nj->ni", C, F)
@@ -413,24 +226,6 @@ def _evaluate_chunk(robot: Robot, job: _Job, angles: np.ndarray,
     return out
 
 
-def _condition_numbers(J: np.ndarray) -> np.ndarray:
-    """2-norm condition numbers ``σ_max / σ_min`` of a stack of (m, n) matrices, ``m ≤ n``.
-
-    From the eigenvalues ``σ²`` of ``J Jᵀ`` (half the cost of an SVD), whose relative error is
-    about ``ε κ²``; rows with ``κ > 1e3`` are recomputed by SVD, so the result agrees with
-    ``σ_max / σ_min`` of the SVD to ~1e-10 everywhere (inf where singular).
-    """
-    lam = np.linalg.eigvalsh(J @ np.swapaxes(J, 1, 2))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        c = np.sqrt(lam[:, -1] / lam[:, 0])
-    redo = ~(c <= 1e3)
-    if redo.any():
-        sv = np.linalg.svd(J[redo], compute_uv=False)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            c[redo] = np.where(sv[:, -1] > 0, sv[:, 0] / sv[:, -1], np.inf)
-    return c
-
-
 # worker-process state (set once per process by the pool initializer, inherited under fork)
 _WORKER: dict = {}
 
@@ -451,7 +246,7 @@ def _pool_context():
 
 
 def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
-                  wrench_frame: Frame = "world_aligned", frame: Frame = "body",
+                  wrench_frame: Frame | None = None, frame: Frame = "body",
                   space: Space | None = None, mapping: WorkspaceMapping = "cct",
                   max_condition: float = MAX_CONDITION, workers: int = 1,
                   chunk_size: int = CHUNK_SIZE,
@@ -467,8 +262,10 @@ def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
     k_theta:
         ``K_θ``: scalar, length-nv vector or (nv, nv) matrix (N·m/rad, N/m).
     wrench:
-        The load ``[f; m]`` (se3, length 6) given in ``wrench_frame``; on the translation (3) and
+        The load ``[f; m]`` (se3, length 6) in ``wrench_frame``; on the translation (3) and
         planar (2) spaces, the task force in world axes. ``None``: no load.
+    wrench_frame:
+        The frame ``wrench`` is given in; default ``None``: the analysis frame (the frame of J).
     frame, space:
         The analysis frame and task space (default space: the robot's ``default_space``).
     mapping:
@@ -482,7 +279,8 @@ def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
     """
     space = robot.default_space if space is None else space
     tf = task_frame(frame, space)
-    check_option("wrench_frame", wrench_frame, FRAMES)
+    wrench_frame = tf if wrench_frame is None else check_option("wrench_frame", wrench_frame,
+                                                                  FRAMES)
     check_option("mapping", mapping, ("cct", "ct"))
     n, m = robot.nv, SPACE_DIM[space]
     if n < m:
@@ -505,8 +303,7 @@ def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
         raise InvalidInputError(f"workers must be a positive integer; got {workers!r}")
     if not (isinstance(chunk_size, (int, np.integer)) and chunk_size >= 1):
         raise InvalidInputError(f"chunk_size must be a positive integer; got {chunk_size!r}")
-    if not max_condition > 1:
-        raise InvalidInputError(f"max_condition must be > 1; got {max_condition!r}")
+    max_condition = check_max_condition(max_condition)
     job = _Job(tf, space, mapping, Kt, F, wrench_frame, float(max_condition), bool(csv),
                tuple(robot.joint_names))
     chunks = [(i, Q[i:i + chunk_size]) for i in range(0, Q.shape[0], chunk_size)]
@@ -533,22 +330,3 @@ def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
                         frame=tf, space=space, mapping=mapping, wrench_given=F,
                         wrench_frame=wrench_frame, k_theta=Kt, max_condition=float(max_condition),
                         angles=Q.copy(), extras={"csv": csv_parts} if csv else {}, **cat)
-
-
-def parse_grid_axes(specs: Iterable[str]) -> list[GridAxis]:
-    """``JOINT=LO:HI:COUNT`` strings to :class:`GridAxis` (bounds as written)."""
-    axes = []
-    for spec in specs:
-        name, eq, rng = spec.partition("=")
-        parts = rng.split(":")
-        if not eq or not name or len(parts) != 3:
-            raise InvalidInputError(f"grid axis must be JOINT=LO:HI:COUNT; got {spec!r}")
-        try:
-            lo, hi = float(parts[0]), float(parts[1])
-            count = int(parts[2])
-        except ValueError:
-            raise InvalidInputError(
-                f"grid axis must be JOINT=LO:HI:COUNT with numbers; got {spec!r}") from None
-        axes.append(GridAxis(name, float(lo), float(hi), count))
-    return axes
-

@@ -11,34 +11,34 @@ from __future__ import annotations
 
 import argparse
 import io
-import json
 import sys
 from contextlib import redirect_stdout
 
 import numpy as np
 
-from ...errors import SingularConfigurationError
+from ...errors import AnalysisError, SingularConfigurationError, UsageError
+from ...frames import change_wrench_frame_arrays, tip_translation
 from ...kinematics import SPACE_DIM
 from ...mappings import MAX_CONDITION, cartesian_stiffness
 from ...properties import skew_identity, skew_residual
-from ...workspace import change_wrench_frame_arrays, tip_translation
-from ..app import (
-    JSON_ORDER,
-    AnalysisError,
-    UsageError,
+from ..arguments import (
     add_format_argument,
     add_robot_arguments,
     angular_coordinates,
-    atomic_write,
-    check_output_path,
-    format_matrix,
-    format_vector,
     parse_configuration,
     parse_floats,
     parse_joint_stiffness,
     parse_matrix_option,
+    parse_max_condition,
     robot_from_args,
-    to_jsonable,
+)
+from ..output import (
+    JSON_ORDER,
+    atomic_write,
+    check_output_path,
+    format_matrix,
+    format_vector,
+    json_text,
 )
 
 FRAMES = ("body", "spatial", "world_aligned")
@@ -180,8 +180,7 @@ def _result(res, F: np.ndarray, frame: str, space: str, tip_position: np.ndarray
 # -- argument handling ------------------------------------------------------------------------
 
 def _inputs(args: argparse.Namespace):
-    if not args.max_condition > 1:
-        raise UsageError(f"--max-condition must be > 1, got {args.max_condition:g}")
+    parse_max_condition(args.max_condition)
     robot = robot_from_args(args)
     space = args.space or robot.default_space
     m = SPACE_DIM[space]
@@ -227,7 +226,7 @@ def run(args: argparse.Namespace) -> int:
     report["q_source"] = q_label
     report["joint_stiffness_source"] = k_label
     if args.format == "json":
-        text = json.dumps(to_jsonable(report), indent=2, allow_nan=False) + "\n"
+        text = json_text(report)
     else:
         buf = io.StringIO()
         with redirect_stdout(buf):
@@ -240,6 +239,18 @@ def run(args: argparse.Namespace) -> int:
 
 
 def print_table(r: dict, robot, degrees: bool = False) -> None:
+    """The ``analyze`` report ``r`` as the table for people (the JSON keeps every digit)."""
+    _print_inputs(r, robot, degrees)
+    for name, res in r["results"].items():
+        print()
+        print(f"== {TITLES[name]} ==")
+        _print_result(name, res, r)
+    for name, why in r["skipped"].items():
+        print()
+        print(f"== {name}: skipped, {why} ==")
+
+
+def _print_inputs(r: dict, robot, degrees: bool) -> None:
     ang = angular_coordinates(robot)
     a = np.where(ang, np.rad2deg(r["angles"]) if degrees else r["angles"], r["angles"])
     unit = "deg" if degrees else "rad"
@@ -260,44 +271,42 @@ def print_table(r: dict, robot, degrees: bool = False) -> None:
         print(f"             = {format_vector(r['wrench'], '.6g')} in {r['frame']}")
     print(f"frame        {r['frame']}, space {r['space']}, order linear-angular ([v; ω], [f; m])")
     print(f"tip position {format_vector(r['tip_position'], '.6g')} m")
-    units = ("blocks [[N/m, N/rad], [N·m/m, N·m/rad]]" if se3 else "N/m")
-    for name, res in r["results"].items():
-        print()
-        print(f"== {TITLES[name]} ==")
-        if res["pseudo_inverse"]:
-            print("(singular configuration: pseudo-inverses used)")
-        if not res["finite"]:
-            print(res["note"])
-            print("compliance C (m/N):")
-            print(format_matrix(res["compliance"],
-                                zero_below=1e-12 * float(np.abs(res["compliance"]).max())))
-        else:
-            tiny = 1e-12 * float(np.abs(res["K"]).max())
-            print(f"K_C ({units}; |entries| < 1e-12 max|K_C| shown as 0):")
-            print(format_matrix(res["K"], zero_below=tiny))
-            print("symmetric part ½(K_C + K_Cᵀ):")
-            print(format_matrix(res["symmetric"], zero_below=tiny))
-            print("skew part ½(K_C - K_Cᵀ):")
-            print(format_matrix(res["skew"], zero_below=tiny))
-            if res["skew_residual"] is not None:
-                eq = "(44)/(45)" if r["frame"] == "body" else "(47)"
-                print(f"skew residual vs the SE(3) identity {eq}: "
-                      f"{res['skew_residual']:.3g} (relative Frobenius; "
-                      f"{res['skew_residual_abs']:.3g} absolute)"
-                      + ("" if name == "cct" else " [the identity is a CCT property]"))
-            elif se3:
-                print("skew residual: no SE(3) identity in the world_aligned frame")
-            print("principal translational stiffnesses (N/m): "
-                  + format_vector(res["principal_stiffnesses"], ".6g"))
-        dm = res["deflection_mm"]
-        at = " (tip point, world axes)" if r["frame"] == "spatial" and se3 else ""
-        line = (f"deflection   δp = {format_vector(dm, '.4g')} mm{at} "
-                f"(|δp| = {res['deflection_norm_mm']:.4g} mm)")
-        if se3:
-            line += (f", δθ = {format_vector(res['rotation_mrad'], '.4g')} mrad "
-                     f"(|δθ| = {res['rotation_norm_mrad']:.4g} mrad)")
-        print(line)
-        print(f"condition number of J: {res['condition_number']:.4g}")
-    for name, why in r["skipped"].items():
-        print()
-        print(f"== {name}: skipped, {why} ==")
+
+
+def _print_result(name: str, res: dict, r: dict) -> None:
+    se3 = r["space"] == "se3"
+    if res["pseudo_inverse"]:
+        print("(singular configuration: pseudo-inverses used)")
+    if not res["finite"]:
+        print(res["note"])
+        print("compliance C (m/N):")
+        print(format_matrix(res["compliance"],
+                            zero_below=1e-12 * float(np.abs(res["compliance"]).max())))
+    else:
+        tiny = 1e-12 * float(np.abs(res["K"]).max())
+        units = ("blocks [[N/m, N/rad], [N·m/m, N·m/rad]]" if se3 else "N/m")
+        print(f"K_C ({units}; |entries| < 1e-12 max|K_C| shown as 0):")
+        print(format_matrix(res["K"], zero_below=tiny))
+        print("symmetric part ½(K_C + K_Cᵀ):")
+        print(format_matrix(res["symmetric"], zero_below=tiny))
+        print("skew part ½(K_C - K_Cᵀ):")
+        print(format_matrix(res["skew"], zero_below=tiny))
+        if res["skew_residual"] is not None:
+            eq = "(44)/(45)" if r["frame"] == "body" else "(47)"
+            print(f"skew residual vs the SE(3) identity {eq}: "
+                  f"{res['skew_residual']:.3g} (relative Frobenius; "
+                  f"{res['skew_residual_abs']:.3g} absolute)"
+                  + ("" if name == "cct" else " [the identity is a CCT property]"))
+        elif se3:
+            print("skew residual: no SE(3) identity in the world_aligned frame")
+        print("principal translational stiffnesses (N/m): "
+              + format_vector(res["principal_stiffnesses"], ".6g"))
+    dm = res["deflection_mm"]
+    at = " (tip point, world axes)" if r["frame"] == "spatial" and se3 else ""
+    line = (f"deflection   δp = {format_vector(dm, '.4g')} mm{at} "
+            f"(|δp| = {res['deflection_norm_mm']:.4g} mm)")
+    if se3:
+        line += (f", δθ = {format_vector(res['rotation_mrad'], '.4g')} mrad "
+                 f"(|δθ| = {res['rotation_norm_mrad']:.4g} mrad)")
+    print(line)
+    print(f"condition number of J: {res['condition_number']:.4g}")
