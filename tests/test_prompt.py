@@ -1,6 +1,6 @@
-"""The PROMPT procedure of the second paper (stiffness_pin.prompt): the HPV theorem, the identities
-of steps (ii)–(v), the tuning of Sec. 4, Pinocchio's Jacobian against Appendix I, and the
-comparison with the direct solve of the same physics.
+"""The PROMPT procedure of the second paper (stiffness_pin.studies.prompt): the HPV theorem, the
+identities of steps (ii)–(v), the tuning of Sec. 4, Pinocchio's Jacobian against Appendix I, and
+the comparison with the direct solve of the same physics.
 
 Tolerances: the identities are exact in real arithmetic; each is checked to 1e-12 relative to the
 sum of the absolute values of the terms that enter it (a few roundings of ε ≈ 2.2e-16 each, so
@@ -20,7 +20,15 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq
 
-from stiffness_pin.errors import InvalidInputError, SingularConfigurationError
+import stiffness_pin as sp
+from stiffness_pin.errors import (
+    EqualStiffnessError,
+    InvalidInputError,
+    SingularConfigurationError,
+    UntunableError,
+    ZeroAdapterDenominatorError,
+    ZeroCoefficientError,
+)
 from stiffness_pin.kinematics import jacobian
 from stiffness_pin.mappings import stiffness_from_arrays
 from stiffness_pin.robot import load_robot
@@ -29,6 +37,7 @@ from stiffness_pin.studies import prompt as P
 
 RTOL = 1e-12
 REPO = Path(__file__).resolve().parent.parent
+ARM = P.wrist_arm()  # the paper's arm, l1 = 0.29 m, l2 = 0.23 m
 
 coef = st.floats(0.1, 10.0).flatmap(lambda m: st.sampled_from([m, -m]))
 angle = st.floats(-np.pi, np.pi)
@@ -109,11 +118,12 @@ def test_sections_and_link_stiffness():
     assert (r.area, r.i_y, r.i_z) == pytest.approx((8e-4, 0.02 * 0.04**3 / 12,
                                                     0.04 * 0.02**3 / 12), rel=1e-15)
     K = P.link_stiffness(r, "aluminium", 0.5)
-    E = 68.9e9
+    E = 68.9e9  # the handbook modulus of aluminium 6061-T6 (MATERIALS)
     np.testing.assert_allclose(K, np.diag([8e-4 * E / 0.5, 3 * E * r.i_y / 0.125,
                                            3 * E * r.i_z / 0.125]), rtol=1e-15)
     assert P.link_stiffness(r, 68.9e9, 0.5) == pytest.approx(K)
     assert P.material("Aluminum") is P.MATERIALS["aluminium"]
+    # steel: the handbook 200 GPa (MATERIALS); a numeric string is read as Pa
     assert P.youngs_modulus("steel") == 200e9 and P.youngs_modulus("2.1e11") == 2.1e11
     assert P.parse_section("hollow:0.04,0.03") == t
     assert P.parse_section("rect:0.04,0.02") == r
@@ -179,7 +189,7 @@ def test_shipped_urdf_is_the_generated_arm():
        angle, st.floats(0.2, 3.0))
 def test_prompt_steps_identities(k11, k22, k33, f_y, t1, t2):
     assume(abs(k11 - k22) > 1e-3 * k11 and abs(f_y) > 1e-3)
-    r = P.prompt_procedure((t1, t2), [k11, k22, k33], f_y)
+    r = P.prompt_procedure(ARM, (t1, t2), [k11, k22, k33], f_y)
     h = r.h
     # P(7): h = F_y / (K22 (K11/K22 − 1))
     assert close(h, f_y / (k22 * (k11 / k22 - 1)), abs(h))
@@ -198,7 +208,7 @@ def test_complementary_and_joint_stiffness():
     # and p2 = l2 (c12, s12), K_c = −[[p·F, p2·F, 0], [p2·F, p2·F, 0], [0, 0, 0]] (forces x, y)
     theta = (0.8, 1.4)
     K = steel_rod()
-    r = P.prompt_procedure(theta, K, -50.0)
+    r = P.prompt_procedure(ARM, theta, K, -50.0)
     F = r.force
     p = np.array([P.L1 * np.cos(0.8) + P.L2 * np.cos(2.2), P.L1 * np.sin(0.8) + P.L2 * np.sin(2.2)])
     p2 = P.L2 * np.array([np.cos(2.2), np.sin(2.2)])
@@ -219,8 +229,8 @@ def test_joint_rotation_and_tuned_matrix(t1, t2, mat, diameter, f_y):
     assume(abs(f_y) > 1e-2)
     K = P.link_stiffness(P.solid_circular_section(diameter), mat, P.L1)
     try:
-        r = P.prompt_procedure((t1, t2), K, f_y)
-    except (P.ZeroCoefficientError, P.UntunableError):
+        r = P.prompt_procedure(ARM, (t1, t2), K, f_y)
+    except (ZeroCoefficientError, UntunableError):
         assume(False)  # measure-zero degenerate configurations, tested separately
     Kt, dt, tau = r.k_theta, r.delta_theta, r.tau
     scale = np.abs(Kt) @ np.abs(dt) + np.abs(tau)
@@ -236,7 +246,7 @@ def test_joint_rotation_and_tuned_matrix(t1, t2, mat, diameter, f_y):
     assert close(T @ dt, tau, scale)
     assert close(r.torque, tau, scale)
     assert abs(r.tuners[0] * dt[0]) <= RTOL * scale[0]
-    # the printed sign of λ would double the residual instead of removing it (SPEC §5)
+    # the printed sign of λ would double the residual instead of removing it (Sec. 4; README)
     printed = Kt + np.diag(r.tuners)
     assert close(printed @ dt - tau, 2 * r.residual, scale)
 
@@ -247,7 +257,7 @@ def test_comparison_against_direct_solve():
     K = steel_rod()
     k11, k22, k33 = np.diag(K)
     f_y = -50.0
-    cmp = P.compare_prompt((1.21, -1.09), K, f_y)
+    cmp = P.compare_prompt(ARM, (1.21, -1.09), K, f_y)
     # direct solve of P(1) under the payload alone
     np.testing.assert_allclose(cmp.delta_x_direct, [0.0, f_y / k22, 0.0], rtol=1e-15)
     # PROMPT's δy is the direct one (the constraint P(6) is that row); δx, δφ are not zero
@@ -260,7 +270,8 @@ def test_comparison_against_direct_solve():
     assert k11 / k22 == pytest.approx(rho, rel=1e-14)
     assert cmp.force_error[0] == pytest.approx(-f_y * rho / (rho - 1), rel=1e-14)
     assert cmp.relative_force_error == pytest.approx(np.sqrt(rho**2 + 4) / (rho - 1), rel=1e-14)
-    assert cmp.relative_force_error == pytest.approx(1.00202, abs=1e-5)  # the README figure
+    # the closed form above to six digits (ρ = 498.4), the figure the README prints
+    assert cmp.relative_force_error == pytest.approx(1.00202, abs=1e-5)
     # the CCT joint stiffness solves (9) with the physical load and maps back to K by (32)
     J, dJ = cmp.prompt.J, cmp.prompt.dJ
     np.testing.assert_allclose(cmp.k_theta_cct @ cmp.delta_theta_cct, J.T @ cmp.force_physical,
@@ -303,89 +314,117 @@ def test_readme_table_is_current():
 
 # -- degenerate and invalid inputs ---------------------------------------------------------
 
+def test_exceptions_live_in_errors_and_at_top_level():
+    for name in ("DegenerateInputError", "ZeroCoefficientError", "ZeroAdapterDenominatorError",
+                 "EqualStiffnessError", "UntunableError"):
+        assert getattr(sp, name) is getattr(P, name) is getattr(sp.errors, name)
+    assert issubclass(sp.DegenerateInputError, InvalidInputError)
+    assert issubclass(sp.EqualStiffnessError, sp.ZeroAdapterDenominatorError)
+    for name in ("ZeroCoefficientError", "ZeroAdapterDenominatorError", "UntunableError"):
+        assert issubclass(getattr(sp, name), sp.DegenerateInputError)
+
+
 def test_degenerate_primer_inputs():
-    with pytest.raises(P.ZeroCoefficientError, match=r"a\[1\]") as exc:
+    with pytest.raises(ZeroCoefficientError, match=r"a\[1\]") as exc:
         P.primer_value([1.0, 0.0, 2.0], [0, 1, 0], d=1.0)
     assert exc.value.index == 1 and isinstance(exc.value, InvalidInputError)
-    with pytest.raises(P.ZeroCoefficientError, match=r"a\[2\]"):
+    with pytest.raises(ZeroCoefficientError, match=r"a\[2\]"):
         P.primer_value([1.0, 3.0, 0.0], b=1.0)
     # a_1 is not a divisor: allowed
     X, h = P.primer_value([0.0, 3.0, 2.0], b=4.0)
-    assert h == 2.0
+    assert h == 2.0  # b / a_3 = 4 / 2
     # c orthogonal to the ratios r = [−1, −2/3... ]: no h
     a = np.array([1.0, 3.0, 2.0])
     r = P.primer_ratios(a)
     c = np.array([r[1], -r[0], 0.0])  # c·r = 0
-    with pytest.raises(P.ZeroAdapterDenominatorError) as exc:
+    with pytest.raises(ZeroAdapterDenominatorError, match="does not determine h") as exc:
         P.primer_value(a, c, d=1.0)
     assert abs(exc.value.denominator) < 1e-15
-    for bad in [dict(a=[1.0], c=[1.0], d=1.0), dict(a=[1.0, 2.0], c=[1.0], d=1.0),
-                dict(a=[1.0, 2.0], c=[1, 1], d=1.0, b=2.0), dict(a=[1.0, 2.0], c=[1, 1]),
-                dict(a=[1.0, np.nan], b=1.0), dict(a=[1.0, 2.0], d=1.0),
-                dict(a=[[1.0, 2.0]], b=1.0)]:
-        with pytest.raises(InvalidInputError):
-            P.primer_value(**bad)
+
+
+@pytest.mark.parametrize("bad, match", [
+    (dict(a=[1.0], c=[1.0], d=1.0), "a must be a vector of at least 2"),
+    (dict(a=[1.0, 2.0], c=[1.0], d=1.0), "c must be a vector of length 2"),
+    (dict(a=[1.0, 2.0], c=[1, 1], d=1.0, b=2.0), "exactly one of d"),
+    (dict(a=[1.0, 2.0], c=[1, 1]), "exactly one of d"),
+    (dict(a=[1.0, np.nan], b=1.0), "a must contain only finite"),
+    (dict(a=[1.0, 2.0], d=1.0), "c .the constraint coefficients. is required"),
+    (dict(a=[[1.0, 2.0]], b=1.0), "a must be a vector"),
+])
+def test_invalid_primer_inputs(bad, match):
+    with pytest.raises(InvalidInputError, match=match):
+        P.primer_value(**bad)
 
 
 def test_equal_stiffness_k11_k22():
-    with pytest.raises(P.EqualStiffnessError, match="K11 = K22"):
-        P.prompt_procedure((0.5, 1.0), [5e5, 5e5, 3e5], -10.0)
+    with pytest.raises(EqualStiffnessError, match="K11 = K22"):
+        P.prompt_procedure(ARM, (0.5, 1.0), [5e5, 5e5, 3e5], -10.0)
     # also caught as the general zero-denominator error
-    with pytest.raises(P.ZeroAdapterDenominatorError):
-        P.prompt_procedure((0.5, 1.0), [5e5, 5e5 * (1 + 1e-14), 3e5], -10.0)
+    with pytest.raises(ZeroAdapterDenominatorError, match="K11 = K22"):
+        P.prompt_procedure(ARM, (0.5, 1.0), [5e5, 5e5 * (1 + 1e-14), 3e5], -10.0)
 
 
 def test_zero_first_row_entry_of_k_theta():
     # find θ2 where K_θ12 = 0 (it changes sign between 2.0 and 2.5 at θ1 = 1.0) and run there
     K = steel_rod()
 
-    force = P.prompt_procedure((1.0, 2.0), K, -50.0).force  # ΔX, F do not depend on θ
+    force = P.prompt_procedure(ARM, (1.0, 2.0), K, -50.0).force  # ΔX, F do not depend on θ
 
     def k12(t2):  # K_θ12 of P(4), outside the procedure (which refuses the root)
-        J, dJ = P.task_kinematics(P.wrist_arm(), (1.0, t2))
+        J, dJ = P.task_kinematics(ARM, (1.0, t2))
         return (np.einsum("rjk,r->jk", dJ, force) + J.T @ K @ J)[0, 1]
 
     assert k12(2.0) * k12(2.5) < 0
     t2 = brentq(k12, 2.0, 2.5, xtol=1e-15, rtol=4 * np.finfo(float).eps)
-    with pytest.raises(P.ZeroCoefficientError, match="K_θ12"):
-        P.prompt_procedure((1.0, t2), K, -50.0)
+    with pytest.raises(ZeroCoefficientError, match="K_θ12"):
+        P.prompt_procedure(ARM, (1.0, t2), K, -50.0)
 
 
 def test_untunable_inputs():
-    with pytest.raises(P.UntunableError, match="f_y = 0"):
-        P.prompt_procedure((0.5, 1.0), steel_rod(), 0.0)
-    with pytest.raises(P.UntunableError, match="Δθ_2") as exc:
+    with pytest.raises(UntunableError, match="f_y = 0"):
+        P.prompt_procedure(ARM, (0.5, 1.0), steel_rod(), 0.0)
+    with pytest.raises(UntunableError, match="Δθ_2") as exc:
         P.tuning_multipliers(np.eye(3), [1.0, 0.0, 2.0], [1.0, 1.0, 1.0])
     assert exc.value.index == 1
 
 
-def test_invalid_inputs():
-    K = steel_rod()
-    cases = [
-        lambda: P.prompt_procedure((0.5,), K, -10.0),
-        lambda: P.prompt_procedure((0.5, 1.0, 0.0, 1.0), K, -10.0),
-        lambda: P.prompt_procedure((0.5, np.inf), K, -10.0),
-        lambda: P.prompt_procedure((0.5, 1.0), [1e8, -1e5, 1e5], -10.0),
-        lambda: P.prompt_procedure((0.5, 1.0), K + 1.0, -10.0),   # not diagonal
-        lambda: P.prompt_procedure((0.5, 1.0), K, np.nan),
-        lambda: P.wrist_arm(0.0, 0.2),
-        lambda: P.solid_circular_section(-0.01),
-        lambda: P.hollow_circular_section(0.03, 0.03),
-        lambda: P.rectangular_section(0.02, 0.0),
-        lambda: P.parse_section("square:0.02"),
-        lambda: P.parse_section("hollow:0.02"),
-        lambda: P.material("wood"),
-        lambda: P.youngs_modulus(-1.0),
-        lambda: P.link_stiffness("solid", "steel", 0.3),
-        lambda: P.link_stiffness(P.solid_circular_section(0.02), "steel", 0.0),
-    ]
-    for case in cases:
-        with pytest.raises(InvalidInputError):
-            case()
+K_ROD = steel_rod()
+
+
+@pytest.mark.parametrize("case, match", [
+    (lambda: P.prompt_procedure(ARM, (0.5,), K_ROD, -10.0), "angles must be the joint angles"),
+    (lambda: P.prompt_procedure(ARM, (0.5, 1.0, 0.0, 1.0), K_ROD, -10.0), "angles must be"),
+    (lambda: P.prompt_procedure(ARM, (0.5, np.inf), K_ROD, -10.0), "angles must contain only"),
+    (lambda: P.prompt_procedure(ARM, (0.5, 1.0), [1e8, -1e5, 1e5], -10.0),
+     "k_x must have positive diagonal"),
+    (lambda: P.prompt_procedure(ARM, (0.5, 1.0), K_ROD + 1.0, -10.0), "k_x must be diagonal"),
+    (lambda: P.prompt_procedure(ARM, (0.5, 1.0), K_ROD, np.nan), "f_y must contain only"),
+    # the robot comes first and is required (no default arm)
+    (lambda: P.prompt_procedure(None, (0.5, 1.0), K_ROD, -10.0), "robot must be a Robot"),
+    (lambda: P.task_kinematics(load_robot("two-link"), (0.5, 1.0)), "robot must have 3 joints"),
+    (lambda: P.compare_prompt(ARM, (0.5, 1.0), K_ROD, -10.0, max_condition=0.5),
+     "max_condition must be a number >= 1"),
+    (lambda: P.compare_prompt(ARM, (0.5, 1.0), K_ROD, -10.0, max_condition="x"),
+     "max_condition must be a number >= 1"),
+    (lambda: P.wrist_arm(0.0, 0.2), "l1 must be positive"),
+    (lambda: P.solid_circular_section(-0.01), "diameter must be positive"),
+    (lambda: P.hollow_circular_section(0.03, 0.03), "inner_diameter must satisfy"),
+    (lambda: P.rectangular_section(0.02, 0.0), "width must be positive"),
+    (lambda: P.parse_section("square:0.02"), "section must be 'solid:D'"),
+    (lambda: P.parse_section("hollow:0.02"), "section must be 'solid:D'"),
+    (lambda: P.material("wood"), "material must be one of"),
+    (lambda: P.youngs_modulus(-1.0), "youngs_modulus must be positive"),
+    (lambda: P.link_stiffness("solid", "steel", 0.3), "section must be a Section"),
+    (lambda: P.link_stiffness(P.solid_circular_section(0.02), "steel", 0.0),
+     "length must be positive"),
+])
+def test_invalid_inputs(case, match):
+    with pytest.raises(InvalidInputError, match=match):
+        case()
 
 
 def test_singular_comparison_is_reported():
     # a CCT joint stiffness beyond the accepted condition number raises with the figure
-    with pytest.raises(SingularConfigurationError) as exc:
-        P.compare_prompt((0.5, 0.0), steel_rod(), -50.0, max_condition=1e6)
-    assert exc.value.condition_number > 1e6
+    with pytest.raises(SingularConfigurationError, match="CCT joint stiffness") as exc:
+        P.compare_prompt(ARM, (0.5, 0.0), steel_rod(), -50.0, max_condition=1e6)
+    assert exc.value.condition_number > 1e6 and exc.value.limit == 1e6

@@ -1,7 +1,8 @@
 """The PROMPT procedure of the second paper, faithfully, and an honest comparison with the physics.
 
 Source: "Primer Regulated and Oriented Modeling and Parameter Tuning for Stiffness Modeling in
-Robotics" (``P(N)`` below), read with the notes of SPEC §5 where the OCR is garbled.
+Robotics" (``P(N)`` below). Where its OCR text is garbled the reading used is stated where it
+applies (and listed in the README, section "The PROMPT procedure").
 
 The paper's procedure, for the planar two-link arm with a wrist joint at the tip (Appendix I,
 task coordinates ``(x, y, φ)``) loaded by a known payload ``F_y``:
@@ -10,19 +11,21 @@ task coordinates ``(x, y, φ)``) loaded by a known payload ``F_y``:
       ``[K11 K22 K33] ΔX = F_v`` (``F_v = F_x + F_y + F_z`` unknown) and the *constraint enzyme*
       equation P(6) ``[0 K22 0] ΔX = F_y``;
 (ii)  the primer adapter P(7) ``h = F_y / (K22 (K11/K22 − 1))`` by Hegde's primer value (HPV)
-      theorem (Appendix II, :func:`primer_value`);
+      theorem (Appendix II, :func:`~stiffness_pin.studies.primer.primer_value`);
 (iii) the deflection ``ΔX = [−h, (K11/K22 − 1) h, (K22/K33 + 1) h]`` (the text prints
       ``K22/K23``: read ``K22/K33``);
 (iv)  the force ``F = [K11 δx, F_y, K33 δz]`` (the text prints ``δ11``: read ``δx``), then the
       complementary stiffness ``K_c`` P(8), ``K_c[:, k] = (∂J/∂θ_k)ᵀ F`` (the ``K_g`` of (32) of
-      the geometric paper), and the joint stiffness P(4) ``K_θ = K_c + Jᵀ K J``;
+      the geometric paper), and the joint stiffness P(4) ``K_θ = K_c + Jᵀ K J``, the inverse of
+      the CCT (32);
 (v)   the joint rotation from the first row P(10) of ``Jᵀ F = K_θ Δθ`` (9), solved by the HPV
       theorem with ``b = (Jᵀ F)_1`` known: ``h_θ = (Jᵀ F)_1 / K_θ13``;
 then the tuning of Sec. 4: ``K_θT = K_θ − diag(λ)`` with ``K_θT Δθ = Jᵀ F`` (P(11)).
 
-The Jacobian and its derivative are Pinocchio's, on the URDF arm built by :func:`wrist_arm`
-(rows x, y and the rotation about z of the ``world_aligned`` Jacobian); the tests check that
-they equal the closed forms of Appendix I (:func:`appendix_jacobian`).
+Every function takes the arm first: :func:`wrist_arm` builds the paper's arm (any ``l1``, ``l2``)
+through Pinocchio; the Jacobian and its derivative are Pinocchio's (rows x, y and the rotation
+about z of the ``world_aligned`` Jacobian), and the tests check that they equal the closed forms
+of Appendix I (:func:`appendix_jacobian`). ``angles`` are the joint coordinates (θ1, θ2[, θ3]).
 
 :func:`compare_prompt` puts the procedure beside the same physics solved directly: the payload
 alone (``F = [0, F_y, 0]``), ``ΔX = K⁻¹ F`` from P(1), and the joint rotation of (9) with the
@@ -33,6 +36,9 @@ it with ``3EI_z/L³`` of P(1) and calls the third force component ``F_z``. That 
 as printed (so the third "force" acts as a moment about z, in N·m, and the third stiffness is used
 in N·m/rad with the value of ``3EI_z/L³``): it is what the procedure does, and the comparison
 uses the same stiffness so that it measures the procedure, not this choice.
+
+The theorem lives in :mod:`~stiffness_pin.studies.primer` and the link stiffness P(1) in
+:mod:`~stiffness_pin.studies.sections`; both are re-exported here.
 """
 
 from __future__ import annotations
@@ -43,291 +49,46 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..errors import InvalidInputError, SingularConfigurationError
+from ..congruence import geometric_stiffness_from, joint_stiffness_from
+from ..errors import (
+    DegenerateInputError,
+    EqualStiffnessError,
+    InvalidInputError,
+    UntunableError,
+    ZeroAdapterDenominatorError,
+    ZeroCoefficientError,
+)
 from ..kinematics import jacobian, jacobian_derivative
-from ..mappings import geometric_stiffness_from
+from ..mappings import MAX_CONDITION
 from ..robot import Robot, build_robot
-from ..validation import as_float_array, as_stiffness_matrix, as_vector, check_finite
+from ..screening import solve_screened
+from ..validation import (
+    as_float_array,
+    as_stiffness_matrix,
+    as_vector,
+    check_finite,
+    check_max_condition,
+)
+from .primer import DEGENERATE_RTOL, primer_ratios, primer_value, real_scalar
+from .sections import (
+    MATERIALS,
+    Material,
+    Section,
+    hollow_circular_section,
+    link_stiffness,
+    material,
+    parse_section,
+    positive_length,
+    rectangular_section,
+    solid_circular_section,
+    youngs_modulus,
+)
 
 #: link lengths of the two-link arm (Sec. VI-A of the geometric paper), the default arm (m)
 L1 = 0.29
 L2 = 0.23
 #: rows of the world_aligned Jacobian ([v; ω]) that make the task coordinates (x, y, φ)
 TASK_ROWS = (0, 1, 5)
-#: relative tolerance under which a divisor of the HPV theorem counts as zero
-DEGENERATE_RTOL = 1e-12
-#: largest accepted condition number of the joint stiffness solved in the comparison
-MAX_CONDITION = 1e8
-
-
-# -- errors -------------------------------------------------------------------------------------
-
-class DegenerateInputError(InvalidInputError):
-    """An input for which the HPV theorem or the PROMPT procedure is not defined."""
-
-
-class ZeroCoefficientError(DegenerateInputError):
-    """A pivotal coefficient ``a_i`` (i ≥ 2) that the theorem divides by is zero.
-
-    Attributes: ``index`` (0-based) and ``value``.
-    """
-
-    def __init__(self, message: str, index: int, value: float):
-        super().__init__(message)
-        self.index = index
-        self.value = float(value)
-
-
-class ZeroAdapterDenominatorError(DegenerateInputError):
-    """The denominator of the primer adapter ``h`` vanishes: the constraint cannot fix ``h``.
-
-    Attribute ``denominator``.
-    """
-
-    def __init__(self, message: str, denominator: float):
-        super().__init__(message)
-        self.denominator = float(denominator)
-
-
-class EqualStiffnessError(ZeroAdapterDenominatorError):
-    """``K11 = K22`` in P(7): the primer adapter ``h = F_y / (K11 − K22)`` is undefined."""
-
-
-class UntunableError(DegenerateInputError):
-    """A joint rotation ``Δθ_i`` is zero, so the tuner ``λ_i`` of Sec. 4 is undefined.
-
-    Attribute ``index`` (0-based).
-    """
-
-    def __init__(self, message: str, index: int):
-        super().__init__(message)
-        self.index = index
-
-
-# -- Hegde's primer value theorem (Appendix II) -------------------------------------------------
-
-def primer_ratios(a) -> np.ndarray:
-    """The ratios ``r`` with ``X = r h`` of the HPV theorem (Appendix II) for coefficients ``a``.
-
-    ``r_1 = −1``, ``r_{i+1} = a_i/a_{i+1} − 1`` for ``i = 1 … n−2``, ``r_n = a_{n−1}/a_n + 1``,
-    so that ``Σ a_i r_i = a_n`` (the sum telescopes). ``a_2 … a_n`` are divisors and must be
-    non-zero (:class:`ZeroCoefficientError`; ``|a_i| <= 1e-12 max|a|`` counts as zero, since the
-    ratios then carry no reliable digits of the other coefficients); ``a_1`` may be anything.
-    """
-    a = _coefficients("a", a)
-    n = a.size
-    scale = float(np.max(np.abs(a)))
-    for i in range(1, n):
-        if abs(a[i]) <= DEGENERATE_RTOL * scale:
-            raise ZeroCoefficientError(
-                f"a[{i}] = {a[i]!r}: the primer value theorem divides by a_{i + 1} (a_2 … a_n "
-                f"must be non-zero, relative to max|a| = {scale:.6g})", i, a[i])
-    r = np.empty(n)
-    r[0] = -1.0
-    r[1:n - 1] = a[:n - 2] / a[1:n - 1] - 1.0
-    r[n - 1] = a[n - 2] / a[n - 1] + 1.0
-    return r
-
-
-def primer_value(a, c=None, d=None, b=None) -> tuple[np.ndarray, float]:
-    """Hegde's primer value theorem (Appendix II): one solution ``X`` of two linear equations.
-
-    The *virtual pivotal* equation ``Σ a_i X_i = b`` and the *constraint* ``Σ c_i X_i = d`` are
-    solved by ``X = r h`` with the ratios of :func:`primer_ratios`
-    (``X_1 = −h``, ``X_{i+1} = (a_i/a_{i+1} − 1) h``, ``X_n = (a_{n−1}/a_n + 1) h``), which gives
-    ``Σ a_i X_i = a_n h`` for every ``h``. The primer adapter ``h`` is
-
-    - ``h = d / (−c_1 + Σ_{i=1}^{n−2} c_{i+1} (a_i/a_{i+1} − 1) + c_n (a_{n−1}/a_n + 1))`` when
-      ``d`` is known (``b`` unknown; it is then ``a_n h``);
-    - ``h = b / a_n`` when ``b`` is known (``c`` is not used and may be ``None``).
-
-    Give exactly one of ``d`` (with ``c``) and ``b``. With ``n`` unknowns the two equations leave
-    ``n − 2`` degrees of freedom: the theorem picks one particular solution.
-
-    Returns
-    -------
-    (X, h)
-
-    Raises
-    ------
-    ZeroCoefficientError
-        ``a_i = 0`` for some ``i ≥ 2`` (a divisor).
-    ZeroAdapterDenominatorError
-        The denominator of ``h`` is zero (relative to the size of its terms, 1e-12).
-    InvalidInputError
-        Fewer than two unknowns, mismatched lengths, non-finite values, or not exactly one of
-        ``d`` and ``b``.
-    """
-    if (d is None) == (b is None):
-        raise InvalidInputError(
-            "primer_value needs exactly one of d (the constraint's right-hand side, with c) "
-            "and b (the pivotal right-hand side)")
-    r = primer_ratios(a)
-    a = _coefficients("a", a)
-    if b is not None:
-        b = _scalar("b", b)
-        h = b / a[-1]
-        return r * h, float(h)
-    if c is None:
-        raise InvalidInputError("c (the constraint coefficients) is required when d is given")
-    c = as_vector("c", c, a.size)
-    d = _scalar("d", d)
-    terms = c * r
-    denominator = float(terms.sum())
-    # the size of the terms before cancellation: r_i = a_i/a_{i+1} ∓ 1 with both parts counted
-    ratio = np.abs(np.concatenate(([0.0], a[:-1] / a[1:])))
-    scale = float(np.sum(np.abs(c) * (ratio + 1.0)))
-    if scale == 0.0 or abs(denominator) <= DEGENERATE_RTOL * scale:
-        raise ZeroAdapterDenominatorError(
-            f"the denominator of the primer adapter h, Σ c_i r_i = {denominator!r}, is zero "
-            f"(relative to {scale:.6g}): the constraint does not determine h", denominator)
-    h = d / denominator
-    return r * h, float(h)
-
-
-def _coefficients(name: str, value) -> np.ndarray:
-    arr = as_float_array(name, value)
-    if arr.ndim != 1 or arr.shape[0] < 2:
-        raise InvalidInputError(
-            f"{name} must be a vector of at least 2 coefficients; got shape {arr.shape}")
-    return check_finite(name, arr.astype(float, copy=True))
-
-
-def _scalar(name: str, value) -> float:
-    arr = as_float_array(name, value)
-    if arr.ndim != 0:
-        raise InvalidInputError(f"{name} must be a scalar; got shape {arr.shape}")
-    return float(check_finite(name, arr))
-
-
-# -- link stiffness P(1): sections and materials ----------------------------------------------
-
-@dataclass(frozen=True)
-class Material:
-    """A named material: Young's modulus ``E`` in Pa."""
-
-    name: str
-    youngs_modulus: float
-    description: str
-
-
-#: room-temperature handbook values (nominal; a real part should use its datasheet)
-MATERIALS: dict[str, Material] = {
-    "steel": Material("steel", 200e9, "structural / carbon steel, E ≈ 200 GPa"),
-    "aluminium": Material("aluminium", 68.9e9, "aluminium alloy 6061-T6, E ≈ 68.9 GPa"),
-    "titanium": Material("titanium", 113.8e9, "titanium alloy Ti-6Al-4V, E ≈ 113.8 GPa"),
-}
-_MATERIAL_ALIASES = {"aluminum": "aluminium", "aluminium-alloy": "aluminium",
-                     "aluminium_alloy": "aluminium", "al": "aluminium", "ti": "titanium"}
-
-
-def material(name: str) -> Material:
-    """The material called ``name``: ``steel``, ``aluminium`` (alias ``aluminum``), ``titanium``."""
-    key = str(name).strip().lower()
-    key = _MATERIAL_ALIASES.get(key, key)
-    if key not in MATERIALS:
-        raise InvalidInputError(
-            f"material must be one of {', '.join(MATERIALS)}; got {name!r}")
-    return MATERIALS[key]
-
-
-def youngs_modulus(value: float | str | Material) -> float:
-    """``E`` in Pa from a number, a material name or a :class:`Material`."""
-    if isinstance(value, Material):
-        return value.youngs_modulus
-    if isinstance(value, str):
-        try:
-            value = float(value)
-        except ValueError:
-            return material(value).youngs_modulus
-    E = _scalar("youngs_modulus", value)
-    if E <= 0:
-        raise InvalidInputError(f"youngs_modulus must be positive (Pa); got {E!r}")
-    return E
-
-
-@dataclass(frozen=True)
-class Section:
-    """A beam cross-section: area ``A`` (m²) and the second moments of P(1) (m⁴).
-
-    P(1) pairs ``δy`` with ``3EI_y/L³`` and ``δz`` with ``3EI_z/L³``: here ``i_y = ∫ y² dA`` is
-    the second moment that resists the deflection along y (the moment about z in the usual
-    notation) and ``i_z = ∫ z² dA`` the one that resists the deflection along z.
-    """
-
-    kind: str
-    area: float
-    i_y: float
-    i_z: float
-    dimensions: tuple[float, ...]
-
-    def describe(self) -> str:
-        dims = ", ".join(f"{d:g}" for d in self.dimensions)
-        return f"{self.kind}({dims} m)"
-
-
-def _positive(name: str, value) -> float:
-    v = _scalar(name, value)
-    if v <= 0:
-        raise InvalidInputError(f"{name} must be positive (m); got {v!r}")
-    return v
-
-
-def solid_circular_section(diameter: float) -> Section:
-    """Solid round bar of diameter ``D``: ``A = πD²/4``, ``I_y = I_z = πD⁴/64``."""
-    D = _positive("diameter", diameter)
-    i = np.pi * D**4 / 64
-    return Section("solid", np.pi * D**2 / 4, i, i, (D,))
-
-
-def hollow_circular_section(outer_diameter: float, inner_diameter: float) -> Section:
-    """Tube: ``A = π(D² − d²)/4``, ``I_y = I_z = π(D⁴ − d⁴)/64``, with ``0 ≤ d < D``."""
-    D = _positive("outer_diameter", outer_diameter)
-    d = _scalar("inner_diameter", inner_diameter)
-    if not 0 <= d < D:
-        raise InvalidInputError(
-            f"inner_diameter must satisfy 0 <= inner_diameter < outer_diameter = {D!r}; got {d!r}")
-    i = np.pi * (D**4 - d**4) / 64
-    return Section("hollow", np.pi * (D**2 - d**2) / 4, i, i, (D, d))
-
-
-def rectangular_section(height: float, width: float) -> Section:
-    """Rectangle of ``height`` along y and ``width`` along z: ``A = hw``, ``I_y = wh³/12``,
-    ``I_z = hw³/12`` (``I_y`` resists δy, ``I_z`` resists δz, as P(1) pairs them)."""
-    h = _positive("height", height)
-    w = _positive("width", width)
-    return Section("rect", h * w, w * h**3 / 12, h * w**3 / 12, (h, w))
-
-
-def parse_section(text: str) -> Section:
-    """``solid:D``, ``hollow:D,d`` or ``rect:H,W`` (metres), e.g. ``hollow:0.04,0.03``."""
-    kind, _, rest = str(text).partition(":")
-    kind = kind.strip().lower()
-    try:
-        values = [float(x) for x in rest.split(",") if x.strip()]
-    except ValueError:
-        values = None
-    makers = {"solid": (solid_circular_section, 1), "hollow": (hollow_circular_section, 2),
-              "rect": (rectangular_section, 2), "rectangular": (rectangular_section, 2)}
-    if kind not in makers or values is None or len(values) != makers[kind][1]:
-        raise InvalidInputError(
-            f"section must be 'solid:D', 'hollow:D,d' or 'rect:H,W' in metres; got {text!r}")
-    make, _ = makers[kind]
-    return make(*values)
-
-
-def link_stiffness(section: Section, E: float | str | Material, length: float) -> np.ndarray:
-    """The Cartesian stiffness of a link P(1): ``diag(AE/L, 3EI_y/L³, 3EI_z/L³)`` (3×3).
-
-    Axial stiffness of a bar and the tip stiffnesses of a cantilever bent along y and along z.
-    ``E`` is Young's modulus (Pa, a material name or a :class:`Material`), ``length`` ``L`` (m).
-    """
-    if not isinstance(section, Section):
-        raise InvalidInputError(f"section must be a Section; got {section!r}")
-    E = youngs_modulus(E)
-    L = _positive("length", length)
-    return np.diag([section.area * E / L, 3 * E * section.i_y / L**3,
-                    3 * E * section.i_z / L**3])
 
 
 # -- the arm of Appendix I -----------------------------------------------------------------------
@@ -339,8 +100,8 @@ def wrist_arm_urdf(l1: float = L1, l2: float = L2) -> str:
     the tip frame ``tip`` on the wrist axis (so the wrist moves φ only, as in Appendix I). Each
     link carries 1 kg as a slender rod so that dynamics are defined; statics do not use mass.
     """
-    l1 = _positive("l1", l1)
-    l2 = _positive("l2", l2)
+    l1 = positive_length("l1", l1)
+    l2 = positive_length("l2", l2)
 
     def rod(name: str, length: float) -> str:
         izz = length**2 / 12  # 1 kg slender rod about its centre
@@ -385,54 +146,66 @@ def _cached_arm(l1: float, l2: float) -> Robot:
 def wrist_arm(l1: float = L1, l2: float = L2) -> Robot:
     """The arm of :func:`wrist_arm_urdf` built through Pinocchio (``build_robot``); cached.
 
-    ``robots/two_link_wrist.urdf`` is the same text for the default lengths.
+    ``robots/two_link_wrist.urdf`` is the same text for the default lengths (the catalog's
+    ``two-link-wrist``): ``wrist_arm()`` is the paper's arm, the first argument of
+    :func:`prompt_procedure` and :func:`compare_prompt`.
     """
-    return _cached_arm(_positive("l1", l1), _positive("l2", l2))
+    return _cached_arm(positive_length("l1", l1), positive_length("l2", l2))
 
 
-def _angles(theta) -> np.ndarray:
-    arr = as_float_array("theta", theta)
+def wrist_angles(angles) -> np.ndarray:
+    """``angles`` (θ1, θ2) or (θ1, θ2, θ3) in rad as a length-3 vector (θ3, the wrist, defaults
+    to 0; it does not change J)."""
+    arr = as_float_array("angles", angles)
     if arr.ndim != 1 or arr.shape[0] not in (2, 3):
         raise InvalidInputError(
-            f"theta must be the joint angles (θ1, θ2) or (θ1, θ2, θ3) in rad; got shape "
+            f"angles must be the joint angles (θ1, θ2) or (θ1, θ2, θ3) in rad; got shape "
             f"{arr.shape}")
-    check_finite("theta", arr)
+    check_finite("angles", arr)
     return np.append(arr, 0.0) if arr.shape[0] == 2 else arr.astype(float, copy=True)
 
 
-def task_kinematics(arm: Robot, theta) -> tuple[np.ndarray, np.ndarray]:
+def _check_arm(robot) -> Robot:
+    if not isinstance(robot, Robot):
+        raise InvalidInputError(f"robot must be a Robot with 3 joints (two links and a wrist), "
+                                f"e.g. wrist_arm(); got {type(robot).__name__}")
+    if robot.nv != 3:
+        raise InvalidInputError(f"robot must have 3 joints (two links and a wrist); {robot.name} "
+                                f"has nv={robot.nv}")
+    return robot
+
+
+def task_kinematics(robot: Robot, angles) -> tuple[np.ndarray, np.ndarray]:
     """Pinocchio's task Jacobian ``J`` (3, 3) and ``dJ`` (3, 3, 3), ``dJ[:, j, k] = ∂J[:, j]/∂θ_k``.
 
     Rows x, y and the rotation about z (``TASK_ROWS``) of the ``world_aligned`` Jacobian and of
-    its derivative from :mod:`stiffness_pin.kinematics`.
+    its derivative from :mod:`stiffness_pin.kinematics`, at the joint ``angles``.
     """
-    theta = _angles(theta)
-    if arm.nv != 3:
-        raise InvalidInputError(f"arm must have 3 joints (two links and a wrist); {arm.name} has "
-                                f"nv={arm.nv}")
-    q = arm.configuration_from_angles(theta)
+    angles = wrist_angles(angles)
+    robot = _check_arm(robot)
+    q = robot.configuration_from_angles(angles)
     rows = list(TASK_ROWS)
-    return (jacobian(arm, q, "world_aligned")[rows],
-            jacobian_derivative(arm, q, "world_aligned")[rows])
+    return (jacobian(robot, q, "world_aligned")[rows],
+            jacobian_derivative(robot, q, "world_aligned")[rows])
 
 
-def appendix_jacobian(l1: float, l2: float, theta) -> np.ndarray:
-    """The closed form of Appendix I (SPEC §5; the paper prints its transpose)::
+def appendix_jacobian(l1: float, l2: float, angles) -> np.ndarray:
+    """The closed form of Appendix I (the paper prints its transpose; rows x, y, φ)::
 
         J = [[−l1 s1 − l2 s12, −l2 s12, 0],
              [ l1 c1 + l2 c12,  l2 c12, 0],
              [ 1,               1,      1]]
     """
-    t1, t2, _ = _angles(theta)
+    t1, t2, _ = wrist_angles(angles)
     s1, c1, s12, c12 = np.sin(t1), np.cos(t1), np.sin(t1 + t2), np.cos(t1 + t2)
     return np.array([[-l1 * s1 - l2 * s12, -l2 * s12, 0.0],
                      [l1 * c1 + l2 * c12, l2 * c12, 0.0],
                      [1.0, 1.0, 1.0]])
 
 
-def appendix_jacobian_derivative(l1: float, l2: float, theta) -> np.ndarray:
+def appendix_jacobian_derivative(l1: float, l2: float, angles) -> np.ndarray:
     """``∂J/∂θ_k`` of :func:`appendix_jacobian` (Appendix I; ``∂J/∂θ_3 = 0``), as (3, 3, 3)."""
-    t1, t2, _ = _angles(theta)
+    t1, t2, _ = wrist_angles(angles)
     s1, c1, s12, c12 = np.sin(t1), np.cos(t1), np.sin(t1 + t2), np.cos(t1 + t2)
     dJ = np.zeros((3, 3, 3))
     d2 = np.array([[-l2 * c12, -l2 * c12, 0.0], [-l2 * s12, -l2 * s12, 0.0], [0.0, 0.0, 0.0]])
@@ -447,10 +220,10 @@ def appendix_jacobian_derivative(l1: float, l2: float, theta) -> np.ndarray:
 def tuning_multipliers(k_theta, delta_theta, tau) -> np.ndarray:
     """The tuners ``λ`` of Sec. 4 such that ``(K_θ − diag(λ)) Δθ = τ``.
 
-    ``λ_i = ((K_θ Δθ)_i − τ_i) / Δθ_i``. Sign correction (SPEC §5): the paper prints
+    ``λ_i = ((K_θ Δθ)_i − τ_i) / Δθ_i``. Sign correction: the paper prints
     ``λ_i = (J_ij F − K_θ Δθ) / Δθ``, the opposite sign, which with ``K_θT = K_θ − diag(λ)``
     would double the residual of (9) instead of removing it; its stated goal, P(11) with
-    ``K_θT Δθ = Jᵀ F``, is what is implemented.
+    ``K_θT Δθ = Jᵀ F``, is what is implemented (README, section "The PROMPT procedure").
 
     Raises :class:`UntunableError` when some ``Δθ_i`` is zero (relative to max|Δθ|, 1e-12).
     """
@@ -472,7 +245,8 @@ def tuning_multipliers(k_theta, delta_theta, tau) -> np.ndarray:
 class PromptResult:
     """Every quantity of the PROMPT procedure at one configuration (task order x, y, φ)."""
 
-    theta: np.ndarray
+    #: the joint coordinates (θ1, θ2, θ3), rad
+    angles: np.ndarray
     #: P(1) stiffness (3, 3), diagonal
     k_x: np.ndarray
     f_y: float
@@ -515,39 +289,17 @@ def _link_stiffness_matrix(k_x) -> np.ndarray:
     return K
 
 
-def prompt_procedure(theta, k_x, f_y: float, *, arm: Robot | None = None, l1: float = L1,
-                     l2: float = L2) -> PromptResult:
-    """Run steps (i)–(v) of Sec. 3 and the tuning of Sec. 4 (see the module docstring).
-
-    Parameters
-    ----------
-    theta:
-        Joint angles (θ1, θ2[, θ3]) in rad; θ3 (the wrist) defaults to 0 and does not change J.
-    k_x:
-        The P(1) stiffness: a length-3 vector (its diagonal) or a diagonal 3×3 matrix, e.g.
-        :func:`link_stiffness`. Entries in task order (x, y, φ).
-    f_y:
-        The known payload F_y (N), the right-hand side of the constraint P(6).
-    arm:
-        A 3-joint arm (default :func:`wrist_arm` with ``l1``, ``l2``).
-
-    Raises
-    ------
-    EqualStiffnessError
-        ``K11 = K22`` (P(7)).
-    ZeroCoefficientError
-        A first-row entry of ``K_θ`` that the theorem divides by is zero (P(10)).
-    UntunableError
-        A joint rotation ``Δθ_i`` is zero (Sec. 4), e.g. ``F_y = 0``.
-    """
-    theta = _angles(theta)
-    K = _link_stiffness_matrix(k_x)
-    f_y = _scalar("f_y", f_y)
+def _payload(f_y) -> float:
+    f_y = real_scalar("f_y", f_y)
     if f_y == 0.0:
         raise UntunableError(
             "f_y = 0: with no payload PROMPT gives h = 0, ΔX = 0 and Δθ = 0, and the tuners "
             "λ_i of Sec. 4 divide by Δθ_i", 0)
-    arm = wrist_arm(l1, l2) if arm is None else arm
+    return f_y
+
+
+def _deflection_steps(K: np.ndarray, f_y: float):
+    """Steps (i)–(iv) up to the force: ``(pivotal, constraint, h, ΔX, F)``."""
     # (i) bifurcation of (1): column sums P(5) and the row of the known force P(6)
     pivotal = K.sum(axis=0)
     constraint = K[1].copy()
@@ -561,23 +313,60 @@ def prompt_procedure(theta, k_x, f_y: float, *, arm: Robot | None = None, l1: fl
     # (iii) ΔX = r h; (iv) F = K ΔX = [K11 δx, F_y, K33 δz]
     force = K @ delta_x
     force[1] = f_y  # exact by construction (K22 δy = F_y); remove the rounding
-    J, dJ = task_kinematics(arm, theta)
-    k_c = geometric_stiffness_from(dJ, force)       # P(8): K_c[:, k] = (∂J/∂θ_k)ᵀ F
-    k_x_bar = J.T @ K @ J
-    k_theta = k_c + k_x_bar                          # P(4)
-    tau = J.T @ force                                # P(3)
-    # (v) first row of (9), P(10), by the theorem with b = (Jᵀ F)_1 known
+    return pivotal, constraint, h, delta_x, force
+
+
+def _rotation_step(k_theta: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, float]:
+    """Step (v): the first row P(10) of (9) by the theorem with ``b = (Jᵀ F)_1`` known."""
     try:
         delta_theta, h_theta = primer_value(k_theta[0], b=tau[0])
     except ZeroCoefficientError as exc:
         raise ZeroCoefficientError(
             f"K_θ1{exc.index + 1} = {exc.value!r}: step (v) divides by the first-row entries "
             "K_θ12 and K_θ13 of the joint stiffness (P(10))", exc.index, exc.value) from None
+    return delta_theta, h_theta
+
+
+def prompt_procedure(robot: Robot, angles, k_x, f_y: float) -> PromptResult:
+    """Run steps (i)–(v) of Sec. 3 and the tuning of Sec. 4 (see the module docstring).
+
+    Parameters
+    ----------
+    robot:
+        A 3-joint arm, two links and a wrist: :func:`wrist_arm` (the paper's arm, any lengths).
+    angles:
+        Joint angles (θ1, θ2[, θ3]) in rad; θ3 (the wrist) defaults to 0 and does not change J.
+    k_x:
+        The P(1) stiffness: a length-3 vector (its diagonal) or a diagonal 3×3 matrix, e.g.
+        :func:`link_stiffness`. Entries in task order (x, y, φ).
+    f_y:
+        The known payload F_y (N), the right-hand side of the constraint P(6).
+
+    Raises
+    ------
+    EqualStiffnessError
+        ``K11 = K22`` (P(7)).
+    ZeroCoefficientError
+        A first-row entry of ``K_θ`` that the theorem divides by is zero (P(10)).
+    UntunableError
+        A joint rotation ``Δθ_i`` is zero (Sec. 4), e.g. ``F_y = 0``.
+    """
+    robot = _check_arm(robot)
+    angles = wrist_angles(angles)
+    K = _link_stiffness_matrix(k_x)
+    f_y = _payload(f_y)
+    pivotal, constraint, h, delta_x, force = _deflection_steps(K, f_y)
+    J, dJ = task_kinematics(robot, angles)
+    k_c = geometric_stiffness_from(dJ, force)               # P(8): K_c[:, k] = (∂J/∂θ_k)ᵀ F
+    k_x_bar = joint_stiffness_from(J, K, k_c, "ct")          # Jᵀ K J
+    k_theta = joint_stiffness_from(J, K, k_c, "cct")         # P(4) = the inverse of (32)
+    tau = J.T @ force                                        # P(3)
+    delta_theta, h_theta = _rotation_step(k_theta, tau)
     residual = k_theta @ delta_theta - tau
     tuners = tuning_multipliers(k_theta, delta_theta, tau)
     k_theta_tuned = k_theta - np.diag(tuners)
     return PromptResult(
-        theta=theta, k_x=K, f_y=f_y, pivotal=pivotal, constraint=constraint, h=h,
+        angles=angles, k_x=K, f_y=f_y, pivotal=pivotal, constraint=constraint, h=h,
         delta_x=delta_x, force=force, f_v=float(force.sum()), J=J, dJ=dJ, k_c=k_c,
         k_x_bar=k_x_bar, k_theta=k_theta, tau=tau, h_theta=h_theta, delta_theta=delta_theta,
         residual=residual, tuners=tuners, k_theta_tuned=k_theta_tuned,
@@ -644,7 +433,7 @@ class PromptComparison:
         """The figures of one comparison row, as plain floats."""
         p = self.prompt
         return {
-            "theta1": float(p.theta[0]), "theta2": float(p.theta[1]),
+            "theta1": float(p.angles[0]), "theta2": float(p.angles[1]),
             "h": p.h,
             "dx_prompt": float(p.delta_x[0]), "dy_prompt": float(p.delta_x[1]),
             "dphi_prompt": float(p.delta_x[2]), "dy_direct": float(self.delta_x_direct[1]),
@@ -658,17 +447,8 @@ class PromptComparison:
         }
 
 
-def _solve_checked(A: np.ndarray, b: np.ndarray, what: str, max_condition: float) -> np.ndarray:
-    cond = float(np.linalg.cond(A))
-    if not np.isfinite(cond) or cond > max_condition:
-        raise SingularConfigurationError(
-            f"{what} is singular or ill-conditioned (condition number {cond:.3g} > "
-            f"{max_condition:.3g})", cond, max_condition)
-    return np.linalg.solve(A, b)
-
-
-def compare_prompt(theta, k_x, f_y: float, *, arm: Robot | None = None, l1: float = L1,
-                   l2: float = L2, max_condition: float = MAX_CONDITION) -> PromptComparison:
+def compare_prompt(robot: Robot, angles, k_x, f_y: float, *,
+                   max_condition: float = MAX_CONDITION) -> PromptComparison:
     """PROMPT against the direct solve of the same link stiffness and the physical load.
 
     The physical load is the payload alone, ``F = [0, F_y, 0]`` (F_x = F_z = 0). Then
@@ -680,15 +460,19 @@ def compare_prompt(theta, k_x, f_y: float, *, arm: Robot | None = None, l1: floa
 
     Also recorded: the unique solution of (9) with PROMPT's own ``K_θ`` and ``F``, which
     separates the effect of step (v) (one particular solution of one row) from that of the force.
+    Both joint stiffnesses are screened: :class:`~stiffness_pin.errors.SingularConfigurationError`
+    when one's condition number exceeds ``max_condition`` (a real number ≥ 1, ``inf`` allowed).
+    Arguments as :func:`prompt_procedure`.
     """
-    result = prompt_procedure(theta, k_x, f_y, arm=arm, l1=l1, l2=l2)
+    max_condition = check_max_condition(max_condition)
+    result = prompt_procedure(robot, angles, k_x, f_y)
     K, J, dJ = result.k_x, result.J, result.dJ
     force = np.array([0.0, result.f_y, 0.0])
-    delta_x_direct = np.linalg.solve(K, force)
-    k_theta_cct = J.T @ K @ J + geometric_stiffness_from(dJ, force)
-    delta_theta_cct = _solve_checked(k_theta_cct, J.T @ force,
+    delta_x_direct = np.linalg.solve(K, force)   # K is diagonal and positive: exact
+    k_theta_cct = joint_stiffness_from(J, K, geometric_stiffness_from(dJ, force), "cct")
+    delta_theta_cct = solve_screened(k_theta_cct, J.T @ force,
                                      "the CCT joint stiffness Jᵀ K J + K_g", max_condition)
-    delta_theta_solve = _solve_checked(result.k_theta, result.tau,
+    delta_theta_solve = solve_screened(result.k_theta, result.tau,
                                        "PROMPT's joint stiffness K_θ", max_condition)
     return PromptComparison(result, force, delta_x_direct, k_theta_cct, delta_theta_cct,
                             delta_theta_solve)
@@ -702,24 +486,28 @@ DEFAULT_FY = -50.0
 
 
 def comparison_table(configurations: Iterable[Sequence[float]] = DEFAULT_CONFIGURATIONS,
-                     materials: Iterable[str | Material] = ("steel", "aluminium"),
-                     section: Section | None = None, f_y: float = DEFAULT_FY, *,
-                     l1: float = L1, l2: float = L2, length: float | None = None) -> list[dict]:
+                     materials: Iterable[str | Material] = ("steel", "aluminium"), *,
+                     section: Section | None = None, f_y: float = DEFAULT_FY,
+                     l1: float = L1, l2: float = L2, length: float | None = None,
+                     max_condition: float = MAX_CONDITION) -> list[dict]:
     """One :meth:`PromptComparison.summary` row per (material, configuration).
 
-    The link stiffness is P(1) of ``section`` (default solid Ø 30 mm) and each material, with
-    ``L = length`` (default ``l1``, as the factors ``AE/l1``, ``3EI/l1³`` of Appendix I).
+    The arm is :func:`wrist_arm` ``(l1, l2)``; the link stiffness is P(1) of ``section`` (default
+    solid Ø 30 mm) and each material, with ``L = length`` (default ``l1``, as the factors
+    ``AE/l1``, ``3EI/l1³`` of Appendix I). ``configurations`` are joint angles (θ1, θ2[, θ3]);
+    ``max_condition`` as in :func:`compare_prompt`.
     """
+    max_condition = check_max_condition(max_condition)
     section = solid_circular_section(DEFAULT_SECTION[1]) if section is None else section
     L = l1 if length is None else length
     configurations = [tuple(c) for c in configurations]
-    arm = wrist_arm(l1, l2)
+    robot = wrist_arm(l1, l2)
     rows = []
     for mat in materials:
         mat = mat if isinstance(mat, Material) else material(mat)
         K = link_stiffness(section, mat, L)
-        for theta in configurations:
-            row = compare_prompt(theta, K, f_y, arm=arm).summary()
+        for angles in configurations:
+            row = compare_prompt(robot, angles, K, f_y, max_condition=max_condition).summary()
             rows.append({"material": mat.name, **row})
     return rows
 
@@ -749,12 +537,12 @@ def format_comparison_table(rows: Sequence[dict]) -> str:
 
 
 __all__ = [
-    "DEFAULT_CONFIGURATIONS", "L1", "L2", "MATERIALS", "TASK_ROWS", "DegenerateInputError",
-    "EqualStiffnessError", "Material", "PromptComparison", "PromptResult", "Section",
-    "UntunableError", "ZeroAdapterDenominatorError", "ZeroCoefficientError",
-    "appendix_jacobian", "appendix_jacobian_derivative", "compare_prompt", "comparison_table",
-    "format_comparison_table", "hollow_circular_section", "link_stiffness", "material",
-    "parse_section", "primer_ratios", "primer_value", "prompt_procedure",
-    "rectangular_section", "solid_circular_section", "task_kinematics", "tuning_multipliers",
-    "wrist_arm", "wrist_arm_urdf", "youngs_modulus",
+    "DEFAULT_CONFIGURATIONS", "DEFAULT_FY", "DEGENERATE_RTOL", "L1", "L2", "MATERIALS",
+    "TASK_ROWS", "DegenerateInputError", "EqualStiffnessError", "Material", "PromptComparison",
+    "PromptResult", "Section", "UntunableError", "ZeroAdapterDenominatorError",
+    "ZeroCoefficientError", "appendix_jacobian", "appendix_jacobian_derivative",
+    "compare_prompt", "comparison_table", "format_comparison_table", "hollow_circular_section",
+    "link_stiffness", "material", "parse_section", "primer_ratios", "primer_value",
+    "prompt_procedure", "rectangular_section", "solid_circular_section", "task_kinematics",
+    "tuning_multipliers", "wrist_angles", "wrist_arm", "wrist_arm_urdf", "youngs_modulus",
 ]

@@ -1,0 +1,146 @@
+"""The link stiffness P(1) of the PROMPT paper: materials, beam cross-sections, ``K = diag(AE/L,
+3EI_y/L³, 3EI_z/L³)``. SI units (m, Pa, N/m)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from .primer import real_scalar
+
+
+@dataclass(frozen=True)
+class Material:
+    """A named material: Young's modulus ``E`` in Pa."""
+
+    name: str
+    youngs_modulus: float
+    description: str
+
+
+#: room-temperature handbook values (nominal; a real part should use its datasheet)
+MATERIALS: dict[str, Material] = {
+    "steel": Material("steel", 200e9, "structural / carbon steel, E ≈ 200 GPa"),
+    "aluminium": Material("aluminium", 68.9e9, "aluminium alloy 6061-T6, E ≈ 68.9 GPa"),
+    "titanium": Material("titanium", 113.8e9, "titanium alloy Ti-6Al-4V, E ≈ 113.8 GPa"),
+}
+_MATERIAL_ALIASES = {"aluminum": "aluminium", "aluminium-alloy": "aluminium",
+                     "aluminium_alloy": "aluminium", "al": "aluminium", "ti": "titanium"}
+
+
+def material(name: str) -> Material:
+    """The material called ``name``: ``steel``, ``aluminium`` (alias ``aluminum``), ``titanium``."""
+    key = str(name).strip().lower()
+    key = _MATERIAL_ALIASES.get(key, key)
+    if key not in MATERIALS:
+        raise InvalidInputError(
+            f"material must be one of {', '.join(MATERIALS)}; got {name!r}")
+    return MATERIALS[key]
+
+
+def youngs_modulus(value: float | str | Material) -> float:
+    """``E`` in Pa from a number, a material name or a :class:`Material`."""
+    if isinstance(value, Material):
+        return value.youngs_modulus
+    if isinstance(value, str):
+        try:
+            value = float(value)
+        except ValueError:
+            return material(value).youngs_modulus
+    E = real_scalar("youngs_modulus", value)
+    if E <= 0:
+        raise InvalidInputError(f"youngs_modulus must be positive (Pa); got {E!r}")
+    return E
+
+
+@dataclass(frozen=True)
+class Section:
+    """A beam cross-section: area ``A`` (m²) and the second moments of P(1) (m⁴).
+
+    P(1) pairs ``δy`` with ``3EI_y/L³`` and ``δz`` with ``3EI_z/L³``: here ``i_y = ∫ y² dA`` is
+    the second moment that resists the deflection along y (the moment about z in the usual
+    notation) and ``i_z = ∫ z² dA`` the one that resists the deflection along z.
+    """
+
+    kind: str
+    area: float
+    i_y: float
+    i_z: float
+    dimensions: tuple[float, ...]
+
+    def describe(self) -> str:
+        dims = ", ".join(f"{d:g}" for d in self.dimensions)
+        return f"{self.kind}({dims} m)"
+
+
+def positive_length(name: str, value) -> float:
+    """``value`` as a positive finite length in m; :class:`InvalidInputError` otherwise."""
+    v = real_scalar(name, value)
+    if v <= 0:
+        raise InvalidInputError(f"{name} must be positive (m); got {v!r}")
+    return v
+
+
+def solid_circular_section(diameter: float) -> Section:
+    """Solid round bar of diameter ``D``: ``A = πD²/4``, ``I_y = I_z = πD⁴/64``."""
+    D = positive_length("diameter", diameter)
+    i = np.pi * D**4 / 64
+    return Section("solid", np.pi * D**2 / 4, i, i, (D,))
+
+
+def hollow_circular_section(outer_diameter: float, inner_diameter: float) -> Section:
+    """Tube: ``A = π(D² − d²)/4``, ``I_y = I_z = π(D⁴ − d⁴)/64``, with ``0 ≤ d < D``."""
+    D = positive_length("outer_diameter", outer_diameter)
+    d = real_scalar("inner_diameter", inner_diameter)
+    if not 0 <= d < D:
+        raise InvalidInputError(
+            f"inner_diameter must satisfy 0 <= inner_diameter < outer_diameter = {D!r}; got {d!r}")
+    i = np.pi * (D**4 - d**4) / 64
+    return Section("hollow", np.pi * (D**2 - d**2) / 4, i, i, (D, d))
+
+
+def rectangular_section(height: float, width: float) -> Section:
+    """Rectangle of ``height`` along y and ``width`` along z: ``A = hw``, ``I_y = wh³/12``,
+    ``I_z = hw³/12`` (``I_y`` resists δy, ``I_z`` resists δz, as P(1) pairs them)."""
+    h = positive_length("height", height)
+    w = positive_length("width", width)
+    return Section("rect", h * w, w * h**3 / 12, h * w**3 / 12, (h, w))
+
+
+def parse_section(text: str) -> Section:
+    """``solid:D``, ``hollow:D,d`` or ``rect:H,W`` (metres), e.g. ``hollow:0.04,0.03``."""
+    kind, _, rest = str(text).partition(":")
+    kind = kind.strip().lower()
+    try:
+        values = [float(x) for x in rest.split(",") if x.strip()]
+    except ValueError:
+        values = None
+    makers = {"solid": (solid_circular_section, 1), "hollow": (hollow_circular_section, 2),
+              "rect": (rectangular_section, 2), "rectangular": (rectangular_section, 2)}
+    if kind not in makers or values is None or len(values) != makers[kind][1]:
+        raise InvalidInputError(
+            f"section must be 'solid:D', 'hollow:D,d' or 'rect:H,W' in metres; got {text!r}")
+    make, _ = makers[kind]
+    return make(*values)
+
+
+def link_stiffness(section: Section, E: float | str | Material, length: float) -> np.ndarray:
+    """The Cartesian stiffness of a link P(1): ``diag(AE/L, 3EI_y/L³, 3EI_z/L³)`` (3×3).
+
+    Axial stiffness of a bar and the tip stiffnesses of a cantilever bent along y and along z.
+    ``E`` is Young's modulus (Pa, a material name or a :class:`Material`), ``length`` ``L`` (m).
+    """
+    if not isinstance(section, Section):
+        raise InvalidInputError(f"section must be a Section; got {section!r}")
+    E = youngs_modulus(E)
+    L = positive_length("length", length)
+    return np.diag([section.area * E / L, 3 * E * section.i_y / L**3,
+                    3 * E * section.i_z / L**3])
+
+
+__all__ = [
+    "MATERIALS", "Material", "Section", "hollow_circular_section", "link_stiffness", "material",
+    "parse_section", "rectangular_section", "solid_circular_section", "youngs_modulus",
+]
