@@ -84,6 +84,21 @@ def fd_geometric_stiffness(r: sp.Robot, q: np.ndarray, F: np.ndarray, frame: str
     return np.column_stack(cols)
 
 
+def ect_reference(r: sp.Robot, q: np.ndarray, k_theta, F: np.ndarray, c: np.ndarray,
+                  frame: str = "body") -> np.ndarray:
+    """ECT from Pinocchio's J and ∂J with explicit inverses: the joint-space form (57)
+    ``J⁻ᵀ (K_θ − K_g − Jᵀ c τᵀ) J⁻¹``, ``τ = Jᵀ F``, for square J (the package computes the
+    virtual-work form (58)); for n > m, where (58) is the definition, ``C⁻¹ − c Fᵀ`` with the
+    compliance form ``C = J (K_θ − K_g)⁻¹ Jᵀ`` of Table II."""
+    Kt = np.diag(k_theta) if np.ndim(k_theta) == 1 else np.asarray(k_theta, dtype=float)
+    J = pin_jacobian(r, q, frame)
+    Kg = pin_geometric_stiffness(r, q, F, frame)
+    if r.nv == 6:
+        Ji = np.linalg.inv(J)
+        return Ji.T @ (Kt - Kg - J.T @ np.outer(c, J.T @ F)) @ Ji
+    return np.linalg.inv(J @ np.linalg.inv(Kt - Kg) @ J.T) - np.outer(c, F)
+
+
 def _deflection(r, q_rest, Kt, F, frame, rows, start):
     """The joint deflection Δ of the static equilibrium ``K_θ Δ = J(q_rest ⊕ Δ)ᵀ F`` (F fixed in
     the frame of J), by fixed-point iteration: a contraction with factor ~‖K_θ⁻¹ K_g‖ ≪ 1 here,

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from support import (
+    ect_reference,
     equilibrium_compliance,
     fd_geometric_stiffness,
     pin_geometric_stiffness,
@@ -82,17 +83,9 @@ def test_ect_is_cct_minus_c_f_transpose(name, rng):
     q = well_conditioned_configuration(r, rng)
     F = rng.normal(size=6) * 30
     c = rng.normal(size=6)
-    Kt = np.diag(r.nominal_stiffness)
     ect = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, mapping="ect", c=c)
-    J = pin_jacobian(r, q)
-    Kg = pin_geometric_stiffness(r, q, F)
-    if r.nv == 6:
-        Ji = np.linalg.inv(J)
-        ref = Ji.T @ (Kt - Kg - J.T @ np.outer(c, J.T @ F)) @ Ji
-    else:
-        ref = np.linalg.inv(J @ np.linalg.inv(Kt - Kg) @ J.T) - np.outer(c, F)
     # cond(J) < 200, κ(K_θ) ≤ 7: explicit inverses and LU agree to ~1e-14 (measured ≤ 2e-13)
-    assert rel(ect.K, ref) < 1e-12
+    assert rel(ect.K, ect_reference(r, q, r.nominal_stiffness, F, c)) < 1e-12
 
 
 def test_symmetric_mapping_51(rng):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from support import robot, well_conditioned_configuration
+from support import ect_reference, robot, two_link_closed_form, well_conditioned_configuration
 
 import stiffness_pin as sp
 
@@ -20,10 +20,11 @@ def test_cct_skew_part_is_fixed_by_the_wrench(name, frame, rng):
     r = robot(name)
     for _ in range(4):
         q = well_conditioned_configuration(r, rng)
-        F = rng.normal(size=6) * rng.choice([1.0, 30.0, 300.0])
+        F = rng.normal(size=6) * rng.choice([1.0, 30.0, 300.0])  # light to heavy loads (N, N·m)
         K = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, frame=frame).K
-        # round-off of two LU solves with cond(J) < 200: ~1e-13 relative to ‖K‖
+        # round-off of two LU solves with cond(J) < 200: ~1e-13 relative to ‖K‖ (measured 1e-15)
         assert sp.skew_residual(K, F, frame) <= 1e-9
+        # the other frame's identity (opposite sign, other axes) misses by ≈ 2× its norm
         other = "spatial" if frame == "body" else "body"
         assert sp.skew_residual(K, F, other, relative=False) > 0.5 * np.linalg.norm(
             sp.skew_identity(F, other))
@@ -34,9 +35,10 @@ def test_cct_skew_part_is_fixed_by_the_wrench(name, frame, rng):
 def test_world_aligned_frame_has_no_skew_identity(rng):
     r = robot("ur5")
     q = well_conditioned_configuration(r, rng)
-    F = np.array([20.0, -10.0, 40.0, 2.0, -1.0, 3.0])
+    F = np.array([20.0, -10.0, 40.0, 2.0, -1.0, 3.0])  # any wrench with force and moment
     K = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, frame="world_aligned").K
     for frame in ("body", "spatial"):
+        # neither identity holds: the mismatch is of the order of the identity (measured ≥ 0.99×)
         mismatch = sp.skew_residual(K, F, frame, relative=False)
         assert mismatch > 0.1 * np.linalg.norm(sp.skew_identity(F, frame))
     with pytest.raises(sp.InvalidInputError, match="world_aligned"):
@@ -45,13 +47,14 @@ def test_world_aligned_frame_has_no_skew_identity(rng):
 
 def test_skew_identity_is_45_after_reordering():
     """In the paper's [m; f] order the body identity reads ½ [[[m], [f]], [[f], 0]] (45)."""
-    f = np.array([1.0, 2.0, 3.0])
-    m = np.array([-0.5, 0.25, 4.0])
+    f = np.array([1.0, 2.0, 3.0])  # any force and moment: dyadic values, so the
+    m = np.array([-0.5, 0.25, 4.0])  # comparisons below are exact (array_equal)
     ours = sp.skew_identity(np.concatenate([f, m]), "body")
     paper = 0.5 * np.block([[sp.cross_matrix(m), sp.cross_matrix(f)],
                             [sp.cross_matrix(f), np.zeros((3, 3))]])
     assert np.array_equal(sp.reorder(ours), paper)
-    # (44): [K_skew]_ij = −½ C_ij^k F_k with the structure constants (6) in the paper's order
+    # (44): [K_skew]_ij = −½ C_ij^k F_k with the structure constants (6) in the paper's order:
+    # the C_ij^k = 1 entries as printed in (6), the −1 ones by antisymmetry in i, j
     C = np.zeros((6, 6, 6))
     for (i, j, k) in [(1, 2, 3), (3, 1, 2), (2, 3, 1), (1, 5, 6), (2, 6, 4), (3, 4, 5),
                       (4, 2, 6), (5, 3, 4), (6, 1, 5)]:
@@ -115,6 +118,8 @@ def test_cartesian_field_exactness_on_t3(rng):
     assert sp.check_field(hessian_field, x).conservative
     rep = sp.check_field(not_exact, x)
     assert rep.symmetric and not rep.exact
+    # ∂K_00/∂x¹ = 1 against ∂K_01/∂x⁰ = 0 (and likewise for the other diagonal entries): the
+    # residual is exactly 1; central differences of a linear field are exact up to rounding
     assert rep.exactness_residual == pytest.approx(1.0, rel=1e-6)
 
 
@@ -130,7 +135,9 @@ def test_field_checks_reject_bad_fields():
 def test_is_symmetric():
     assert sp.is_symmetric(np.eye(3))
     assert not sp.is_symmetric(np.array([[1.0, 2.0], [0.0, 1.0]]))
+    # ‖K − Kᵀ‖_F = √2·1e-12 against ‖K‖_F ≈ √2: 1e-12 relative, inside rtol = 1e-9, not 1e-13
     assert sp.is_symmetric(np.array([[1.0, 1e-12], [0.0, 1.0]]), rtol=1e-9)
+    assert not sp.is_symmetric(np.array([[1.0, 1e-12], [0.0, 1.0]]), rtol=1e-13)
     with pytest.raises(sp.InvalidInputError, match="square"):
         sp.is_symmetric(np.ones((2, 3)))
 
@@ -142,16 +149,18 @@ _wrenches = st.lists(st.floats(-200, 200, allow_nan=False), min_size=6, max_size
 @given(seed=st.integers(0, 2**32 - 1), wrench=_wrenches,
        name=st.sampled_from(["ur5", "panda", "kinova"]), frame=st.sampled_from(["body", "spatial"]))
 def test_property_skew_identity_and_ect(seed, wrench, name, frame):
-    """Over random configurations and wrenches: (44)/(47) hold, ECT − CCT = −c Fᵀ (58)."""
+    """Over random configurations and wrenches: (44)/(47) hold, and ECT equals the joint-space
+    form (57) (square arms; (58) on an independent compliance-form CCT for the Panda)."""
     r = robot(name)
     q = well_conditioned_configuration(r, np.random.default_rng(seed))
     F = np.asarray(wrench)
     cct = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, frame=frame)
     assert sp.skew_residual(cct.K, F, frame) <= 1e-9
-    c = np.linspace(-1.0, 1.0, 6)
+    c = np.linspace(-1.0, 1.0, 6)  # any c of length 6 (57)
     ect = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, frame=frame, mapping="ect", c=c)
-    assert np.allclose(ect.K - cct.K, -np.outer(c, F), rtol=0,
-                       atol=1e-9 * np.abs(cct.K).max())
+    ref = ect_reference(r, q, r.nominal_stiffness, F, c, frame)
+    # rounding of K ≲ 1e-15 κ(K) with κ(K) ≲ cond(J)² κ(K_θ) < 4e4 · 7 (measured ≤ 1e-13)
+    assert np.allclose(ect.K, ref, rtol=0, atol=1e-9 * np.abs(cct.K).max())
 
 
 @settings(max_examples=30, deadline=None)
@@ -161,7 +170,10 @@ def test_property_round_trip_two_link(seed, scale):
     rng = np.random.default_rng(seed)
     q = well_conditioned_configuration(r, rng, space="planar", limit=50)
     Kt = np.diag(rng.uniform(1, 10, size=2)) * scale
-    f = rng.normal(size=2) * scale * 0.01
+    f = rng.normal(size=2) * scale * 0.01  # |f| ~ 1 % of K_θ: K_θ − K_g stays far from singular
     res = sp.cartesian_stiffness(r, q, Kt, f, space="planar")
+    # the forward map against the closed form of Sec. VI-A, ~κ(J)² ε ≲ 3e-13 for cond(J) < 50
+    _, _, _, K = two_link_closed_form(r.angles_from_configuration(q), np.diag(Kt), f)
+    assert np.allclose(res.K, K, rtol=0, atol=1e-11 * np.abs(K).max())
     back = sp.joint_stiffness(r, q, res.K, f, space="planar")
     assert np.allclose(back, Kt, rtol=1e-9, atol=1e-9 * scale)
