@@ -7,6 +7,7 @@ geometric paper orders angular first, see :func:`reorder`); frames ``"body"`` (`
 
 from .batch import BatchStiffnessResult, cartesian_stiffness_batch
 from .errors import (
+    DataError,
     DegenerateInputError,
     EqualStiffnessError,
     InvalidInputError,
@@ -83,6 +84,7 @@ __version__ = "0.1.0"
 __all__ = [
     "BatchStiffnessResult",
     "CatalogEntry",
+    "DataError",
     "DegenerateInputError",
     "EqualStiffnessError",
     "FieldReport",

@@ -23,6 +23,10 @@ class RobotModelError(InvalidInputError):
     """A robot description (URDF file, catalog name, tip or locked joint) cannot be used."""
 
 
+class DataError(InvalidInputError):
+    """Identification data that cannot be used: names the file, row and column when it can."""
+
+
 class SingularConfigurationError(StiffnessPinError, ArithmeticError):
     """The Jacobian (or the stiffness to invert) is singular or too ill-conditioned to invert.
 

@@ -17,13 +17,14 @@ from hypothesis import strategies as st
 from support import robot, well_conditioned_configuration
 
 import stiffness_pin as sp
-from stiffness_pin.errors import InvalidInputError, StiffnessPinError
-from stiffness_pin.identification import DataError, DeflectionSamples
-from stiffness_pin.identification import cartesian as idf
+import stiffness_pin.identification as idf
+from stiffness_pin.errors import DataError, InvalidInputError, StiffnessPinError
+from stiffness_pin.identification import DeflectionSamples
+from stiffness_pin.studies import tables
 
 DATA = Path(__file__).parent / "data"
-K_STAR = idf.TABLE_IV_K
-M0 = idf.TABLE_IV_M0
+K_STAR = tables.TABLE_IV_K
+M0 = tables.TABLE_IV_M0
 K_STAR_PD = 0.5 * (K_STAR + K_STAR.T)
 
 
@@ -40,7 +41,7 @@ def test_table_iv_skew_part_is_half_cross_m0():
     # Every entry of K_C* and m0 is printed to 4 decimals (rounding error ≤ 5e-5 each), so
     # skew(K_C*)_ij = (K_ij − K_ji)/2 is known to ±5e-5 and ½[m0]_ij to ±2.5e-5: agreement to
     # 7.5e-5 is "equal to the printed digits".
-    diff = idf.TABLE_IV_K - idf.TABLE_IV_K.T
+    diff = tables.TABLE_IV_K - tables.TABLE_IV_K.T
     err = np.abs(0.5 * diff - idf.rotational_skew(M0)).max()
     assert err <= 7.5e-5
     # in fact the printed digits agree exactly: K_ij − K_ji = [m0]_ij to the last digit
@@ -60,7 +61,7 @@ def test_rotational_skew_is_the_angular_block_of_the_body_identity():
 def test_noise_free_recovery_of_table_iv():
     rng = np.random.default_rng(1)
     dm = 2.0 * rng.standard_normal((40, 3))
-    dm_meas, dw, _ = idf.simulate_rotational_samples(K_STAR, idf.TABLE_IV_R0, dm, rng=rng)
+    dm_meas, dw, _ = idf.simulate_rotational_samples(K_STAR, tables.TABLE_IV_R0, dm, rng=rng)
     res = idf.identify_rotational_stiffness(dm_meas, dw, M0)
     # exact data: everything is the true K to round-off (κ(B) ≈ 3, |K| ≈ 40)
     np.testing.assert_allclose(res.K, K_STAR, rtol=0, atol=1e-11)
@@ -75,7 +76,7 @@ def test_recovery_within_standard_errors_torque_noise(sigma):
     # are the true ones; every entry of K_pd must be within 4.5 se of K*_pd.
     rng = np.random.default_rng(int(sigma * 1e4))
     dm = 2.0 * rng.standard_normal((40, 3))
-    dm_meas, dw, _ = idf.simulate_rotational_samples(K_STAR, idf.TABLE_IV_R0, dm,
+    dm_meas, dw, _ = idf.simulate_rotational_samples(K_STAR, tables.TABLE_IV_R0, dm,
                                                      sigma_torque=sigma, rng=rng)
     res = idf.identify_rotational_stiffness(dm_meas, dw, M0)
     z = np.abs(res.K_pd - K_STAR_PD) / res.std_err
@@ -89,7 +90,7 @@ def test_standard_errors_are_calibrated():
     # reported se within 25 % (the sampling error of a std from 150 draws is ~6 %).
     rng = np.random.default_rng(7)
     dm = 2.0 * rng.standard_normal((40, 3))
-    _, dw, _ = idf.simulate_rotational_samples(K_STAR, idf.TABLE_IV_R0, dm, rng=rng)
+    _, dw, _ = idf.simulate_rotational_samples(K_STAR, tables.TABLE_IV_R0, dm, rng=rng)
     ests, ses = [], []
     for _ in range(150):
         dm_meas = dm + 0.05 * rng.standard_normal(dm.shape)
@@ -101,7 +102,7 @@ def test_standard_errors_are_calibrated():
 
 
 def test_error_grows_with_noise_and_unconstrained_breaks_the_structure():
-    rows = idf.rotational_noise_study([(0.0, 0.0), (0.01, 0.001), (0.05, 0.005), (0.2, 0.02)],
+    rows = tables.rotational_noise_study([(0.0, 0.0), (0.01, 0.001), (0.05, 0.005), (0.2, 0.02)],
                                       n_trials=8, rng=3)
     errs = [r.relative_error for r in rows]
     assert errs[0] < 1e-14
@@ -145,7 +146,7 @@ def test_refinement_keeps_the_pd_lyapunov_optimum():
     # Cholesky refinement must stay on it (to the solver tolerance, 1e-9 relative)
     rng = np.random.default_rng(11)
     dm = 2.0 * rng.standard_normal((40, 3))
-    dm_meas, dw, _ = idf.simulate_rotational_samples(K_STAR, idf.TABLE_IV_R0, dm,
+    dm_meas, dw, _ = idf.simulate_rotational_samples(K_STAR, tables.TABLE_IV_R0, dm,
                                                      sigma_torque=0.05, sigma_rotation=0.005,
                                                      rng=rng)
     res = idf.identify_rotational_stiffness(dm_meas, dw, M0)
@@ -187,8 +188,8 @@ def test_cholesky_derivative_matches_central_differences():
         for p in range(theta.size):
             e = np.zeros_like(theta)
             e[p] = h
-            Kp = idf._chol_factor(theta + e, d) @ idf._chol_factor(theta + e, d).T
-            Km = idf._chol_factor(theta - e, d) @ idf._chol_factor(theta - e, d).T
+            Kp = idf.chol_factor(theta + e, d) @ idf.chol_factor(theta + e, d).T
+            Km = idf.chol_factor(theta - e, d) @ idf.chol_factor(theta - e, d).T
             # central differences: O(h²) truncation (~1e-12) + O(ε/h) rounding (~1e-10)
             np.testing.assert_allclose((Kp - Km) / (2 * h), dK[p], atol=1e-8)
 
@@ -198,8 +199,8 @@ def test_cholesky_derivative_matches_central_differences():
 # ---------------------------------------------------------------------------------------------
 
 def test_prediction_inverts_the_model_and_error_is_the_rotation_angle():
-    R0 = idf.project_rotation(idf.TABLE_IV_R0)
-    dm = idf.TABLE_V_DM
+    R0 = idf.project_rotation(tables.TABLE_IV_R0)
+    dm = tables.TABLE_V_DM
     R_est = idf.predict_orientation(R0, K_STAR, dm)
     dw = np.linalg.solve(K_STAR, dm.T).T
     for R, w in zip(R_est, dw, strict=True):
@@ -214,9 +215,9 @@ def test_table_v_predicted_rotations():
     # Table V, rows 1, 2, 4, 5: the rotation K_C*⁻¹ Δm the model predicts (rad). The printed
     # errors E_θ are 17 %, 43 %, 29 % and 70 % of these: the measured postures (unpublished)
     # deviate from the linear model by much more than its round-off.
-    rot = np.linalg.norm(np.linalg.solve(K_STAR, idf.TABLE_V_DM.T), axis=0)
+    rot = np.linalg.norm(np.linalg.solve(K_STAR, tables.TABLE_V_DM.T), axis=0)
     np.testing.assert_allclose(rot, [0.28550, 0.14269, 0.23578, 0.09740], atol=5e-5)
-    np.testing.assert_allclose(idf.TABLE_V_ERRORS / rot, [0.175, 0.427, 0.288, 0.701], atol=2e-3)
+    np.testing.assert_allclose(tables.TABLE_V_ERRORS / rot, [0.175, 0.427, 0.288, 0.701], atol=2e-3)
 
 
 def test_heldout_error_is_the_tracker_noise():
@@ -224,7 +225,7 @@ def test_heldout_error_is_the_tracker_noise():
     # E_θ is dominated by the tracker noise on R_real, whose norm has mean σ √(8/π) ≈ 1.596 σ
     # (chi distribution, 3 dof); the prediction error from K adds a little (≤ 20 % here).
     sigma = 0.01
-    row = idf.rotational_noise_study([(0.0, sigma)], n_trials=40, rng=8)[0]
+    row = tables.rotational_noise_study([(0.0, sigma)], n_trials=40, rng=8)[0]
     chi_mean = 1.596 * sigma
     assert row.heldout_error > 1.45 * sigma and row.heldout_error < 1.2 * chi_mean
 
@@ -252,7 +253,7 @@ def test_se3_identification_and_pose_prediction():
     res_s = idf.identify_se3_stiffness(dF, dX @ np.eye(6), w0, frame="spatial")
     assert sp.skew_residual(res_s.K, w0, "spatial", relative=False) < 1e-12 * np.abs(K).max()
     # pose prediction: M_est = M0 exp(K⁻¹ ΔF) reproduces the body twist
-    M0 = pin.SE3(idf.project_rotation(idf.TABLE_IV_R0), np.array([0.1, 0.2, 0.3]))
+    M0 = pin.SE3(idf.project_rotation(tables.TABLE_IV_R0), np.array([0.1, 0.2, 0.3]))
     M = idf.predict_pose(M0, K, dF[0])
     np.testing.assert_allclose(pin.log6(M0.inverse() * M).vector, dX[0], atol=1e-12)
     assert max(idf.pose_error(M, M)) < 1e-12
@@ -419,8 +420,8 @@ def test_deflection_jacobian_matches_central_differences():
     s = DeflectionSamples(q, pre, rng.standard_normal((3, 6)), np.zeros((3, 6)), "se3", "body")
     Js, Kgs = idf.sample_kinematics(r, s)
     K = np.diag(r.nominal_stiffness) + 500 * np.ones((6, 6))
-    basis = idf._sym_basis(6)
-    G = idf._deflection_jacobian(Js, Kgs, s.load, K, basis, "cct")
+    basis = idf.sym_basis(6)
+    G = idf.deflection_jacobian(Js, Kgs, s.load, K, basis, "cct")
     h = 1e-2   # K ~ 1e4–1e5: relative step 1e-7, truncation O(h²)
     for p in range(basis.shape[0]):
         fd = (idf.predicted_deflections(Js, Kgs, s.load, K + h * basis[p]) -
@@ -443,7 +444,7 @@ def test_static_equilibrium_and_its_cct_tangent():
     d = rng.standard_normal(2)
     errs = []
     for t in (0.02, 0.01):
-        q1 = idf.static_equilibrium(r, q_ref, F + t * d, TWO_K, space="planar", start=q)
+        q1 = idf.static_equilibrium(r, q_ref, F + t * d, TWO_K, space="planar", q_start=q)
         dx = r.tip_position(q1)[:2] - r.tip_position(q)[:2]
         errs.append(np.linalg.norm(dx - res.compliance @ (t * d)))
     assert 3.5 < errs[0] / errs[1] < 4.5
@@ -502,7 +503,7 @@ def test_sample_files_read_and_identify():
     # generated from K_C* with σ_m = 0.02 N·m, σ_θ = 0.002 rad: within 5 se of K*_pd
     assert np.all(np.abs(res.K_pd - K_STAR_PD) < 5 * res.std_err)
     two = robot("two-link")
-    s = idf.read_deflection_csv(DATA / "identification_two_link.csv", two)
+    s = idf.read_deflection_csv(two, DATA / "identification_two_link.csv")
     assert s.space == "planar" and s.n_samples == 16
     assert idf.infer_space(DATA / "identification_ur5.csv") == "se3"
 
@@ -514,8 +515,8 @@ def test_deflection_csv_round_trip(tmp_path):
     s = idf.simulate_deflections(r, q, rng.standard_normal((3, 6)), rng.standard_normal((3, 6)),
                                  r.nominal_stiffness, space="se3", exact=False)
     path = tmp_path / "d.csv"
-    idf.write_deflection_csv(path, r, s)
-    t = idf.read_deflection_csv(path, r)
+    idf.write_deflection_csv(r, path, s)
+    t = idf.read_deflection_csv(r, path)
     assert t.space == "se3" and t.frame == "body"
     for a in ("q", "preload", "load", "deflection"):
         np.testing.assert_array_equal(getattr(t, a), getattr(s, a))
@@ -545,7 +546,7 @@ def test_csv_missing_file_and_part_b_columns(tmp_path):
     path = tmp_path / "b.csv"
     path.write_text("q1,q2,f0_x,f0_y,df_x,df_y,dp_x\n0,1,0,0,1,0,0\n")
     with pytest.raises(DataError, match=r"missing column\(s\) dp_y"):
-        idf.read_deflection_csv(path, robot("two-link"))
+        idf.read_deflection_csv(robot("two-link"), path)
     assert idf.deflection_columns(2, "planar") == [
         "q1", "q2", "f0_x", "f0_y", "df_x", "df_y", "dp_x", "dp_y"]
 

@@ -14,7 +14,7 @@ import pytest
 
 from stiffness_pin import cross_matrix
 from stiffness_pin.cli.app import main
-from stiffness_pin.identification import TABLE_IV_K, TABLE_IV_M0
+from stiffness_pin.studies.tables import TABLE_IV_K, TABLE_IV_M0
 
 DATA = Path(__file__).parent / "data"
 CART = str(DATA / "identification_cartesian.csv")

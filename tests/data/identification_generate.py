@@ -20,12 +20,11 @@ from stiffness_pin import load_robot, skew_identity
 from stiffness_pin.identification import (
     CARTESIAN_COLUMNS,
     SE3_COLUMNS,
-    TABLE_IV_K,
-    TABLE_IV_R0,
     simulate_deflections,
     simulate_rotational_samples,
     write_deflection_csv,
 )
+from stiffness_pin.studies.tables import TABLE_IV_K, TABLE_IV_R0
 
 HERE = Path(__file__).parent
 #: the SE(3) example's true K_pd (SPD) and initial wrench [f0; m0]
@@ -62,7 +61,7 @@ def main() -> None:
     s = simulate_deflections(two, q, 4.0 * np.column_stack([np.cos(ang), np.sin(ang)]),
                              0.03 * rng.standard_normal((16, 2)), [10.0, 20.0], space="planar",
                              noise=2e-7, rng=rng)
-    write_deflection_csv(HERE / "identification_two_link.csv", two, s)
+    write_deflection_csv(two, HERE / "identification_two_link.csv", s)
 
     ur5 = load_robot("ur5")
     q = np.array([ur5.random_configuration(rng) for _ in range(15)])
@@ -70,7 +69,7 @@ def main() -> None:
     inc = np.hstack([30.0 * rng.standard_normal((15, 3)), 3.0 * rng.standard_normal((15, 3))])
     s = simulate_deflections(ur5, q, pre, inc, ur5.nominal_stiffness, space="se3",
                              frame="body", exact=False, noise=1e-7, rng=rng)
-    write_deflection_csv(HERE / "identification_ur5.csv", ur5, s)
+    write_deflection_csv(ur5, HERE / "identification_ur5.csv", s)
 
 
 if __name__ == "__main__":

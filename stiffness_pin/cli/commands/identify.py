@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import argparse
 
+from ...errors import DataError
 from ...identification import (
-    DataError,
     DeflectionSamples,
     identify_joint_stiffness,
     identify_rotational_stiffness,
@@ -81,9 +81,9 @@ def register(subparsers) -> None:
     j.set_defaults(func=run_joints)
 
 
-def _read(fn, *args):
+def _read(fn, *args, **kwargs):
     try:
-        return fn(*args)
+        return fn(*args, **kwargs)
     except DataError as exc:          # a bad data file is an analysis error (exit 1)
         raise AnalysisError(str(exc)) from None
 
@@ -98,7 +98,7 @@ def run_cartesian(args: argparse.Namespace) -> int:
     else:
         w0 = parse_floats(args.wrench0, "--wrench0", 6)
         dF, dX = _read(read_se3_csv, args.data)
-        res = _read(identify_se3_stiffness, dF, dX, w0, "body")
+        res = _read(identify_se3_stiffness, dF, dX, w0, frame="body")
         group, initial = "SE(3)", {"wrench0": w0}
         units = {"K": "[[N/m, N/rad], [N·m/m, N·m/rad]]", "residual_rms": "N, N·m (mixed)"}
     out = {
@@ -131,8 +131,8 @@ def run_cartesian(args: argparse.Namespace) -> int:
 
 def run_joints(args: argparse.Namespace) -> int:
     robot = robot_from_args(args)
-    samples: DeflectionSamples = _read(read_deflection_csv, args.data, robot, args.space,
-                                       args.frame)
+    samples: DeflectionSamples = _read(read_deflection_csv, robot, args.data, space=args.space,
+                                       frame=args.frame)
     res = _read(lambda: identify_joint_stiffness(robot, samples, model=args.model,
                                                  structure=args.structure, method=args.method))
     if not res.success:
