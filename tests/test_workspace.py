@@ -4,13 +4,12 @@ process-level parallelism."""
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 import pinocchio as pin
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from support import equilibrium_compliance, pin_jacobian, robot
 
 import stiffness_pin as sp
 from stiffness_pin.cli.arguments import parse_grid_axes
@@ -21,13 +20,6 @@ from stiffness_pin.workspace import GridAxis, grid_angles, sample_angles, stiffn
 
 FRAMES = ("body", "spatial", "world_aligned")
 LOAD = np.array([3.0, -4.0, -50.0, 0.7, -0.2, 0.4])  # N, N·m: a 50 N class tip load
-
-
-@functools.cache
-def robot(name: str) -> sp.Robot:
-    """Robots loaded once per session (a local loader: ``import conftest`` is ambiguous when
-    tests/ and benchmarks/ are collected together)."""
-    return sp.load_robot(name)
 
 
 def _placement(rng) -> pin.SE3:
@@ -70,10 +62,11 @@ def test_wrench_frame_change_by_hand_and_power_invariance(rng):
     # body: the force in tip axes, no moment (same point)
     Fb = change_wrench_frame(r, q, Fw, "world_aligned", "body")
     np.testing.assert_allclose(Fb, np.r_[M.rotation.T @ Fw[:3], 0, 0, 0], atol=1e-12)
-    # the power F·V of any joint motion is the same in every frame (the definition of a dual)
+    # the power F·V of any joint motion is the same in every frame (the definition of a dual);
+    # V from pin.computeFrameJacobian in each frame
     qd = rng.normal(size=r.nv)
     F = rng.normal(size=6) * 10
-    powers = [change_wrench_frame(r, q, F, "body", f) @ (sp.jacobian(r, q, f) @ qd)
+    powers = [change_wrench_frame(r, q, F, "body", f) @ (pin_jacobian(r, q, f) @ qd)
               for f in FRAMES]
     np.testing.assert_allclose(powers, powers[0], rtol=1e-11)
 
@@ -96,7 +89,8 @@ def test_grid_is_the_cartesian_product_with_the_rest_at_base():
     base = r.angles_from_configuration(r.q0)
     G = grid_angles(r, parse_grid_axes(["shoulder_lift_joint=-2:-1:3", "wrist_3_joint=0:1:2"]))
     assert G.shape == (6, 6)
-    np.testing.assert_allclose(G[:, 1], [-2, -2, -1.5, -1.5, -1, -1])  # first axis slowest
+    # -2:-1:3 is {-2, -1.5, -1} and 0:1:2 is {0, 1}: 3 × 2 rows, the first axis slowest
+    np.testing.assert_allclose(G[:, 1], [-2, -2, -1.5, -1.5, -1, -1])
     np.testing.assert_allclose(G[:, 5], [0, 1, 0, 1, 0, 1])
     np.testing.assert_array_equal(G[:, [0, 2, 3, 4]], np.tile(base[[0, 2, 3, 4]], (6, 1)))
     with pytest.raises(sp.InvalidInputError, match="not a movable joint"):
@@ -111,6 +105,7 @@ def test_grid_is_the_cartesian_product_with_the_rest_at_base():
 def test_map_rows_equal_cartesian_stiffness(name, space, frame):
     r = robot(name)
     m = SPACE_DIM[space]
+    # a small force for the small arms (so101, two-link: K_θ of 10–500 N·m/rad)
     W = LOAD[:m] if space == "se3" else np.array([2.0, -3.0, -5.0])[:m]
     A = sample_angles(r, 30, seed=3)
     wm = stiffness_map(r, A, r.nominal_stiffness, W, frame=frame, space=space,
@@ -130,7 +125,7 @@ def test_map_rows_equal_cartesian_stiffness(name, space, frame):
         # the same LAPACK calls on the same numbers: equal up to rounding of batched vs single
         scale = np.abs(ref.K).max()
         np.testing.assert_allclose(wm.K[i], ref.K, rtol=0, atol=1e-10 * scale)
-        np.testing.assert_allclose(wm.wrench[i], F, atol=1e-12 * 50)
+        np.testing.assert_allclose(wm.wrench[i], F, atol=1e-12 * 50)  # |W| ≤ 50 N
         # the map takes C = J (K_θ − K_g)⁻¹ Jᵀ, the API K_C⁻¹: they agree to rounding times
         # κ(K_C) ~ κ(J)², the accuracy of inverting K_C (tested against J δθ below)
         d = ref.compliance @ F
@@ -159,19 +154,16 @@ def test_the_wrench_is_in_the_frame_of_j_by_default(frame):
 
 
 def test_deflection_is_the_joint_space_equilibrium():
-    # δθ solves (K_θ − K_g) δθ = Jᵀ F and the tip moves by J δθ: an independent path to C F
-    # for a square arm (Table II); the two differ by the rounding of two solves (cond ≲ 1e3).
+    # the map's deflection C F against the tangent compliance of the loaded equilibrium
+    # K_θ Δξ = J(ξ)ᵀ F by central differences (support.equilibrium_compliance: no mapping, no
+    # K_g, accurate to ~(ε|F|/k)^⅔ ≈ 1e-13 relative whatever cond(J))
     r = robot("ur5")
     A = sample_angles(r, 20, seed=11)
     wm = stiffness_map(r, A, r.nominal_stiffness, LOAD)
     for i in np.flatnonzero(~wm.singular):
-        q = wm.q[i]
-        J = sp.jacobian(r, q)
         F = wm.wrench[i]
-        Kg = sp.geometric_stiffness(r, q, F)
-        dtheta = np.linalg.solve(r.nominal_stiffness * np.eye(6) - Kg, J.T @ F)
-        np.testing.assert_allclose(wm.deflection[i], J @ dtheta, rtol=1e-8,
-                                   atol=1e-10 * np.abs(J @ dtheta).max())
+        d = equilibrium_compliance(r, wm.q[i], r.nominal_stiffness, F) @ F
+        np.testing.assert_allclose(wm.deflection[i], d, rtol=1e-8, atol=1e-10 * np.abs(d).max())
 
 
 def test_zero_load_cct_is_ct_and_the_load_matters():
@@ -181,6 +173,7 @@ def test_zero_load_cct_is_ct_and_the_load_matters():
     ct = stiffness_map(r, A, r.nominal_stiffness, LOAD, mapping="ct")
     cct = stiffness_map(r, A, r.nominal_stiffness, LOAD)
     ok = ~(cct.singular | ct.singular)
+    # |K| ~ 1e4–1e6 N/m: atol 1e-6 only serves the entries that cancel to ~0
     np.testing.assert_allclose(cct0.K[ok], ct.K[ok], rtol=1e-12, atol=1e-6)
     # K_g of a 50 N load changes k_min by a measurable fraction (here > 1e-4 relative)
     rel = np.abs(cct.k_min[ok] - ct.k_min[ok]) / ct.k_min[ok]
@@ -252,7 +245,12 @@ def test_tip_translation_is_the_same_physical_motion_in_every_frame():
     # the raw spatial twist is not the tip motion (the lever arm of δθ about the origin)
     raw = maps["spatial"].deflection[ok, :3]
     assert np.abs(raw - body_world[ok]).max() > 1e-2 * np.abs(body_world[ok]).max()
+    # the linear part of the spatial twist seen at the tip point in world axes: Pinocchio's
+    # SE3(I, p).actInv on pin.Motion; a few roundings of v + ω × p
     d = maps["spatial"].deflection[ok]
     p = maps["spatial"].tip_position[ok]
-    np.testing.assert_allclose(tip_translation(d, p, "spatial", "se3"),
-                               d[:, :3] + np.cross(d[:, 3:], p), rtol=0, atol=0)
+    at_tip = np.array([pin.SE3(np.eye(3), pi).actInv(pin.Motion(di)).linear
+                       for di, pi in zip(d, p, strict=True)])
+    np.testing.assert_allclose(tip_translation(d, p, "spatial", "se3"), at_tip, rtol=0,
+                               atol=4 * np.finfo(float).eps * np.abs(d).max()
+                               * (1 + np.abs(p).max()))
