@@ -36,12 +36,14 @@ def test_default_run_on_the_two_link_arm_is_passive(capsys):
     assert out["k_ctrl"] == {"expression": "20*diag(1 + d1**2, 1 + d2**2)", "source": "default"}
     assert out["k_ctrl_check"]["conservative"] and out["potential_exists"]
     assert out["excitation"]["tip_wrench"]["default"] is True
+    # the documented default: 5 N along world x (DEFAULT_FORCE), planar space of the two-link arm
     assert out["excitation"]["tip_wrench"]["amplitude"] == [5.0, 0.0]
     scale = max(abs(out["supplied_J"]), out["dissipated_J"], 1e-12)
     assert out["supplied_J"] > 0.01
     assert out["balance_error_max_J"] <= 1e-8 * scale
     assert out["passive"] and out["energy_generated_J"] == 0.0
     assert out["passivity_margin_final_J"] == pytest.approx(out["dissipated_J"], abs=1e-8 * scale)
+    # the documented integrator defaults (control.DEFAULT_RTOL)
     assert out["integrator"]["method"] == "DOP853" and out["integrator"]["rtol"] == 1e-10
     assert out["units"]["energy"] == "J"
 

@@ -1,26 +1,37 @@
-"""Variable-stiffness control with passivity (Sec. V, (83)–(84)) and its simulation."""
+"""Variable-stiffness control with passivity (Sec. VII-B, (81)–(85)) and its simulation.
+
+- :mod:`.controller`: the law (83), the pre-run check (84), the straight-segment torque and
+  potential of (85);
+- :mod:`.simulation`: the closed loop (81), its inputs and its energy bookkeeping;
+- :mod:`.expressions`: the whitelisted expression language for ``K_ctrl``.
+
+The papers' demonstration fields live in :mod:`stiffness_pin.studies.example_fields`.
+"""
 
 from .controller import (
-    DEFAULT_ATOL,
-    DEFAULT_RTOL,
-    EXPRESSION_HELP,
-    ControlRun,
     FieldCheck,
-    GuidedCycle,
-    Input,
-    Method,
     StiffnessField,
     VariableStiffnessController,
     check_control_stiffness,
-    coupled_hessian,
     default_check_points,
-    default_stiffness_expression,
     gravity_torque,
-    hardening_diagonal,
-    k4_shifted,
-    parse_stiffness_expression,
     segment_potential,
     segment_torque,
+)
+from .expressions import (
+    EXPRESSION_HELP,
+    default_stiffness_expression,
+    expression_from_json,
+    parse_stiffness_expression,
+    read_stiffness_file,
+)
+from .simulation import (
+    DEFAULT_ATOL,
+    DEFAULT_RTOL,
+    ControlRun,
+    GuidedCycle,
+    Input,
+    Method,
     simulate,
     sinusoid,
     smooth_step,
@@ -38,13 +49,12 @@ __all__ = [
     "StiffnessField",
     "VariableStiffnessController",
     "check_control_stiffness",
-    "coupled_hessian",
     "default_check_points",
     "default_stiffness_expression",
+    "expression_from_json",
     "gravity_torque",
-    "hardening_diagonal",
-    "k4_shifted",
     "parse_stiffness_expression",
+    "read_stiffness_file",
     "segment_potential",
     "segment_torque",
     "simulate",

@@ -6,16 +6,15 @@ guiding hand that takes two joints around a closed cycle. Before the run K_ctrl 
 symmetry and exactness (84); after it the energy figures are printed: supplied, dissipated,
 storage change (with V_f when it exists), the passivity margin and the integrator's balance error.
 
-K_ctrl is an expression (see ``EXPRESSION_HELP``) or a file: ``.json`` holding
-``{"k_ctrl": "EXPR"}`` or ``{"k_ctrl": [["EXPR", ...], ...]}`` (entries expressions or numbers),
-any other file holding the expression as text (``#`` starts a comment). Without ``--k-ctrl`` the
-exact default ``20·diag(1 + d_i²)`` N·m/rad (``d_i = ξ_i − ξ0_i``) is used.
+K_ctrl is an expression (see ``EXPRESSION_HELP``) or a file (``read_stiffness_file``): ``.json``
+holding ``{"k_ctrl": "EXPR"}`` or ``{"k_ctrl": [["EXPR", ...], ...]}`` (entries expressions or
+numbers), any other file holding the expression as text (``#`` starts a comment). Without
+``--k-ctrl`` the exact default ``20·diag(1 + d_i²)`` N·m/rad (``d_i = ξ_i − ξ0_i``) is used.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
@@ -28,14 +27,17 @@ from ...control import (
     VariableStiffnessController,
     default_stiffness_expression,
     parse_stiffness_expression,
+    read_stiffness_file,
     simulate,
     sinusoid,
 )
-from ...errors import InvalidInputError
+from ...errors import InvalidInputError, UsageError
 from ...kinematics import SPACE_DIM
 from ...robot import load_robot
 from ...validation import as_stiffness_matrix
-from ..app import Progress, UsageError, atomic_write, parse_floats, print_json
+from ..arguments import parse_floats
+from ..output import atomic_write, print_json
+from ..progress import Progress
 
 PLOT_SUFFIXES = (".png", ".pdf", ".svg")
 DEFAULT_DAMPING = 0.2
@@ -61,6 +63,14 @@ def register(subparsers) -> None:
     p.add_argument("robot", metavar="ROBOT",
                    help="a built-in robot name (see 'stiffness-pin robots') or a URDF path")
     p.add_argument("--tip", help="tip frame (default: the catalog's tip or the deepest link)")
+    _add_law_arguments(p)
+    _add_excitation_arguments(p)
+    _add_cycle_arguments(p)
+    _add_output_arguments(p)
+    p.set_defaults(func=run)
+
+
+def _add_law_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--k-ctrl", metavar="EXPR|FILE",
                    help="the commanded joint stiffness K_ctrl(xi), N·m/rad: an expression or a "
                    "file (.json {\"k_ctrl\": ...} or a text file); default the exact "
@@ -72,6 +82,9 @@ def register(subparsers) -> None:
     p.add_argument("--damping", default=str(DEFAULT_DAMPING), metavar="D",
                    help="D, N·m·s/rad: a scalar or nv comma-separated values (diagonal); "
                    f"default {DEFAULT_DAMPING:g}")
+
+
+def _add_excitation_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--duration", type=float, default=None, metavar="S",
                    help=f"simulated time, s (default {DEFAULT_DURATION:g}, or the cycle time + "
                    "2 s with --cycle)")
@@ -88,6 +101,9 @@ def register(subparsers) -> None:
                    default="world_aligned", help="frame of the wrench (default world_aligned)")
     p.add_argument("--space", choices=("se3", "translation", "planar"),
                    help="task space of the wrench (default the robot's)")
+
+
+def _add_cycle_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--cycle", type=float, metavar="A",
                    help="drive joints --joints around a closed cycle of amplitude A rad with a "
                    "guiding hand (PD on the reference) instead of the default wrench")
@@ -102,6 +118,9 @@ def register(subparsers) -> None:
                    help="stiffness of the guiding hand, N·m/rad (default 200)")
     p.add_argument("--hand-damping", type=float, default=1.0, metavar="D",
                    help="damping of the guiding hand, N·m·s/rad (default 1)")
+
+
+def _add_output_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--rtol", type=float, default=DEFAULT_RTOL,
                    help=f"solve_ivp (DOP853) relative tolerance (default {DEFAULT_RTOL:g})")
     p.add_argument("--atol", type=float, default=None,
@@ -112,66 +131,32 @@ def register(subparsers) -> None:
     p.add_argument("--format", choices=("table", "json"), default="table",
                    help="output: a table for people (default) or one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
-    p.set_defaults(func=run)
 
 
 # -- argument parsing ---------------------------------------------------------------------------
 
-def _joint_vector(text: str, option: str, n: int) -> np.ndarray:
-    return parse_floats(text, option, n)
+def _usage(exc: InvalidInputError, option: str) -> UsageError:
+    """The library's error as a one-line usage error naming the option (not the parameter)."""
+    return UsageError(f"{option}: {str(exc).removeprefix('k_ctrl: ')}")
 
 
-def read_k_ctrl(text: str | None, n: int, xi0: np.ndarray):
-    """``(K_ctrl callable, expression text, source)`` from ``--k-ctrl``."""
+def read_k_ctrl(text: str | None, n: int, angles0: np.ndarray):
+    """``(K_ctrl callable, expression text, source)`` from ``--k-ctrl``: an expression, or a file
+    when the text names one (``.json``, ``.txt`` and ``.expr`` always mean a file)."""
     if text is None:
         expr = default_stiffness_expression(n)
-        return parse_stiffness_expression(expr, n, xi0), expr, "default"
+        return parse_stiffness_expression(expr, n, angles0), expr, "default"
     path = Path(text)
     looks_like_file = path.suffix.lower() in (".json", ".txt", ".expr")
     if looks_like_file and not path.is_file():
         raise UsageError(f"--k-ctrl: no such file {text!r}")
-    source = "expression"
-    if path.suffix and path.is_file():
-        source = f"file {text}"
-        try:
-            raw = path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            raise UsageError(f"--k-ctrl: cannot read {text!r}: {exc}") from None
-        if path.suffix.lower() == ".json":
-            expr = _expression_from_json(raw, text)
-        else:
-            expr = " ".join(line.split("#")[0] for line in raw.splitlines()).strip()
-    else:
-        expr = text
+    source, expr = "expression", text
     try:
-        return parse_stiffness_expression(expr, n, xi0), expr, source
+        if path.suffix and path.is_file():
+            source, expr = f"file {text}", read_stiffness_file(text)
+        return parse_stiffness_expression(expr, n, angles0), expr, source
     except InvalidInputError as exc:
-        raise UsageError(f"--k-ctrl: {exc}") from None
-
-
-def _expression_from_json(raw: str, name: str) -> str:
-    try:
-        doc = json.loads(raw)
-    except json.JSONDecodeError as exc:
-        raise UsageError(f"--k-ctrl: {name} is not valid JSON: {exc.msg} (line {exc.lineno})") \
-            from None
-    if not isinstance(doc, dict) or "k_ctrl" not in doc:
-        raise UsageError(f"--k-ctrl: {name} must hold an object with a 'k_ctrl' key")
-    k = doc["k_ctrl"]
-
-    def item(x) -> str:
-        if isinstance(x, bool) or not isinstance(x, (str, int, float)):
-            raise UsageError(f"--k-ctrl: {name}: entries must be expressions or numbers, "
-                             f"got {x!r}")
-        return f"({x})"
-
-    if isinstance(k, (str, int, float)) and not isinstance(k, bool):
-        return str(k)
-    if isinstance(k, list) and k and all(isinstance(r, list) for r in k):
-        return "[" + ", ".join("[" + ", ".join(item(x) for x in r) + "]" for r in k) + "]"
-    if isinstance(k, list) and k:
-        return "[" + ", ".join(item(x) for x in k) + "]"
-    raise UsageError(f"--k-ctrl: {name}: 'k_ctrl' must be an expression, a list or a matrix")
+        raise _usage(exc, "--k-ctrl") from None
 
 
 def _positive(value: float | None, option: str) -> None:
@@ -194,9 +179,8 @@ def _check_plot_target(path: str | None) -> None:
                          "(or pip install matplotlib)") from None
 
 
-# -- the command ---------------------------------------------------------------------------------
-
-def run(args: argparse.Namespace) -> int:
+def _check_options(args: argparse.Namespace) -> None:
+    """The numbers every run needs, refused before the robot is loaded."""
     for opt in ("duration", "period", "frequency", "rtol", "atol", "hand_stiffness"):
         _positive(getattr(args, opt), "--" + opt.replace("_", "-"))
     if args.hand_damping is not None and not (np.isfinite(args.hand_damping)
@@ -211,38 +195,39 @@ def run(args: argparse.Namespace) -> int:
                          f"got {args.cycle}")
     _check_plot_target(args.plot)
 
-    robot = load_robot(args.robot, tip=args.tip)
-    n = robot.nv
-    xi0 = (robot.angles_from_configuration(robot.q0) if args.xi0.strip() == "q0"
-           else _joint_vector(args.xi0, "--xi0", n))
-    start = None if args.start is None else _joint_vector(args.start, "--start", n)
-    k_ctrl, expr, source = read_k_ctrl(args.k_ctrl, n, xi0)
-    damping = parse_floats(args.damping, "--damping")
+
+def _damping_matrix(text: str, n: int) -> np.ndarray:
+    damping = parse_floats(text, "--damping")
     try:
-        D = as_stiffness_matrix("--damping", float(damping[0]) if damping.size == 1 else damping,
-                                n)
+        return as_stiffness_matrix("--damping", float(damping[0]) if damping.size == 1
+                                   else damping, n)
     except InvalidInputError as exc:
         raise UsageError(str(exc)) from None
-    controller = VariableStiffnessController(robot, k_ctrl, D, xi0)
 
-    space = args.space or robot.default_space
+
+def _guided_cycle(args: argparse.Namespace, n: int, center: np.ndarray):
+    """``(GuidedCycle, its description)`` of ``--cycle``."""
+    ij = parse_floats(args.joints, "--joints", 2)
+    if not np.all(ij == np.round(ij)) or ij.min() < 1 or ij.max() > n or ij[0] == ij[1]:
+        raise UsageError(f"--joints: two different joint numbers in 1..{n}, "
+                         f"got {args.joints!r}")
+    hand = GuidedCycle(center=center, amplitude=args.cycle, period=args.period,
+                       cycles=args.cycles, joints=(int(ij[0]) - 1, int(ij[1]) - 1),
+                       hand_stiffness=args.hand_stiffness, hand_damping=args.hand_damping,
+                       direction=-1 if args.reverse else 1)
+    described = {"amplitude_rad": args.cycle, "period_s": args.period, "cycles": args.cycles,
+                 "joints": [int(ij[0]), int(ij[1])],
+                 "direction": "reverse" if args.reverse else "forward",
+                 "hand_stiffness": args.hand_stiffness, "hand_damping": args.hand_damping}
+    return hand, described
+
+
+def _excitation(args: argparse.Namespace, n: int, space: str, center: np.ndarray):
+    """``(joint_torque, tip_wrench, hand, description)``: the inputs of the run."""
     wrench_fn = torque_fn = hand = None
     excitation: dict = {}
     if args.cycle is not None:
-        ij = parse_floats(args.joints, "--joints", 2)
-        if not np.all(ij == np.round(ij)) or ij.min() < 1 or ij.max() > n or ij[0] == ij[1]:
-            raise UsageError(f"--joints: two different joint numbers in 1..{n}, "
-                             f"got {args.joints!r}")
-        hand = GuidedCycle(center=xi0 if start is None else start, amplitude=args.cycle,
-                           period=args.period, cycles=args.cycles,
-                           joints=(int(ij[0]) - 1, int(ij[1]) - 1),
-                           hand_stiffness=args.hand_stiffness, hand_damping=args.hand_damping,
-                           direction=-1 if args.reverse else 1)
-        excitation["cycle"] = {"amplitude_rad": args.cycle, "period_s": args.period,
-                               "cycles": args.cycles, "joints": [int(ij[0]), int(ij[1])],
-                               "direction": "reverse" if args.reverse else "forward",
-                               "hand_stiffness": args.hand_stiffness,
-                               "hand_damping": args.hand_damping}
+        hand, excitation["cycle"] = _guided_cycle(args, n, center)
     if args.wrench is not None or (args.torque is None and args.cycle is None):
         if args.wrench is None:
             F = np.zeros(SPACE_DIM[space])
@@ -254,15 +239,34 @@ def run(args: argparse.Namespace) -> int:
                                     "frame": args.frame, "space": space,
                                     "default": args.wrench is None}
     if args.torque is not None:
-        tau = _joint_vector(args.torque, "--torque", n)
+        tau = parse_floats(args.torque, "--torque", n)
         torque_fn = sinusoid(tau, args.frequency)
         excitation["joint_torque"] = {"amplitude": tau, "frequency_hz": args.frequency}
     if hand is not None:
         user_torque = torque_fn
 
-        def torque_fn(t, xi, v, _h=hand, _u=user_torque):  # the hand plus any --torque
-            return _h(t, xi, v) + (0.0 if _u is None else _u(t, xi, v))
+        def torque_fn(t, angles, v, _h=hand, _u=user_torque):  # the hand plus any --torque
+            return _h(t, angles, v) + (0.0 if _u is None else _u(t, angles, v))
 
+    return torque_fn, wrench_fn, hand, excitation
+
+
+# -- the command ---------------------------------------------------------------------------------
+
+def run(args: argparse.Namespace) -> int:
+    _check_options(args)
+    robot = load_robot(args.robot, tip=args.tip)
+    n = robot.nv
+    angles0 = (robot.angles_from_configuration(robot.q0) if args.xi0.strip() == "q0"
+               else parse_floats(args.xi0, "--xi0", n))
+    start = None if args.start is None else parse_floats(args.start, "--start", n)
+    k_ctrl, expr, source = read_k_ctrl(args.k_ctrl, n, angles0)
+    D = _damping_matrix(args.damping, n)
+    controller = VariableStiffnessController(robot, k_ctrl, damping=D, angles0=angles0)
+
+    space = args.space or robot.default_space
+    torque_fn, wrench_fn, hand, excitation = _excitation(
+        args, n, space, angles0 if start is None else start)
     duration = args.duration
     if duration is None:
         duration = hand.cycle_time + 2.0 if hand is not None else DEFAULT_DURATION
@@ -270,7 +274,7 @@ def run(args: argparse.Namespace) -> int:
 
     bar = Progress(100, f"control {robot.name}", quiet=args.quiet or args.format == "json")
     try:
-        result = simulate(controller, duration, xi_init=start, joint_torque=torque_fn,
+        result = simulate(controller, duration, angles_init=start, joint_torque=torque_fn,
                           tip_wrench=wrench_fn, frame=args.frame, space=space,
                           samples=args.samples, rtol=args.rtol, atol=atol,
                           progress=lambda f: bar.update(int(100 * min(f, 1.0))))
