@@ -13,8 +13,8 @@ least squares with Pinocchio). The joint-based strategy of Sec. VI is then integ
   ``W_t = W_{t−1} + f_{t−1}ᵀ dx + ½ dxᵀ K_C dx``, where ``dx`` is the path increment on
   planar/T(3) and ``J dξ`` on SE(3), as in (79a), (79b).
 
-The work uses the force *before* the step (README, "Closed-path studies"): with ``f_t`` after the update, as printed,
-the sum would gain a spurious ``Σ dxᵀ K_C dx``. The scheme is first order: the closure of a point
+The work uses the force *before* the step (README, "Closed-path studies"): with ``f_t`` after
+the update, as printed, the sum would gain a spurious ``Σ dxᵀ K_C dx``. The scheme is first order: the closure of a point
 function (``f_N − f_0`` for an exact field, the net work for a conservative one) is an error that
 halves when the steps double (:func:`convergence`); a non-point function converges to a non-zero
 closure.
@@ -210,6 +210,14 @@ def solve_ik_path(robot: Robot, targets, q_start, *, space: str = "planar", tol:
     return _ik_kinematics(robot, targets, q_start, space, None, tol, max_iter, damping, None)[0]
 
 
+def _secant_predictor(model: pin.Model, q_prev2: np.ndarray, q_prev: np.ndarray,
+                      vector_joints: bool) -> np.ndarray:
+    """The start of the next IK point: ``q_{i-1}`` plus the last step ``q_{i-1} ⊖ q_{i-2}``."""
+    if vector_joints:
+        return 2.0 * q_prev - q_prev2
+    return pin.integrate(model, q_prev, pin.difference(model, q_prev2, q_prev))
+
+
 def _ik_kinematics(robot: Robot, targets, q_start, space: str, frame: str | None, tol: float,
                    max_iter: int, damping: float, progress: Callable[[int], None] | None):
     """The IK loop of :func:`solve_ik_path`; with ``frame``, also ``J``, ``dJ`` at each point.
@@ -243,10 +251,7 @@ def _ik_kinematics(robot: Robot, targets, q_start, space: str, frame: str | None
         if progress is not None and i % every == 0:
             progress(i)
         if i >= 2:
-            if vector_joints:
-                q = 2.0 * qs[i - 1] - qs[i - 2]
-            else:
-                q = pin.integrate(model, qs[i - 1], pin.difference(model, qs[i - 2], qs[i - 1]))
+            q = _secant_predictor(model, qs[i - 2], qs[i - 1], vector_joints)
         for it in range(max_iter):
             J6, dJ6 = compute_kinematics(robot, q, ik_frame, same and it > 0)
             if pose:

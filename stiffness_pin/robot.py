@@ -196,12 +196,12 @@ def _default_tip(tree: UrdfTree, source: str) -> str:
 
 
 def build_robot(text: str, *, name: str, source: str, tip: str | None = None,
-                lock: Iterable[str] | Mapping[str, float] = (), q0=None,
+                lock: Iterable[str] | Mapping[str, float] = (), angles0=None,
                 nominal_stiffness=None, default_space: str = "se3") -> Robot:
     """Build a :class:`Robot` from URDF ``text`` (checked, parsed by yourdfpy, then Pinocchio).
 
-    ``q0`` (joint coordinates, one per velocity coordinate) defaults to the neutral
-    configuration; ``source`` names the text in error messages. The model is reduced to the
+    ``angles0`` (joint coordinates, one per velocity coordinate; ``robot.q0`` is the
+    configuration they give) defaults to the neutral configuration; ``source`` names the text in error messages. The model is reduced to the
     chain ending at ``tip``.
     """
     tree = check_urdf(text, source)
@@ -253,8 +253,8 @@ def build_robot(text: str, *, name: str, source: str, tip: str | None = None,
         model = full
     robot = Robot(name, model, tip, None, source=source, locked=locked,
                   nominal_stiffness=nominal_stiffness, default_space=default_space)
-    if q0 is not None:
-        robot.q0 = robot.configuration_from_angles(q0)
+    if angles0 is not None:
+        robot.q0 = robot.configuration_from_angles(angles0)
     return robot
 
 
@@ -267,12 +267,12 @@ def _from_entry(entry: CatalogEntry, tip: str | None, lock) -> Robot:
                         tip=entry.tip if tip is None else tip, lock=lock_all,
                         default_space=entry.space)
     if robot.nv == entry.dof:
-        robot.q0 = robot.configuration_from_angles(entry.q0)
+        robot.q0 = robot.configuration_from_angles(entry.angles0)
         robot.nominal_stiffness = np.asarray(entry.nominal_stiffness, dtype=float)
     else:  # extra joints locked or another tip: keep the catalog values of the remaining joints
         keep = [i for i, n in enumerate(_catalog_joint_names(entry)) if n in robot.joint_names]
         if len(keep) == robot.nv:
-            robot.q0 = robot.configuration_from_angles(np.asarray(entry.q0)[keep])
+            robot.q0 = robot.configuration_from_angles(np.asarray(entry.angles0)[keep])
             robot.nominal_stiffness = np.asarray(entry.nominal_stiffness)[keep]
     return robot
 

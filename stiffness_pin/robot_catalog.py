@@ -4,8 +4,8 @@ example-robot-data 6.x ships URDF files only, under its distribution's
 ``cmeel.prefix/share/example-robot-data/robots/``; the project's files ship inside the package
 as ``stiffness_pin.robots`` (the top-level ``robots/`` folder of the repository).
 
-Each entry names its tip frame, the joints it locks, a default configuration ``q0`` (joint
-angles, one per velocity coordinate; chosen away from singularities and checked by the tests)
+Each entry names its tip frame, the joints it locks, default joint coordinates ``angles0``
+(one per velocity coordinate; chosen away from singularities and checked by the tests)
 and a *nominal* joint stiffness. The nominal stiffnesses are round, order-of-magnitude values for
 harmonic-drive arms of each size class, for demonstrations only: they are not identified values
 of any real robot. The two-link arm uses ``K1 = diag(10, 20)`` of Sec. VI-A, (61).
@@ -30,7 +30,7 @@ class CatalogEntry:
     source: str
     tip: str
     description: str
-    q0: tuple[float, ...]
+    angles0: tuple[float, ...]
     #: nominal joint stiffness (N·m/rad or N/m), one value per velocity coordinate
     nominal_stiffness: tuple[float, ...]
     lock: tuple[str, ...] = ()
@@ -39,7 +39,7 @@ class CatalogEntry:
 
     @property
     def dof(self) -> int:
-        return len(self.q0)
+        return len(self.angles0)
 
     def path(self) -> Path:
         kind, _, rel = self.source.partition(":")

@@ -105,6 +105,24 @@ def check_urdf(text: str, source: str = "<string>") -> UrdfTree:
     floating joint, zero or non-finite axes, non-numeric origins, inverted limits, and a file
     without any movable joint.
     """
+    root = _robot_element(text, source)
+    links = _link_names(root, source)
+    link_set = set(links)
+    joints: dict[str, JointInfo] = {}
+    parent_joint: dict[str, str] = {}
+    children: dict[str, list[str]] = {lk: [] for lk in links}
+    for i, el in enumerate(root.findall("joint")):
+        info = _check_joint(el, i, source, link_set, joints, parent_joint)
+        joints[info.name] = info
+        parent_joint[info.child] = info.name
+        children[info.parent].append(info.child)
+    base = _single_root(links, parent_joint, children, source)
+    if not any(JOINT_TYPES[j.type] for j in joints.values()):
+        raise RobotModelError(f"{source}: the robot has no movable joint")
+    return UrdfTree(root.get("name") or "robot", links, joints, base, parent_joint, children)
+
+
+def _robot_element(text: str, source: str) -> ET.Element:
     if not text.strip():
         raise RobotModelError(f"{source}: the file is empty")
     try:
@@ -115,6 +133,10 @@ def check_urdf(text: str, source: str = "<string>") -> UrdfTree:
         raise RobotModelError(
             f"{source}: not a URDF: the root element is <{root.tag}>, expected <robot>"
         )
+    return root
+
+
+def _link_names(root: ET.Element, source: str) -> list[str]:
     links: list[str] = []
     for i, el in enumerate(root.findall("link")):
         name = el.get("name")
@@ -125,68 +147,82 @@ def check_urdf(text: str, source: str = "<string>") -> UrdfTree:
         links.append(name)
     if not links:
         raise RobotModelError(f"{source}: not a URDF robot: it defines no <link>")
-    link_set = set(links)
-    joints: dict[str, JointInfo] = {}
-    parent_joint: dict[str, str] = {}
-    children: dict[str, list[str]] = {lk: [] for lk in links}
-    for i, el in enumerate(root.findall("joint")):
-        name = el.get("name")
-        if not name:
-            raise RobotModelError(f"{source}: <joint> number {i + 1} has no name")
-        where = f"{source}: joint {name!r}"
-        if name in joints:
-            raise RobotModelError(f"{where} is defined twice")
-        jtype = el.get("type")
-        if jtype not in JOINT_TYPES:
-            raise RobotModelError(
-                f"{where}: unknown type {jtype!r} (expected one of {', '.join(JOINT_TYPES)})"
-            )
-        if jtype == "floating":
-            raise RobotModelError(
-                f"{where} is floating: a floating base is not a serial arm; "
-                "fix the base (make the joint fixed) or remove it"
-            )
-        p, c = el.find("parent"), el.find("child")
-        parent = None if p is None else p.get("link")
-        child = None if c is None else c.get("link")
-        if not parent or not child:
-            raise RobotModelError(f"{where}: needs <parent link=...> and <child link=...>")
-        for role, lk in (("parent", parent), ("child", child)):
-            if lk not in link_set:
-                raise RobotModelError(f"{where}: {role} link {lk!r} is not defined")
-        if parent == child:
-            raise RobotModelError(f"{where}: parent and child are the same link {parent!r}")
-        if child in parent_joint:
-            raise RobotModelError(
-                f"{where}: link {child!r} already has parent joint {parent_joint[child]!r} "
-                "(a kinematic tree gives each link one parent)"
-            )
-        origin = el.find("origin")
-        if origin is not None:
-            _numbers(origin.get("xyz"), 3, f"{where} origin xyz", "0 0 0")
-            _numbers(origin.get("rpy"), 3, f"{where} origin rpy", "0 0 0")
-        axis_el = el.find("axis")
-        axis = _numbers(None if axis_el is None else axis_el.get("xyz"), 3,
-                        f"{where} axis", "1 0 0")
-        if JOINT_TYPES[jtype] and math.hypot(*axis) < 1e-12:
-            raise RobotModelError(f"{where}: axis {axis} is zero")
-        lower = upper = None
-        lim = el.find("limit")
-        if lim is not None:
-            lower = _scalar(lim.get("lower"), f"{where} limit lower")
-            upper = _scalar(lim.get("upper"), f"{where} limit upper")
-            for attr in ("effort", "velocity"):
-                _scalar(lim.get(attr), f"{where} limit {attr}")
-        if jtype in ("revolute", "prismatic"):
-            if lim is None:
-                raise RobotModelError(f"{where}: a {jtype} joint needs a <limit> element")
-            lower = 0.0 if lower is None else lower
-            upper = 0.0 if upper is None else upper
-            if lower > upper:
-                raise RobotModelError(f"{where}: limit lower {lower} exceeds upper {upper}")
-        joints[name] = JointInfo(name, jtype, parent, child, axis, lower, upper)
-        parent_joint[child] = name
-        children[parent].append(child)
+    return links
+
+
+def _check_joint(el: ET.Element, i: int, source: str, link_set: set[str],
+                 joints: dict[str, JointInfo], parent_joint: dict[str, str]) -> JointInfo:
+    """One ``<joint>``: name, type, parent and child links, origin, axis and limits."""
+    name = el.get("name")
+    if not name:
+        raise RobotModelError(f"{source}: <joint> number {i + 1} has no name")
+    where = f"{source}: joint {name!r}"
+    if name in joints:
+        raise RobotModelError(f"{where} is defined twice")
+    jtype = el.get("type")
+    if jtype not in JOINT_TYPES:
+        raise RobotModelError(
+            f"{where}: unknown type {jtype!r} (expected one of {', '.join(JOINT_TYPES)})"
+        )
+    if jtype == "floating":
+        raise RobotModelError(
+            f"{where} is floating: a floating base is not a serial arm; "
+            "fix the base (make the joint fixed) or remove it"
+        )
+    parent, child = _joint_links(el, where, link_set, parent_joint)
+    origin = el.find("origin")
+    if origin is not None:
+        _numbers(origin.get("xyz"), 3, f"{where} origin xyz", "0 0 0")
+        _numbers(origin.get("rpy"), 3, f"{where} origin rpy", "0 0 0")
+    axis_el = el.find("axis")
+    axis = _numbers(None if axis_el is None else axis_el.get("xyz"), 3, f"{where} axis", "1 0 0")
+    if JOINT_TYPES[jtype] and math.hypot(*axis) < 1e-12:
+        raise RobotModelError(f"{where}: axis {axis} is zero")
+    lower, upper = _joint_limits(el, jtype, where)
+    return JointInfo(name, jtype, parent, child, axis, lower, upper)
+
+
+def _joint_links(el: ET.Element, where: str, link_set: set[str],
+                 parent_joint: dict[str, str]) -> tuple[str, str]:
+    p, c = el.find("parent"), el.find("child")
+    parent = None if p is None else p.get("link")
+    child = None if c is None else c.get("link")
+    if not parent or not child:
+        raise RobotModelError(f"{where}: needs <parent link=...> and <child link=...>")
+    for role, lk in (("parent", parent), ("child", child)):
+        if lk not in link_set:
+            raise RobotModelError(f"{where}: {role} link {lk!r} is not defined")
+    if parent == child:
+        raise RobotModelError(f"{where}: parent and child are the same link {parent!r}")
+    if child in parent_joint:
+        raise RobotModelError(
+            f"{where}: link {child!r} already has parent joint {parent_joint[child]!r} "
+            "(a kinematic tree gives each link one parent)"
+        )
+    return parent, child
+
+
+def _joint_limits(el: ET.Element, jtype: str, where: str) -> tuple[float | None, float | None]:
+    lower = upper = None
+    lim = el.find("limit")
+    if lim is not None:
+        lower = _scalar(lim.get("lower"), f"{where} limit lower")
+        upper = _scalar(lim.get("upper"), f"{where} limit upper")
+        for attr in ("effort", "velocity"):
+            _scalar(lim.get(attr), f"{where} limit {attr}")
+    if jtype in ("revolute", "prismatic"):
+        if lim is None:
+            raise RobotModelError(f"{where}: a {jtype} joint needs a <limit> element")
+        lower = 0.0 if lower is None else lower
+        upper = 0.0 if upper is None else upper
+        if lower > upper:
+            raise RobotModelError(f"{where}: limit lower {lower} exceeds upper {upper}")
+    return lower, upper
+
+
+def _single_root(links: list[str], parent_joint: dict[str, str],
+                 children: dict[str, list[str]], source: str) -> str:
+    """The one root link; every link must be reachable from it (else a cycle elsewhere)."""
     roots = [lk for lk in links if lk not in parent_joint]
     if len(roots) != 1:
         if not roots:
@@ -194,19 +230,16 @@ def check_urdf(text: str, source: str = "<string>") -> UrdfTree:
         raise RobotModelError(
             f"{source}: several root links {roots}: the links do not form one tree"
         )
-    # every link must be reachable from the root, otherwise there is a cycle elsewhere
     seen, stack = set(), [roots[0]]
     while stack:
         lk = stack.pop()
         seen.add(lk)
         stack.extend(children[lk])
-    if seen != link_set:
+    if seen != set(links):
         raise RobotModelError(
-            f"{source}: links {sorted(link_set - seen)} form a cycle unreachable from the root"
+            f"{source}: links {sorted(set(links) - seen)} form a cycle unreachable from the root"
         )
-    if not any(JOINT_TYPES[j.type] for j in joints.values()):
-        raise RobotModelError(f"{source}: the robot has no movable joint")
-    return UrdfTree(root.get("name") or "robot", links, joints, roots[0], parent_joint, children)
+    return roots[0]
 
 
 def read_urdf(path: str | os.PathLike) -> str:

@@ -19,7 +19,7 @@ def test_catalog_lists_the_required_arms():
     assert len([n for n in names if n != "two-link"]) >= 8
     for e in sp.catalog():
         assert e.path().is_file(), e.name
-        assert e.dof == len(e.q0) == len(e.nominal_stiffness)
+        assert e.dof == len(e.angles0) == len(e.nominal_stiffness)
 
 
 @pytest.mark.parametrize("name", list(CATALOG))
