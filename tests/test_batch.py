@@ -14,6 +14,7 @@ import pinocchio as pin
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from support import fd_geometric_stiffness, pin_geometric_stiffness, pin_jacobian
 
 from stiffness_pin import (
     InvalidInputError,
@@ -78,8 +79,9 @@ def test_batch_equals_single_se3(arms, name, mapping, frame):
     robot = arms[name]
     rng = np.random.default_rng(1)
     Q = _configs(robot, 6, seed=2)
-    W = rng.normal(scale=[20, 20, 20, 2, 2, 2], size=(6, 6))  # one wrench per row
+    W = rng.normal(scale=[20, 20, 20, 2, 2, 2], size=(6, 6))  # one wrench per row (N, N·m)
     k = robot.nominal_stiffness
+    # arbitrary S = Sᵀ of (51) and c of (57), small against K_θ ~ 1e4–1e5
     S = np.diag(np.linspace(100.0, 700.0, robot.nv))
     _compare(robot, Q, k, W, mapping=mapping, frame=frame, c=np.linspace(1e-3, 6e-3, 6), S=S)
 
@@ -92,7 +94,8 @@ def test_batch_equals_single_smaller_spaces(arms, name, space, mapping):
     robot = arms[name]
     m = SPACE_DIM[space]
     Q = _configs(robot, 5, seed=3)
-    W = np.linspace(-15.0, 25.0, m)  # one wrench for all rows
+    W = np.linspace(-15.0, 25.0, m)  # one (arbitrary) wrench for all rows
+    # K_θ = 2e3 N·m/rad: stiff against the load for the Panda, soft enough to load the two-link
     _compare(robot, Q, 2e3, W, mapping=mapping, space=space, c=np.full(m, 2e-3))
 
 
@@ -179,24 +182,18 @@ def test_kinematics_batch_equals_single(arms):
 
 
 def test_batch_k_g_matches_finite_differences(arms):
-    """K_g of (32) in the batch vs central differences of the Jacobian, to 1e-6 relative.
+    """K_g of (32) in the batch vs central differences of pin.computeFrameJacobian, to 1e-8.
 
-    h = 1e-6 rad: truncation ~h²|∂³J| and rounding ~ε/h leave ~1e-10, far below 1e-6.
+    h = 1e-6 rad: truncation ~h²|∂³J||F| and rounding ~ε|J||F|/h leave ~1e-10 relative
+    (measured ≤ 5e-10), a factor 20 below 1e-8.
     """
     robot = arms["ur5"]
     Q = _configs(robot, 3, seed=7)
-    F = np.array([12.0, -7.0, 30.0, 1.0, -2.0, 0.5])
+    F = np.array([12.0, -7.0, 30.0, 1.0, -2.0, 0.5])  # any wrench, tens of N
     b = cartesian_stiffness_batch(robot, Q, 1e4, F, frame="spatial")
-    h = 1e-6
     for i, q in enumerate(Q):
-        Kg = np.empty((robot.nv, robot.nv))
-        for k in range(robot.nv):
-            e = np.zeros(robot.nv)
-            e[k] = h
-            dJk = (jacobian(robot, pin.integrate(robot.model, q, e), "spatial")
-                   - jacobian(robot, pin.integrate(robot.model, q, -e), "spatial")) / (2 * h)
-            Kg[:, k] = dJk.T @ F
-        np.testing.assert_allclose(b.k_g[i], Kg, rtol=0, atol=1e-6 * np.abs(Kg).max())
+        Kg = fd_geometric_stiffness(robot, q, F, "spatial", h=1e-6)
+        np.testing.assert_allclose(b.k_g[i], Kg, rtol=0, atol=1e-8 * np.abs(Kg).max())
 
 
 # -- singular rows ------------------------------------------------------------------------------
@@ -216,8 +213,11 @@ def test_singular_raise_names_the_row(arms, name):
     with pytest.raises(SingularConfigurationError, match=r"row 1 of Q") as info:
         cartesian_stiffness_batch(robot, Q, 1e4, F)
     assert info.value.row == 1
+    # 1e8: the default max_condition
     assert info.value.condition_number > 1e8 and info.value.limit == 1e8
-    with pytest.raises(SingularConfigurationError):  # the single API agrees on that row
+    # the single API agrees on that row (UR5: the Jacobian; Panda: the compliance J A⁻¹ Jᵀ)
+    with pytest.raises(SingularConfigurationError,
+                       match=r"is singular or ill-conditioned .*max_condition=1e\+08"):
         cartesian_stiffness(robot, Q[1], 1e4, F)
 
 
@@ -310,9 +310,10 @@ def test_fewer_joints_than_task_rows_gives_the_compliance_alone(arms):
     for i in range(2):
         s = cartesian_stiffness(robot, Q[i], 1e3, F)
         assert s.K is None
-        # independent reference: the joint-space compliance mapped by J (Pinocchio's J and dJ)
-        J = jacobian(robot, Q[i])
-        Kg = np.einsum("r,rjk->jk", F, jacobian_derivative(robot, Q[i]))
+        # independent reference: the joint-space compliance mapped by J, with J and K_g from
+        # Pinocchio directly (computeFrameJacobian, the Jacobian time variation)
+        J = pin_jacobian(robot, Q[i])
+        Kg = pin_geometric_stiffness(robot, Q[i], F)
         C = J @ np.linalg.solve(1e3 * np.eye(2) - Kg, J.T)
         np.testing.assert_allclose(b.compliance[i], C, rtol=0, atol=1e-13 * np.abs(C).max())
         np.testing.assert_allclose(s.compliance, C, rtol=0, atol=1e-13 * np.abs(C).max())

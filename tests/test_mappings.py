@@ -38,7 +38,7 @@ def test_geometric_stiffness_is_the_derivative_of_joint_torque(name, frame, rng)
     Kg = sp.geometric_stiffness(r, q, F, frame)
     fd = fd_geometric_stiffness(r, q, F, frame, h=1e-6)
     # truncation h²|∂³J||F| ~ 1e-11, rounding ε|J||F|/h ~ 1e-9 on |K_g| ~ 10–100:
-    # ~1e-10 relative (measured ≤ 3e-10); 1e-8 leaves a factor 30
+    # ~1e-10 relative (measured ≤ 4e-10); 1e-8 leaves a factor 25
     assert np.abs(Kg - fd).max() <= 1e-8 * max(1.0, np.abs(Kg).max())
 
 
