@@ -14,8 +14,8 @@ least squares with Pinocchio). The joint-based strategy of Sec. VI is then integ
   planar/T(3) and ``J dξ`` on SE(3), as in (79a), (79b).
 
 The work uses the force *before* the step (README, "Closed-path studies"): with ``f_t`` after
-the update, as printed, the sum would gain a spurious ``Σ dxᵀ K_C dx``. The scheme is first order: the closure of a point
-function (``f_N − f_0`` for an exact field, the net work for a conservative one) is an error that
+the update, as printed, the sum would gain a spurious ``Σ dxᵀ K_C dx``. The scheme is first
+order: the closure of a point function (``f_N − f_0`` for an exact field, the net work for a conservative one) is an error that
 halves when the steps double (:func:`convergence`); a non-point function converges to a non-zero
 closure.
 
