@@ -13,11 +13,11 @@ least squares with Pinocchio). The joint-based strategy of Sec. VI is then integ
   ``W_t = W_{t−1} + f_{t−1}ᵀ dx + ½ dxᵀ K_C dx``, where ``dx`` is the path increment on
   planar/T(3) and ``J dξ`` on SE(3), as in (79a), (79b).
 
-The work uses the force *before* the step (README, "Closed-path studies"): with ``f_t`` after
-the update, as printed, the sum would gain a spurious ``Σ dxᵀ K_C dx``. The scheme is first
-order: the closure of a point function (``f_N − f_0`` for an exact field, the net work for a conservative one) is an error that
-halves when the steps double (:func:`convergence`); a non-point function converges to a non-zero
-closure.
+The work uses the force *before* the step (README, "Closed-path studies"): with ``f_t`` after the
+update, as printed, the sum would gain a spurious ``Σ dxᵀ K_C dx``. The scheme is first order: the
+closure of a point function (``f_N − f_0`` for an exact field, the net work for a conservative one)
+is an error that halves when the steps double (:func:`convergence`); a non-point function converges
+to a non-zero closure.
 
 Everything after the inverse kinematics is vectorized over the path: ``τ`` is a cumulative sum
 (``K_θ`` depends on ``ξ`` only), and ``F``, ``K_g``, ``K_C`` are batched solves. The batched
