@@ -7,6 +7,7 @@ geometric paper orders angular first, see :func:`reorder`); frames ``"body"`` (`
 
 from .batch import BatchStiffnessResult, cartesian_stiffness_batch
 from .errors import (
+    AnalysisError,
     DataError,
     DegenerateInputError,
     EqualStiffnessError,
@@ -15,6 +16,7 @@ from .errors import (
     SingularConfigurationError,
     StiffnessPinError,
     UntunableError,
+    UsageError,
     ZeroAdapterDenominatorError,
     ZeroCoefficientError,
 )
@@ -82,6 +84,7 @@ def __dir__():
 __version__ = "0.1.0"
 
 __all__ = [
+    "AnalysisError",
     "BatchStiffnessResult",
     "CatalogEntry",
     "DataError",
@@ -97,6 +100,7 @@ __all__ = [
     "StiffnessPinError",
     "StiffnessResult",
     "UntunableError",
+    "UsageError",
     "VariableStiffnessController",
     "WorkspaceMap",
     "ZeroAdapterDenominatorError",

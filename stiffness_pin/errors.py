@@ -44,6 +44,21 @@ class SingularConfigurationError(StiffnessPinError, ArithmeticError):
         self.limit = None if limit is None else float(limit)
 
 
+# -- the command line (stiffness_pin.cli): exit code 2 for UsageError, 1 for AnalysisError ------
+
+class UsageError(StiffnessPinError):
+    """A bad command-line flag or value (exit code 2), raised by the argument parsing of the CLI.
+
+    Deliberately not an :class:`InvalidInputError`: the CLI maps that family by kind (a bad
+    value reaching the API is a usage error, a bad robot file an analysis one).
+    """
+
+
+class AnalysisError(StiffnessPinError):
+    """A failure of a CLI run that no other class describes, such as a missing optional
+    dependency or a singular configuration reported with its command-line context (exit 1)."""
+
+
 # -- the PROMPT procedure (stiffness_pin.studies.prompt) ----------------------------------------
 
 class DegenerateInputError(InvalidInputError):
