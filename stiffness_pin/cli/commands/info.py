@@ -6,14 +6,13 @@ import argparse
 
 import numpy as np
 
-from ..app import (
+from ..arguments import (
     add_format_argument,
     add_robot_arguments,
     angular_coordinates,
-    format_vector,
-    print_json,
     robot_from_args,
 )
+from ..output import format_vector, print_json
 
 
 def register(subparsers) -> None:

@@ -1,7 +1,8 @@
 """``stiffness-pin loop two-link|stewart|ROBOT``: force and work around a closed path (Sec. VI).
 
-Joint-based strategy (SPEC §3): τ integrated in joint space (68c), the Cartesian force with K_C
-(68a)/(79a), the work on both sides (68b), (68d)/(79b) with the force before each step. Targets:
+The joint-based strategy of Sec. VI of the geometric paper: τ integrated in joint space (68c),
+the Cartesian force with K_C (68a)/(79a), the work on both sides (68b), (68d)/(79b) with the
+force before each step. Targets:
 
 - ``two-link``: Sec. VI-A / Fig. 5 (circle (60), τ0 = [10, 20] N·m, K1–K4, c1–c3);
 - ``stewart``: Sec. VI-B / Fig. 7 (motion (70) ``--motion t3`` or (71) ``--motion se3``);
@@ -18,20 +19,16 @@ from pathlib import Path
 
 import numpy as np
 
-from ...errors import InvalidInputError
+from ... import studies
+from ...errors import AnalysisError, InvalidInputError, UsageError
+from ...kinematics import SPACE_DIM, SPACE_ROWS, compute_kinematics, task_frame
 from ...paths import LoopResult, circle_path, integrate_closed_path, wrench_from_skew_path
+from ...robot import load_robot
+from ...studies import stewart
 from ...validation import as_stiffness_matrix
-from ..app import (
-    JSON_ORDER,
-    AnalysisError,
-    Progress,
-    UsageError,
-    add_format_argument,
-    atomic_write,
-    parse_floats,
-    parse_lock,
-    print_json,
-)
+from ..arguments import add_format_argument, parse_floats, parse_lock
+from ..output import JSON_ORDER, atomic_write, print_json
+from ..progress import Progress
 
 COMPONENTS = ("fx", "fy", "fz", "mx", "my", "mz")
 
@@ -134,8 +131,6 @@ def _reject(args, allowed: set[str], target: str) -> None:
 # -- running -----------------------------------------------------------------------------------
 
 def _run_cases(args, progress: Progress) -> tuple[dict[str, LoopResult], dict]:
-    from ... import studies
-
     target = args.target
     if args.steps < 2:
         raise UsageError(f"--steps must be at least 2, got {args.steps}")
@@ -146,8 +141,6 @@ def _run_cases(args, progress: Progress) -> tuple[dict[str, LoopResult], dict]:
         named_k, named_c = studies.TWO_LINK_K, studies.TWO_LINK_C
         info = {"target": "two-link", "section": "VI-A, Fig. 5"}
     elif target == "stewart":
-        from ...studies import stewart
-
         _reject(args, {"motion"}, target)
         motion = args.motion or "se3"
         path = stewart.stewart_path(motion, args.steps)
@@ -176,9 +169,6 @@ def _run_cases(args, progress: Progress) -> tuple[dict[str, LoopResult], dict]:
 
 
 def _run_robot(args, progress: Progress) -> tuple[dict[str, LoopResult], dict]:
-    from ...kinematics import SPACE_DIM, SPACE_ROWS, compute_kinematics, task_frame
-    from ...robot import load_robot
-
     if args.motion is not None:
         raise UsageError("--motion applies to stewart only")
     if args.all:
@@ -296,7 +286,7 @@ def _write_csv(path: Path, results: dict[str, LoopResult]) -> None:
 
 
 def _require_matplotlib():
-    try:
+    try:  # imported here: matplotlib is optional (the plot extra) and slow to import
         import matplotlib
     except ImportError:
         raise AnalysisError("--plot needs matplotlib, which is not installed: pip install "
@@ -307,7 +297,7 @@ def _require_matplotlib():
 def _plot(path: Path, results: dict[str, LoopResult], args) -> None:
     matplotlib = _require_matplotlib()
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # deferred with matplotlib itself: optional and slow
 
     first = next(iter(results.values()))
     idx, comp = _component(args, first)

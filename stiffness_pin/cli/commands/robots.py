@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 
 from ...robot_catalog import catalog
-from ..app import add_format_argument, print_json
+from ..arguments import add_format_argument
+from ..output import print_json
 
 
 def register(subparsers) -> None:

@@ -13,32 +13,30 @@ from pathlib import Path
 
 import numpy as np
 
-from ...errors import InvalidInputError
+from ...errors import InvalidInputError, UsageError
 from ...kinematics import SPACE_DIM
 from ...mappings import MAX_CONDITION
-from ...workspace import (
-    GridAxis,
-    grid_angles,
-    parse_grid_axes,
-    sample_angles,
-    stiffness_map,
-)
-from ..app import (
-    JSON_ORDER,
-    Progress,
-    UsageError,
+from ...workspace import GridAxis, grid_angles, sample_angles, stiffness_map
+from ..arguments import (
     add_format_argument,
     add_robot_arguments,
     angular_coordinates,
+    parse_configuration,
+    parse_floats,
+    parse_grid_axes,
+    parse_joint_stiffness,
+    parse_max_condition,
+    robot_from_args,
+)
+from ..output import (
+    JSON_ORDER,
     atomic_write,
     check_output_path,
     format_vector,
-    parse_configuration,
-    parse_floats,
-    parse_joint_stiffness,
-    robot_from_args,
+    json_text,
     to_jsonable,
 )
+from ..progress import Progress
 
 FRAMES = ("body", "spatial", "world_aligned")
 
@@ -100,10 +98,7 @@ def _angles(args: argparse.Namespace, robot) -> tuple[np.ndarray, dict]:
     if args.grid:
         if args.samples is not None:
             raise UsageError("give either -n/--samples or --grid, not both")
-        try:
-            axes = parse_grid_axes(args.grid)
-        except InvalidInputError as exc:
-            raise UsageError(f"--grid: {exc}") from None
+        axes = parse_grid_axes(args.grid)
         if args.degrees:
             ang = dict(zip(robot.joint_names, angular_coordinates(robot), strict=True))
             axes = [GridAxis(a.joint, *(np.deg2rad([a.lower, a.upper]) if ang.get(a.joint)
@@ -130,8 +125,7 @@ def _angles(args: argparse.Namespace, robot) -> tuple[np.ndarray, dict]:
 def run(args: argparse.Namespace) -> int:
     if args.workers < 1:
         raise UsageError(f"--workers must be a positive integer, got {args.workers}")
-    if not args.max_condition > 1:
-        raise UsageError(f"--max-condition must be > 1, got {args.max_condition:g}")
+    parse_max_condition(args.max_condition)
     robot = robot_from_args(args)
     space = args.space or robot.default_space
     m = SPACE_DIM[space]
@@ -176,7 +170,7 @@ def run(args: argparse.Namespace) -> int:
                   csv=None if csv_path is None else str(csv_path),
                   npz=None if npz_path is None else str(npz_path))
     if args.format == "json":
-        sys.stdout.write(json.dumps(to_jsonable(report), indent=2, allow_nan=False) + "\n")
+        sys.stdout.write(json_text(report))
     else:
         _print_summary(report, wmap)
     return 0
