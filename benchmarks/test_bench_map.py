@@ -48,6 +48,7 @@ def test_bench_map_api_one_process(benchmark, record):
     robot = load_robot("panda")
     angles = sample_angles(robot, N, seed=0)
     wm = benchmark.pedantic(stiffness_map, args=(robot, angles, robot.nominal_stiffness, LOAD),
+                            kwargs={"wrench_frame": "world_aligned"},  # as the command's load
                             rounds=3, iterations=1)
     assert wm.n == N and wm.singular.sum() < N // 100
     record(f"map api panda per configuration N={N}", per=N)

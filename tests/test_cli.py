@@ -20,8 +20,9 @@ import pytest
 
 import stiffness_pin as sp
 from stiffness_pin.cli.app import main
+from stiffness_pin.frames import change_wrench_frame
 from stiffness_pin.properties import skew_identity, skew_residual
-from stiffness_pin.workspace import change_wrench_frame, sample_angles, stiffness_map
+from stiffness_pin.workspace import sample_angles, stiffness_map
 
 DATA = Path(__file__).resolve().parent / "data"
 RRP = DATA / "rrp_arm.urdf"

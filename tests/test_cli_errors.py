@@ -1,13 +1,15 @@
 """Bad input on the command line: exit code 2 for a usage error, 1 for an analysis error, one
 line on stderr naming the problem, no traceback, no output file left behind.
 
-The corpus runs through :func:`stiffness_pin.cli.app` in this process (capturing the file
+The corpus runs through :func:`stiffness_pin.cli.app.main` in this process (capturing the file
 descriptors, so that C++ output from Pinocchio or urdfdom would show too); three cases also run as
 real processes to check the exit status and stderr of ``python -m stiffness_pin`` itself.
 """
 
 from __future__ import annotations
 
+import os
+import stat
 import subprocess
 import sys
 from pathlib import Path
@@ -15,7 +17,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from stiffness_pin.cli.app import UsageError, atomic_write, main, parse_floats
+import stiffness_pin as sp
+from stiffness_pin.cli.app import EXIT_ANALYSIS, EXIT_USAGE, exit_code, main
+from stiffness_pin.cli.arguments import parse_floats, parse_grid_axes, parse_max_condition
+from stiffness_pin.cli.output import atomic_write
+from stiffness_pin.errors import AnalysisError, UsageError
 
 BAD = Path(__file__).resolve().parent / "data" / "bad_urdf"
 RRP = Path(__file__).resolve().parent / "data" / "rrp_arm.urdf"
@@ -81,6 +87,10 @@ CORPUS = [
     ("grid joint unknown", ["map", "ur5", "--grid", "knee=0:1:3", "-o", "-"], 2,
      ["--grid", "'knee'"]),
     ("zero workers", ["map", "ur5", "-n", "5", "--workers", "0", "-o", "-"], 2, ["--workers"]),
+    ("max condition below 1", ["analyze", "ur5", "--max-condition", "0.5"], 2,
+     ["--max-condition", ">= 1", "0.5"]),
+    ("max condition NaN", ["map", "ur5", "-n", "5", "--max-condition", "nan", "-o", "-"], 2,
+     ["--max-condition", ">= 1", "nan"]),
     ("bad lock value", ["analyze", "panda", "--lock", "panda_joint7=abc"], 2,
      ["--lock", "'abc'"]),
     ("wrench frame on a translation space",
@@ -156,11 +166,6 @@ def test_parse_floats():
 
 
 def test_atomic_write_gives_the_usual_file_mode(tmp_path):
-    import os
-    import stat
-
-    from stiffness_pin.cli.app import atomic_write
-
     mask = os.umask(0o022)
     try:
         out = atomic_write(tmp_path / "out.txt", lambda p: p.write_text("x"))
@@ -168,3 +173,38 @@ def test_atomic_write_gives_the_usual_file_mode(tmp_path):
         os.umask(mask)
     assert stat.S_IMODE(out.stat().st_mode) == 0o644
     assert out.read_text() == "x"
+
+
+def test_exit_codes_by_exception_class():
+    """2 for a usage error, 1 for an analysis error; UsageError is no InvalidInputError, so the
+    API's own handlers of bad input never catch a command-line mistake."""
+    assert sp.UsageError is UsageError and sp.AnalysisError is AnalysisError
+    assert issubclass(UsageError, sp.StiffnessPinError)
+    assert not issubclass(UsageError, sp.InvalidInputError)
+    assert (EXIT_USAGE, EXIT_ANALYSIS) == (2, 1)  # the README's exit codes
+    cases = [(UsageError("--q: bad"), 2), (sp.InvalidInputError("k_theta: bad"), 2),
+             (sp.RobotModelError("no such file"), 1), (AnalysisError("--plot needs matplotlib"), 1),
+             (sp.SingularConfigurationError("singular", float("inf")), 1)]
+    for exc, code in cases:
+        assert exit_code(exc) == code, exc
+
+
+def test_parse_grid_axes():
+    axes = parse_grid_axes(["shoulder_lift_joint=-2:-1:3", "wrist_3_joint=0:1.5:2"])
+    assert [(a.joint, a.lower, a.upper, a.count) for a in axes] == [
+        ("shoulder_lift_joint", -2.0, -1.0, 3), ("wrist_3_joint", 0.0, 1.5, 2)]
+    for bad in ("shoulder_lift_joint=0:1", "=0:1:3", "shoulder_lift_joint:0:1:3"):
+        with pytest.raises(UsageError, match=r"^--grid: grid axis must be JOINT=LO:HI:COUNT; got"):
+            parse_grid_axes([bad])
+    with pytest.raises(UsageError, match=r"JOINT=LO:HI:COUNT with numbers; got 'elbow=a:1:3'"):
+        parse_grid_axes(["elbow=a:1:3"])
+    with pytest.raises(UsageError, match="with numbers"):
+        parse_grid_axes(["elbow=0:1:2.5"])  # COUNT is an integer
+
+
+def test_parse_max_condition_validates_as_the_api():
+    for ok in (1, 1e8, float("inf")):
+        assert parse_max_condition(ok) == ok
+    for bad in (0.5, -1.0, float("nan")):
+        with pytest.raises(UsageError, match="^--max-condition must be a number >= 1, got"):
+            parse_max_condition(bad)
