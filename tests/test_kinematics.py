@@ -1,11 +1,12 @@
-"""Jacobians and their derivatives against central finite differences (SPEC §3)."""
+"""Jacobians and their derivatives against central finite differences of Pinocchio's placements
+and Jacobians, and against closed forms (conventions: README, "Conventions")."""
 
 from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
 import pytest
-from support import robot
+from support import L1, L2, pin_jacobian, robot
 
 import stiffness_pin as sp
 from stiffness_pin.kinematics import REFERENCE_FRAMES
@@ -14,9 +15,9 @@ FRAMES = ("body", "spatial", "world_aligned")
 # ur5 (6R), panda (7R, redundant, fingers locked), kinova (continuous joints: nq = 9, nv = 6)
 ROBOTS = ("ur5", "panda", "kinova", "z1")
 # central differences: truncation O(h²)·|J'''| ≈ 1e-12 relative for h = 1e-6 on metre-sized arms,
-# rounding O(ε/h) ≈ 1e-10: a 1e-6 relative tolerance leaves four orders of margin.
+# rounding O(ε/h) ≈ 1e-10 (measured ≤ 2.3e-10 on these draws): 1e-8 leaves a factor 40.
 H = 1e-6
-RTOL = 1e-6
+RTOL = 1e-8
 
 
 def _step(r, q, k, h):
@@ -61,8 +62,8 @@ def test_jacobian_derivative_matches_finite_differences(name, frame, rng):
         assert dJ.shape == (6, r.nv, r.nv)
         fd = np.empty_like(dJ)
         for k in range(r.nv):
-            fd[:, :, k] = (sp.jacobian(r, _step(r, q, k, H), frame)
-                           - sp.jacobian(r, _step(r, q, k, -H), frame)) / (2 * H)
+            fd[:, :, k] = (pin_jacobian(r, _step(r, q, k, H), frame)
+                           - pin_jacobian(r, _step(r, q, k, -H), frame)) / (2 * H)
         assert np.abs(dJ - fd).max() <= RTOL * max(1.0, np.abs(dJ).max())
 
 
@@ -80,20 +81,21 @@ def test_jacobian_derivative_matches_time_variation(name, frame, rng):
         pin.computeJointJacobiansTimeVariation(model, data, q, v)
         pin.updateFramePlacements(model, data)
         Jdot = pin.getFrameJacobianTimeVariation(model, data, r.tip_id, REFERENCE_FRAMES[frame])
-        # both are exact algorithms: agreement to round-off
-        assert np.abs(dJ[:, :, k] - Jdot).max() <= 1e-10 * max(1.0, np.abs(Jdot).max())
+        # both are exact algorithms: agreement to round-off (measured ≤ 7e-16)
+        assert np.abs(dJ[:, :, k] - Jdot).max() <= 1e-13 * max(1.0, np.abs(Jdot).max())
 
 
 def test_two_link_jacobian_is_the_closed_form_of_sec_vi_a(rng):
+    """p = [l1 c1 + l2 c12, l1 s1 + l2 s12], J = ∂p/∂ξ, l1 = 0.29 m, l2 = 0.23 m (Sec. VI-A)."""
     r = robot("two-link")
-    l1, l2 = 0.29, 0.23
+    l1, l2 = L1, L2
     for _ in range(10):
         q = r.random_configuration(rng)
         s1, c1 = np.sin(q[0]), np.cos(q[0])
         s12, c12 = np.sin(q[0] + q[1]), np.cos(q[0] + q[1])
         closed = np.array([[-l1 * s1 - l2 * s12, -l2 * s12], [l1 * c1 + l2 * c12, l2 * c12]])
         J = sp.task_jacobian(r, q, space="planar")
-        assert np.abs(J - closed).max() <= 1e-12
+        assert np.abs(J - closed).max() <= 1e-12  # O(1) entries: a few roundings, ~1e-16
         # tip position r(ξ) of the same arm
         p = r.tip_position(q)
         assert np.allclose(p[:2], [l1 * c1 + l2 * c12, l1 * s1 + l2 * s12], atol=1e-12)
@@ -113,5 +115,5 @@ def test_configuration_is_not_modified(rng):
     q = r.random_configuration(rng)
     before = q.copy()
     sp.jacobian_derivative(r, q)
-    sp.cartesian_stiffness(r, q, 1e4, np.ones(6))
+    sp.cartesian_stiffness(r, q, 1e4, np.ones(6))  # any stiffness and load
     assert np.array_equal(q, before)
