@@ -24,13 +24,13 @@ def test_table_prints_every_step(capsys):
                   "P(11)", "dtheta CCT", "dX direct", "dJ/dtheta1", "dJ/dtheta3"):
         assert label in out, label
     # the default run's primer adapter, as the API computes it
-    r = P.prompt_procedure((1.21, -1.09), P.link_stiffness(P.solid_circular_section(0.03),
-                                                           "steel", 0.29), -50.0)
+    r = P.prompt_procedure(P.wrist_arm(), (1.21, -1.09),
+                           P.link_stiffness(P.solid_circular_section(0.03), "steel", 0.29), -50.0)
     assert f"h = {r.h:.6g} m" in out
 
 
 def test_json_matches_the_api(capsys):
-    argv = ["--l1", "0.4", "--l2", "0.25", "--theta", "30,45,10", "--degrees", "--E",
+    argv = ["--l1", "0.4", "--l2", "0.25", "--angles", "30,45,10", "--degrees", "--E",
             "aluminium", "--section", "rect:0.04,0.02", "--length", "0.35", "--Fy", "-80",
             "--format", "json"]
     code, out, err = run(capsys, *argv)
@@ -39,7 +39,7 @@ def test_json_matches_the_api(capsys):
     assert doc["order"] == "linear-angular" and doc["task_coordinates"] == ["x", "y", "phi"]
     assert set(doc) >= {"units", "inputs", "link_stiffness", "steps", "tuning", "comparison"}
     K = P.link_stiffness(P.rectangular_section(0.04, 0.02), "aluminium", 0.35)
-    cmp = P.compare_prompt(np.deg2rad([30, 45, 10]), K, -80.0, l1=0.4, l2=0.25)
+    cmp = P.compare_prompt(P.wrist_arm(0.4, 0.25), np.deg2rad([30, 45, 10]), K, -80.0)
     # JSON goes through float(): exact round trip
     np.testing.assert_array_equal(doc["link_stiffness"], np.diag(K))
     np.testing.assert_array_equal(doc["steps"]["J"], cmp.prompt.J)
@@ -49,6 +49,7 @@ def test_json_matches_the_api(capsys):
     np.testing.assert_array_equal(doc["tuning"]["K_theta_tuned"], cmp.prompt.k_theta_tuned)
     np.testing.assert_array_equal(doc["comparison"]["delta_theta_cct"], cmp.delta_theta_cct)
     assert doc["comparison"]["relative_rotation_error"] == cmp.relative_rotation_error
+    # 68.9 GPa: the handbook modulus of aluminium 6061-T6 (P.MATERIALS)
     assert doc["inputs"]["material"] == "aluminium" and doc["inputs"]["E"] == 68.9e9
     # the chosen lengths reach the Jacobian: J[1, 0] = l1 c1 + l2 c12
     t1, t12 = np.deg2rad(30), np.deg2rad(75)
@@ -57,10 +58,13 @@ def test_json_matches_the_api(capsys):
 
 
 def test_numeric_modulus_and_two_angles(capsys):
-    code, out, _ = run(capsys, "--E", "2.1e11", "--theta", "0.5,1.0", "--format", "json")
+    code, out, _ = run(capsys, "--E", "2.1e11", "--angles", "0.5,1.0", "--format", "json")
     doc = json.loads(out)
     assert code == 0 and doc["inputs"]["E"] == 2.1e11 and doc["inputs"]["material"] is None
-    assert doc["inputs"]["theta"] == [0.5, 1.0, 0.0]
+    assert doc["inputs"]["angles"] == [0.5, 1.0, 0.0]
+    # --theta, the option's former name, is the same option
+    code, out2, _ = run(capsys, "--E", "2.1e11", "--theta", "0.5,1.0", "--format", "json")
+    assert code == 0 and out2 == out
 
 
 @pytest.mark.parametrize("argv, fragment", [
@@ -70,9 +74,10 @@ def test_numeric_modulus_and_two_angles(capsys):
     (["--E", "-5"], "youngs_modulus must be positive"),
     (["--Fy", "0"], "f_y = 0"),
     (["--l1", "-1"], "l1 must be positive"),
-    (["--theta", "1"], "--theta"),
-    (["--theta", "a,b"], "--theta"),
-    (["--l2", "nan"], "--l2"),
+    (["--angles", "1"], "--angles: expected 2 or 3 values"),
+    (["--theta", "a,b"], "--angles: expected comma-separated numbers"),
+    (["--max-condition", "0.5"], "--max-condition must be a number >= 1"),
+    (["--l2", "nan"], "--l2: must be finite"),
     (["--section", "rect:0.04,0.02", "--length", "0.02"], "K11 = K22"),  # L = h/2
 ])
 def test_bad_input_is_one_line_exit_2(capsys, argv, fragment):
@@ -83,13 +88,19 @@ def test_bad_input_is_one_line_exit_2(capsys, argv, fragment):
 
 def test_singular_k_theta_is_exit_1(capsys):
     # a 10 µm wire stretched out (θ2 = 0, J singular): the CCT K_θ has condition number 1.6e9
-    code, out, err = run(capsys, "--theta", "0.5,0", "--section", "solid:1e-5")
+    # (measured), above the default limit 1e8 and below a limit of 1e10
+    code, out, err = run(capsys, "--angles", "0.5,0", "--section", "solid:1e-5")
     assert code == 1 and out == "" and err.count("\n") == 1 and "condition number" in err
+    assert "CCT joint stiffness" in err
+    code, out, err = run(capsys, "--angles", "0.5,0", "--section", "solid:1e-5",
+                         "--max-condition", "1e10", "--format", "json")
+    assert code == 0 and err == ""
+    assert 1e8 < json.loads(out)["comparison"]["K_theta_cct_condition"] < 1e10
 
 
 def test_theorem_degenerate_stiffness_ratio_is_exit_2(capsys):
     # a 1 µm wire: K_θ13 = K33 is 1e-12 of K_θ11, the divisor of P(10) counts as zero
-    code, out, err = run(capsys, "--theta", "0.5,0", "--section", "solid:1e-6")
+    code, out, err = run(capsys, "--angles", "0.5,0", "--section", "solid:1e-6")
     assert code == 2 and out == "" and "K_θ13" in err
 
 

@@ -1,5 +1,5 @@
 """``stiffness-pin prompt``: the PROMPT procedure of the second paper, step by step, and the
-comparison with the direct solve of the same physics (see :mod:`stiffness_pin.prompt`)."""
+comparison with the direct solve of the same physics (see :mod:`stiffness_pin.studies.prompt`)."""
 
 from __future__ import annotations
 
@@ -7,6 +7,9 @@ import argparse
 
 import numpy as np
 
+from ...errors import UsageError
+from ...mappings import MAX_CONDITION
+from ...screening import condition_number
 from ...studies.prompt import (
     DEFAULT_FY,
     L1,
@@ -19,7 +22,8 @@ from ...studies.prompt import (
     wrist_arm,
     youngs_modulus,
 )
-from ..app import UsageError, parse_floats, print_json
+from ..arguments import parse_floats, parse_max_condition
+from ..output import format_vector, print_json
 
 _TASK = ("x", "y", "phi")
 
@@ -35,10 +39,10 @@ def register(subparsers) -> None:
         "alone and with the CCT-consistent solve of (9). SI units.")
     p.add_argument("--l1", type=float, default=L1, help=f"length of link 1, m (default {L1})")
     p.add_argument("--l2", type=float, default=L2, help=f"length of link 2, m (default {L2})")
-    p.add_argument("--theta", default="1.21,-1.09,0",
+    p.add_argument("--angles", "--theta", dest="angles", default="1.21,-1.09,0",
                    help="joint angles theta1,theta2[,theta3] (rad, or deg with --degrees; "
-                   "default 1.21,-1.09,0)")
-    p.add_argument("--degrees", action="store_true", help="--theta is in degrees")
+                   "default 1.21,-1.09,0; --theta is the same option)")
+    p.add_argument("--degrees", action="store_true", help="--angles is in degrees")
     p.add_argument("--E", dest="E", default="steel",
                    help="Young's modulus in Pa, or a material: steel, aluminium, titanium "
                    "(default steel)")
@@ -52,14 +56,17 @@ def register(subparsers) -> None:
     p.add_argument("--table", action="store_true",
                    help="print instead the comparison table over the configurations (θ1, θ2) = "
                    "(1.21, -1.09), (0.5, 1), (0.3, 2) and the materials steel, aluminium, for "
-                   "the given section, F_y, lengths and L (--theta and --E are not used)")
+                   "the given section, F_y, lengths and L (--angles and --E are not used)")
+    p.add_argument("--max-condition", type=float, default=MAX_CONDITION, metavar="X",
+                   help="largest accepted condition number of the joint stiffnesses solved in "
+                   f"the comparison (default {MAX_CONDITION:g})")
     p.add_argument("--format", choices=("table", "json"), default="table",
                    help="output: a table for people (default) or one JSON object")
     p.set_defaults(func=run)
 
 
-def _vec(v, fmt: str = ".6g") -> str:
-    return "[" + ", ".join(f"{float(x):{fmt}}" for x in np.ravel(v)) + "]"
+def _vec(v) -> str:
+    return format_vector(v, ".6g")
 
 
 def _mat(M, indent: str = "    ") -> str:
@@ -67,23 +74,31 @@ def _mat(M, indent: str = "    ") -> str:
     return "\n".join(indent + " ".join(f"{float(x) + 0.0:>14.6g}" for x in row) for row in M)
 
 
-def analyse(args: argparse.Namespace) -> dict:
-    """Every quantity of the run as one JSON-ready object (stable keys, SI units)."""
-    theta = parse_floats(args.theta, "--theta")
-    if theta.size not in (2, 3):
-        raise UsageError(f"--theta: expected 2 or 3 values, got {theta.size} ({args.theta!r})")
-    if args.degrees:
-        theta = np.deg2rad(theta)
+def _check_finite_flags(args: argparse.Namespace) -> None:
     for flag, value in (("--l1", args.l1), ("--l2", args.l2), ("--Fy", args.Fy),
                         ("--length", args.length)):
         if value is not None and not np.isfinite(value):
             raise UsageError(f"{flag}: must be finite, got {value}")
-    wrist_arm(args.l1, args.l2)  # checks the lengths before L defaults to l1
+
+
+def _angles(args: argparse.Namespace) -> np.ndarray:
+    angles = parse_floats(args.angles, "--angles")
+    if angles.size not in (2, 3):
+        raise UsageError(f"--angles: expected 2 or 3 values, got {angles.size} ({args.angles!r})")
+    return np.deg2rad(angles) if args.degrees else angles
+
+
+def analyse(args: argparse.Namespace) -> dict:
+    """Every quantity of the run as one JSON-ready object (stable keys, SI units)."""
+    angles = _angles(args)
+    _check_finite_flags(args)
+    max_condition = parse_max_condition(args.max_condition)
+    robot = wrist_arm(args.l1, args.l2)  # checks the lengths before L defaults to l1
     E = youngs_modulus(args.E)
     section = parse_section(args.section)
     L = args.l1 if args.length is None else args.length
     K = link_stiffness(section, E, L)
-    cmp = compare_prompt(theta, K, args.Fy, l1=args.l1, l2=args.l2)
+    cmp = compare_prompt(robot, angles, K, args.Fy, max_condition=max_condition)
     r = cmp.prompt
     return {
         "order": "linear-angular",
@@ -91,7 +106,7 @@ def analyse(args: argparse.Namespace) -> dict:
         "units": {"length": "m", "angle": "rad", "force": "N (third component: N·m)",
                   "stiffness": "N/m (third: N·m/rad, valued 3EI_z/L^3 as in P(1))",
                   "joint_stiffness": "N·m/rad", "torque": "N·m", "E": "Pa"},
-        "inputs": {"l1": args.l1, "l2": args.l2, "theta": r.theta, "E": E,
+        "inputs": {"l1": args.l1, "l2": args.l2, "angles": r.angles, "E": E,
                    "material": args.E if not _is_number(args.E) else None,
                    "section": {"kind": section.kind, "dimensions": list(section.dimensions),
                                "area": section.area, "I_y": section.i_y, "I_z": section.i_z},
@@ -111,7 +126,7 @@ def analyse(args: argparse.Namespace) -> dict:
             "deflection_error": cmp.deflection_error, "force_error": cmp.force_error,
             "relative_force_error": cmp.relative_force_error,
             "K_theta_cct": cmp.k_theta_cct,
-            "K_theta_cct_condition": float(np.linalg.cond(cmp.k_theta_cct)),
+            "K_theta_cct_condition": condition_number(cmp.k_theta_cct),
             "delta_theta_cct": cmp.delta_theta_cct,
             "delta_theta_solve_9": cmp.delta_theta_prompt_solve,
             "rotation_error": cmp.rotation_error,
@@ -135,7 +150,7 @@ def _print_table(out: dict) -> None:
     dims = ", ".join(f"{d:g}" for d in sec["dimensions"])
     mat = f" ({i['material']})" if i["material"] else ""
     print("PROMPT procedure, two-link arm with a wrist (Appendix I), task (x, y, phi), SI units")
-    print(f"  l1 = {i['l1']:g} m, l2 = {i['l2']:g} m, theta = {_vec(i['theta'])} rad, "
+    print(f"  l1 = {i['l1']:g} m, l2 = {i['l2']:g} m, angles = {_vec(i['angles'])} rad, "
           f"F_y = {i['Fy']:g} N")
     print(f"  E = {i['E']:.6g} Pa{mat}; section {sec['kind']}({dims} m): A = {sec['area']:.6g} "
           f"m^2, I_y = {sec['I_y']:.6g}, I_z = {sec['I_z']:.6g} m^4; L = {i['length']:g} m")
@@ -179,14 +194,12 @@ def _print_table(out: dict) -> None:
 
 
 def comparison(args: argparse.Namespace) -> list[dict]:
-    """The rows of :func:`stiffness_pin.prompt.comparison_table` for the flags given."""
-    for flag, value in (("--l1", args.l1), ("--l2", args.l2), ("--Fy", args.Fy),
-                        ("--length", args.length)):
-        if value is not None and not np.isfinite(value):
-            raise UsageError(f"{flag}: must be finite, got {value}")
+    """The rows of :func:`stiffness_pin.studies.prompt.comparison_table` for the flags given."""
+    _check_finite_flags(args)
+    max_condition = parse_max_condition(args.max_condition)
     wrist_arm(args.l1, args.l2)
     return comparison_table(section=parse_section(args.section), f_y=args.Fy, l1=args.l1,
-                            l2=args.l2, length=args.length)
+                            l2=args.l2, length=args.length, max_condition=max_condition)
 
 
 def run(args: argparse.Namespace) -> int:
