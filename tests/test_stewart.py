@@ -2,7 +2,9 @@
 
 Closure tests compare N = 900 and 2N steps (first-order scheme: a point function's closure
 halves, ratio 0.5 ± 0.05; a non-point one does not shrink, ratio ≥ 0.9, see test_paths.py). The
-paper-size runs (7200 steps) are in the README and the benchmarks.
+paper-size runs (7200 steps) are in the README and the benchmarks. The absolute bounds below
+separate a vanishing closure from a finite one; each comment gives the value measured at 2N = 1800
+steps with this code (the README table has the 7200-step ones).
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.linalg import expm
 
-from stiffness_pin import InvalidInputError
+from stiffness_pin import InvalidInputError, SingularConfigurationError
 from stiffness_pin.paths import wrench_from_skew_path
 from stiffness_pin.properties import cross_matrix, skew_residual, wrench_from_skew
 from stiffness_pin.studies import FIG5_CASES, stewart_loop
@@ -25,7 +27,8 @@ from stiffness_pin.studies.stewart import (
     PLATFORM,
     STEWART_K,
     TAU0,
-    motion,
+    StewartGough,
+    platform_poses,
     stewart_path,
     stewart_platform,
 )
@@ -74,26 +77,26 @@ def skew_max(K) -> float:
 # -- the model --------------------------------------------------------------------------
 
 def test_geometry_69_and_pairing(platform):
-    R, p = motion("se3", np.array([0.0]))
-    xi = platform.leg_lengths(R, p)[0]
+    R, p = platform_poses("se3", np.array([0.0]))
+    lengths = platform.leg_lengths(R, p)[0]
     expected = [np.linalg.norm(PLATFORM[a] - BASE[b]) for b, a in LEG_PAIRING]
-    assert np.allclose(xi, expected, rtol=1e-14)
+    assert np.allclose(lengths, expected, rtol=1e-14)
     assert [f"{b}-{a}" for b, a in LEG_PAIRING] == ["O-r", "O-s", "P-s", "P-t", "Q-t", "Q-r"]
 
 
 def test_motions_70_71(platform):
     alpha = np.linspace(0, 2 * np.pi, 13)
     for kind in ("t3", "se3"):
-        R, p = motion(kind, alpha)
+        R, p = platform_poses(kind, alpha)
         assert np.allclose(p[0], PLATFORM["s"]) and np.allclose(p[-1], PLATFORM["s"])
         assert np.allclose(R[-1], np.eye(3), atol=1e-14) and np.allclose(R[0], np.eye(3))
         # s on a circle of radius 3 m centred at s0 − 3 M e1, in the plane of M e1, M e2
         rel = p - (PLATFORM["s"] - 3 * MOTION_AXES[:, 0])
         assert np.allclose(np.linalg.norm(rel, axis=1), 3.0)
         assert np.abs(rel @ MOTION_AXES[:, 2]).max() < 1e-13
-    R, _ = motion("t3", alpha)
+    R, _ = platform_poses("t3", alpha)
     assert np.allclose(R, np.eye(3))
-    R, _ = motion("se3", alpha)
+    R, _ = platform_poses("se3", alpha)
     for a, Ra in zip(alpha, R, strict=True):  # (71): R = exp((π/6) sin(α/2) [ω])
         w = np.array([np.cos(np.pi / 4) * np.cos(a / 2), np.sin(np.pi / 4) * np.cos(a / 2),
                       np.sin(a / 2)])
@@ -106,6 +109,18 @@ def test_nonsingular_along_both_paths():
         assert stewart_path(kind, 360).max_condition < 1e3
 
 
+def test_singular_platform_is_reported():
+    # every platform anchor at the origin of the platform frame: the rows [ũ_i, a_i × ũ_i] of J⁻¹
+    # have a zero angular part, so J⁻¹ has rank 3 and the path refuses it, naming the pose
+    flat = StewartGough(stewart_platform().base, np.zeros((6, 3)))
+    with pytest.raises(SingularConfigurationError, match="inverse Jacobian J⁻¹ at pose 0"):
+        stewart_path("t3", 8, platform=flat)
+    with pytest.raises(InvalidInputError, match="max_condition must be a number >= 1"):
+        stewart_path("t3", 8, max_condition=0.5)
+    with pytest.raises(InvalidInputError, match="motion must be one of"):
+        stewart_path("so3", 8)
+
+
 @settings(max_examples=10, deadline=None)
 @given(st.floats(0, 2 * np.pi), st.lists(st.floats(-1, 1), min_size=6, max_size=6))
 def test_inverse_jacobian_and_its_derivative_by_finite_differences(platform, a, d):
@@ -113,7 +128,7 @@ def test_inverse_jacobian_and_its_derivative_by_finite_differences(platform, a, 
     # Central differences, h = 1e-6: truncation ~h² ‖∂³‖ ~ 1e-12, rounding ~ε ξ/h ~ 1e-9.
     delta = np.asarray(d)
     assume(np.linalg.norm(delta) > 1e-3)
-    R, p = motion("se3", np.array([a]))
+    R, p = platform_poses("se3", np.array([a]))
     g = pin.SE3(R[0], p[0])
     h = 1e-6
 
@@ -132,9 +147,9 @@ def test_jacobian_derivative_through_forward_kinematics(platform):
     # ∂J/∂ξ^k by central differences of J at the poses with leg lengths ξ ± h e_k (forward
     # kinematics by Newton with exp6): relative error bound 1e-6 (measured 3e-9).
     alpha = np.array([0.7, 2.9, 5.1])
-    R, p = motion("se3", alpha)
+    R, p = platform_poses("se3", alpha)
     dJ = platform.jacobian_derivative(R, p)
-    xi = platform.leg_lengths(R, p)
+    lengths = platform.leg_lengths(R, p)
     h = 1e-6
     for i in range(len(alpha)):
         g = pin.SE3(R[i], p[i])
@@ -142,8 +157,8 @@ def test_jacobian_derivative_through_forward_kinematics(platform):
         for k in range(6):
             e = np.zeros(6)
             e[k] = h
-            gp = platform.forward_kinematics(xi[i] + e, g)
-            gm = platform.forward_kinematics(xi[i] - e, g)
+            gp = platform.forward_kinematics(lengths[i] + e, g)
+            gm = platform.forward_kinematics(lengths[i] - e, g)
             Jp = platform.jacobian(gp.rotation[None], gp.translation[None])[0]
             Jm = platform.jacobian(gm.rotation[None], gm.translation[None])[0]
             num[:, :, k] = (Jp - Jm) / (2 * h)
@@ -151,9 +166,9 @@ def test_jacobian_derivative_through_forward_kinematics(platform):
 
 
 def test_forward_kinematics_inverts_leg_lengths(platform):
-    R, p = motion("se3", np.array([1.3]))
-    xi = platform.leg_lengths(R, p)[0]
-    g = platform.forward_kinematics(xi, pin.SE3.Identity() * pin.SE3(np.eye(3), PLATFORM["s"]))
+    R, p = platform_poses("se3", np.array([1.3]))
+    lengths = platform.leg_lengths(R, p)[0]
+    g = platform.forward_kinematics(lengths, pin.SE3(np.eye(3), PLATFORM["s"]))
     assert np.allclose(g.rotation, R[0], atol=1e-10) and np.allclose(g.translation, p[0])
 
 
@@ -171,6 +186,7 @@ def test_observation1_t3_same_as_two_link(runs):
     # K_tt is symmetric for CT and CCT with K1; CT has a non-zero net work, CCT's vanishes
     assert skew_max(ct.K_cartesian[:, :3, :3]) < 1e-9
     assert skew_max(cct.K_cartesian[:, :3, :3]) < 1e-9
+    # CT K1 net work: measured 69.2 J (README: 69.3 J at 7200 steps)
     assert ct2.work_cartesian > 10 and persists(ct.work_cartesian, ct2.work_cartesian)
     assert halves(cct.work_cartesian, cct2.work_cartesian) and halves(f3(cct), f3(cct2))
     # CCT K2 and ECT K1: asymmetric K_tt, force closes
@@ -182,7 +198,7 @@ def test_observation1_t3_same_as_two_link(runs):
     w = [runs[("t3", 2 * N, f"ECT K1 {c}")].work_cartesian for c in ("c1", "c2", "c3")]
     assert 0 < w[0] < w[1] < w[2]
     assert w[1] / w[0] == pytest.approx(2, rel=0.01) and w[2] / w[0] == pytest.approx(3, rel=0.01)
-    # ECT K2 and CCT K4: the force is not a point function
+    # ECT K2 and CCT K4: the force is not a point function (force closure measured 10.7 N, 6.6 N)
     for label in ("ECT K2 c1", "CCT K4"):
         a, b = pair(runs, "t3", label)
         assert f3(b) > 5.0 and persists(f3(a), f3(b)), label
@@ -192,9 +208,9 @@ def test_observation1_t3_same_as_two_link(runs):
         gap_a = np.abs(a.W_cartesian - a.W_joint).max()
         gap_b = np.abs(b.W_cartesian - b.W_joint).max()
         if cs.mapping == "cct":
-            assert halves(gap_a, gap_b) and gap_b < 1.0, cs.label  # J; measured 0.52
+            assert halves(gap_a, gap_b) and gap_b < 1.0, cs.label  # J; measured 0.03–0.52
         else:
-            assert gap_b > 10 and persists(gap_a, gap_b), cs.label
+            assert gap_b > 10 and persists(gap_a, gap_b), cs.label  # J; measured 56–504
 
 
 # -- observations 2)–5) on SE(3) ------------------------------------------------------------
@@ -203,14 +219,15 @@ def test_observation2_se3_exact_joint_stiffness_gives_point_force_under_cct(runs
     for label in ("CCT K1", "CCT K2", "CCT K3"):
         a, b = pair(runs, "se3", label)
         assert halves(a.force_closure, b.force_closure), label
-        assert b.force_closure < 1.5, label      # wrench norm; |F0| = 190
+        assert b.force_closure < 1.5, label      # wrench norm; measured 0.48–1.12, |F0| = 215
     a, b = pair(runs, "se3", "CCT K4")
-    assert b.force_closure > 10 and persists(a.force_closure, b.force_closure)
+    assert b.force_closure > 10 and persists(a.force_closure, b.force_closure)  # measured 22.2
 
 
 def test_observation3_se3_asymmetric_k2_does_work_under_cct(runs):
     k1, k1b = pair(runs, "se3", "CCT K1")
     k2, k2b = pair(runs, "se3", "CCT K2")
+    # net work, J: measured 0.22 (K1) and 35.3 (K2; README 35.1 at 7200 steps)
     assert halves(k1.work_cartesian, k1b.work_cartesian) and abs(k1b.work_cartesian) < 0.5
     assert k2b.work_cartesian > 10 and persists(k2.work_cartesian, k2b.work_cartesian)
 
@@ -218,6 +235,7 @@ def test_observation3_se3_asymmetric_k2_does_work_under_cct(runs):
 def test_observation4_se3_nonexact_k4_does_work_under_cct(runs):
     k3, k3b = pair(runs, "se3", "CCT K3")
     k4, k4b = pair(runs, "se3", "CCT K4")
+    # net work, J: measured 0.45 (K3) and −32.1 (K4; README −32.6 at 7200 steps)
     assert halves(k3.work_cartesian, k3b.work_cartesian) and abs(k3b.work_cartesian) < 1.0
     assert abs(k4b.work_cartesian) > 10 and persists(k4.work_cartesian, k4b.work_cartesian)
 
@@ -227,7 +245,8 @@ def test_observation5_se3_cct_joint_and_cartesian_work_agree_for_any_k(runs):
         a, b = pair(runs, "se3", f"CCT {k}")
         gap_a = np.abs(a.W_cartesian - a.W_joint).max()
         gap_b = np.abs(b.W_cartesian - b.W_joint).max()
-        assert halves(gap_a, gap_b) and gap_b < 0.5, k    # J, against |W| up to 35 J
+        # J; measured 0.29–0.48, against |W| up to 92–200 J along the path
+        assert halves(gap_a, gap_b) and gap_b < 0.5, k
 
 
 # -- observation 6), Fig. 8 --------------------------------------------------------------------

@@ -1,6 +1,13 @@
-"""The papers' studies: the closed paths of Figs. 5 and 7, the Stewart–Gough platform, PROMPT."""
+"""The papers' studies: the closed paths of Figs. 5 and 7, the Stewart–Gough platform, PROMPT.
 
-from . import prompt, stewart
+Modules: :mod:`.closed_paths` (Sec. VI, Figs. 5 and 7; re-exported here), :mod:`.stewart` (the
+platform of Sec. VI-B), :mod:`.prompt` (the PROMPT paper's procedure and its comparison, with
+:mod:`.primer`, the HPV theorem, and :mod:`.sections`, the link stiffness P(1)),
+:mod:`.tables` (Tables IV–V) and :mod:`.example_fields` (the control fields of Sec. VII-B); the
+last two load on import of their own module.
+"""
+
+from . import primer, prompt, sections, stewart
 from .closed_paths import (
     FIG5_CASES,
     PAPER_STEPS,
@@ -31,7 +38,9 @@ __all__ = [
     "TWO_LINK_XI0",
     "fig5_study",
     "fig7_study",
+    "primer",
     "prompt",
+    "sections",
     "stewart",
     "stewart_loop",
     "two_link_loop",

@@ -1,11 +1,16 @@
-"""The closed-path studies of Sec. VI with the paper's parameters (SPEC §4).
+"""The closed-path studies of Sec. VI of the geometric paper, with its parameters.
 
 Two-link arm (Sec. VI-A, Fig. 5): ``robots/two_link.urdf`` (l1 = 0.29 m, l2 = 0.23 m), planar
 space (rows x, y of the world_aligned Jacobian), ``τ0 = [10, 20] N·m`` at the start of the circle
-(60) ``r(α) = [0.25, 0.30] + 0.08 [cos α, sin α]``, reached by inverse kinematics from
-``ξ0 = [1.21, −1.09] rad``; 7200 steps. Joint stiffnesses (61)–(64), ECT parameters (65)–(67).
+(60) ``r(α) = [0.25, 0.30] + 0.08 [cos α, sin α]``, reached by inverse kinematics from the joint
+angles ``ξ0 = [1.21, −1.09] rad``; 7200 steps. Joint stiffnesses (61)–(64), ECT parameters
+(65)–(67).
 
-Stewart–Gough platform (Sec. VI-B, Figs. 7–8): see :mod:`stiffness_pin.stewart`.
+Stewart–Gough platform (Sec. VI-B, Figs. 7–8): see :mod:`stiffness_pin.studies.stewart`.
+
+The study functions run on the paper's robot by default (``robot=`` / ``path=`` replace it);
+the stiffness ``k`` and the mapping come first, as in
+:func:`~stiffness_pin.paths.integrate_closed_path`, and the options are keyword-only.
 """
 
 from __future__ import annotations
@@ -28,10 +33,11 @@ from ..paths import (
     robot_path,
 )
 from ..robot import Robot, load_robot
+from . import stewart
 
 #: Sec. VI-A parameters
 TWO_LINK_TAU0 = np.array([10.0, 20.0])          # N·m
-TWO_LINK_XI0 = np.array([1.21, -1.09])          # rad
+TWO_LINK_XI0 = np.array([1.21, -1.09])          # rad, the joint angles ξ0 near the start
 TWO_LINK_CENTER = np.array([0.25, 0.30])        # m, (60)
 TWO_LINK_RADIUS = 0.08                          # m, (60)
 PAPER_STEPS = 7200
@@ -87,9 +93,11 @@ def two_link_robot() -> Robot:
     return load_robot("two-link")
 
 
-def two_link_path(steps: int = PAPER_STEPS, robot: Robot | None = None,
+def two_link_path(steps: int = PAPER_STEPS, *, robot: Robot | None = None,
                   progress: Callable[[int], None] | None = None) -> ClosedPath:
-    """The circle (60) solved by inverse kinematics on the two-link URDF (Pinocchio J, dJ)."""
+    """The circle (60) solved by inverse kinematics on the two-link URDF (Pinocchio J, dJ).
+
+    ``robot`` defaults to :func:`two_link_robot`; ``progress`` is called with the step count."""
     robot = two_link_robot() if robot is None else robot
     alpha = circle_alpha(steps)
     targets = circle_points(TWO_LINK_CENTER, TWO_LINK_RADIUS, alpha)
@@ -107,7 +115,7 @@ def two_link_loop(k="K1", mapping: str = "cct", c=None, steps: int = PAPER_STEPS
     return integrate_closed_path(path, kval, tau0, mapping, cval, k_name=kname)
 
 
-def fig5_study(steps: int = PAPER_STEPS, cases=FIG5_CASES) -> dict[str, LoopResult]:
+def fig5_study(steps: int = PAPER_STEPS, *, cases=FIG5_CASES) -> dict[str, LoopResult]:
     """Every combination of Fig. 5 on one shared inverse-kinematics path."""
     path = two_link_path(steps)
     return {cs.label: two_link_loop(cs.k, cs.mapping, cs.c, path=path) for cs in cases}
@@ -116,18 +124,14 @@ def fig5_study(steps: int = PAPER_STEPS, cases=FIG5_CASES) -> dict[str, LoopResu
 def stewart_loop(k="K1", mapping: str = "cct", c=None, steps: int = PAPER_STEPS, *,
                  motion: str = "se3", path: ClosedPath | None = None) -> LoopResult:
     """One run of Fig. 7 on the Stewart–Gough platform (motion "t3" (70) or "se3" (71))."""
-    from . import stewart
-
     kval, kname = _pick(stewart.STEWART_K, k, "k")
     cval, _ = _pick(stewart.STEWART_C, c, "c") if c is not None else (None, None)
     path = stewart.stewart_path(motion, steps) if path is None else path
     return integrate_closed_path(path, kval, stewart.TAU0, mapping, cval, k_name=kname)
 
 
-def fig7_study(motion: str = "se3", steps: int = PAPER_STEPS,
+def fig7_study(motion: str = "se3", steps: int = PAPER_STEPS, *,
                cases=FIG5_CASES) -> dict[str, LoopResult]:
     """The Fig. 5 set of combinations on the Stewart platform (Fig. 7), one shared path."""
-    from . import stewart
-
     path = stewart.stewart_path(motion, steps)
     return {cs.label: stewart_loop(cs.k, cs.mapping, cs.c, path=path) for cs in cases}

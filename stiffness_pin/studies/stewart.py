@@ -2,8 +2,9 @@
 
 Geometry (69), m: base ``O = (0,0,0)``, ``P = (7,0,0)``, ``Q = (3.5,6,0)``; platform at α = 0
 ``r = (10,4,12)``, ``s = (14,8,16)``, ``t = (14.5,1.1,16.5)``. The paper does not give the leg
-pairing; we use the octahedral one (SPEC §4) ``O–r, O–s, P–s, P–t, Q–t, Q–r``, which is
-non-singular along both motions (the tests check the condition number).
+pairing; we use the octahedral one ``O–r, O–s, P–s, P–t, Q–t, Q–r`` (stated in the README,
+"Closed-path studies"), which is non-singular along both motions (the tests check the condition
+number; :func:`stewart_path` screens ``J⁻¹`` at every step).
 
 The platform frame has its origin at ``s`` and its axes aligned with the world at α = 0
 (``R(0) = I``); twists and wrenches are in the body (platform) frame, ``[v; ω]`` and ``[f; m]``
@@ -17,7 +18,9 @@ the forward kinematics (:meth:`StewartGough.forward_kinematics`, Newton with ``p
 
 Motions: (70) ``s(α) = s0 + 3 M [cos α − 1, sin α, 0]``, ``R = I`` (T(3)); (71) the same ``s``
 with ``R(α) = exp((π/6) sin(α/2) [ω(α)])``, ``ω = [cos(π/4) cos(α/2), sin(π/4) cos(α/2),
-sin(α/2)]`` (SE(3)), via ``pin.exp3``.
+sin(α/2)]`` (SE(3)), via ``pin.exp3`` (:func:`platform_poses`).
+
+The joint coordinates of the platform are its leg lengths ``ξ`` (m), called ``lengths`` here.
 """
 
 from __future__ import annotations
@@ -27,16 +30,18 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ..errors import InvalidInputError, StiffnessPinError
+from ..errors import StiffnessPinError
+from ..mappings import MAX_CONDITION
 from ..paths import ClosedPath, JointStiffnessField, circle_alpha, diagonal_field, path_from_arrays
-from ..validation import check_option
+from ..screening import screened_solve, singular_error
+from ..validation import check_max_condition, check_option
 
 #: (69), m
 BASE = {"O": np.array([0.0, 0.0, 0.0]), "P": np.array([7.0, 0.0, 0.0]),
         "Q": np.array([3.5, 6.0, 0.0])}
 PLATFORM = {"r": np.array([10.0, 4.0, 12.0]), "s": np.array([14.0, 8.0, 16.0]),
             "t": np.array([14.5, 1.1, 16.5])}
-#: leg i joins BASE[pair[0]] to PLATFORM[pair[1]] (SPEC §4; the paper does not state it)
+#: leg i joins BASE[pair[0]] to PLATFORM[pair[1]] (octahedral; the paper does not state it)
 LEG_PAIRING = (("O", "r"), ("O", "s"), ("P", "s"), ("P", "t"), ("Q", "t"), ("Q", "r"))
 #: initial spring force of every leg, N
 TAU0 = np.full(6, 10.0)
@@ -94,9 +99,21 @@ class StewartGough:
         _, u, _ = self._body_legs(R, p)
         return np.concatenate([u, np.cross(self.anchors[None], u)], axis=-1)
 
-    def jacobian(self, R: np.ndarray, p: np.ndarray) -> np.ndarray:
-        """``J`` (P, 6, 6): leg rates to the body twist of the platform."""
-        return np.linalg.inv(self.inverse_jacobian(R, p))
+    def jacobian(self, R: np.ndarray, p: np.ndarray, *,
+                 max_condition: float = MAX_CONDITION) -> np.ndarray:
+        """``J`` (P, 6, 6): leg rates to the body twist of the platform, ``J = (J⁻¹)⁻¹``.
+
+        Every ``J⁻¹`` is screened: :class:`~stiffness_pin.errors.SingularConfigurationError`
+        naming the pose when its condition number exceeds ``max_condition``.
+        """
+        max_condition = check_max_condition(max_condition)
+        Jinv = self.inverse_jacobian(R, p)
+        J, bad = screened_solve(Jinv, np.broadcast_to(np.eye(6), Jinv.shape), max_condition)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise singular_error(f"the platform's inverse Jacobian J⁻¹ at pose {i}", Jinv[i],
+                                 max_condition)
+        return J
 
     def inverse_jacobian_derivative(self, R, p, twist) -> np.ndarray:
         """``D J⁻¹ [δ]`` (P, 6, 6) along body twists ``twist`` (P, 6), or (P, 6, K) for K twists
@@ -113,7 +130,7 @@ class StewartGough:
         out = np.moveaxis(rows, -1, 1)                                  # (P, K, 6, 6)
         return out if twist.ndim == 3 else out[:, 0]
 
-    def jacobian_derivative(self, R, p, J: np.ndarray | None = None) -> np.ndarray:
+    def jacobian_derivative(self, R, p, *, J: np.ndarray | None = None) -> np.ndarray:
         """``dJ`` (P, 6, 6, 6), ``dJ[:, :, j, k] = ∂J[:, j]/∂ξ^k = −(J D J⁻¹[J e_k] J)[:, j]``.
 
         The layout of :func:`stiffness_pin.kinematics.jacobian_derivative`, so ``K_g`` of (32)
@@ -123,18 +140,18 @@ class StewartGough:
         D = self.inverse_jacobian_derivative(R, p, J)                   # (P, k, 6, 6)
         return -np.einsum("pab,pkbc,pcj->pajk", J, D, J)
 
-    def forward_kinematics(self, xi, guess: pin.SE3, tol: float = 1e-12,
+    def forward_kinematics(self, lengths, guess: pin.SE3, *, tol: float = 1e-12,
                            max_iter: int = 100) -> pin.SE3:
-        """The pose with leg lengths ``xi``: Newton ``g ← g exp6(s J (ξ* − ξ(g)))`` from ``guess``.
+        """The pose with leg ``lengths`` ξ*: Newton ``g ← g exp6(s J (ξ* − ξ(g)))`` from ``guess``.
 
         The step ``s`` is halved until the leg-length error decreases (far from the solution a
         full Newton step can jump to another assembly mode); near it ``s = 1``.
         """
-        xi = np.asarray(xi, dtype=float)
+        lengths = np.asarray(lengths, dtype=float)
         g = pin.SE3(guess)
 
         def error(pose: pin.SE3) -> np.ndarray:
-            return xi - self.leg_lengths(pose.rotation[None], pose.translation[None])[0]
+            return lengths - self.leg_lengths(pose.rotation[None], pose.translation[None])[0]
 
         err = error(g)
         for _ in range(max_iter):
@@ -164,13 +181,13 @@ def stewart_platform() -> StewartGough:
     return StewartGough(base, anchors)
 
 
-def motion(kind: str, alpha: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def platform_poses(motion: str, alpha: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(R, p)`` of the platform along (70) (``"t3"``) or (71) (``"se3"``), p = s(α)."""
-    check_option("motion", kind, MOTIONS)
+    check_option("motion", motion, MOTIONS)
     alpha = np.asarray(alpha, dtype=float)
     local = np.stack([np.cos(alpha) - 1.0, np.sin(alpha), np.zeros_like(alpha)], axis=-1)
     p = PLATFORM["s"][None] + MOTION_RADIUS * local @ MOTION_AXES.T
-    if kind == "t3":
+    if motion == "t3":
         R = np.broadcast_to(np.eye(3), (alpha.shape[0], 3, 3)).copy()
     else:
         h = alpha / 2
@@ -181,25 +198,26 @@ def motion(kind: str, alpha: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return R, p
 
 
-def stewart_path(kind: str = "se3", steps: int = 7200,
-                 platform: StewartGough | None = None) -> ClosedPath:
+def stewart_path(motion: str = "se3", steps: int = 7200, *,
+                 platform: StewartGough | None = None,
+                 max_condition: float = MAX_CONDITION) -> ClosedPath:
     """The closed path of Fig. 7: leg lengths, ``J`` and ``dJ`` (body frame) at every point.
 
     T(3) uses the exact platform increments ``dx = [Rᵀ Δs; 0]`` (68a); SE(3) uses ``dx = J dξ``
-    (79a).
+    (79a); 7200 steps as in the paper. ``platform`` defaults to :func:`stewart_platform`; a step
+    whose ``J⁻¹`` has a condition number above ``max_condition`` raises
+    :class:`~stiffness_pin.errors.SingularConfigurationError`.
     """
-    check_option("motion", kind, MOTIONS)
+    check_option("motion", motion, MOTIONS)
     platform = stewart_platform() if platform is None else platform
     alpha = circle_alpha(steps)
-    R, p = motion(kind, alpha)
-    xi = platform.leg_lengths(R, p)
-    J = platform.jacobian(R, p)
-    if not np.isfinite(J).all():
-        raise InvalidInputError("the platform is singular along the path")
-    dJ = platform.jacobian_derivative(R, p, J)
+    R, p = platform_poses(motion, alpha)
+    lengths = platform.leg_lengths(R, p)
+    J = platform.jacobian(R, p, max_condition=max_condition)
+    dJ = platform.jacobian_derivative(R, p, J=J)
     dx = None
-    if kind == "t3":
+    if motion == "t3":
         dp = np.diff(p, axis=0)
         dx = np.concatenate([np.einsum("pji,pj->pi", R[:-1], dp), np.zeros_like(dp)], axis=1)
-    name = "stewart " + ("T(3) (70)" if kind == "t3" else "SE(3) (71)")
-    return path_from_arrays(name, alpha, xi, J, dJ, space="se3", frame="body", dx=dx)
+    name = "stewart " + ("T(3) (70)" if motion == "t3" else "SE(3) (71)")
+    return path_from_arrays(name, alpha, lengths, J, dJ, space="se3", frame="body", dx=dx)
