@@ -10,6 +10,7 @@ from support import robot
 import stiffness_pin as sp
 from stiffness_pin.robot_catalog import CATALOG, project_robots_dir
 
+# built-in robots the README lists (its "What it computes" section), the two-link arm of Sec. VI-A
 REQUIRED = {"ur3", "ur5", "ur10", "panda", "kinova", "xarm7", "z1", "twodofs", "two-link"}
 
 
@@ -49,13 +50,15 @@ def test_panda_fingers_are_locked():
 def test_kinova_has_continuous_joints():
     r = robot("kinova")
     assert (r.nq, r.nv) == (9, 6)
-    theta = np.array([0.3, 2.9, 1.3, -2.07, 1.4, 0.0])
+    theta = np.array([0.3, 2.9, 1.3, -2.07, 1.4, 0.0])  # any angles inside the limits
     q = r.configuration_from_angles(theta)
     assert q.shape == (9,)
-    assert np.allclose(r.angles_from_configuration(q), theta)
+    # (cos, sin) and back by atan2: a few roundings of O(1) numbers
+    assert np.allclose(r.angles_from_configuration(q), theta, rtol=0, atol=1e-15)
     # a continuous joint stores (cos θ, sin θ)
     j1 = r.joints[0]
-    assert j1.nq == 2 and np.allclose(q[j1.idx_q:j1.idx_q + 2], [np.cos(0.3), np.sin(0.3)])
+    assert j1.nq == 2 and np.allclose(q[j1.idx_q:j1.idx_q + 2], [np.cos(0.3), np.sin(0.3)],
+                                      rtol=0, atol=1e-15)
     with pytest.raises(sp.InvalidInputError, match="nq=9.*continuous joints"):
         r.check_configuration(theta)
 
@@ -75,7 +78,8 @@ def test_load_from_path_and_default_tip():
     path = project_robots_dir() / "two_link.urdf"
     r = sp.load_robot(path)
     assert r.tip == "tip" and r.nv == 2 and r.name == "two_link"
-    assert np.allclose(r.tip_position(np.zeros(2)), [0.52, 0.0, 0.0])
+    # stretched along x: l1 + l2 = 0.29 + 0.23 m (Sec. VI-A)
+    assert np.allclose(r.tip_position(np.zeros(2)), [0.52, 0.0, 0.0], rtol=0, atol=1e-15)
 
 
 def test_custom_tip_and_lock_on_a_catalog_robot():
@@ -83,14 +87,15 @@ def test_custom_tip_and_lock_on_a_catalog_robot():
     assert r.nv == 5 and "shoulder_pan_joint" not in r.joint_names
     # the catalog q0 and nominal stiffness of the remaining joints are kept
     full = robot("ur5")
-    assert np.allclose(r.q0, full.q0[1:])
-    assert np.allclose(r.nominal_stiffness, full.nominal_stiffness[1:])
-    locked = sp.load_robot("ur5", lock={"elbow_joint": 1.0})
+    assert np.array_equal(r.q0, full.q0[1:])
+    assert np.array_equal(r.nominal_stiffness, full.nominal_stiffness[1:])
+    locked = sp.load_robot("ur5", lock={"elbow_joint": 1.0})  # any angle
     assert locked.locked == {"elbow_joint": 1.0}
     tip = locked.tip_position(locked.q0)
     q = full.q0.copy()
     q[2] = 1.0
-    assert np.allclose(tip, full.tip_position(q))
+    # the locked joint becomes a fixed placement: the same product of SE(3) up to rounding
+    assert np.allclose(tip, full.tip_position(q), rtol=0, atol=1e-14)
 
 
 # --- bad robot descriptions --------------------------------------------------------------------
@@ -193,4 +198,4 @@ def test_several_chains_need_a_tip(tmp_path):
 def test_branch_off_the_chain_is_locked_automatically():
     r = sp.load_robot("panda")
     full = pin.buildModelFromUrdf(str(CATALOG["panda"].path()))
-    assert full.nv == 9 and r.nv == 7
+    assert full.nv == 9 and r.nv == 7  # 7 arm joints + 2 finger joints
