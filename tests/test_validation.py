@@ -33,6 +33,13 @@ def ur5():
     ({"mapping": "symmetric", "S": np.ones((5, 5))}, r"S must be a \(6, 6\) matrix"),
     ({"singular": "ignore"}, "singular must be one of 'raise', 'pinv'"),
     ({"space": "translation", "wrench": np.ones(6)}, "wrench must be a vector of length 3"),
+    # max_condition: a real number >= 1 (issue 16: 0.5, −1, NaN and "x" used to give a spurious
+    # singular error or a TypeError)
+    ({"max_condition": 0.5}, "max_condition must be a number >= 1; got 0.5"),
+    ({"max_condition": -1}, "max_condition must be a number >= 1; got -1"),
+    ({"max_condition": float("nan")}, "max_condition must be a number >= 1; got nan"),
+    ({"max_condition": "x"}, "max_condition must be a number >= 1; got 'x'"),
+    ({"max_condition": True}, "max_condition must be a number >= 1; got True"),
 ])
 def test_cartesian_stiffness_rejects_bad_input(ur5, kwargs, message):
     args = {"q": ur5.q0, "k_theta": 1e4, "wrench": np.zeros(6)}
@@ -61,3 +68,35 @@ def test_other_functions_validate_too(ur5):
         sp.skew_residual(np.eye(3), np.zeros(6))
     with pytest.raises(sp.InvalidInputError, match="angles must be a vector of length nv=6"):
         ur5.configuration_from_angles(np.zeros(3))
+
+
+def _mappings(robot):
+    """The single, batched and workspace mappings at q0, taking max_condition; each returns
+    its compliance (the quantity computed last)."""
+    Q = robot.q0[None]
+    return (lambda v: sp.cartesian_stiffness(robot, robot.q0, 1e4, max_condition=v).compliance,
+            lambda v: sp.cartesian_stiffness_batch(robot, Q, 1e4, max_condition=v).compliance,
+            lambda v: sp.stiffness_map(robot, Q, 1e4, max_condition=v).deflection)
+
+
+@pytest.mark.parametrize("bad", [0.5, -1, float("nan"), "x", True])
+def test_max_condition_is_validated_alike(ur5, bad):
+    """The same values are refused with the same message everywhere."""
+    for call in _mappings(ur5):
+        with pytest.raises(sp.InvalidInputError, match="max_condition must be a number >= 1"):
+            call(bad)
+
+
+def test_max_condition_one_is_a_valid_limit(ur5):
+    """1 is accepted as a value, and then refuses every J but an orthogonal one (cond(J(q0))
+    of the UR5 catalog pose is 8.6)."""
+    with pytest.raises(sp.SingularConfigurationError, match=r"max_condition=1\)"):
+        sp.cartesian_stiffness(ur5, ur5.q0, 1e4, max_condition=1)
+
+
+@pytest.mark.xfail(raises=ZeroDivisionError, strict=True,
+                   reason="max_condition=inf passes validation but the compliance divides by "
+                          "rcond = 1/inf = 0 (mappings.py, batch.py)")
+def test_max_condition_inf_means_no_limit(ur5):
+    for call in _mappings(ur5):
+        assert np.all(np.isfinite(call(float("inf"))))
