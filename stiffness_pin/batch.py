@@ -12,12 +12,13 @@ that stay in cache:
   form ``C = J A⁻¹ Jᵀ``, ``K = C⁻¹`` with ``A`` the joint matrix above.
 
 Singular rows. Every matrix that is inverted (``Jᵀ`` when square; ``A`` and ``C`` in the compliance
-form) is screened with its exact 1-norm condition number ``κ₁ = ‖M‖₁ ‖M⁻¹‖₁``, as in the
-single-configuration path (:mod:`stiffness_pin.screening`). A row with ``κ₁ > max_condition`` (or an exactly singular matrix) is handled by
-``singular``: ``"raise"`` raises :class:`SingularConfigurationError` naming the first such row and
-the exact 2-norm condition number of the offending matrix; ``"pinv"`` uses Moore–Penrose
-pseudo-inverses on that row as :func:`~stiffness_pin.mappings.cartesian_stiffness` does;
-``"mask"`` flags the row in ``singular`` and fills its ``K`` and ``compliance`` with NaN.
+form) is screened with its exact 1-norm condition number ``κ₁ = ‖M‖₁ ‖M⁻¹‖₁``, as in the single-
+configuration path (:mod:`stiffness_pin.screening`). A row with ``κ₁ > max_condition`` (or an
+exactly singular matrix) is handled by ``singular``: ``"raise"`` raises
+:class:`SingularConfigurationError` naming the first such row and the exact 2-norm condition number
+of the offending matrix; ``"pinv"`` uses Moore–Penrose pseudo-inverses on that row as
+:func:`~stiffness_pin.mappings.cartesian_stiffness` does; ``"mask"`` flags the row in ``singular``
+and fills its ``K`` and ``compliance`` with NaN.
 
 The compliance form's screening of ``A = K_θ − K_g`` needs no inverse in the usual case: the
 Neumann bound ``‖A⁻¹‖₁ ≤ ‖K_θ⁻¹‖₁ / (1 − ‖K_θ⁻¹‖₁ ‖K_g‖₁)`` certifies most rows, and only the

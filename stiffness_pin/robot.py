@@ -200,9 +200,9 @@ def build_robot(text: str, *, name: str, source: str, tip: str | None = None,
                 nominal_stiffness=None, default_space: str = "se3") -> Robot:
     """Build a :class:`Robot` from URDF ``text`` (checked, parsed by yourdfpy, then Pinocchio).
 
-    ``angles0`` (joint coordinates, one per velocity coordinate; ``robot.q0`` is the
-    configuration they give) defaults to the neutral configuration; ``source`` names the text in error messages. The model is reduced to the
-    chain ending at ``tip``.
+    ``angles0`` (joint coordinates, one per velocity coordinate; ``robot.q0`` is the configuration
+    they give) defaults to the neutral configuration; ``source`` names the text in error messages.
+    The model is reduced to the chain ending at ``tip``.
     """
     tree = check_urdf(text, source)
     parse_with_yourdfpy(text, source)

@@ -118,11 +118,11 @@ def test_every_exception_lives_in_errors_and_is_exported():
                     f"{path.relative_to(PACKAGE)} defines exception {node.name}")
     from stiffness_pin import errors
 
-    defined = [n for n, v in vars(errors).items()
-               if isinstance(v, type) and issubclass(v, BaseException) and v.__module__ == errors.__name__]
+    defined = [n for n, v in vars(errors).items() if isinstance(v, type)
+               and issubclass(v, BaseException) and v.__module__ == errors.__name__]
     assert len(defined) >= 4
     for name in defined:
-        assert getattr(sp, name) is getattr(errors, name), f"{name} is not exported by stiffness_pin"
+        assert getattr(sp, name) is getattr(errors, name), f"{name} is not exported at top level"
 
 
 def test_no_references_to_files_outside_the_repository():
