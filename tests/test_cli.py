@@ -36,6 +36,18 @@ RESULT_KEYS = {"mapping", "finite", "note", "K", "symmetric", "skew", "skew_iden
                "principal_stiffnesses", "principal_directions", "deflection", "deflection_mm",
                "deflection_norm_mm", "rotation_mrad", "rotation_norm_mrad", "condition_number",
                "pseudo_inverse", "c", "S"}
+#: the JSON keys that the README's "JSON" paragraph lists for map (and its summary) and info
+MAP_KEYS = {"command", "robot", "source", "tip", "joint_names", "locked", "frame", "space",
+            "mapping", "order", "wrench_given", "wrench_frame", "joint_stiffness",
+            "joint_stiffness_source", "max_condition", "sampling", "units", "csv", "npz",
+            "summary"}
+SUMMARY_KEYS = {"samples", "singular", "singular_jacobian", "not_positive_definite", "k_min",
+                "k_max", "deflection_mm", "rotation_mrad", "condition_number", "worst_k_min",
+                "worst_deflection"}
+INFO_KEYS = {"robot", "source", "tip", "nq", "nv", "default_space", "joints", "locked", "q0",
+             "q0_angles", "nominal_stiffness", "nominal_stiffness_units", "tip_position_q0",
+             "tip_rotation_q0", "units"}
+INFO_JOINT_KEYS = {"name", "kind", "type", "nq", "nv", "idx_v", "lower", "upper", "unit", "q0"}
 
 
 @functools.cache
@@ -200,6 +212,7 @@ def test_robots_table_and_help(capsys):
 
 def test_info_builtin_and_urdf():
     out = ok_json("info", "panda")
+    assert set(out) == INFO_KEYS and all(set(j) == INFO_JOINT_KEYS for j in out["joints"])
     r = robot("panda")
     assert out["joints"][0]["name"] == "panda_joint1" and len(out["joints"]) == 7
     assert [j["name"] for j in out["joints"]] == r.joint_names
@@ -227,6 +240,8 @@ def test_map_workers_give_the_same_csv_and_match_the_api(tmp_path):
     two = ok_json(*args, "--workers", "2", "-o", "two.csv", cwd=tmp_path)
     assert (tmp_path / "one.csv").read_bytes() == (tmp_path / "two.csv").read_bytes()
     assert one["summary"] == two["summary"]
+    assert set(one) == MAP_KEYS and set(one["summary"]) == SUMMARY_KEYS
+    assert one["wrench_frame"] == "world_aligned"  # the documented CLI default
     r = robot("ur5")
     wm = stiffness_map(r, sample_angles(r, 2100, seed=4), r.nominal_stiffness,
                        [0, 0, -50, 0, 0, 0], wrench_frame="world_aligned")  # the CLI's default
