@@ -22,6 +22,10 @@ from ..robot import load_robot
 from ..validation import as_stiffness_matrix, check_max_condition
 from ..workspace import GridAxis
 
+#: the documented default of ``--wrench-frame`` (analyze, map): world axes at the tip point, as a
+#: weight is given; the Python API takes the wrench in the frame of J, so the commands pass it
+WRENCH_FRAME = "world_aligned"
+
 #: file suffixes that ``--joint-stiffness`` and ``--S`` read as a matrix file
 MATRIX_SUFFIXES = (".npy", ".csv", ".json", ".txt")
 

@@ -17,11 +17,12 @@ from contextlib import redirect_stdout
 import numpy as np
 
 from ...errors import AnalysisError, SingularConfigurationError, UsageError
-from ...frames import change_wrench_frame_arrays, tip_translation
+from ...frames import FRAMES, change_wrench_frame_arrays, tip_translation
 from ...kinematics import SPACE_DIM
 from ...mappings import MAX_CONDITION, cartesian_stiffness
 from ...properties import skew_identity, skew_residual
 from ..arguments import (
+    WRENCH_FRAME,
     add_format_argument,
     add_robot_arguments,
     angular_coordinates,
@@ -41,8 +42,7 @@ from ..output import (
     json_text,
 )
 
-FRAMES = ("body", "spatial", "world_aligned")
-SPACES = ("se3", "translation", "planar")
+SPACES = tuple(SPACE_DIM)
 ALL_MAPPINGS = ("ct", "cct", "ect", "symmetric")
 TITLES = {"ct": "CT, conventional K_C = J^-T K_θ J^-1",
           "cct": "CCT (32), K_C = J^-T (K_θ - K_g) J^-1",
@@ -83,7 +83,7 @@ def register(subparsers) -> None:
     p.add_argument("--wrench", metavar="F",
                    help="tip wrench fx,fy,fz,mx,my,mz in N and N·m (se3), or the task force "
                    "fx,fy,fz (translation) / fx,fy (planar) in world axes; default: no load")
-    p.add_argument("--wrench-frame", choices=FRAMES, default="world_aligned",
+    p.add_argument("--wrench-frame", choices=FRAMES, default=WRENCH_FRAME,
                    help="frame in which --wrench is given (default world_aligned: world axes at "
                    "the tip point, e.g. a weight); re-expressed in --frame with the tip "
                    "placement. The spatial frame refers the moment to the world origin")
@@ -115,7 +115,7 @@ def _wrench_in_frame(robot, q, given: np.ndarray, given_frame: str, frame: str,
     return change_wrench_frame_arrays(given, M.rotation, M.translation, given_frame, frame)
 
 
-def analyze(robot, q, k_theta, wrench_given=None, *, wrench_frame: str = "world_aligned",
+def analyze(robot, q, k_theta, wrench_given=None, *, wrench_frame: str = WRENCH_FRAME,
             frame: str = "body", space: str | None = None, mappings=("cct",), c=None, S=None,
             max_condition: float = MAX_CONDITION, singular: str = "raise") -> dict:
     """The ``analyze`` JSON object (before :func:`to_jsonable`) for one configuration ``q``."""

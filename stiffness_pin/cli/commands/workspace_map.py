@@ -14,10 +14,12 @@ from pathlib import Path
 import numpy as np
 
 from ...errors import InvalidInputError, UsageError
+from ...frames import FRAMES
 from ...kinematics import SPACE_DIM
 from ...mappings import MAX_CONDITION
 from ...workspace import GridAxis, grid_angles, sample_angles, stiffness_map
 from ..arguments import (
+    WRENCH_FRAME,
     add_format_argument,
     add_robot_arguments,
     angular_coordinates,
@@ -37,8 +39,6 @@ from ..output import (
     to_jsonable,
 )
 from ..progress import Progress
-
-FRAMES = ("body", "spatial", "world_aligned")
 
 
 def register(subparsers) -> None:
@@ -70,7 +70,7 @@ def register(subparsers) -> None:
     p.add_argument("--wrench", metavar="F",
                    help="the load fx,fy,fz,mx,my,mz (N, N·m) on se3, or fx,fy,fz / fx,fy on "
                    "translation / planar; default: no load")
-    p.add_argument("--wrench-frame", choices=FRAMES, default="world_aligned",
+    p.add_argument("--wrench-frame", choices=FRAMES, default=WRENCH_FRAME,
                    help="frame of --wrench (default world_aligned: a fixed load in world axes, "
                    "re-expressed in --frame at each configuration)")
     p.add_argument("--mapping", choices=("cct", "ct"), default="cct",
@@ -143,6 +143,7 @@ def run(args: argparse.Namespace) -> int:
     angles, sampling = _angles(args, robot)
     progress = Progress(angles.shape[0], f"map {robot.name}", quiet=args.quiet, min_total=5000)
     try:
+        # explicit: the API's default is the frame of J, the command's is --wrench-frame's
         wmap = stiffness_map(robot, angles, Kt, wrench, wrench_frame=args.wrench_frame,
                              frame=args.frame, space=space, mapping=args.mapping,
                              max_condition=args.max_condition, workers=args.workers,
