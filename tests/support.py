@@ -143,25 +143,29 @@ def equilibrium_compliance(r: sp.Robot, q: np.ndarray, k_theta, F: np.ndarray,
     return np.column_stack(cols)
 
 
-def two_link_closed_form(xi, k_theta, f=(0.0, 0.0)):
+def two_link_closed_form(xi, k_theta, f=(0.0, 0.0), c=None):
     """The planar two-link arm of Sec. VI-A in closed form: ``(J, K_g, C, K_C)`` of CCT.
 
     ``p = [l1 c1 + l2 c12, l1 s1 + l2 s12]``, ``J = ∂p/∂ξ``; for the world-axes force
     ``f``, ``K_g = −[[p·f, b], [b, b]]`` with ``b = l2 (c12 f_x + s12 f_y)`` (32);
-    ``A = diag(k_θ) − K_g``, ``C = J adj(A) Jᵀ / det A`` and
-    ``K_C = adj(J)ᵀ A adj(J) / det(J)²`` with ``det J = l1 l2 sin ξ²``.
+    ``A = K_θ − K_g`` (``k_theta`` the diagonal or the 2×2 matrix), ``C = J adj(A) Jᵀ / det A``
+    and ``K_C = adj(J)ᵀ A adj(J) / det(J)²`` with ``det J = l1 l2 sin ξ²``. With ``c``,
+    ``K_C`` is ECT in the joint-space form (57): ``A − Jᵀ c τᵀ`` with ``τ = Jᵀ f`` replaces ``A``
+    (``C`` stays that of CCT).
     """
     x1, x2 = xi
-    k1, k2 = k_theta
+    Kt = np.diag(k_theta) if np.ndim(k_theta) == 1 else np.asarray(k_theta, dtype=float)
     fx, fy = f
     s1, c1, s12, c12 = np.sin(x1), np.cos(x1), np.sin(x1 + x2), np.cos(x1 + x2)
     px, py = L1 * c1 + L2 * c12, L1 * s1 + L2 * s12
     J = np.array([[-py, -L2 * s12], [px, L2 * c12]])
     b = L2 * (c12 * fx + s12 * fy)
     Kg = -np.array([[px * fx + py * fy, b], [b, b]])
-    A = np.diag([k1, k2]) - Kg
+    A = Kt - Kg
     adjA = np.array([[A[1, 1], -A[0, 1]], [-A[1, 0], A[0, 0]]])
     C = J @ adjA @ J.T / (A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0])
     adjJ = np.array([[J[1, 1], -J[0, 1]], [-J[1, 0], J[0, 0]]])
+    if c is not None:
+        A = A - J.T @ np.outer(c, J.T @ np.asarray(f, dtype=float))
     K = adjJ.T @ A @ adjJ / (L1 * L2 * np.sin(x2)) ** 2
     return J, Kg, C, K

@@ -15,6 +15,7 @@ import pinocchio as pin
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from support import L1, L2, two_link_closed_form
 
 from stiffness_pin import (
     InvalidInputError,
@@ -22,9 +23,7 @@ from stiffness_pin import (
     StiffnessPinError,
     load_robot,
 )
-from stiffness_pin.mappings import cartesian_stiffness
 from stiffness_pin.paths import (
-    JointStiffnessField,
     circle_path,
     convergence,
     integrate_closed_path,
@@ -35,7 +34,6 @@ from stiffness_pin.paths import (
 )
 from stiffness_pin.studies import (
     FIG5_CASES,
-    TWO_LINK_C,
     TWO_LINK_CENTER,
     TWO_LINK_K,
     TWO_LINK_RADIUS,
@@ -47,7 +45,6 @@ from stiffness_pin.studies import (
 )
 
 N = 900
-L1, L2 = 0.29, 0.23
 
 
 def halves(a: float, b: float) -> bool:
@@ -84,7 +81,7 @@ def test_ik_path_follows_circle_60_and_closes(paths):
     alpha = p.alpha[:: N // 9]
     exact = TWO_LINK_CENTER + TWO_LINK_RADIUS * np.column_stack([np.cos(alpha), np.sin(alpha)])
     assert np.abs(pts - exact).max() < 1e-11          # IK tolerance 1e-12 m
-    assert p.joint_closure < 1e-10
+    assert p.joint_closure < 1e-10  # rad: the last IK point is the first, to the IK tolerance
     # the paper's ξ0 is the start of the circle to its 2-3 printed digits
     assert np.abs(p.xi[0] - TWO_LINK_XI0).max() < 5e-3
 
@@ -104,20 +101,26 @@ def test_path_jacobian_and_derivative_match_closed_form(paths):
     assert np.abs(p.dJ - d).max() < 1e-13
 
 
-def test_batched_mapping_matches_core_cartesian_stiffness(paths, runs):
-    robot = two_link_robot()
-    p = paths[N]
-    for label, c in (("CT K1", None), ("CCT K3", None), ("ECT K2 c1", TWO_LINK_C["c1"])):
+# the joint stiffness fields (61)–(63) and c1 (65) of Sec. VI-A, typed from the paper
+PAPER_K = {"K1": lambda xi: np.diag([10.0, 20.0]),
+           "K2": lambda xi: np.array([[10.0, 0.0], [10.0, 20.0]]),
+           "K3": lambda xi: np.diag([10 * np.sin(xi[0]), 20 * np.cos(xi[1])])}
+PAPER_C1 = np.array([5.0, 10.0])
+
+
+def test_batched_mapping_matches_the_closed_form(runs):
+    """The path's K_C at a few points (start, quarter, half, end) against the two-link closed
+    form of Sec. VI-A: CT and CCT adj(J)ᵀ (K_θ − K_g) adj(J) / det(J)², ECT the joint-space
+    form (57), at the path's own ξ and wrench F = J⁻ᵀ τ (virtual work)."""
+    for label, c in (("CT K1", None), ("CCT K3", None), ("ECT K2 c1", PAPER_C1)):
         r = runs[(N, label)]
         for i in (0, 137, 450, 899):
-            core = cartesian_stiffness(robot, p.q[i], k_at(r, i), r.wrench[i],
-                                       mapping=r.mapping, space="planar", c=c)
-            assert np.allclose(r.K_cartesian[i], core.K, rtol=1e-11, atol=1e-9), (label, i)
-
-
-def k_at(r, i):
-    k = TWO_LINK_K[r.k]
-    return k(r.xi[i]) if isinstance(k, JointStiffnessField) else k
+            xi = r.xi[i]
+            f = np.zeros(2) if r.mapping == "ct" else r.wrench[i]
+            _, _, _, K = two_link_closed_form(xi, PAPER_K[r.k](xi), f, c)
+            # cond(J) ≤ 5.2 on the circle: LU and the closed form agree to ~1e-15 of
+            # |K_C| ~ 1e3 N/m; atol 1e-9 N/m only serves entries that cancel to ~0
+            assert np.allclose(r.K_cartesian[i], K, rtol=1e-11, atol=1e-9), (label, i)
 
 
 def test_per_point_callable_equals_the_batched_field(paths, runs):
@@ -130,10 +133,11 @@ def test_per_point_callable_equals_the_batched_field(paths, runs):
 
 
 def test_initial_force_is_virtual_work(runs):
+    """f0 = J⁻ᵀ τ0 with τ0 = [10, 20] N·m (Sec. VI-A), J the closed form at the path start."""
     r = runs[(N, "CCT K1")]
-    J0 = two_link_path(2).J[0]
-    assert np.allclose(J0.T @ r.force[0], TWO_LINK_TAU0, rtol=1e-12)
-    assert np.allclose(r.force[0], r.wrench[0])
+    J0, _, _, _ = two_link_closed_form(r.xi[0], [10.0, 20.0])
+    assert np.allclose(J0.T @ r.force[0], [10.0, 20.0], rtol=1e-12)
+    assert np.allclose(r.force[0], r.wrench[0], rtol=1e-15, atol=0)
 
 
 def test_work_uses_force_before_the_step():
@@ -146,11 +150,13 @@ def test_work_uses_force_before_the_step():
     J = np.broadcast_to(np.eye(2), (steps + 1, 2, 2))
     path = path_from_arrays("synthetic", alpha, x, J, np.zeros((steps + 1, 2, 2, 2)),
                             space="planar", frame="world_aligned", dx=np.diff(x, axis=0))
-    K = np.array([[3.0, 1.0], [1.0, 2.0]])
-    r = integrate_closed_path(path, K, [1.0, -2.0], "cct")
+    K = np.array([[3.0, 1.0], [1.0, 2.0]])  # any SPD matrix
+    r = integrate_closed_path(path, K, [1.0, -2.0], "cct")  # any initial torque
+    # 64 steps of O(1) numbers: rounding ~64 ε ≈ 1e-14
     assert abs(r.work_cartesian) < 1e-13 and abs(r.work_joint) < 1e-13
     spurious = np.einsum("pi,ij,pj->", path.dx, K, path.dx)
-    assert spurious > 0.1  # what the after-update reading would have added
+    # what the after-update reading would have added: 64 |dx|² K ≈ 64 · 0.0096 · 2.5 ≈ 1.5
+    assert spurious > 0.1
 
 
 # -- the six observations of Sec. VI-A -------------------------------------------------------
@@ -195,6 +201,7 @@ def test_observation4_ect_k2_force_is_not_a_point_function(runs):
     k1, k1b = pair(runs, "ECT K1 c1")
     k2, k2b = pair(runs, "ECT K2 c1")
     assert halves(k1.force_closure, k1b.force_closure)
+    # N; measured 35 N at 1800 steps, against f0 ≈ 120 N
     assert k2b.force_closure > 10.0 and converged(k2.force_closure, k2b.force_closure)
 
 
@@ -202,8 +209,10 @@ def test_observation5_cct_k3_closes_k4_does_not(runs):
     k3, k3b = pair(runs, "CCT K3")
     k4, k4b = pair(runs, "CCT K4")
     assert halves(k3.force_closure, k3b.force_closure)
+    # N; measured 45 N at 1800 steps, against f0 ≈ 120 N
     assert k4b.force_closure > 10.0 and converged(k4.force_closure, k4b.force_closure)
-    # K4 is symmetric but not exact: the joint torque itself does not close
+    # K4 is symmetric but not exact: the joint torque itself does not close (measured 6.2 N·m,
+    # against τ0 = [10, 20] N·m)
     assert k4b.torque_closure > 1.0 and halves(k3.torque_closure, k3b.torque_closure)
 
 
@@ -219,7 +228,7 @@ def test_observation6_joint_work_equals_cartesian_only_under_cct(runs):
         if a.mapping == "cct":  # Prop. 3: equal for any K_θ, up to the O(1/N) step error
             assert halves(gap_a, gap_b), label
             assert gap_b < 0.1, label    # J; measured 0.057 J at 1800 steps
-        else:
+        else:  # J; measured 4.3–5.0 J at 1800 steps
             assert gap_b > 1.0 and converged(gap_a, gap_b, rel=0.05), label
 
 
@@ -269,37 +278,38 @@ def test_circle_on_a_six_dof_arm(ur5):
         assert np.allclose(np.linalg.norm(d[:, 1:], axis=1), 0.05, atol=1e-10)
         assert np.abs(d[:, 0]).max() < 1e-10
         assert p.joint_closure < 1e-9
-        tau0 = p.J[0].T @ np.array([0, 0, -50.0, 0, 0, 0])
+        tau0 = p.J[0].T @ np.array([0, 0, -50.0, 0, 0, 0])  # a 50 N tip load, body axes
         runs.append((integrate_closed_path(p, ur5.nominal_stiffness, tau0, "cct"),
                      integrate_closed_path(p, ur5.nominal_stiffness, tau0, "ct")))
     (cct_a, ct_a), (cct_b, ct_b) = runs
     assert halves(cct_a.force_closure, cct_b.force_closure)
     assert converged(ct_a.force_closure, ct_b.force_closure)
+    # measured ratio 27 at 240 steps, 55 at 480 (CT converges, CCT halves)
     assert ct_b.force_closure > 20 * cct_b.force_closure
     # Fig. 8 on a serial arm: the body-frame skew part of K_C gives the wrench (44)
     d = [wrench_from_skew_path(r)[1] for r in (cct_a, cct_b)]
-    assert d[1] < 0.01 and halves(d[0], d[1])
+    assert d[1] < 0.01 and halves(d[0], d[1])  # measured 3.7e-3 and 1.8e-3
 
 
 # -- bad input ---------------------------------------------------------------------------------
 
 def test_bad_input_is_rejected_with_the_parameter_named(paths, ur5):
     p = paths[N]
-    with pytest.raises(InvalidInputError, match="mapping"):
+    with pytest.raises(InvalidInputError, match="mapping must be one of 'ct', 'cct', 'ect'"):
         integrate_closed_path(p, TWO_LINK_K["K1"], TWO_LINK_TAU0, "symmetric")
-    with pytest.raises(InvalidInputError, match="c is required"):
+    with pytest.raises(InvalidInputError, match="c is required for mapping 'ect'"):
         integrate_closed_path(p, TWO_LINK_K["K1"], TWO_LINK_TAU0, "ect")
-    with pytest.raises(InvalidInputError, match="only used"):
+    with pytest.raises(InvalidInputError, match="c is only used by mapping 'ect'"):
         integrate_closed_path(p, TWO_LINK_K["K1"], TWO_LINK_TAU0, "cct", c=[1, 2])
-    with pytest.raises(InvalidInputError, match="tau0"):
+    with pytest.raises(InvalidInputError, match=r"tau0 must be a vector of length 2"):
         integrate_closed_path(p, TWO_LINK_K["K1"], [1, 2, 3], "cct")
-    with pytest.raises(InvalidInputError, match="k_theta"):
+    with pytest.raises(InvalidInputError, match=r"k_theta must be .* a \(2, 2\) matrix"):
         integrate_closed_path(p, np.eye(3), TWO_LINK_TAU0, "cct")
-    with pytest.raises(InvalidInputError, match="k"):
+    with pytest.raises(InvalidInputError, match="k must be one of K1, K2, K3, K4; got 'K9'"):
         two_link_loop("K9", steps=10)
-    with pytest.raises(InvalidInputError, match="radius"):
+    with pytest.raises(InvalidInputError, match="radius must be a positive length"):
         circle_path(ur5, -1.0, 10)
-    with pytest.raises(InvalidInputError, match="steps"):
+    with pytest.raises(InvalidInputError, match="steps must be an integer >= 2"):
         circle_path(ur5, 0.05, 1)
     with pytest.raises(StiffnessPinError, match="inverse kinematics did not converge"):
         solve_ik_path(two_link_robot(), np.array([[0.1, 0.1], [2.0, 0.0]]),
@@ -308,7 +318,7 @@ def test_bad_input_is_rejected_with_the_parameter_named(paths, ur5):
 
 def test_path_stiffness_refuses_fewer_joints_than_task_rows():
     J = np.zeros((3, 6, 2))
-    with pytest.raises(InvalidInputError, match="2 joints for 6"):
+    with pytest.raises(InvalidInputError, match="2 joints for 6 task coordinates"):
         path_stiffness(J, np.zeros((3, 6, 2, 2)), np.zeros((3, 2, 2)), np.zeros((3, 2)))
 
 
@@ -317,7 +327,7 @@ def test_path_stiffness_refuses_a_singular_step():
     rng = np.random.default_rng(3)
     J = rng.normal(size=(4, 2, 2)) + 3 * np.eye(2)
     J[2] = [[1.0, 2.0], [2.0, 4.0]]  # rank 1
-    Kt = np.broadcast_to(np.diag([10.0, 20.0]), (4, 2, 2))
+    Kt = np.broadcast_to(np.diag([10.0, 20.0]), (4, 2, 2))  # K1 (61)
     with pytest.raises(SingularConfigurationError, match="step 2 of the path") as info:
         path_stiffness(J, np.zeros((4, 2, 2, 2)), Kt, np.ones((4, 2)), "ct")
-    assert info.value.condition_number > 1e8
+    assert info.value.condition_number > 1e8  # the default max_condition
