@@ -98,7 +98,7 @@ def test_two_link_jacobian_is_the_closed_form_of_sec_vi_a(rng):
         assert np.abs(J - closed).max() <= 1e-12  # O(1) entries: a few roundings, ~1e-16
         # tip position r(ξ) of the same arm
         p = r.tip_position(q)
-        assert np.allclose(p[:2], [l1 * c1 + l2 * c12, l1 * s1 + l2 * s12], atol=1e-12)
+        assert np.allclose(p[:2], [l1 * c1 + l2 * c12, l1 * s1 + l2 * s12], rtol=0, atol=1e-12)
 
 
 def test_task_jacobian_rows(rng):

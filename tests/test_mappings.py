@@ -181,7 +181,7 @@ def test_deflection_under_a_load(rng):
     res = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F)
     dx = sp.deflection(res, F)
     # K C = I to ~κ(K) ε ≲ 1e-11 with cond(J) < 200: 1e-9 of |F| = 50 N
-    assert np.allclose(res.K @ dx, F, atol=1e-9 * 50)
+    assert np.allclose(res.K @ dx, F, rtol=0, atol=1e-9 * 50)
 
 
 def test_singular_configuration_raises_with_the_condition_number():

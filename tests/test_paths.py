@@ -128,7 +128,7 @@ def test_per_point_callable_equals_the_batched_field(paths, runs):
     k3 = lambda xi: np.diag([10 * np.sin(xi[0]), 20 * np.cos(xi[1])])
     r = integrate_closed_path(paths[N], k3, TWO_LINK_TAU0, "cct")
     ref = runs[(N, "CCT K3")]
-    assert np.allclose(r.force, ref.force, rtol=1e-13) and r.k == "<lambda>"
+    assert np.allclose(r.force, ref.force, rtol=1e-13, atol=0) and r.k == "<lambda>"
     assert np.allclose(r.W_cartesian, ref.W_cartesian, rtol=1e-12, atol=1e-14)
 
 
@@ -136,7 +136,7 @@ def test_initial_force_is_virtual_work(runs):
     """f0 = J⁻ᵀ τ0 with τ0 = [10, 20] N·m (Sec. VI-A), J the closed form at the path start."""
     r = runs[(N, "CCT K1")]
     J0, _, _, _ = two_link_closed_form(r.xi[0], [10.0, 20.0])
-    assert np.allclose(J0.T @ r.force[0], [10.0, 20.0], rtol=1e-12)
+    assert np.allclose(J0.T @ r.force[0], [10.0, 20.0], rtol=1e-12, atol=0)
     assert np.allclose(r.force[0], r.wrench[0], rtol=1e-15, atol=0)
 
 
@@ -275,7 +275,7 @@ def test_circle_on_a_six_dof_arm(ur5):
         # orientation held, centre at the q0 tip position, radius 0.05 m in the y–z plane
         assert max(np.linalg.norm(pin.log3(M.rotation.T @ M0.rotation)) for M in Ms) < 1e-10
         d = np.array([M.translation - M0.translation for M in Ms])
-        assert np.allclose(np.linalg.norm(d[:, 1:], axis=1), 0.05, atol=1e-10)
+        assert np.allclose(np.linalg.norm(d[:, 1:], axis=1), 0.05, rtol=0, atol=1e-10)
         assert np.abs(d[:, 0]).max() < 1e-10
         assert p.joint_closure < 1e-9
         tau0 = p.J[0].T @ np.array([0, 0, -50.0, 0, 0, 0])  # a 50 N tip load, body axes
