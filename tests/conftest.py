@@ -8,4 +8,6 @@ import pytest
 
 @pytest.fixture
 def rng() -> np.random.Generator:
+    """A fresh generator per test with a fixed (arbitrary) seed: every draw is reproducible, so
+    the measured errors quoted next to the tolerances are those of the draws the tests make."""
     return np.random.default_rng(20261213)

@@ -137,7 +137,7 @@ def test_map_rows_equal_cartesian_stiffness(name, space, frame):
         assert abs(abs(wm.k_min_direction[i] @ V[:, 0]) - 1) < 1e-9
         np.testing.assert_allclose(wm.condition_number[i], ref.condition_number, rtol=1e-9)
         np.testing.assert_allclose(wm.tip_position[i], r.tip_position(q), atol=1e-14)
-    assert checked >= 25
+    assert checked >= 25  # most of the 30 random samples are regular: the check is not vacuous
 
 
 @pytest.mark.parametrize("frame", FRAMES)
