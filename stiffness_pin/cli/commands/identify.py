@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import argparse
 
-from ...errors import DataError
+from ...errors import AnalysisError, DataError
 from ...identification import (
     DeflectionSamples,
     identify_joint_stiffness,
@@ -23,16 +23,8 @@ from ...identification import (
     read_deflection_csv,
     read_se3_csv,
 )
-from ..app import (
-    AnalysisError,
-    add_format_argument,
-    add_robot_arguments,
-    format_matrix,
-    format_vector,
-    parse_floats,
-    print_json,
-    robot_from_args,
-)
+from ..arguments import add_format_argument, add_robot_arguments, parse_floats, robot_from_args
+from ..output import format_matrix, format_vector, print_json
 
 
 def register(subparsers) -> None:
