@@ -14,11 +14,16 @@ import pinocchio as pin
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from support import robot, well_conditioned_configuration
+from support import L1, equilibrium_compliance, robot, well_conditioned_configuration
 
 import stiffness_pin as sp
 import stiffness_pin.identification as idf
-from stiffness_pin.errors import DataError, InvalidInputError, StiffnessPinError
+from stiffness_pin.errors import (
+    DataError,
+    InvalidInputError,
+    SingularConfigurationError,
+    StiffnessPinError,
+)
 from stiffness_pin.identification import DeflectionSamples
 from stiffness_pin.studies import tables
 
@@ -46,7 +51,8 @@ def test_table_iv_skew_part_is_half_cross_m0():
     assert err <= 7.5e-5
     # in fact the printed digits agree exactly: K_ij − K_ji = [m0]_ij to the last digit
     np.testing.assert_allclose(diff, sp.cross_matrix(M0), atol=1e-12)
-    # and the symmetric part is positive definite (eigenvalues 11.889, 15.109, 32.688)
+    # and the symmetric part is positive definite (eigenvalues 11.889, 15.109, 32.688: eigvalsh
+    # of the printed K_C*'s symmetric part, computed once; also quoted in the README)
     np.testing.assert_allclose(np.linalg.eigvalsh(K_STAR_PD), [11.8886, 15.1090, 32.6882],
                                atol=1e-4)
 
@@ -212,12 +218,19 @@ def test_prediction_inverts_the_model_and_error_is_the_rotation_angle():
 
 
 def test_table_v_predicted_rotations():
-    # Table V, rows 1, 2, 4, 5: the rotation K_C*⁻¹ Δm the model predicts (rad). The printed
-    # errors E_θ are 17 %, 43 %, 29 % and 70 % of these: the measured postures (unpublished)
-    # deviate from the linear model by much more than its round-off.
-    rot = np.linalg.norm(np.linalg.solve(K_STAR, tables.TABLE_V_DM.T), axis=0)
+    # Table V, rows 1, 2, 4, 5: the rotation angle from R0 to the posture (94) predicts with
+    # K_C*, E_θ(R0, R_est) = ‖K_C*⁻¹ Δm‖. Reference: ‖solve(K_C*, Δm)‖ of the printed digits,
+    # computed once with numpy (5 digits, hence atol 5e-5).
+    R0 = tables.TABLE_IV_R0
+    R_est = idf.predict_orientation(R0, K_STAR, tables.TABLE_V_DM)
+    rot = np.array([idf.orientation_error(idf.project_rotation(R0), R) for R in R_est])
     np.testing.assert_allclose(rot, [0.28550, 0.14269, 0.23578, 0.09740], atol=5e-5)
-    np.testing.assert_allclose(tables.TABLE_V_ERRORS / rot, [0.175, 0.427, 0.288, 0.701], atol=2e-3)
+    # the printed errors E_θ are 17 %, 43 %, 29 % and 70 % of these (README, "Table V
+    # procedure"): the measured postures (unpublished) deviate from the linear model by much more
+    # than its round-off
+    np.testing.assert_allclose(tables.TABLE_V_ERRORS / rot, [0.175, 0.427, 0.288, 0.701],
+                               atol=2e-3)
+    assert tables.TABLE_V_ROWS == (1, 2, 4, 5) and len(tables.TABLE_V_DM) == 4
 
 
 def test_heldout_error_is_the_tracker_noise():
@@ -306,34 +319,41 @@ def _ur5_postures(rng, n, space="se3"):
 @pytest.mark.parametrize("noise", [1e-7, 1e-6, 1e-5])
 @pytest.mark.parametrize("method", ["lm", "trf"])
 def test_two_link_cct_recovery_within_noise(noise, method):
+    # Exact elastostatics. Its departure from the CCT tangent is the curvature of the finite
+    # increment, measured ≈ 3e-4 m × (|ΔF| / 1 N)² rms on these postures: increments of
+    # 5 √noise N keep it below 1 % of the noise, so the model is exact to within the noise.
     rng = np.random.default_rng(int(noise * 1e8))
     r = robot("two-link")
     q = _two_link_postures(rng, 20)
-    s = idf.simulate_deflections(r, q, _directions(rng, 20, 4.0), rng.standard_normal((20, 2)),
-                                 TWO_K, space="planar", exact=False, noise=noise, rng=rng)
+    scale = 5 * np.sqrt(noise)
+    s = idf.simulate_deflections(r, q, _directions(rng, 20, 4.0),
+                                 scale * rng.standard_normal((20, 2)), TWO_K, space="planar",
+                                 noise=noise, rng=rng)
     res = idf.identify_joint_stiffness(r, s, model="cct", method=method)
     assert res.success
-    # the model is exact, so the estimate is within 4.5 se (and se shrinks with the noise)
+    # the estimate is within 4.5 se, and se ∝ noise / |ΔF| (measured 13–114 × noise k / scale)
     assert np.all(np.abs(res.k_theta - TWO_K) < 4.5 * res.std_err), (res.k_theta, res.std_err)
-    assert np.all(res.std_err < 2e3 * noise * TWO_K)
+    assert np.all(res.std_err < 5e2 * noise * TWO_K / scale)
     assert 0.7 * noise < res.residual_rms < 1.3 * noise
 
 
 @pytest.mark.parametrize("noise", [1e-7, 1e-6])
 def test_ur5_recovery_within_noise_se3(noise):
+    # Exact elastostatics on se3 (body frame: a wrench that keeps its tip-frame components).
+    # Preloads 3000 N / 300 N·m, increments 6 N / 0.6 N·m: the finite-increment curvature is
+    # ≈ 3e-9 rms (measured), 3 % of the smaller noise, while CT misses K_g by ≈ 1e-6.
     rng = np.random.default_rng(3)
     r = robot("ur5")
     k = r.nominal_stiffness
     n = 12
     q = _ur5_postures(rng, n)
-    pre = np.hstack([300 * rng.standard_normal((n, 3)), 30 * rng.standard_normal((n, 3))])
-    inc = np.hstack([30 * rng.standard_normal((n, 3)), 3 * rng.standard_normal((n, 3))])
-    s = idf.simulate_deflections(r, q, pre, inc, k, space="se3", exact=False, noise=noise,
-                                 rng=rng)
+    pre = np.hstack([3000 * rng.standard_normal((n, 3)), 300 * rng.standard_normal((n, 3))])
+    inc = np.hstack([6 * rng.standard_normal((n, 3)), 0.6 * rng.standard_normal((n, 3))])
+    s = idf.simulate_deflections(r, q, pre, inc, k, space="se3", noise=noise, rng=rng)
     for method in ("lm", "trf"):
         res = idf.identify_joint_stiffness(r, s, model="cct", method=method)
         assert np.all(np.abs(res.k_theta - k) < 4.5 * res.std_err)
-    # CT ignores the 300 N preload: its residual is far above the noise at 1e-7
+    # CT ignores the 3000 N preload: its residual is far above the noise at 1e-7
     ct = idf.identify_joint_stiffness(r, s, model="ct")
     cct = idf.identify_joint_stiffness(r, s, model="cct")
     assert cct.residual_rms < 1.3 * noise
@@ -345,8 +365,9 @@ def test_ct_equals_cct_without_preload():
     rng = np.random.default_rng(9)
     r = robot("two-link")
     q = _two_link_postures(rng, 10)
-    s = idf.simulate_deflections(r, q, np.zeros((10, 2)), rng.standard_normal((10, 2)), TWO_K,
-                                 space="planar", exact=False, noise=1e-6, rng=rng)
+    # no preload: K_g = 0, the CCT model is the CT model, whatever the data (exact here)
+    s = idf.simulate_deflections(r, q, np.zeros((10, 2)), 5e-3 * rng.standard_normal((10, 2)),
+                                 TWO_K, space="planar", noise=1e-6, rng=rng)
     ct = idf.identify_joint_stiffness(r, s, model="ct")
     cct = idf.identify_joint_stiffness(r, s, model="cct")
     np.testing.assert_allclose(ct.k_theta, cct.k_theta, rtol=1e-9)
@@ -399,8 +420,11 @@ def test_full_spd_joint_stiffness():
     r = robot("two-link")
     K = np.array([[10.0, 3.0], [3.0, 20.0]])
     q = _two_link_postures(rng, 25)
-    s = idf.simulate_deflections(r, q, _directions(rng, 25, 3.0), rng.standard_normal((25, 2)),
-                                 K, space="planar", exact=False, noise=1e-6, rng=rng)
+    # exact elastostatics; 1 mN increments keep the finite-increment curvature at ≈ 3e-10 m,
+    # 3 % of the 10 nm noise, while the deflections (≈ 1e-5 m) dwarf the noise
+    s = idf.simulate_deflections(r, q, _directions(rng, 25, 3.0),
+                                 1e-3 * rng.standard_normal((25, 2)), K, space="planar",
+                                 noise=1e-8, rng=rng)
     for model in ("ct", "cct"):
         res = idf.identify_joint_stiffness(r, s, model=model, structure="full")
         assert np.all(np.linalg.eigvalsh(res.K) > 0)
@@ -455,6 +479,28 @@ def test_static_equilibrium_and_its_cct_tangent():
         idf.static_equilibrium(r, up, np.array([0.0, -200.0]), TWO_K, space="planar")
 
 
+@pytest.mark.parametrize("frame", ["body", "world_aligned", "spatial"])
+def test_exact_se3_response_is_the_equilibrium_tangent(frame):
+    # the exact se3 response (a UR5 under a 300 N / 30 N·m preload that keeps its components in
+    # `frame`) against the tangent compliance of the loaded equilibrium computed independently
+    # (support.equilibrium_compliance: fixed-point equilibria on Pinocchio's Jacobian, central
+    # differences). The remainder is O(|ΔF|²), so relative to the response it is O(|ΔF|):
+    # halving ΔF halves it (measured 2.000); at 1e-4 of the increment it is ≤ 5.5e-8 (measured).
+    rng = np.random.default_rng(22)
+    r = robot("ur5")
+    k = r.nominal_stiffness
+    q = _ur5_postures(rng, 1)
+    pre = np.r_[300 * rng.standard_normal(3), 30 * rng.standard_normal(3)]
+    d = np.r_[30 * rng.standard_normal(3), 3 * rng.standard_normal(3)]
+    C = equilibrium_compliance(r, q[0], k, pre, frame)
+    errs = []
+    for t in (1e-2, 5e-3, 1e-4):
+        s = idf.simulate_deflections(r, q, pre[None], (t * d)[None], k, space="se3", frame=frame)
+        errs.append(np.linalg.norm(s.deflection[0] - C @ (t * d)) / np.linalg.norm(C @ (t * d)))
+    assert 1.75 < errs[0] / errs[1] < 2.25
+    assert errs[2] < 1e-7
+
+
 def test_part_b_bad_excitation():
     rng = np.random.default_rng(15)
     r = robot("two-link")
@@ -471,7 +517,7 @@ def test_part_b_bad_excitation():
         idf.identify_joint_stiffness(r, same, structure="full")
     # loads along the second link pass through joint 2's axis: τ_2 = 0, joint2 never loaded
     p1 = r.tip_placement(q[0]).translation[:2]
-    elbow = np.array([0.29 * np.cos(q[0][0]), 0.29 * np.sin(q[0][0])])
+    elbow = np.array([L1 * np.cos(q[0][0]), L1 * np.sin(q[0][0])])   # link 1 of Sec. VI-A
     along = np.outer(np.arange(1, 5), (p1 - elbow) / np.linalg.norm(p1 - elbow))
     line = DeflectionSamples(np.repeat(q[:1], 4, axis=0), np.zeros((4, 2)), along,
                              np.ones((4, 2)), "planar")
@@ -482,7 +528,7 @@ def test_part_b_bad_excitation():
     n = 6
     qu = _ur5_postures(rng, n, "translation")
     s = idf.simulate_deflections(u, qu, np.zeros((n, 3)), rng.standard_normal((n, 3)),
-                                 u.nominal_stiffness, space="translation", exact=False)
+                                 u.nominal_stiffness, space="translation")
     with pytest.raises(DataError, match="rank-deficient excitation.*wrist_3_joint"):
         idf.identify_joint_stiffness(u, s)
     with pytest.raises(InvalidInputError, match="load must be an"):
@@ -513,7 +559,7 @@ def test_deflection_csv_round_trip(tmp_path):
     r = robot("ur5")
     q = _ur5_postures(rng, 3)
     s = idf.simulate_deflections(r, q, rng.standard_normal((3, 6)), rng.standard_normal((3, 6)),
-                                 r.nominal_stiffness, space="se3", exact=False)
+                                 r.nominal_stiffness, space="se3")
     path = tmp_path / "d.csv"
     idf.write_deflection_csv(r, path, s)
     t = idf.read_deflection_csv(r, path)
@@ -579,8 +625,10 @@ def test_cct_start_does_not_change_the_optimum():
     rng = np.random.default_rng(18)
     r = robot("two-link")
     q = _two_link_postures(rng, 15)
-    s = idf.simulate_deflections(r, q, _directions(rng, 15, 3.0), rng.standard_normal((15, 2)),
-                                 TWO_K, space="planar", exact=False, noise=1e-6, rng=rng)
+    # exact elastostatics, increments small enough (5 mN) to be linear to 1 % of the noise
+    s = idf.simulate_deflections(r, q, _directions(rng, 15, 3.0),
+                                 5e-3 * rng.standard_normal((15, 2)), TWO_K, space="planar",
+                                 noise=1e-6, rng=rng)
     ref = idf.identify_joint_stiffness(r, s)
     for method in ("lm", "trf"):
         res = idf.identify_joint_stiffness(r, s, method=method, k0=[30.0, 8.0])
@@ -592,13 +640,28 @@ def test_cct_start_does_not_change_the_optimum():
         idf.identify_joint_stiffness(r, s, k0=[-1.0, 8.0])
 
 
+def test_max_condition_is_checked_and_screens_the_model():
+    rng = np.random.default_rng(23)
+    r = robot("two-link")
+    q = _two_link_postures(rng, 4)
+    s = DeflectionSamples(q, _directions(rng, 4, 3.0), rng.standard_normal((4, 2)),
+                          np.zeros((4, 2)), "planar")
+    for bad in (0.5, -1, float("nan"), "x", True):
+        with pytest.raises(InvalidInputError, match="max_condition must be a number >= 1"):
+            idf.identify_joint_stiffness(r, s, max_condition=bad)
+    # K_θ = K_g of sample 2 makes its K_θ − K_g zero: the screened solve names that sample
+    Js, Kgs = idf.sample_kinematics(r, s)
+    with pytest.raises(SingularConfigurationError, match=r"row 2 of Q: K_θ − K_g .*deflection"):
+        idf.predicted_deflections(Js, Kgs, s.load, Kgs[2], "cct")
+
+
 def test_non_positive_ct_compliance_is_reported():
     # deflections opposite to the load (a sign error in the data): negative compliances
     rng = np.random.default_rng(19)
     r = robot("two-link")
     q = _two_link_postures(rng, 6)
     s = idf.simulate_deflections(r, q, np.zeros((6, 2)), rng.standard_normal((6, 2)), TWO_K,
-                                 space="planar", exact=False)
+                                 space="planar")
     flipped = DeflectionSamples(s.q, s.preload, s.load, -s.deflection, "planar")
     with pytest.raises(StiffnessPinError,
                        match="joint1, joint2 is not positive: the data do not determine it$"):

@@ -21,7 +21,7 @@ CART = str(DATA / "identification_cartesian.csv")
 SE3 = str(DATA / "identification_se3.csv")
 TWO = str(DATA / "identification_two_link.csv")
 UR5 = str(DATA / "identification_ur5.csv")
-M0 = "0.0705,-2.4331,1.0767"
+M0 = "0.0705,-2.4331,1.0767"   # m0 of Table IV (N·m), the generator's initial load
 
 
 def run(capsys, *argv):
@@ -83,8 +83,9 @@ def test_joints_two_link_cct_beats_ct(capsys):
 @pytest.mark.parametrize("method", ["lm", "trf"])
 def test_joints_ur5_se3(capsys, method):
     d = run_json(capsys, "identify", "joints", "ur5", UR5, "--method", method)
-    nominal = np.array([1.0e5, 1.0e5, 5.0e4, 2.0e4, 2.0e4, 2.0e4])
-    # the generator used the CCT model itself, so the estimate is within 5 se
+    nominal = np.array([1.0e5, 1.0e5, 5.0e4, 2.0e4, 2.0e4, 2.0e4])   # the catalog's UR5 K_θ
+    # exact elastostatics whose finite-increment curvature (1.6e-9 rms) is far below the noise
+    # (1e-7): the CCT estimate is within 5 se and the residual is the noise
     assert d["space"] == "se3" and d["frame"] == "body" and d["order"] == "linear-angular"
     assert np.all(np.abs(np.array(d["k_theta"]) - nominal) < 5 * np.array(d["std_err"]))
     assert d["residual_rms"] < 1.3e-7
@@ -142,6 +143,6 @@ def test_usage_errors(capsys, tmp_path):
     code, _, err = run(capsys, "identify", "cartesian", CART)
     assert code == 2 and "--m0" in err
     code, _, err = run(capsys, "identify", "joints", "two-link", TWO, "--model", "ect")
-    assert code == 2
+    assert code == 2 and "--model: invalid choice: 'ect'" in err
     code, _, err = run(capsys, "identify", "cartesian", str(tmp_path / "none.csv"), "--m0", M0)
     assert code == 1 and "cannot read" in err

@@ -5,8 +5,13 @@
 - ``identification_se3.csv``: 30 SE(3) samples of a 6×6 K_C = K_pd + skew_identity(F0), F0 below.
 - ``identification_two_link.csv``: 16 samples of the two-link arm (K_θ = diag(10, 20) N·m/rad),
   preload 4 N in random directions, increments ~ 0.03 N, exact elastostatic response, noise 0.2 µm.
-- ``identification_ur5.csv``: 15 samples of the UR5 (nominal K_θ), se3 body frame, CCT model,
-  preload ~ 300 N / 30 N·m, increments ~ 30 N / 3 N·m, noise 1e-7 (m, rad).
+- ``identification_ur5.csv``: 15 samples of the UR5 (nominal K_θ), se3 body frame, exact
+  elastostatics (a wrench that keeps its tip-frame components), preload ~ 300 N / 30 N·m,
+  increments ~ 3 N / 0.3 N·m (small enough that the finite-increment curvature, 1.6e-9 rms,
+  stays far below the noise), noise 1e-7 (m, rad).
+
+Every file but the UR5 one is reproduced to ≤ 6e-17 (round-off of the solves) by this script;
+the UR5 file was regenerated when the se3 data moved from the CCT model to the exact response.
 """
 
 from __future__ import annotations
@@ -66,9 +71,9 @@ def main() -> None:
     ur5 = load_robot("ur5")
     q = np.array([ur5.random_configuration(rng) for _ in range(15)])
     pre = np.hstack([300.0 * rng.standard_normal((15, 3)), 30.0 * rng.standard_normal((15, 3))])
-    inc = np.hstack([30.0 * rng.standard_normal((15, 3)), 3.0 * rng.standard_normal((15, 3))])
+    inc = np.hstack([3.0 * rng.standard_normal((15, 3)), 0.3 * rng.standard_normal((15, 3))])
     s = simulate_deflections(ur5, q, pre, inc, ur5.nominal_stiffness, space="se3",
-                             frame="body", exact=False, noise=1e-7, rng=rng)
+                             frame="body", noise=1e-7, rng=rng)
     write_deflection_csv(ur5, HERE / "identification_ur5.csv", s)
 
 
