@@ -107,12 +107,17 @@ class BatchStiffnessResult:
     policy: str = "raise"
     c: np.ndarray | None = None
     S: np.ndarray | None = None
-    rcond: float = 1.0 / MAX_CONDITION
+    max_condition: float = MAX_CONDITION
     note: str = ""
     _compliance: np.ndarray | None = field(default=None, repr=False)
 
     def __len__(self) -> int:
         return self.J.shape[0]
+
+    @property
+    def rcond(self) -> float:
+        """``1 / max_condition``: for pinv, the cut-off of small singular values."""
+        return 1.0 / self.max_condition
 
     @property
     def finite(self) -> bool:
@@ -137,13 +142,13 @@ class BatchStiffnessResult:
         policy = "mask" if self.policy == "pinv" else self.policy
         if self.mapping == "ect":  # (58) has no joint-space form: invert K itself
             Kr = np.where(regular[:, None, None], K, np.eye(K.shape[-1]))
-            C, _ = invert_screened(Kr, what=WHAT_K, max_condition=1.0 / self.rcond,
+            C, _ = invert_screened(Kr, what=WHAT_K, max_condition=self.max_condition,
                                    singular=policy, hint=_HINT)
         else:
             # C = J A⁻¹ Jᵀ: conditioned like A, while inverting K = J⁻ᵀ A J⁻¹ squares κ(J)
             A = joint_matrix(self.mapping, self.k_theta, self.k_g, self.S)
             A = np.where(regular[:, None, None], A, np.eye(A.shape[-1]))
-            C, _ = compliance_from(J, A, max_condition=1.0 / self.rcond, singular=policy,
+            C, _ = compliance_from(J, A, max_condition=self.max_condition, singular=policy,
                                    hint=_HINT)
         if self.singular.any():
             C[self.singular] = (np.linalg.pinv(K[self.singular], rcond=self.rcond)
@@ -276,7 +281,7 @@ def cartesian_stiffness_batch(robot: Robot, Q, k_theta, wrenches=None, *,
                 "(choose a smaller space, e.g. 'translation' or 'planar')")
     return BatchStiffnessResult(
         K=K_out, J=J_out, k_g=Kg_out, wrenches=F, singular=sing, mapping=mapping, frame=tf,
-        space=space, k_theta=Kt, policy=singular, c=cv, S=Sm, rcond=1.0 / max_condition,
+        space=space, k_theta=Kt, policy=singular, c=cv, S=Sm, max_condition=max_condition,
         note=note, _compliance=C_out)
 
 

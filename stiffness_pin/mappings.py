@@ -84,8 +84,8 @@ class StiffnessResult:
     note: str = ""
     pseudo_inverse: bool = False
     dJ: np.ndarray | None = field(default=None, repr=False)
-    #: rcond of the max_condition check, for pinv: the cut-off of small singular values
-    rcond: float = 1.0 / MAX_CONDITION
+    #: the largest accepted condition number of the call (``inf``: no limit)
+    max_condition: float = MAX_CONDITION
     _compliance: np.ndarray | None = field(default=None, repr=False)
     #: the joint-space matrix A of K = J⁻ᵀ A J⁻¹ (square J, not ECT): for the compliance
     _congruence: np.ndarray | None = field(default=None, repr=False)
@@ -105,7 +105,7 @@ class StiffnessResult:
         if self._compliance is not None:
             return self._compliance
         K = self._require_K()
-        max_condition = 1.0 / self.rcond
+        max_condition = self.max_condition
         if self.pseudo_inverse:
             return np.linalg.pinv(K, rcond=self.rcond)
         if self._congruence is not None:
@@ -115,6 +115,11 @@ class StiffnessResult:
                                    max_condition=max_condition, hint=_HINT, row_offset=None)[0][0]
         return invert_screened(K[None], what=WHAT_K, max_condition=max_condition,
                                singular="raise", hint=_HINT, row_offset=None)[0][0]
+
+    @property
+    def rcond(self) -> float:
+        """``1 / max_condition``: for pinv, the cut-off of small singular values."""
+        return 1.0 / self.max_condition
 
     @cached_property
     def condition_number(self) -> float:
@@ -263,7 +268,7 @@ def stiffness_from_arrays(J: np.ndarray, k_theta: np.ndarray, k_g: np.ndarray, F
         C = None
     return StiffnessResult(K=K, J=J, k_theta=k_theta, k_g=k_g, wrench=F, mapping=mapping,
                            frame=frame, space=space, q=q, c=c, S=S, note=note,
-                           pseudo_inverse=bool(out.bad[0]), dJ=dJ, rcond=1.0 / max_condition,
+                           pseudo_inverse=bool(out.bad[0]), dJ=dJ, max_condition=max_condition,
                            _compliance=C, _congruence=A if mapping != "ect" else None)
 
 

@@ -94,9 +94,6 @@ def test_max_condition_one_is_a_valid_limit(ur5):
         sp.cartesian_stiffness(ur5, ur5.q0, 1e4, max_condition=1)
 
 
-@pytest.mark.xfail(raises=ZeroDivisionError, strict=True,
-                   reason="max_condition=inf passes validation but the compliance divides by "
-                          "rcond = 1/inf = 0 (mappings.py, batch.py)")
 def test_max_condition_inf_means_no_limit(ur5):
     for call in _mappings(ur5):
         assert np.all(np.isfinite(call(float("inf"))))
