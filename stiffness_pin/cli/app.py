@@ -23,25 +23,8 @@ import traceback
 from collections.abc import Sequence
 
 from .. import __version__
-
-# TRANSITIONAL (issue 16): the names commands/{identify,prompt,control}.py still import from here,
-# until their import lines point at .arguments, .output and .progress.
-from ..errors import (
-    AnalysisError,  # noqa: F401
-    InvalidInputError,
-    RobotModelError,
-    StiffnessPinError,
-    UsageError,
-)
+from ..errors import InvalidInputError, RobotModelError, StiffnessPinError, UsageError
 from . import commands
-from .arguments import (  # noqa: F401
-    add_format_argument,
-    add_robot_arguments,
-    parse_floats,
-    robot_from_args,  # noqa: F401
-)
-from .output import atomic_write, format_matrix, format_vector, print_json  # noqa: F401
-from .progress import Progress  # noqa: F401
 
 EXIT_OK = 0
 EXIT_ANALYSIS = 1
