@@ -436,6 +436,31 @@ def test_full_spd_joint_stiffness():
     assert diag.residual_rms > 10 * res.residual_rms
 
 
+def test_indefinite_full_ct_compliance_is_refined_to_spd():
+    # 3 samples with 3 cm of noise on ~2 cm deflections (seed 24, exact elastostatics): the
+    # linear full CT compliance is indefinite (measured eigenvalues −0.87, 0.24); the Cholesky
+    # refinement returns an SPD K_θ and fits better than the projected linear compliance
+    rng = np.random.default_rng(24)
+    r = robot("two-link")
+    q = _two_link_postures(rng, 3)
+    s = idf.simulate_deflections(r, q, np.zeros((3, 2)), rng.standard_normal((3, 2)), TWO_K,
+                                 space="planar", noise=3e-2, rng=rng)
+    res = idf.identify_joint_stiffness(r, s, model="ct", structure="full")
+    assert res.message == "the linear CT compliance was indefinite; refined in Cholesky form"
+    assert res.success and np.all(np.linalg.eigvalsh(res.K) > 0)
+    Js, Kgs = idf.sample_kinematics(r, s)
+    tau = np.einsum("imn,im->in", Js, s.load)
+    C_lin = np.linalg.lstsq(np.einsum("imn,pnk,ik->imp", Js, idf.sym_basis(2), tau).reshape(6, 3),
+                            s.deflection.ravel(), rcond=None)[0]
+    assert np.linalg.eigvalsh(idf.symmetric_from_entries(C_lin, 2))[0] < 0
+    clipped = idf.nearest_positive_definite(idf.symmetric_from_entries(C_lin, 2))
+
+    def cost(C):   # independent of the fit: Δx = J C Jᵀ ΔF
+        return np.sum((s.deflection - np.einsum("imn,nk,ik->im", Js, C, tau)) ** 2)
+
+    assert cost(np.linalg.inv(res.K)) < cost(clipped)
+
+
 def test_deflection_jacobian_matches_central_differences():
     rng = np.random.default_rng(6)
     r = robot("ur5")
@@ -445,7 +470,7 @@ def test_deflection_jacobian_matches_central_differences():
     Js, Kgs = idf.sample_kinematics(r, s)
     K = np.diag(r.nominal_stiffness) + 500 * np.ones((6, 6))
     basis = idf.sym_basis(6)
-    G = idf.deflection_jacobian(Js, Kgs, s.load, K, basis, "cct")
+    G = idf.deflection_jacobian(Js, Kgs, s.load, K, basis, model="cct")
     h = 1e-2   # K ~ 1e4–1e5: relative step 1e-7, truncation O(h²)
     for p in range(basis.shape[0]):
         fd = (idf.predicted_deflections(Js, Kgs, s.load, K + h * basis[p]) -
@@ -612,7 +637,7 @@ def test_deflection_model_agrees_with_the_core_mapping(name, space):
                           "body" if space == "se3" else "world_aligned")
     Js, Kgs = idf.sample_kinematics(r, s)
     for model in ("cct", "ct"):
-        pred = idf.predicted_deflections(Js, Kgs, inc, np.diag(k), model)
+        pred = idf.predicted_deflections(Js, Kgs, inc, np.diag(k), model=model)
         for i in range(3):
             res = sp.cartesian_stiffness(r, q[i], k, pre[i], mapping=model, frame="body",
                                          space=space)
@@ -652,7 +677,7 @@ def test_max_condition_is_checked_and_screens_the_model():
     # K_θ = K_g of sample 2 makes its K_θ − K_g zero: the screened solve names that sample
     Js, Kgs = idf.sample_kinematics(r, s)
     with pytest.raises(SingularConfigurationError, match=r"row 2 of Q: K_θ − K_g .*deflection"):
-        idf.predicted_deflections(Js, Kgs, s.load, Kgs[2], "cct")
+        idf.predicted_deflections(Js, Kgs, s.load, Kgs[2], model="cct")
 
 
 def test_non_positive_ct_compliance_is_reported():

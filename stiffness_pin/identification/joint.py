@@ -77,7 +77,7 @@ class DeflectionSamples:
     preload: np.ndarray
     load: np.ndarray
     deflection: np.ndarray
-    space: str = "translation"
+    space: str
     frame: str = "body"
 
     def __post_init__(self):
@@ -145,31 +145,31 @@ def sample_kinematics(robot: Robot, samples: DeflectionSamples) -> tuple[np.ndar
     return np.array(Js), geometric_stiffness_from(np.array(dJs), samples.preload)
 
 
-def model_matrices(Kgs: np.ndarray, K: np.ndarray, model: Model = "cct") -> np.ndarray:
+def model_matrices(Kgs: np.ndarray, K: np.ndarray, *, model: Model = "cct") -> np.ndarray:
     """The joint matrices ``A_i`` of the model (N, n, n): ``K − K_g,i`` (CCT) or ``K`` (CT)."""
     return np.broadcast_to(joint_matrix(model, K, Kgs), Kgs.shape)
 
 
-def predicted_deflections(Js: np.ndarray, Kgs: np.ndarray, loads: np.ndarray, K: np.ndarray,
-                          model: Model = "cct", *,
+def predicted_deflections(Js: np.ndarray, Kgs: np.ndarray, loads: np.ndarray, K: np.ndarray, *,
+                          model: Model = "cct",
                           max_condition: float = MAX_CONDITION) -> np.ndarray:
     """``Δx_i = J_i (K − K_g,i)⁻¹ J_iᵀ ΔF_i`` (CCT) or ``J_i K⁻¹ J_iᵀ ΔF_i`` (CT); (N, m).
 
     The compliance ``C_i = J_i A_i⁻¹ J_iᵀ`` of the core (screened against ``max_condition``;
     the error names the sample's row) applied to ``ΔF_i``.
     """
-    C, _ = compliance_from(Js, model_matrices(Kgs, K, model),
+    C, _ = compliance_from(Js, model_matrices(Kgs, K, model=model),
                            max_condition=check_max_condition(max_condition),
                            hint="in the deflection model of the identification (rows are samples)")
     return np.einsum("imk,ik->im", C, loads)
 
 
 def deflection_jacobian(Js: np.ndarray, Kgs: np.ndarray, loads: np.ndarray, K: np.ndarray,
-                        dK: np.ndarray, model: Model = "cct", *,
+                        dK: np.ndarray, *, model: Model = "cct",
                         max_condition: float = MAX_CONDITION) -> np.ndarray:
     """``∂Δx/∂θ_p = −J_i A_i⁻¹ (∂K/∂θ_p) A_i⁻¹ τ_i``: (N m, p), with ``dK`` (p, n, n)."""
     max_condition = check_max_condition(max_condition)
-    A = model_matrices(Kgs, K, model)
+    A = model_matrices(Kgs, K, model=model)
     tau = np.einsum("imn,im->in", Js, loads)
     u = solve_screened(A, tau, WHAT_MODEL, max_condition)                       # A⁻¹ τ (N, n)
     Bt = solve_screened(np.swapaxes(A, -1, -2), np.swapaxes(Js, -1, -2), WHAT_MODEL,
@@ -238,19 +238,23 @@ def _as_k(k0, n: int, structure: str) -> np.ndarray:
     return np.diag(np.diag(K)) if structure == "diagonal" else 0.5 * (K + K.T)
 
 
-def _refine_ct_compliance(Js, loads, dx, C) -> _Fit:
-    """A full CT compliance refined in Cholesky form ``C = L Lᵀ`` (SPD by construction)."""
+def _refine_ct_compliance(X, dx, C) -> _Fit:
+    """A full CT compliance refined in Cholesky form ``C = L Lᵀ`` (SPD by construction), on the
+    CT design ``X`` (:func:`_ct_design` in the symmetric basis: ``Δx = X c``, ``c`` the
+    upper-triangle entries of ``C``)."""
     n = C.shape[0]
-    tau = np.einsum("imn,im->in", Js, loads)
+    iu, ju = sym_index(n)
+    dxr = dx.ravel()
 
     def residual(theta):
-        return (dx - np.einsum("imn,nk,ik->im", Js, chol_matrix(theta, n), tau)).ravel()
+        return dxr - X @ chol_matrix(theta, n)[iu, ju]
 
     def jac(theta):
-        return -np.einsum("imn,pnk,ik->imp", Js, chol_dK(theta, n), tau).reshape(-1, theta.size)
+        return -X @ chol_dK(theta, n)[:, iu, ju].T
 
-    sol = least_squares(residual, chol_params(nearest_positive_definite(C, floor=1e-6)),
-                        jac=jac, method="trf", x_scale="jac")
+    with np.errstate(over="ignore", invalid="ignore"):   # rejected trial steps may overflow
+        sol = least_squares(residual, chol_params(nearest_positive_definite(C, floor=1e-6)),
+                            jac=jac, method="trf", x_scale="jac")
     return _Fit(_inverse_symmetric(chol_matrix(sol.x, n)), int(sol.nfev), bool(sol.success),
                 "the linear CT compliance was indefinite; refined in Cholesky form")
 
@@ -268,7 +272,7 @@ def _ct_estimate(Js, loads, dx, basis, names, structure, model, k0) -> _Fit:
     if structure == "full":
         C = np.einsum("p,pij->ij", c, basis)
         if np.linalg.eigvalsh(C)[0] <= 0:
-            return _refine_ct_compliance(Js, loads, dx, C)
+            return _refine_ct_compliance(X, dx, C)
         return _Fit(_inverse_symmetric(C))
     if np.any(c <= 0) and not (model == "cct" and k0 is not None):
         bad = [names[i] for i in np.flatnonzero(c <= 0)]
@@ -300,11 +304,11 @@ def _fit_cct(Js, Kgs, loads, dx, K0, structure, method) -> _Fit:
     n = theta0.size
 
     def residual(theta):
-        return dxr - predicted_deflections(Js, Kgs, loads, to_K(theta), "cct",
+        return dxr - predicted_deflections(Js, Kgs, loads, to_K(theta),
                                            max_condition=np.inf).ravel()
 
     def jac(theta):
-        return -deflection_jacobian(Js, Kgs, loads, to_K(theta), dK_of(theta), "cct",
+        return -deflection_jacobian(Js, Kgs, loads, to_K(theta), dK_of(theta),
                                     max_condition=np.inf)
 
     bounds = (np.full(n, 1e-9), np.full(n, np.inf)) if positive and method == "trf" else \
@@ -324,9 +328,9 @@ def _identification(robot, s, Js, Kgs, fit: _Fit, basis, *, model, structure, me
                     max_condition) -> JointIdentification:
     """Residuals and standard errors at the solution, in the reported entries of ``K``."""
     K, n = fit.K, robot.nv
-    pred = predicted_deflections(Js, Kgs, s.load, K, model, max_condition=max_condition)
+    pred = predicted_deflections(Js, Kgs, s.load, K, model=model, max_condition=max_condition)
     r = (s.deflection - pred).ravel()
-    cov = _covariance(deflection_jacobian(Js, Kgs, s.load, K, basis, model,
+    cov = _covariance(deflection_jacobian(Js, Kgs, s.load, K, basis, model=model,
                                           max_condition=max_condition), r)
     se_vec = np.sqrt(np.maximum(np.diag(cov), 0.0))
     if structure == "diagonal":
@@ -379,22 +383,23 @@ def _stiffness(k_theta, n: int) -> np.ndarray:
     return as_stiffness_matrix("k_theta", k_theta, n)
 
 
-def static_equilibrium(robot: Robot, q_ref, wrench, k_theta, *, space: str = "translation",
+def static_equilibrium(robot: Robot, q_ref, wrench, k_theta, *, space: str | None = None,
                        frame: str = "body", q_start=None, tol: float = 1e-13,
                        max_iter: int = 50, max_condition: float = MAX_CONDITION) -> np.ndarray:
     """The exact loaded equilibrium ``q`` of ``K_θ (q ⊖ q_ref) = J(q)ᵀ F``.
 
-    ``wrench`` ``F`` keeps its components in the frame of ``J`` (``space``, ``frame`` as in
-    :func:`stiffness_pin.cartesian_stiffness`): on translation / planar a dead force at the tip
-    point (world axes, potential ``−Fᵀ p(q)``); on se3 a wrench constant in ``frame`` (body: a
-    follower wrench; world_aligned: a dead force at the tip point and a couple fixed in world
+    ``wrench`` ``F`` keeps its components in the frame of ``J`` (``space``, default the robot's
+    ``default_space``, and ``frame`` as in :func:`stiffness_pin.cartesian_stiffness`): on
+    translation / planar a dead force at the tip point (world axes, potential ``−Fᵀ p(q)``); on
+    se3 a wrench constant in ``frame`` (body: a follower wrench; world_aligned: a dead force at
+    the tip point and a couple fixed in world
     axes). ``τ = J(q)ᵀ F`` is then exact at every ``q``. Newton's method, whose tangent is the
     CCT joint stiffness ``K_θ − K_g`` (32) (screened against ``max_condition``), started from
     ``q_start`` (default ``q_ref``). The equilibrium must be stable (the symmetric part of
     ``K_θ − K_g`` positive definite, sufficient also for the non-conservative se3 loads),
     otherwise :class:`StiffnessPinError`.
     """
-    check_option("space", space, SPACES)
+    space = check_option("space", robot.default_space if space is None else space, SPACES)
     tf, rows = task_frame(frame, space), SPACE_ROWS[space]
     max_condition = check_max_condition(max_condition)
     q_ref = robot.check_configuration(q_ref, "q_ref")
@@ -446,7 +451,7 @@ def _exact_deflection(robot, q, f0, df, K, space, frame, max_condition) -> np.nd
 
 
 def simulate_deflections(robot: Robot, q, preload, load, k_theta, *,
-                         space: str = "translation", frame: str = "body", exact: bool = True,
+                         space: str | None = None, frame: str = "body", exact: bool = True,
                          noise: float = 0.0, rng: np.random.Generator | int | None = None,
                          max_condition: float = MAX_CONDITION) -> DeflectionSamples:
     """Synthetic samples: at each loaded posture ``q_i`` (under ``preload_i``) add ``load_i``.
@@ -456,9 +461,10 @@ def simulate_deflections(robot: Robot, q, preload, load, k_theta, *,
     posture chosen so that ``q_i`` is the equilibrium under ``F0``; the load keeps its
     components in the frame of ``J``). Its first order in ``ΔF`` is the CCT model; the rest is
     ``O(|ΔF|²)``. ``exact=False``: the CCT linear model (32) itself. Gaussian noise of standard
-    deviation ``noise`` (m, rad) is added to every deflection component.
+    deviation ``noise`` (m, rad) is added to every deflection component. ``space`` defaults to
+    the robot's ``default_space``.
     """
-    check_option("space", space, SPACES)
+    space = check_option("space", robot.default_space if space is None else space, SPACES)
     max_condition = check_max_condition(max_condition)
     rng = np.random.default_rng(rng)
     K = _stiffness(k_theta, robot.nv)
@@ -471,6 +477,6 @@ def simulate_deflections(robot: Robot, q, preload, load, k_theta, *,
                        for qi, f0, df in zip(s.q, s.preload, s.load, strict=True)])
     else:
         Js, Kgs = sample_kinematics(robot, s)
-        dx = predicted_deflections(Js, Kgs, s.load, K, "cct", max_condition=max_condition)
+        dx = predicted_deflections(Js, Kgs, s.load, K, max_condition=max_condition)
     dx = dx + noise * rng.standard_normal(dx.shape)
     return DeflectionSamples(s.q, s.preload, s.load, dx, space, s.frame)
