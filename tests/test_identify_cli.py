@@ -137,6 +137,15 @@ def test_joints_bad_data(capsys, tmp_path):
     assert code == 1 and "missing column(s) dp_y" in err
 
 
+def test_joints_max_condition(capsys):
+    # validated like the API's max_condition (usage error, exit 2); a limit below κ(K_θ − K_g)
+    # (≥ 5 for the UR5's K_θ = diag(1e5, …, 2e4)) stops the run with the sample named (exit 1)
+    code, _, err = run(capsys, "identify", "joints", "ur5", UR5, "--max-condition", "0.5")
+    assert code == 2 and "--max-condition must be a number >= 1, got 0.5" in err
+    code, out, err = run(capsys, "identify", "joints", "ur5", UR5, "--max-condition", "1.5")
+    assert code == 1 and out == "" and "row 0 of Q: K_θ − K_g" in err and "Traceback" not in err
+
+
 def test_usage_errors(capsys, tmp_path):
     code, _, err = run(capsys, "identify", "cartesian", CART, "--m0", "1,2")
     assert code == 2 and "--m0: expected 3 values" in err

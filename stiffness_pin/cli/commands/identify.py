@@ -23,7 +23,14 @@ from ...identification import (
     read_deflection_csv,
     read_se3_csv,
 )
-from ..arguments import add_format_argument, add_robot_arguments, parse_floats, robot_from_args
+from ...mappings import MAX_CONDITION
+from ..arguments import (
+    add_format_argument,
+    add_robot_arguments,
+    parse_floats,
+    parse_max_condition,
+    robot_from_args,
+)
 from ..output import format_matrix, format_vector, print_json
 
 
@@ -69,6 +76,9 @@ def register(subparsers) -> None:
                    "df_z -> translation, else planar)")
     j.add_argument("--frame", choices=("body", "spatial", "world_aligned"), default="body",
                    help="frame of wrench and deflection on se3 (default body)")
+    j.add_argument("--max-condition", type=float, default=MAX_CONDITION, metavar="X",
+                   help="largest accepted condition number of K_θ − K_g at the solution "
+                   f"(default {MAX_CONDITION:g})")
     add_format_argument(j)
     j.set_defaults(func=run_joints)
 
@@ -122,11 +132,12 @@ def run_cartesian(args: argparse.Namespace) -> int:
 
 
 def run_joints(args: argparse.Namespace) -> int:
+    max_condition = parse_max_condition(args.max_condition)
     robot = robot_from_args(args)
     samples: DeflectionSamples = _read(read_deflection_csv, robot, args.data, space=args.space,
                                        frame=args.frame)
-    res = _read(lambda: identify_joint_stiffness(robot, samples, model=args.model,
-                                                 structure=args.structure, method=args.method))
+    res = _read(identify_joint_stiffness, robot, samples, model=args.model,
+                structure=args.structure, method=args.method, max_condition=max_condition)
     if not res.success:
         raise AnalysisError(f"the {args.model} fit did not converge: {res.message}")
     out = {
