@@ -283,8 +283,9 @@ def _ct_estimate(Js, loads, dx, basis, names, structure, model, k0) -> _Fit:
 
 
 def _cct_parametrisation(K0: np.ndarray, structure: str):
-    """``(to_K, dK_of, theta0, scaled_bounds)`` of the CCT fit: diagonal ``k = θ k0`` (θ near 1
-    for conditioning), full ``K = s L Lᵀ`` (SPD by construction)."""
+    """``(to_K, dK_of, theta0, positive)`` of the CCT fit: diagonal ``k = θ k0`` (θ near 1
+    for conditioning, ``positive``: trf may bound θ > 0), full ``K = s L Lᵀ`` (SPD by
+    construction)."""
     n = K0.shape[0]
     if structure == "diagonal":
         scale = np.diag(K0).copy()
