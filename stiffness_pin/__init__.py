@@ -20,6 +20,7 @@ from .errors import (
     ZeroAdapterDenominatorError,
     ZeroCoefficientError,
 )
+from .frames import change_wrench_frame
 from .kinematics import jacobian, jacobian_derivative, task_jacobian
 from .mappings import (
     StiffnessResult,
@@ -54,7 +55,7 @@ _LAZY = {
     "studies.prompt": ("compare_prompt", "link_stiffness", "primer_value", "prompt_procedure"),
     "studies.stewart": ("StewartGough", "stewart_platform"),
     "studies": ("fig5_study", "fig7_study", "stewart_loop", "two_link_loop"),
-    "workspace": ("WorkspaceMap", "change_wrench_frame", "grid_angles", "sample_angles",
+    "workspace": ("WorkspaceMap", "grid_angles", "sample_angles",
                   "stiffness_map"),
 }
 _LAZY_NAMES = {name: module for module, names in _LAZY.items() for name in names}

@@ -3,11 +3,10 @@
 Modules: :mod:`.closed_paths` (Sec. VI, Figs. 5 and 7; re-exported here), :mod:`.stewart` (the
 platform of Sec. VI-B), :mod:`.prompt` (the PROMPT paper's procedure and its comparison, with
 :mod:`.primer`, the HPV theorem, and :mod:`.sections`, the link stiffness P(1)),
-:mod:`.tables` (Tables IV–V) and :mod:`.example_fields` (the control fields of Sec. VII-B); the
-last two load on import of their own module.
+:mod:`.tables` (Tables IV–V) and :mod:`.example_fields` (the control fields of Sec. VII-B).
 """
 
-from . import primer, prompt, sections, stewart
+from . import example_fields, primer, prompt, sections, stewart, tables
 from .closed_paths import (
     FIG5_CASES,
     PAPER_STEPS,
@@ -28,6 +27,8 @@ from .closed_paths import (
 
 __all__ = [
     "Case",
+    "example_fields",
+    "tables",
     "FIG5_CASES",
     "PAPER_STEPS",
     "TWO_LINK_C",
