@@ -67,6 +67,7 @@ from .kinematics import (
     task_frame,
 )
 from .mappings import MAX_CONDITION, mapping_parameters
+from .quantities import StiffnessQuantities
 from .robot import Robot
 from .screening import certified_perturbation, condition_numbers, kappa1, norm1, solve_rows
 from .validation import (
@@ -87,7 +88,7 @@ CHUNK = 1024
 
 
 @dataclass(frozen=True)
-class BatchStiffnessResult:
+class BatchStiffnessResult(StiffnessQuantities):
     """Stacked outcome of :func:`cartesian_stiffness_batch` for ``N`` configurations.
 
     Row ``i`` of every array is what :func:`~stiffness_pin.mappings.cartesian_stiffness` gives
@@ -114,27 +115,12 @@ class BatchStiffnessResult:
     def __len__(self) -> int:
         return self.J.shape[0]
 
-    @property
-    def rcond(self) -> float:
-        """``1 / max_condition``: for pinv, the cut-off of small singular values."""
-        return 1.0 / self.max_condition
-
-    @property
-    def finite(self) -> bool:
-        """False when the arm has fewer joints than task rows: then ``K`` is ``None``."""
-        return self.K is not None
-
-    def _require_K(self) -> np.ndarray:
-        if self.K is None:
-            raise InvalidInputError(self.note)
-        return self.K
-
     @cached_property
     def compliance(self) -> np.ndarray:
         """``C = K⁻¹`` per row, (N, m, m): NaN where masked, the pseudo-inverse where ``pinv``."""
         if self._compliance is not None:
             return self._compliance
-        K = self._require_K()
+        K = self.require_stiffness()
         regular = ~self.singular
         C = np.full_like(K, np.nan)
         # masked and pseudo-inverted rows are handled below: give them a harmless stand-in
@@ -160,46 +146,6 @@ class BatchStiffnessResult:
         """2-norm condition number of each task Jacobian (N,) (inf: singular); see
         :func:`~stiffness_pin.screening.condition_numbers`."""
         return condition_numbers(self.J)
-
-    @cached_property
-    def symmetric(self) -> np.ndarray:
-        """``½ (K + Kᵀ)`` per row."""
-        K = self._require_K()
-        return 0.5 * (K + K.transpose(0, 2, 1))
-
-    @cached_property
-    def skew(self) -> np.ndarray:
-        """``½ (K − Kᵀ)`` per row: for CCT on SE(3) fixed by the wrench, (44)–(47)."""
-        K = self._require_K()
-        return 0.5 * (K - K.transpose(0, 2, 1))
-
-    @cached_property
-    def translational_block(self) -> np.ndarray:
-        """``K[:, :3, :3]`` on se3, all of ``K`` otherwise."""
-        K = self._require_K()
-        return K[:, :3, :3] if self.space == "se3" else K
-
-    @cached_property
-    def _principal(self) -> tuple[np.ndarray, np.ndarray]:
-        B = self.translational_block
-        w = np.full(B.shape[:2], np.nan)
-        V = np.full(B.shape, np.nan)
-        ok = np.isfinite(B).all(axis=(1, 2))
-        if ok.any():
-            Bo = B[ok]
-            w[ok], V[ok] = np.linalg.eigh(0.5 * (Bo + Bo.transpose(0, 2, 1)))
-        return w, V
-
-    @property
-    def principal_stiffnesses(self) -> np.ndarray:
-        """(N, 3 or m): ascending eigenvalues of the symmetric part of the translational block."""
-        return self._principal[0]
-
-    @property
-    def principal_directions(self) -> np.ndarray:
-        """(N, k, k): unit eigenvectors as columns, matching :attr:`principal_stiffnesses`."""
-        return self._principal[1]
-
 
 def _validated(robot: Robot, Q, k_theta, wrenches, mapping, frame, space, c, S,
                max_condition, singular):

@@ -44,6 +44,7 @@ from .kinematics import (
     compute_kinematics,
     task_frame,
 )
+from .quantities import StiffnessQuantities
 from .robot import Robot
 from .screening import condition_numbers
 from .validation import (
@@ -61,7 +62,7 @@ MAX_CONDITION = 1e8
 
 
 @dataclass(eq=False)
-class StiffnessResult:
+class StiffnessResult(StiffnessQuantities):
     """The outcome of :func:`cartesian_stiffness` at one configuration.
 
     ``K`` is ``None`` only when the arm has fewer joints than task rows (``n < m``); then
@@ -90,21 +91,12 @@ class StiffnessResult:
     #: the joint-space matrix A of K = J⁻ᵀ A J⁻¹ (square J, not ECT): for the compliance
     _congruence: np.ndarray | None = field(default=None, repr=False)
 
-    @property
-    def finite(self) -> bool:
-        return self.K is not None
-
-    def _require_K(self) -> np.ndarray:
-        if self.K is None:
-            raise InvalidInputError(self.note)
-        return self.K
-
     @cached_property
     def compliance(self) -> np.ndarray:
         """``C = K⁻¹`` (m×m), the map from a wrench increment to the tip twist increment."""
         if self._compliance is not None:
             return self._compliance
-        K = self._require_K()
+        K = self.require_stiffness()
         max_condition = self.max_condition
         if self.pseudo_inverse:
             return np.linalg.pinv(K, rcond=self.rcond)
@@ -116,50 +108,10 @@ class StiffnessResult:
         return invert_screened(K[None], what=WHAT_K, max_condition=max_condition,
                                singular="raise", hint=_HINT, row_offset=None)[0][0]
 
-    @property
-    def rcond(self) -> float:
-        """``1 / max_condition``: for pinv, the cut-off of small singular values."""
-        return 1.0 / self.max_condition
-
     @cached_property
     def condition_number(self) -> float:
         """The 2-norm condition number of the task Jacobian ``J`` (ratio of singular values)."""
         return float(condition_numbers(self.J[None])[0])
-
-    @cached_property
-    def symmetric(self) -> np.ndarray:
-        """``½ (K + Kᵀ)``."""
-        K = self._require_K()
-        return 0.5 * (K + K.T)
-
-    @cached_property
-    def skew(self) -> np.ndarray:
-        """``½ (K − Kᵀ)``: for CCT on SE(3) fixed by the wrench, (44)–(47)."""
-        K = self._require_K()
-        return 0.5 * (K - K.T)
-
-    @cached_property
-    def translational_block(self) -> np.ndarray:
-        """The force/displacement block: ``K[:3, :3]`` on se3, all of ``K`` otherwise."""
-        K = self._require_K()
-        return K[:3, :3] if self.space == "se3" else K
-
-    @cached_property
-    def _principal(self) -> tuple[np.ndarray, np.ndarray]:
-        B = self.translational_block
-        w, V = np.linalg.eigh(0.5 * (B + B.T))
-        return w, V
-
-    @property
-    def principal_stiffnesses(self) -> np.ndarray:
-        """Eigenvalues (ascending) of the symmetric part of :attr:`translational_block`."""
-        return self._principal[0]
-
-    @property
-    def principal_directions(self) -> np.ndarray:
-        """Unit eigenvectors as columns, matching :attr:`principal_stiffnesses`."""
-        return self._principal[1]
-
 
 def mapping_parameters(mapping: str, c, S, n: int, m: int):
     """Validate the extra parameter of a mapping: ``c`` (length m) for ECT (57), ``S`` (n×n,

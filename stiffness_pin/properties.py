@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InvalidInputError
+from .quantities import skew_part
 from .validation import as_float_array, as_vector, check_finite, check_option
 
 #: the block permutation between ``[v; ω]`` and the paper's ``[ω; v]``
@@ -67,11 +68,6 @@ def skew_identity(wrench, frame: str = "body") -> np.ndarray:
     w = as_vector("wrench", wrench, 6)
     f, mom = cross_matrix(w[:3]), cross_matrix(w[3:])
     return _SKEW_SIGN[frame] * np.block([[np.zeros((3, 3)), f], [f, mom]])
-
-
-def skew_part(K) -> np.ndarray:
-    K = np.asarray(K, dtype=float)
-    return 0.5 * (K - K.T)
 
 
 def skew_residual(K, wrench, frame: str = "body", *, relative: bool = True) -> float:
