@@ -100,11 +100,14 @@ def compliance_from(J: np.ndarray, A: np.ndarray, *, max_condition: float,
     ``A`` is screened except on the rows ``certified`` already known to pass. Returns ``(C, bad)``.
     """
     JT = np.swapaxes(J, -1, -2)
-    C = J @ solve_rows(A, JT)
-    bad = np.zeros(J.shape[0], dtype=bool)
-    unknown = slice(None) if certified is None else ~certified
-    with np.errstate(invalid="ignore"):
-        bad[unknown] = ~(kappa1(A[unknown]) <= max_condition)
+    if certified is None:  # one LU gives A⁻¹ Jᵀ and the A⁻¹ of the screening
+        X, bad = screened_solve(A, JT, max_condition)
+    else:
+        X = solve_rows(A, JT)
+        bad = np.zeros(J.shape[0], dtype=bool)
+        with np.errstate(invalid="ignore"):
+            bad[~certified] = ~(kappa1(A[~certified]) <= max_condition)
+    C = J @ X
     if bad.any():
         i = int(np.argmax(bad))
         if singular == "raise":
