@@ -8,6 +8,7 @@ geometric paper orders angular first, see :func:`reorder`); frames ``"body"`` (`
 from .batch import BatchStiffnessResult, cartesian_stiffness_batch
 from .errors import (
     AnalysisError,
+    ClusterError,
     DataError,
     DegenerateInputError,
     EqualStiffnessError,
@@ -42,8 +43,8 @@ from .properties import (
     to_paper_order,
     wrench_from_skew,
 )
-from .robot import Robot, load_robot
-from .robot_catalog import CatalogEntry, catalog
+from .robot import Robot, RobotTree, load_robot, load_tree
+from .robot_catalog import CatalogEntry, ErdRobot, catalog, erd_robots
 
 # The studies and applications load on first use (PEP 562): they pull in scipy.integrate and
 # scipy.optimize, which a user of the core mappings should not wait for at import.
@@ -88,14 +89,17 @@ __all__ = [
     "AnalysisError",
     "BatchStiffnessResult",
     "CatalogEntry",
+    "ClusterError",
     "DataError",
     "DegenerateInputError",
     "EqualStiffnessError",
+    "ErdRobot",
     "FieldReport",
     "InvalidInputError",
     "LoopResult",
     "Robot",
     "RobotModelError",
+    "RobotTree",
     "SingularConfigurationError",
     "StewartGough",
     "StiffnessPinError",
@@ -110,6 +114,7 @@ __all__ = [
     "cartesian_stiffness",
     "cartesian_stiffness_batch",
     "catalog",
+    "erd_robots",
     "change_wrench_frame",
     "check_control_stiffness",
     "check_field",
@@ -136,6 +141,7 @@ __all__ = [
     "joint_stiffness",
     "link_stiffness",
     "load_robot",
+    "load_tree",
     "orientation_error",
     "paths",
     "predict_orientation",

@@ -1,6 +1,7 @@
 """The :class:`Robot` wrapper: a Pinocchio model and data, a tip frame and a default configuration.
 
-``load_robot`` accepts a built-in name (see :mod:`stiffness_pin.catalog`) or a URDF path. A path
+``load_robot`` accepts a built-in name (see :mod:`stiffness_pin.robot_catalog`), the short name
+of any URDF example-robot-data ships (``erd:<package>/<stem>``) or a URDF path. A path
 is checked by :func:`stiffness_pin.urdf.check_urdf`, parsed by yourdfpy, then built by Pinocchio
 from the same text. The analysis follows the chain from the root to the tip: movable joints off
 that chain (grippers, other branches) are locked at their neutral value, as are the joints named
@@ -19,8 +20,15 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import InvalidInputError, RobotModelError
-from .robot_catalog import CatalogEntry, catalog_entry
-from .urdf import UrdfTree, build_pinocchio_model, check_urdf, parse_with_yourdfpy, read_urdf
+from .robot_catalog import ERD_PREFIX, CatalogEntry, catalog_entry, erd_robot
+from .urdf import (
+    JOINT_TYPES,
+    UrdfTree,
+    build_pinocchio_model,
+    check_urdf,
+    parse_with_yourdfpy,
+    read_urdf,
+)
 from .validation import as_float_array, check_finite
 
 
@@ -69,6 +77,9 @@ class Robot:
         self.nominal_stiffness = (
             None if nominal_stiffness is None else np.asarray(nominal_stiffness, dtype=float)
         )
+        #: the :func:`build_robot` arguments that rebuild this model (URDF text, name, source, tip,
+        #: lock), so that processes on other machines build it instead of receiving a pickled one
+        self.build_recipe: dict | None = None
 
     # -- sizes and names -------------------------------------------------------------------
     @property
@@ -182,17 +193,39 @@ def _movable_joints(model: pin.Model) -> list[Joint]:
     return joints
 
 
+def candidate_tips(tree: UrdfTree) -> dict[str, int]:
+    """The leaf links that can be a tip, each with the number of movable joints on its chain.
+
+    A candidate is a leaf link with at least one movable joint between the root and it; the
+    mapping is in the file's link order.
+    """
+    out = {}
+    for leaf in tree.leaves():
+        count = sum(JOINT_TYPES[tree.joints[j].type] for j in tree.chain_joints(leaf))
+        if count:
+            out[leaf] = count
+    return out
+
+
+def default_tip(tree: UrdfTree) -> str | None:
+    """The tip of a chain (a tree with a single candidate tip); ``None`` for a branched tree."""
+    tips = candidate_tips(tree)
+    return next(iter(tips)) if len(tips) == 1 else None
+
+
+def candidates_message(tree: UrdfTree, source: str) -> str:
+    """One line: the tree is branched, choose a tip with ``--tip``, the candidates and counts."""
+    tips = candidate_tips(tree)
+    listed = ", ".join(f"{name} ({n})" for name, n in tips.items())
+    return (f"{source}: a branched tree with {len(tips)} candidate tips: choose one with "
+            f"--tip NAME (leaf link, movable joints on its chain: {listed})")
+
+
 def _default_tip(tree: UrdfTree, source: str) -> str:
-    leaves = tree.leaves()
-    depth = {lk: tree.depth(lk) for lk in leaves}
-    deepest = max(depth.values())
-    best = [lk for lk in leaves if depth[lk] == deepest]
-    if len(best) == 1:
-        return best[0]
-    raise RobotModelError(
-        f"{source}: several chains end at the same depth, choose a tip with tip=... "
-        f"(leaf links: {', '.join(sorted(leaves))})"
-    )
+    tip = default_tip(tree)
+    if tip is None:
+        raise RobotModelError(candidates_message(tree, source))
+    return tip
 
 
 def build_robot(text: str, *, name: str, source: str, tip: str | None = None,
@@ -253,6 +286,8 @@ def build_robot(text: str, *, name: str, source: str, tip: str | None = None,
         model = full
     robot = Robot(name, model, tip, None, source=source, locked=locked,
                   nominal_stiffness=nominal_stiffness, default_space=default_space)
+    robot.build_recipe = {"text": text, "name": name, "source": source, "tip": tip,
+                          "lock": dict(lock_values)}
     if angles0 is not None:
         robot.q0 = robot.configuration_from_angles(angles0)
     return robot
@@ -284,16 +319,18 @@ def _catalog_joint_names(entry: CatalogEntry) -> list[str]:
 
 def load_robot(source: str | os.PathLike, tip: str | None = None,
                lock: Iterable[str] | Mapping[str, float] = ()) -> Robot:
-    """Load a robot from a built-in name or a URDF path.
+    """Load a robot from a built-in name, an example-robot-data name or a URDF path.
 
     Parameters
     ----------
     source:
-        A catalog name (``"ur5"``, ``"panda"``, ``"two-link"``, … see :func:`catalog`) or the
-        path of a URDF file.
+        A catalog name (``"ur5"``, ``"panda"``, ``"two-link"``, … see :func:`catalog`), the short
+        name of any URDF example-robot-data ships (``"erd:talos/talos_left_arm"``, see
+        :func:`erd_robots`) or the path of a URDF file.
     tip:
         The frame (link) whose stiffness is studied. Default: the catalog's tip, or for a file
-        the unique deepest leaf link (an error lists the leaves when it is not unique).
+        the tip of a chain (the only leaf link with a movable joint on its chain from the root;
+        a branched tree raises an error listing the candidate tips).
     lock:
         Joint names to lock at their neutral value, or a mapping ``name -> value``.
 
@@ -301,14 +338,64 @@ def load_robot(source: str | os.PathLike, tip: str | None = None,
     ------
     RobotModelError
         Missing or unreadable file, not XML, not a URDF, no movable joint, a floating joint,
-        an invalid tree, unknown tip or locked joint, several chains without a tip.
+        an invalid tree, unknown tip or locked joint, a branched tree without a tip, an unknown
+        catalog or ``erd:`` name.
     """
     if isinstance(lock, str):
         lock = (lock,)
+    name, path, entry = resolve_source(source)
+    if entry is not None:
+        return _from_entry(entry, tip, lock)
+    text = read_urdf(path)
+    return build_robot(text, name=name, source=str(path), tip=tip, lock=lock)
+
+
+def resolve_source(source: str | os.PathLike) -> tuple[str, Path, CatalogEntry | None]:
+    """``(name, URDF path, catalog entry or None)`` of a catalog name, ``erd:`` name or path."""
     src = str(source)
+    if src.startswith(ERD_PREFIX):
+        erd = erd_robot(src)
+        return Path(erd.relative).stem, erd.path(), None
     path = Path(src)
     looks_like_path = path.suffix.lower() in (".urdf", ".xml") or os.sep in src or path.exists()
     if not looks_like_path:
-        return _from_entry(catalog_entry(src), tip, lock)
+        entry = catalog_entry(src)
+        return entry.name, entry.path(), entry
+    return path.stem, path, None
+
+
+@dataclass(frozen=True)
+class RobotTree:
+    """A robot's whole kinematic tree, before a tip is chosen (see :func:`load_tree`)."""
+
+    name: str
+    #: the URDF path
+    source: str
+    tree: UrdfTree
+    text: str
+    #: the catalog's tip, or the tip of a chain; ``None`` for a branched tree
+    tip: str | None
+
+    @property
+    def root(self) -> str:
+        return self.tree.root
+
+    @property
+    def candidate_tips(self) -> dict[str, int]:
+        """Leaf link -> movable joints on its chain from the root (see :func:`candidate_tips`)."""
+        return candidate_tips(self.tree)
+
+    def whole_robot(self) -> Robot:
+        """The whole model (no joint locked) as a :class:`Robot` whose tip is the root link."""
+        parse_with_yourdfpy(self.text, self.source)
+        model = build_pinocchio_model(self.text, self.source)
+        return Robot(self.name, model, self.root, source=self.source)
+
+
+def load_tree(source: str | os.PathLike) -> RobotTree:
+    """The checked kinematic tree of ``source`` (as :func:`load_robot` accepts), no tip chosen."""
+    name, path, entry = resolve_source(source)
     text = read_urdf(path)
-    return build_robot(text, name=path.stem, source=str(path), tip=tip, lock=lock)
+    tree = check_urdf(text, str(path))
+    tip = entry.tip if entry is not None else default_tip(tree)
+    return RobotTree(name, str(path), tree, text, tip)

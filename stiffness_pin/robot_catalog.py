@@ -4,6 +4,12 @@ example-robot-data 6.x ships URDF files only, under its distribution's
 ``cmeel.prefix/share/example-robot-data/robots/``; the project's files ship inside the package
 as ``stiffness_pin.robots`` (the top-level ``robots/`` folder of the repository).
 
+Besides the curated :data:`CATALOG`, every URDF that example-robot-data ships has a short name
+(:func:`erd_robots`): ``erd:<package>/<file stem>``, where ``<package>`` is the top folder with
+its ``_description`` or ``_data`` suffix removed, e.g. ``erd:talos/talos_left_arm`` for
+``talos_data/robots/talos_left_arm.urdf`` or ``erd:ur/ur5_robot``. The folder path itself
+(``erd:talos_data/robots/talos_left_arm.urdf``) is accepted too.
+
 Each entry names its tip frame, the joints it locks, default joint coordinates ``angles0``
 (one per velocity coordinate; chosen away from singularities and checked by the tests)
 and a *nominal* joint stiffness. The nominal stiffnesses are round, order-of-magnitude values for
@@ -13,6 +19,8 @@ of any real robot. The two-link arm uses ``K1 = diag(10, 20)`` of Sec. VI-A, (61
 
 from __future__ import annotations
 
+import difflib
+import functools
 import importlib.metadata
 import importlib.resources
 from dataclasses import dataclass
@@ -132,7 +140,74 @@ def catalog_entry(name: str) -> CatalogEntry:
     key = name.lower()
     if key not in CATALOG:
         raise RobotModelError(
-            f"unknown robot {name!r}: not a built-in name ({', '.join(CATALOG)}) "
-            "and not an existing URDF path"
+            f"unknown robot {name!r}: not a built-in name ({', '.join(CATALOG)}), not an "
+            "erd: name (see 'stiffness-pin robots --all') and not an existing URDF path"
         )
     return CATALOG[key]
+
+
+# -- every URDF of example-robot-data, by short name -------------------------------------------
+ERD_PREFIX = "erd:"
+_PACKAGE_SUFFIXES = ("_description", "_data")
+
+
+@dataclass(frozen=True)
+class ErdRobot:
+    """One URDF shipped by example-robot-data, named ``erd:<package>/<stem>``."""
+
+    name: str
+    #: the file's path inside example-robot-data's ``robots/`` folder
+    relative: str
+    #: the curated catalog name using this file, if any
+    catalog_name: str | None = None
+
+    def path(self) -> Path:
+        return example_robot_data_dir() / self.relative
+
+
+def erd_name(relative: str) -> str:
+    """The short name of ``relative`` (a path inside example-robot-data's ``robots/``)."""
+    parts = Path(relative).parts
+    package = parts[0]
+    for suffix in _PACKAGE_SUFFIXES:
+        package = package.removesuffix(suffix)
+    return f"{ERD_PREFIX}{package}/{Path(relative).stem}"
+
+
+def erd_robots() -> list[ErdRobot]:
+    """Every URDF example-robot-data ships, sorted by short name (see the module docstring)."""
+    return list(_erd_index(example_robot_data_dir()).values())
+
+
+@functools.lru_cache(maxsize=4)
+def _erd_index(root: Path) -> dict[str, ErdRobot]:
+    aliases = {e.source.removeprefix(ERD_PREFIX): e.name for e in CATALOG.values()
+               if e.source.startswith(ERD_PREFIX)}
+    found: dict[str, ErdRobot] = {}
+    for path in sorted(root.rglob("*.urdf")):
+        rel = path.relative_to(root).as_posix()
+        name = erd_name(rel)
+        if name in found:  # two folders of one package with the same stem: keep the path form
+            name = ERD_PREFIX + rel
+        found[name] = ErdRobot(name, rel, aliases.get(rel))
+    return dict(sorted(found.items()))
+
+
+def erd_robot(name: str) -> ErdRobot:
+    """The example-robot-data URDF called ``name`` (``erd:<package>/<stem>`` or the folder path).
+
+    Raises :class:`RobotModelError` naming the closest names when ``name`` is unknown.
+    """
+    index = _erd_index(example_robot_data_dir())
+    if name in index:
+        return index[name]
+    key = name.strip().lower()
+    for entry in index.values():
+        if key in (entry.name.lower(), (ERD_PREFIX + entry.relative).lower()):
+            return entry
+    close = difflib.get_close_matches(name, list(index), n=3, cutoff=0.6)
+    hint = f"; did you mean {', '.join(close)}?" if close else ""
+    raise RobotModelError(
+        f"unknown example-robot-data robot {name!r} (names are erd:<package>/<file>, listed by "
+        f"'stiffness-pin robots --all'){hint}"
+    )
