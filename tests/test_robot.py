@@ -189,7 +189,8 @@ def test_several_chains_need_a_tip(tmp_path):
     path = tmp_path / "fork.urdf"
     path.write_text(text)
     with pytest.raises(sp.RobotModelError,
-                       match=r"2 candidate tips: choose one with --tip NAME .*: b \(1\), c \(1\)\)$"):
+                       match=r"2 candidate tips: choose one with --tip NAME .*"
+                             r": b \(1\), c \(1\)\)$"):
         sp.load_robot(path)
     r = sp.load_robot(path, tip="c")
     # the other branch is off the chain to the tip: locked, the analysis follows a → c
