@@ -1,11 +1,19 @@
-"""``stiffness-pin info ROBOT``: joints, limits, tip, sizes and the default configuration."""
+"""``stiffness-pin info ROBOT``: joints, limits, tip, sizes and the default configuration.
+
+A branched tree without ``--tip`` (a humanoid, a quadruped, a hand, a dual arm) is described as a
+whole: every movable joint with its limits, and the leaf links as candidate tips with the number
+of movable joints on each chain from the root, with the command that analyses one.
+"""
 
 from __future__ import annotations
 
 import argparse
+import shlex
 
 import numpy as np
 
+from ...errors import UsageError
+from ...robot import RobotTree, load_tree
 from ..arguments import (
     add_format_argument,
     add_robot_arguments,
@@ -14,13 +22,18 @@ from ..arguments import (
 )
 from ..output import format_vector, print_json
 
+#: the example joint stiffness (N·m/rad or N/m) of the suggested analyze command of a tree
+EXAMPLE_STIFFNESS = "1e4"
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "info", help="describe a robot: joints, limits, tip, nq/nv, default configuration",
         description="Describe ROBOT (a built-in name or a URDF path) as the analysis sees it: the "
         "movable joints on the chain to the tip (name, type, limits), the locked joints, nq/nv, "
-        "the default configuration q0, the nominal joint stiffness and the tip placement at q0.")
+        "the default configuration q0, the nominal joint stiffness and the tip placement at q0. "
+        "A branched tree without --tip is described whole: every movable joint, and the leaf "
+        "links as candidate tips with the movable joints on their chains.")
     add_robot_arguments(p)
     p.add_argument("--degrees", action="store_true", help="show angles in degrees")
     add_format_argument(p)
@@ -39,8 +52,11 @@ def joint_kind(pin_type: str) -> str:
     return t.lower()
 
 
-def describe(robot) -> dict:
-    """The JSON object of ``info`` (SI units: rad for angles, m for displacements)."""
+def describe(robot, tree: RobotTree | None = None) -> dict:
+    """The JSON object of ``info`` (SI units: rad for angles, m for displacements).
+
+    With ``tree``, also ``root`` and ``candidate_tips`` (``name``, ``movable_joints``).
+    """
     angular = angular_coordinates(robot)
     angles = robot.angles_from_configuration(robot.q0)
     M = robot.tip_placement(robot.q0)
@@ -63,32 +79,36 @@ def describe(robot) -> dict:
         "nominal_stiffness_units": "N·m/rad (revolute), N/m (prismatic)",
         "tip_position_q0": M.translation, "tip_rotation_q0": M.rotation,
         "units": {"angles": "rad", "displacements": "m", "position": "m"},
+        "root": None if tree is None else tree.root,
+        "candidate_tips": [] if tree is None else [
+            {"name": name, "movable_joints": n} for name, n in tree.candidate_tips.items()],
     }
 
 
+def describe_tree(tree: RobotTree) -> dict:
+    """The JSON object of ``info`` for a branched tree: the whole model, ``tip`` is ``null``."""
+    whole = tree.whole_robot()
+    info = describe(whole, tree)
+    info.update(tip=None, tip_position_q0=None, tip_rotation_q0=None)
+    return info
+
+
 def run(args: argparse.Namespace) -> int:
+    tree = load_tree(args.robot)
+    if args.tip is None and tree.tip is None:
+        return _run_tree(args, tree)
     robot = robot_from_args(args)
-    info = describe(robot)
+    info = describe(robot, tree)
     if args.format == "json":
         print_json(info)
         return 0
-    scale = np.where(angular_coordinates(robot), np.rad2deg(1.0) if args.degrees else 1.0, 1.0)
-    unit = "deg" if args.degrees else "rad"
     print(f"robot   {robot.name}  ({robot.source})")
     print(f"tip     {robot.tip}   nq = {robot.nq}, nv = {robot.nv}, "
           f"default space {robot.default_space}")
     if robot.locked:
         print("locked  " + ", ".join(f"{k} = {v:g}" for k, v in robot.locked.items()))
     print()
-    head = f"  {'#':>2}  {'joint':<28} {'type':<12} {'lower':>10} {'upper':>10} {'q0':>10}  unit"
-    print(head)
-    for i, j in enumerate(info["joints"]):
-        s = scale[j["idx_v"]]
-        lower = "-inf" if j["lower"] is None else f"{j['lower'] * s:.4g}"
-        upper = "inf" if j["upper"] is None else f"{j['upper'] * s:.4g}"
-        u = unit if j["unit"] == "rad" else "m"
-        print(f"  {i:>2}  {j['name']:<28} {j['kind']:<12} {lower:>10} "
-              f"{upper:>10} {j['q0'] * s:>10.4g}  {u}")
+    _print_joints(info, args.degrees)
     print()
     print(f"q0 (configuration, nq)    {format_vector(robot.q0)}")
     nominal = robot.nominal_stiffness
@@ -98,3 +118,52 @@ def run(args: argparse.Namespace) -> int:
              "stiffness)"))
     print(f"tip position at q0        {format_vector(info['tip_position_q0'])} m")
     return 0
+
+
+def analyze_command(robot_arg: str, tip: str) -> str:
+    """The command line that analyses ``tip`` of a tree given as ``robot_arg``."""
+    return (f"stiffness-pin analyze {shlex.quote(robot_arg)} --tip {shlex.quote(tip)} "
+            f"--joint-stiffness {EXAMPLE_STIFFNESS}")
+
+
+def _run_tree(args: argparse.Namespace, tree: RobotTree) -> int:
+    """``info`` of a branched tree without ``--tip``: the whole model and its candidate tips."""
+    if args.lock:
+        raise UsageError(f"info: --lock applies to the chain to a tip: give --tip too "
+                         f"({tree.name} is a branched tree)")
+    info = describe_tree(tree)
+    if args.format == "json":
+        print_json(info)
+        return 0
+    tips = tree.candidate_tips
+    print(f"robot   {tree.name}  ({tree.source})")
+    print(f"tree    root {tree.root}, {len(info['joints'])} movable joints (nq = {info['nq']}, "
+          f"nv = {info['nv']}), branched: {len(tips)} candidate tips, no --tip given")
+    print()
+    _print_joints(info, args.degrees)
+    print()
+    print("candidate tips (leaf links) and the movable joints on their chains from the root:")
+    width = max(len(name) for name in tips)
+    for name, n in tips.items():
+        print(f"  {name:<{width}}  {n}")
+    best = max(tips, key=tips.get)
+    print()
+    print("analyse one (any link can be the tip; the joint stiffness here is an example value):")
+    print(f"  {analyze_command(args.robot, best)}")
+    print(f"  stiffness-pin info {shlex.quote(args.robot)} --tip {shlex.quote(best)}")
+    return 0
+
+
+def _print_joints(info: dict, degrees: bool) -> None:
+    """The joint table of ``info``: name, type, limits and q0 (angles in deg with ``degrees``)."""
+    scale = np.rad2deg(1.0) if degrees else 1.0
+    unit = "deg" if degrees else "rad"
+    w = max([28] + [len(j["name"]) for j in info["joints"]])
+    print(f"  {'#':>2}  {'joint':<{w}} {'type':<12} {'lower':>10} {'upper':>10} {'q0':>10}  unit")
+    for i, j in enumerate(info["joints"]):
+        s = scale if j["unit"] == "rad" else 1.0
+        lower = "-inf" if j["lower"] is None else f"{j['lower'] * s:.4g}"
+        upper = "inf" if j["upper"] is None else f"{j['upper'] * s:.4g}"
+        u = unit if j["unit"] == "rad" else "m"
+        print(f"  {i:>2}  {j['name']:<{w}} {j['kind']:<12} {lower:>10} "
+              f"{upper:>10} {j['q0'] * s:>10.4g}  {u}")
