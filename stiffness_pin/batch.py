@@ -61,12 +61,13 @@ from .kinematics import (
     Frame,
     Space,
     as_configurations,
+    gravity_stiffness_into,
     hessian_tensors,
     kinematics_batch,
     kinematics_into,
     task_frame,
 )
-from .mappings import MAX_CONDITION, mapping_parameters
+from .mappings import MAX_CONDITION, check_gravity_mapping, mapping_parameters
 from .quantities import StiffnessQuantities
 from .robot import Robot
 from .screening import certified_perturbation, condition_numbers, kappa1, norm1, solve_rows
@@ -111,6 +112,8 @@ class BatchStiffnessResult(StiffnessQuantities):
     max_condition: float = MAX_CONDITION
     note: str = ""
     _compliance: np.ndarray | None = field(default=None, repr=False)
+    #: (N, nv, nv) ``∂g/∂q`` of the link weights when ``gravity=True`` (else ``None``)
+    k_gravity: np.ndarray | None = None
 
     def __len__(self) -> int:
         return self.J.shape[0]
@@ -132,7 +135,8 @@ class BatchStiffnessResult(StiffnessQuantities):
                                    singular=policy, hint=_HINT)
         else:
             # C = J A⁻¹ Jᵀ: conditioned like A, while inverting K = J⁻ᵀ A J⁻¹ squares κ(J)
-            A = joint_matrix(self.mapping, self.k_theta, self.k_g, self.S)
+            A = joint_matrix(self.mapping, self.k_theta, self.k_g, self.S,
+                             gravity_stiffness=self.k_gravity)
             A = np.where(regular[:, None, None], A, np.eye(A.shape[-1]))
             C, _ = compliance_from(J, A, max_condition=self.max_condition, singular=policy,
                                    hint=_HINT)
@@ -165,7 +169,8 @@ def cartesian_stiffness_batch(robot: Robot, Q, k_theta, wrenches=None, *,
                               mapping: Mapping = "cct", frame: Frame = "body",
                               space: Space = "se3", c=None, S=None,
                               max_condition: float = MAX_CONDITION,
-                              singular: BatchSingular = "raise") -> BatchStiffnessResult:
+                              singular: BatchSingular = "raise",
+                              gravity: bool = False) -> BatchStiffnessResult:
     """:func:`~stiffness_pin.mappings.cartesian_stiffness` at every row of ``Q``, stacked.
 
     Parameters
@@ -182,15 +187,21 @@ def cartesian_stiffness_batch(robot: Robot, Q, k_theta, wrenches=None, *,
     singular:
         ``"raise"`` | ``"pinv"`` | ``"mask"``: what to do with rows whose inverted matrix has a
         condition number above ``max_condition`` (see the module docstring).
+    gravity:
+        Count the link weights: ``K = J⁻ᵀ (K_θ − K_g + ∂g/∂q) J⁻¹`` for CCT and ECT, as
+        :func:`~stiffness_pin.mappings.cartesian_stiffness` (``∂g/∂q`` per row from
+        ``pin.computeGeneralizedGravityDerivatives``, in ``k_gravity``).
     """
+    check_gravity_mapping(gravity, mapping)
     tf, max_condition, Q, Kt, F, cv, Sm = _validated(robot, Q, k_theta, wrenches, mapping, frame,
                                                      space, c, S, max_condition, singular)
     N, n, m = Q.shape[0], robot.nv, SPACE_DIM[space]
     need_hessian = mapping in ("cct", "ect") and bool(F.any())
-    A_const = None if need_hessian else joint_matrix(mapping, Kt, None, Sm)
+    A_const = None if need_hessian or gravity else joint_matrix(mapping, Kt, None, Sm)
     certify = _certifier(Kt, A_const, m, n, max_condition)
     J_out = np.empty((N, m, n))
     Kg_out = np.zeros((N, n, n))
+    G_out = np.empty((N, n, n)) if gravity else None
     K_out = np.empty((N, m, m)) if m <= n else None
     C_out = np.empty((N, m, m)) if m != n else None
     sing = np.zeros(N, dtype=bool)
@@ -204,14 +215,17 @@ def cartesian_stiffness_batch(robot: Robot, Q, k_theta, wrenches=None, *,
         kinematics_into(robot, Q[start:stop], tf, J if m == 6 else J6, H)
         if m != 6:
             J[:] = J6[:b, :m]
+        Kg, A, E = Kg_out[start:stop], A_const, Kg_out[start:stop]
         if need_hessian:
-            Kg = Kg_out[start:stop]
             Kg[:] = geometric_stiffness_from(hessian_tensors(H[:b])[:, :m], F[start:stop])
             A = joint_matrix(mapping, Kt, Kg, Sm)
-        else:
-            Kg, A = Kg_out[start:stop], A_const
+        if gravity:  # A = K_θ − K_g + ∂g/∂q: the perturbation of K_θ is E = K_g − ∂g/∂q
+            G = G_out[start:stop]
+            gravity_stiffness_into(robot, Q[start:stop], G)
+            A = joint_matrix(mapping, Kt, Kg if need_hessian else None, Sm, gravity_stiffness=G)
+            E = Kg - G
         out = congruence_stiffness(J, A, max_condition=max_condition, singular=singular,
-                                   certified=certify(Kg, b), hint=_HINT, row_offset=start)
+                                   certified=certify(E, b), hint=_HINT, row_offset=start)
         if K_out is not None:
             K_out[start:stop] = out.K
         if C_out is not None:
@@ -228,7 +242,7 @@ def cartesian_stiffness_batch(robot: Robot, Q, k_theta, wrenches=None, *,
     return BatchStiffnessResult(
         K=K_out, J=J_out, k_g=Kg_out, wrenches=F, singular=sing, mapping=mapping, frame=tf,
         space=space, k_theta=Kt, policy=singular, c=cv, S=Sm, max_condition=max_condition,
-        note=note, _compliance=C_out)
+        note=note, _compliance=C_out, k_gravity=G_out)
 
 
 _HINT = "pass singular='pinv' or 'mask'"

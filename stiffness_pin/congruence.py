@@ -51,14 +51,22 @@ def geometric_stiffness_from(dJ: np.ndarray, F: np.ndarray) -> np.ndarray:
 
 
 def joint_matrix(mapping: str, k_theta: np.ndarray, k_g: np.ndarray | None = None,
-                 S: np.ndarray | None = None) -> np.ndarray:
+                 S: np.ndarray | None = None, *,
+                 gravity_stiffness: np.ndarray | None = None) -> np.ndarray:
     """The joint matrix ``A`` of ``K_C = J⁻ᵀ A J⁻¹``: ``K_θ`` (CT), ``K_θ − K_g`` (CCT (32) and
-    ECT (57)), ``K_θ + S`` (symmetric (51)); broadcasts over stacks."""
-    if mapping == "ct" or (k_g is None and mapping != "symmetric"):
+    ECT (57)), ``K_θ + S`` (symmetric (51)); broadcasts over stacks.
+
+    ``gravity_stiffness`` ``∂g/∂q`` (the link weights, :func:`~stiffness_pin.kinematics.
+    gravity_stiffness`) enters the load mappings: ``A = K_θ − K_g + ∂g/∂q``, the tangent of the
+    equilibrium ``K_θ (θ − θ0) + g(θ) = Jᵀ F`` (differentiated: ``Jᵀ dF = (K_θ − K_g + ∂g/∂q)
+    dθ``). It is ignored by CT and (51), which carry no load term.
+    """
+    if mapping == "ct" or (k_g is None and gravity_stiffness is None and mapping != "symmetric"):
         return k_theta
     if mapping == "symmetric":
         return k_theta + S
-    return k_theta - k_g
+    A = k_theta if k_g is None else k_theta - k_g
+    return A if gravity_stiffness is None else A + gravity_stiffness
 
 
 def ect_stiffness(K: np.ndarray, c: np.ndarray, F: np.ndarray) -> np.ndarray:

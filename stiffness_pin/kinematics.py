@@ -169,3 +169,32 @@ def kinematics_batch(robot: Robot, Q, frame: Frame = "body",
     H = np.empty((N, 6, nv, nv)) if hessian else None
     kinematics_into(robot, Q, frame, J6, H)
     return J6, None if H is None else np.ascontiguousarray(hessian_tensors(H))
+
+
+# -- link weights ------------------------------------------------------------------------------
+
+def gravity_stiffness_from(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """``∂g/∂q`` (nv, nv) at a checked ``q``: the functional core of :func:`gravity_stiffness`."""
+    return pin.computeGeneralizedGravityDerivatives(robot.model, robot.data, q)
+
+
+def gravity_stiffness(robot: Robot, q) -> np.ndarray:
+    """``∂g/∂q`` (nv, nv), the stiffness of the link weights, from
+    ``pin.computeGeneralizedGravityDerivatives``.
+
+    ``g(q)`` is the generalized gravity of ``M q̈ + C q̇ + g = τ`` (``pin.computeGeneralizedGravity``,
+    the torques that hold the links' weights, from the URDF inertias and ``robot.model.gravity``).
+    In the equilibrium ``K_θ (θ − θ0) + g(θ) = Jᵀ F`` it adds to the joint stiffness:
+    ``Jᵀ dF = (K_θ − K_g + ∂g/∂q) dθ``. A hanging pendulum is stiffened (``∂g/∂q > 0``), an
+    inverted one softened. Symmetric: ``g`` is the gradient of the gravity potential.
+    """
+    q = robot.check_configuration(q)
+    return gravity_stiffness_from(robot, q).copy()
+
+
+def gravity_stiffness_into(robot: Robot, Q: np.ndarray, out: np.ndarray) -> None:
+    """Fill ``out`` (B, nv, nv) with ``∂g/∂q`` at each row of the checked ``Q`` (B, nq)."""
+    model, data = robot.model, robot.data
+    derivatives = pin.computeGeneralizedGravityDerivatives
+    b, nv = Q.shape[0], out.shape[-1]
+    np.concatenate([derivatives(model, data, q) for q in Q], out=out[:b].reshape(b * nv, nv))

@@ -42,6 +42,7 @@ from .kinematics import (
     Frame,
     Space,
     compute_kinematics,
+    gravity_stiffness_from,
     task_frame,
 )
 from .quantities import StiffnessQuantities
@@ -90,6 +91,8 @@ class StiffnessResult(StiffnessQuantities):
     _compliance: np.ndarray | None = field(default=None, repr=False)
     #: the joint-space matrix A of K = J⁻ᵀ A J⁻¹ (square J, not ECT): for the compliance
     _congruence: np.ndarray | None = field(default=None, repr=False)
+    #: ``∂g/∂q`` of the link weights when ``gravity=True`` (else ``None``)
+    k_gravity: np.ndarray | None = None
 
     @cached_property
     def compliance(self) -> np.ndarray:
@@ -154,7 +157,7 @@ def geometric_stiffness(robot: Robot, q, wrench, frame: Frame = "body",
 def cartesian_stiffness(robot: Robot, q, k_theta, wrench=None, *, mapping: Mapping = "cct",
                         frame: Frame = "body", space: Space = "se3", c=None, S=None,
                         max_condition: float = MAX_CONDITION,
-                        singular: Singular = "raise") -> StiffnessResult:
+                        singular: Singular = "raise", gravity: bool = False) -> StiffnessResult:
     """Map the joint stiffness ``k_theta`` to the Cartesian stiffness at configuration ``q``.
 
     Parameters
@@ -175,9 +178,19 @@ def cartesian_stiffness(robot: Robot, q, k_theta, wrench=None, *, mapping: Mappi
         ``"raise"`` (default): a :class:`SingularConfigurationError` carrying the condition number
         when it exceeds ``max_condition``; ``"pinv"``: use Moore–Penrose pseudo-inverses instead
         (singular values below ``1/max_condition`` of the largest are dropped).
+    gravity:
+        Count the link weights (rigid links, URDF inertias, ``robot.model.gravity``): CCT and ECT
+        then use ``K_C = J⁻ᵀ (K_θ − K_g(F) + ∂g/∂q) J⁻¹`` (compliance form for n > m). The sign
+        follows from the equilibrium ``K_θ (θ − θ0) + g(θ) = Jᵀ F`` with ``g`` the generalized
+        gravity of ``M q̈ + C q̇ + g = τ``: differentiating, ``K_θ dθ + (∂g/∂q) dθ = K_g dθ + Jᵀ
+        dF``, so ``Jᵀ dF = (K_θ − K_g + ∂g/∂q) dθ`` and ``dF = K_C dx`` with ``dx = J dθ``
+        (Table III row 6 (147) on rigid links; ``∂g/∂q`` from
+        ``pin.computeGeneralizedGravityDerivatives``). Refused for CT and (51), which have no
+        load term.
     """
     if mapping not in MAPPINGS:
         check_option("mapping", mapping, MAPPINGS)
+    check_gravity_mapping(gravity, mapping)
     if singular not in ("raise", "pinv"):
         check_option("singular", singular, ("raise", "pinv"))
     tf = task_frame(frame, space)
@@ -193,19 +206,31 @@ def cartesian_stiffness(robot: Robot, q, k_theta, wrench=None, *, mapping: Mappi
         J = J[:m].copy()
         dJ = None if dJ is None else dJ[:m].copy()
     Kg = geometric_stiffness_from(dJ, F) if dJ is not None else np.zeros((n, n))
+    Kgrav = gravity_stiffness_from(robot, q).copy() if gravity else None
     return stiffness_from_arrays(J, Kt, Kg, F, mapping=mapping, c=cv, S=Sm, frame=tf,
                                  space=space, q=q, max_condition=max_condition,
-                                 singular=singular, dJ=dJ)
+                                 singular=singular, dJ=dJ, gravity_stiffness=Kgrav)
+
+
+def check_gravity_mapping(gravity, mapping: str) -> bool:
+    """``gravity`` as a bool; :class:`InvalidInputError` unless the mapping has a load term."""
+    if not isinstance(gravity, (bool, np.bool_)):
+        raise InvalidInputError(f"gravity must be True or False; got {gravity!r}")
+    if gravity and mapping not in ("cct", "ect"):
+        raise InvalidInputError(
+            f"gravity=True needs a mapping with load terms ('cct' or 'ect'); got {mapping!r}")
+    return bool(gravity)
 
 
 def stiffness_from_arrays(J: np.ndarray, k_theta: np.ndarray, k_g: np.ndarray, F: np.ndarray,
                           *, mapping: str = "cct", c=None, S=None, frame: str = "body",
                           space: str = "se3", q=None, max_condition: float = MAX_CONDITION,
-                          singular: str = "raise", dJ=None) -> StiffnessResult:
+                          singular: str = "raise", dJ=None,
+                          gravity_stiffness: np.ndarray | None = None) -> StiffnessResult:
     """:func:`cartesian_stiffness` on arrays (no robot, no validation of shapes): the joint matrix
     and the screened congruence of :mod:`stiffness_pin.congruence`, on a stack of one."""
     m, n = J.shape
-    A = joint_matrix(mapping, k_theta, k_g, S)
+    A = joint_matrix(mapping, k_theta, k_g, S, gravity_stiffness=gravity_stiffness)
     out = congruence_stiffness(J[None], A[None], max_condition=max_condition, singular=singular,
                                hint=_HINT, row_offset=None)
     K = None if out.K is None else out.K[0]
@@ -221,7 +246,8 @@ def stiffness_from_arrays(J: np.ndarray, k_theta: np.ndarray, k_g: np.ndarray, F
     return StiffnessResult(K=K, J=J, k_theta=k_theta, k_g=k_g, wrench=F, mapping=mapping,
                            frame=frame, space=space, q=q, c=c, S=S, note=note,
                            pseudo_inverse=bool(out.bad[0]), dJ=dJ, max_condition=max_condition,
-                           _compliance=C, _congruence=A if mapping != "ect" else None)
+                           _compliance=C, _congruence=A if mapping != "ect" else None,
+                           k_gravity=gravity_stiffness)
 
 
 #: what the single-configuration errors suggest
