@@ -72,6 +72,8 @@ def compute_kinematics(robot: Robot, q: np.ndarray, frame: str, hessian: bool):
         pin.computeJointJacobians(model, data, q)
     pin.updateFramePlacements(model, data)  # data.oMf is part of the contract (IK uses it)
     J = pin.getFrameJacobian(model, data, robot.tip_id, rf)
+    if model.nv == 1:  # eigenpy hands a (6, 1) matrix out as a vector
+        J = J.reshape(6, 1)
     if not hessian:
         return J, None
     H = pin.getFrameKinematicHessian(model, data, robot.tip_id, rf)

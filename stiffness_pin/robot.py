@@ -2,10 +2,15 @@
 
 ``load_robot`` accepts a built-in name (see :mod:`stiffness_pin.robot_catalog`), the short name
 of any URDF example-robot-data ships (``erd:<package>/<stem>``) or a URDF path. A path
-is checked by :func:`stiffness_pin.urdf.check_urdf`, parsed by yourdfpy, then built by Pinocchio
-from the same text. The analysis follows the chain from the root to the tip: movable joints off
-that chain (grippers, other branches) are locked at their neutral value, as are the joints named
-in ``lock``.
+is checked by :func:`stiffness_pin.urdf.check_urdf` (the gate, with its resource bounds), then
+built by Pinocchio from the same text. The analysis follows the chain from the root to the tip:
+movable joints off that chain (grippers, other branches) are locked at their neutral value, as
+are the joints named in ``lock``; ``tcp=`` adds a tool frame at an offset from the tip.
+
+The default configuration of a URDF robot (:func:`default_configuration`) is the middle of the
+joint limits when J is well conditioned there (cond(J) ≤ :data:`Q0_MAX_CONDITION`), else the
+best-conditioned of that and :data:`Q0_CANDIDATES` configurations drawn with seed 0;
+``robot.q0_source`` says which.
 """
 
 from __future__ import annotations
@@ -23,13 +28,18 @@ from .errors import InvalidInputError, RobotModelError
 from .robot_catalog import ERD_PREFIX, CatalogEntry, catalog_entry, erd_robot
 from .urdf import (
     JOINT_TYPES,
+    UNBOUNDED_LIMIT,
     UrdfTree,
     build_pinocchio_model,
     check_urdf,
-    parse_with_yourdfpy,
     read_urdf,
 )
-from .validation import as_float_array, check_finite
+from .validation import as_float_array, as_vector, check_finite
+
+#: cond(J) up to which the middle of the joint limits is the default configuration of a URDF
+Q0_MAX_CONDITION = 100.0
+#: seeded configurations tried when the middle of the limits is worse conditioned than that
+Q0_CANDIDATES = 32
 
 
 @dataclass(frozen=True)
@@ -45,6 +55,8 @@ class Joint:
     #: limits on the joint coordinate (angle or displacement); ±inf where unbounded
     lower: float
     upper: float
+    #: why the joint counts as unbounded although it is not continuous ("" otherwise)
+    limit_note: str = ""
 
 
 _FRAME_PREFERENCE = (pin.FrameType.BODY, pin.FrameType.OP_FRAME, pin.FrameType.FIXED_JOINT,
@@ -74,6 +86,10 @@ class Robot:
             raise RobotModelError(f"{name}: unknown tip frame {tip!r}")
         self.joints: list[Joint] = _movable_joints(model)
         self.q0 = self.neutral() if q0 is None else self.check_configuration(q0, "q0")
+        #: how q0 was chosen (printed by the command line)
+        self.q0_source = "neutral" if q0 is None else "given"
+        #: the tool offset ``tcp=`` of :func:`load_robot` from the URDF tip (``None``: none)
+        self.tcp: pin.SE3 | None = None
         self.nominal_stiffness = (
             None if nominal_stiffness is None else np.asarray(nominal_stiffness, dtype=float)
         )
@@ -182,14 +198,20 @@ def _movable_joints(model: pin.Model) -> list[Joint]:
         if jm.nv == 0:
             continue
         kind = jm.shortname()
+        note = ""
         if jm.nq == jm.nv:
             lo = float(model.lowerPositionLimit[jm.idx_q])
             hi = float(model.upperPositionLimit[jm.idx_q])
-            if not (np.isfinite(lo) and np.isfinite(hi)) or lo >= hi:
+            if lo >= hi:
+                note = (f"limits lower = upper = {lo:g} in the URDF (or not given): "
+                        "read as unbounded")
                 lo, hi = -np.inf, np.inf
+            lo = -np.inf if not lo > -UNBOUNDED_LIMIT else lo
+            hi = np.inf if not hi < UNBOUNDED_LIMIT else hi
         else:  # continuous (cos/sin) joints: the angle is unbounded
             lo, hi = -np.inf, np.inf
-        joints.append(Joint(model.names[i], kind, jm.idx_q, jm.nq, jm.idx_v, jm.nv, lo, hi))
+        joints.append(Joint(model.names[i], kind, jm.idx_q, jm.nq, jm.idx_v, jm.nv, lo, hi,
+                            note))
     return joints
 
 
@@ -230,15 +252,17 @@ def _default_tip(tree: UrdfTree, source: str) -> str:
 
 def build_robot(text: str, *, name: str, source: str, tip: str | None = None,
                 lock: Iterable[str] | Mapping[str, float] = (), angles0=None,
-                nominal_stiffness=None, default_space: str = "se3") -> Robot:
-    """Build a :class:`Robot` from URDF ``text`` (checked, parsed by yourdfpy, then Pinocchio).
+                nominal_stiffness=None, default_space: str = "se3", tcp=None,
+                max_joints: int | None = None) -> Robot:
+    """Build a :class:`Robot` from URDF ``text`` (checked by :func:`check_urdf`, then Pinocchio).
 
     ``angles0`` (joint coordinates, one per velocity coordinate; ``robot.q0`` is the configuration
-    they give) defaults to the neutral configuration; ``source`` names the text in error messages.
-    The model is reduced to the chain ending at ``tip``.
+    they give) defaults to :func:`default_configuration`; ``source`` names the text in error
+    messages. The model is reduced to the chain ending at ``tip``; ``tcp`` (see
+    :func:`load_robot`) adds a tool frame there; ``max_joints`` bounds the movable joints of the
+    file (default :func:`stiffness_pin.urdf.max_joints`).
     """
-    tree = check_urdf(text, source)
-    parse_with_yourdfpy(text, source)
+    tree = check_urdf(text, source, max_joints=max_joints)
     full = build_pinocchio_model(text, source)
     if tip is None:
         tip = _default_tip(tree, source)
@@ -280,35 +304,132 @@ def build_robot(text: str, *, name: str, source: str, tip: str | None = None,
     for jn in lock_values:
         jm = full.joints[movable[jn]]
         locked[jn] = float(q_ref[jm.idx_q]) if jm.nq == 1 else 0.0
-    if lock_values:
-        model = pin.buildReducedModel(full, [movable[n] for n in lock_values], q_ref)
-    else:
-        model = full
-    robot = Robot(name, model, tip, None, source=source, locked=locked,
+    model = _reduced_model(full, [movable[n] for n in lock_values], q_ref)
+    offset = None if tcp is None else tcp_placement(tcp)
+    frame_name = tip if offset is None else _add_tool_frame(model, tip, offset)
+    robot = Robot(name, model, frame_name, None, source=source, locked=locked,
                   nominal_stiffness=nominal_stiffness, default_space=default_space)
+    robot.tcp = offset
     robot.build_recipe = {"text": text, "name": name, "source": source, "tip": tip,
-                          "lock": dict(lock_values)}
+                          "lock": dict(lock_values), "default_space": default_space,
+                          "tcp": offset, "max_joints": max_joints}
     if angles0 is not None:
         robot.q0 = robot.configuration_from_angles(angles0)
+        robot.q0_source = "given"
+    else:
+        robot.q0, robot.q0_source = default_configuration(robot)
     return robot
 
 
-def _from_entry(entry: CatalogEntry, tip: str | None, lock) -> Robot:
+def _reduced_model(full: pin.Model, joint_ids: list[int], q_ref: np.ndarray) -> pin.Model:
+    """``pin.buildReducedModel`` with the locked joints; frames sharing a name (a joint and a
+    link both called ``LF_HAA``) are renamed around the call, which looks frames up by name."""
+    if not joint_ids:
+        return full
+    names = [f.name for f in full.frames]
+    clash = {n for n in names if names.count(n) > 1}
+    marker = "\x1f"
+    for i, f in enumerate(full.frames):
+        if f.name in clash and f.type != pin.FrameType.JOINT:
+            f.name = f"{f.name}{marker}{int(f.type)}"
+            full.frames[i] = f
+    model = pin.buildReducedModel(full, joint_ids, q_ref)
+    for i, f in enumerate(model.frames):
+        if marker in f.name:
+            f.name = f.name.split(marker)[0]
+            model.frames[i] = f
+    return model
+
+
+def tcp_placement(tcp) -> pin.SE3:
+    """The tool offset ``tcp``: a ``pin.SE3``, or ``(x, y, z)`` / ``(x, y, z, roll, pitch,
+    yaw)`` in m and rad (rotation ``Rz(yaw) Ry(pitch) Rx(roll)``, the URDF's rpy), in the tip
+    frame."""
+    if isinstance(tcp, pin.SE3):
+        return tcp.copy()
+    arr = as_float_array("tcp", tcp)
+    if arr.ndim != 1 or arr.shape[0] not in (3, 6):
+        raise InvalidInputError(
+            f"tcp must be x,y,z or x,y,z,roll,pitch,yaw (m, rad); got shape {arr.shape}")
+    arr = as_vector("tcp", arr, arr.shape[0])
+    if np.abs(arr).max() > 1e6:
+        raise InvalidInputError("tcp: |value| must be at most 1e6 (m, rad)")
+    rpy = arr[3:] if arr.shape[0] == 6 else np.zeros(3)
+    return pin.SE3(pin.rpy.rpyToMatrix(*rpy), arr[:3].copy())
+
+
+def _add_tool_frame(model: pin.Model, tip: str, offset: pin.SE3) -> str:
+    """Add an OP_FRAME ``<tip>_tcp`` at ``offset`` from the tip frame; returns its name."""
+    fid = _frame_id(model, tip)
+    parent = model.frames[fid]
+    name = f"{tip}_tcp"
+    while any(f.name == name for f in model.frames):
+        name += "_"
+    model.addFrame(pin.Frame(name, parent.parentJoint, fid, parent.placement * offset,
+                             pin.FrameType.OP_FRAME))
+    return name
+
+
+def default_configuration(robot: Robot) -> tuple[np.ndarray, str]:
+    """The documented default ``q0`` of a URDF robot and how it was chosen.
+
+    The middle of the joint limits (0 for unbounded joints) when cond(J) there, in the robot's
+    default space and the body frame, is at most :data:`Q0_MAX_CONDITION`; otherwise the
+    best-conditioned of that, the neutral configuration and :data:`Q0_CANDIDATES`
+    configurations drawn uniformly in the limits with seed 0.
+    """
+    lo, hi = robot.angle_limits()
+    bounded = np.isfinite(lo) & np.isfinite(hi)
+    middle = np.zeros(robot.nv)
+    middle[bounded] = 0.5 * (lo[bounded] + hi[bounded])
+    q_mid = robot.configuration_from_angles(middle)
+    cond_mid = _task_condition(robot, q_mid)
+    if cond_mid <= Q0_MAX_CONDITION:
+        return q_mid, f"middle of the joint limits, cond(J) = {cond_mid:.4g}"
+    rng = np.random.default_rng(0)
+    candidates = [robot.neutral()] + [robot.random_configuration(rng)
+                                      for _ in range(Q0_CANDIDATES)]
+    conds = [_task_condition(robot, q) for q in candidates]
+    best = int(np.argmin(conds))
+    if not conds[best] < cond_mid:
+        return q_mid, f"middle of the joint limits, cond(J) = {cond_mid:.4g}"
+    what = "neutral configuration" if best == 0 else f"seed-0 draw {best} in the limits"
+    return candidates[best], (
+        f"{what}: the best-conditioned of the middle of the limits (cond(J) = {cond_mid:.4g}), "
+        f"the neutral configuration and {Q0_CANDIDATES} seeded draws, cond(J) = "
+        f"{conds[best]:.4g}")
+
+
+def _task_condition(robot: Robot, q: np.ndarray) -> float:
+    """cond(J) (2-norm) of the task rows of the default space in the body frame."""
+    from .kinematics import REFERENCE_FRAMES, SPACE_ROWS, task_frame  # kinematics imports robot
+
+    frame = task_frame("body", robot.default_space)
+    J = pin.computeFrameJacobian(robot.model, robot.data, q, robot.tip_id,
+                                 REFERENCE_FRAMES[frame]).reshape(6, robot.nv)
+    s = np.linalg.svd(J[SPACE_ROWS[robot.default_space]], compute_uv=False)
+    return float(s[0] / s[-1]) if s[-1] > 0 else math.inf
+
+
+def _from_entry(entry: CatalogEntry, tip: str | None, lock, *, tcp=None,
+                max_joints: int | None = None) -> Robot:
     path = entry.path()
     text = read_urdf(path)
     lock_all = dict.fromkeys(entry.lock)
     lock_all.update(lock if isinstance(lock, Mapping) else dict.fromkeys(lock))
     robot = build_robot(text, name=entry.name, source=str(path),
                         tip=entry.tip if tip is None else tip, lock=lock_all,
-                        default_space=entry.space)
+                        default_space=entry.space, tcp=tcp, max_joints=max_joints)
     if robot.nv == entry.dof:
         robot.q0 = robot.configuration_from_angles(entry.angles0)
         robot.nominal_stiffness = np.asarray(entry.nominal_stiffness, dtype=float)
+        robot.q0_source = "q0"
     else:  # extra joints locked or another tip: keep the catalog values of the remaining joints
         keep = [i for i, n in enumerate(_catalog_joint_names(entry)) if n in robot.joint_names]
         if len(keep) == robot.nv:
             robot.q0 = robot.configuration_from_angles(np.asarray(entry.angles0)[keep])
             robot.nominal_stiffness = np.asarray(entry.nominal_stiffness)[keep]
+            robot.q0_source = "q0"
     return robot
 
 
@@ -318,7 +439,8 @@ def _catalog_joint_names(entry: CatalogEntry) -> list[str]:
 
 
 def load_robot(source: str | os.PathLike, tip: str | None = None,
-               lock: Iterable[str] | Mapping[str, float] = ()) -> Robot:
+               lock: Iterable[str] | Mapping[str, float] = (), *, tcp=None,
+               max_joints: int | None = None) -> Robot:
     """Load a robot from a built-in name, an example-robot-data name or a URDF path.
 
     Parameters
@@ -333,21 +455,32 @@ def load_robot(source: str | os.PathLike, tip: str | None = None,
         a branched tree raises an error listing the candidate tips).
     lock:
         Joint names to lock at their neutral value, or a mapping ``name -> value``.
+    tcp:
+        A tool offset from the tip, ``(x, y, z)`` or ``(x, y, z, roll, pitch, yaw)`` in m and rad
+        in the tip frame (URDF rpy), or a ``pin.SE3``: the robot's tip becomes a new frame
+        ``<tip>_tcp`` there, without editing the URDF.
+    max_joints:
+        The most movable joints accepted (default 100, or the environment variable
+        ``STIFFNESS_PIN_MAX_JOINTS``): Pinocchio's data grows as the cube of the joint count.
 
     Raises
     ------
     RobotModelError
-        Missing or unreadable file, not XML, not a URDF, no movable joint, a floating joint,
-        an invalid tree, unknown tip or locked joint, a branched tree without a tip, an unknown
-        catalog or ``erd:`` name.
+        Missing, unreadable, non-regular or oversized file, not XML, a DOCTYPE/ENTITY
+        declaration, not a URDF, no movable joint, too many joints, a floating or planar joint,
+        an invalid tree, bad numbers, masses or inertias, unknown tip or locked joint, a branched
+        tree without a tip, an unknown catalog or ``erd:`` name.
+    InvalidInputError
+        A ``tcp`` that is not 3 or 6 finite numbers.
     """
     if isinstance(lock, str):
         lock = (lock,)
     name, path, entry = resolve_source(source)
     if entry is not None:
-        return _from_entry(entry, tip, lock)
+        return _from_entry(entry, tip, lock, tcp=tcp, max_joints=max_joints)
     text = read_urdf(path)
-    return build_robot(text, name=name, source=str(path), tip=tip, lock=lock)
+    return build_robot(text, name=name, source=str(path), tip=tip, lock=lock, tcp=tcp,
+                       max_joints=max_joints)
 
 
 def resolve_source(source: str | os.PathLike) -> tuple[str, Path, CatalogEntry | None]:
@@ -381,13 +514,17 @@ class RobotTree:
         return self.tree.root
 
     @property
+    def movable_joints(self) -> list[str]:
+        """The movable joints of the whole tree, in the file's order."""
+        return [n for n, j in self.tree.joints.items() if JOINT_TYPES[j.type]]
+
+    @property
     def candidate_tips(self) -> dict[str, int]:
         """Leaf link -> movable joints on its chain from the root (see :func:`candidate_tips`)."""
         return candidate_tips(self.tree)
 
     def whole_robot(self) -> Robot:
         """The whole model (no joint locked) as a :class:`Robot` whose tip is the root link."""
-        parse_with_yourdfpy(self.text, self.source)
         model = build_pinocchio_model(self.text, self.source)
         return Robot(self.name, model, self.root, source=self.source)
 

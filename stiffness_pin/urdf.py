@@ -1,10 +1,19 @@
 """Reading and checking URDF files before Pinocchio sees them.
 
 Neither Pinocchio's parser nor yourdfpy's ``validate()`` rejects every broken file: both accept
-some files that describe no kinematic tree. :func:`check_urdf` checks the structure itself
-(names, references, tree shape, joint axes and numbers) and raises :class:`RobotModelError`
-saying what is wrong and where; yourdfpy then parses the same text, and Pinocchio builds the model
-from it.
+some files that describe no kinematic tree, and yourdfpy's ``validate()`` also rejects files the
+URDF specification allows (a ``<limit>`` without ``lower``/``upper``). :func:`check_urdf` is the
+gate: it checks the structure itself (names, references, tree shape, joint axes, numbers,
+masses and inertias) and raises :class:`RobotModelError` saying what is wrong and where; Pinocchio
+then builds the model from the same text.
+
+Resource bounds, so that a tiny or hostile input cannot exhaust the machine: :func:`read_urdf`
+reads regular files only (a FIFO, a device or a folder is refused before it is opened for
+reading) and at most :data:`MAX_URDF_BYTES`; DOCTYPE and ENTITY declarations are refused (the
+check and Pinocchio must read the same document); an element has at most
+:data:`MAX_ATTRIBUTES` attributes, a file at most :data:`MAX_LINKS` links, and a robot at most
+``max_joints`` movable joints (:func:`max_joints`, default :data:`MAX_JOINTS`, raised with the
+environment variable ``STIFFNESS_PIN_MAX_JOINTS`` or ``load_robot(..., max_joints=...)``).
 """
 
 from __future__ import annotations
@@ -12,6 +21,8 @@ from __future__ import annotations
 import io
 import math
 import os
+import re
+import stat
 import tempfile
 import xml.etree.ElementTree as ET
 from contextlib import contextmanager
@@ -19,6 +30,22 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import RobotModelError
+
+#: the largest URDF file read, in bytes (env ``STIFFNESS_PIN_MAX_URDF_BYTES`` raises it)
+MAX_URDF_BYTES = 32 * 1024 * 1024
+#: the default bound on the movable joints of a robot (env ``STIFFNESS_PIN_MAX_JOINTS``): the
+#: memory of Pinocchio's ``Data`` grows as nv³ (about 160 MB at 100, 13.6 GB at 600)
+MAX_JOINTS = 100
+#: the most links in a file: beyond about 4000 nested links Pinocchio's URDF parser crashes
+MAX_LINKS = 2000
+#: the most attributes of one element (Pinocchio's XML parser is quadratic in them)
+MAX_ATTRIBUTES = 256
+#: the largest magnitude of a length, angle, axis component, mass or inertia entry
+MAX_MAGNITUDE = 1e6
+#: limits at or beyond this magnitude mean "unbounded" (files write ±1e16 for that)
+UNBOUNDED_LIMIT = 1e6
+
+_DECLARATION = re.compile(r"<!\s*(DOCTYPE|ENTITY)", re.IGNORECASE)
 
 #: URDF joint types and whether they move.
 JOINT_TYPES = {
@@ -77,36 +104,53 @@ class UrdfTree:
         return [lk for lk in self.links if not self.children.get(lk)]
 
 
-def _numbers(text: str | None, count: int, where: str, default: str) -> tuple[float, ...]:
+def _numbers(text: str | None, count: int, where: str, default: str,
+             bound: float = MAX_MAGNITUDE) -> tuple[float, ...]:
+    """``count`` finite numbers of magnitude at most ``bound`` from an attribute's text."""
     raw = (default if text is None else text).split()
     if len(raw) != count:
-        raise RobotModelError(f"{where}: expected {count} numbers, got {text!r}")
+        raise RobotModelError(f"{where}: expected {count} numbers, got {_cut(text)}")
     try:
         values = tuple(float(x) for x in raw)
     except ValueError:
-        raise RobotModelError(f"{where}: expected numbers, got {text!r}") from None
+        raise RobotModelError(f"{where}: expected numbers, got {_cut(text)}") from None
     if not all(math.isfinite(v) for v in values):
-        raise RobotModelError(f"{where}: numbers must be finite, got {text!r}")
+        raise RobotModelError(f"{where}: numbers must be finite, got {_cut(text)}")
+    if any(abs(v) > bound for v in values):
+        raise RobotModelError(f"{where}: |value| must be at most {bound:g}, got {_cut(text)}")
     return values
 
 
-def _scalar(text: str | None, where: str) -> float | None:
+def _scalar(text: str | None, where: str, bound: float = math.inf) -> float | None:
     if text is None:
         return None
-    return _numbers(text, 1, where, "0")[0]
+    return _numbers(text, 1, where, "0", bound)[0]
 
 
-def check_urdf(text: str, source: str = "<string>") -> UrdfTree:
+def _cut(text: str | None, limit: int = 60) -> str:
+    """``repr(text)`` cut to ``limit`` characters, for messages quoting file content."""
+    shown = repr(text)
+    return shown if len(shown) <= limit else shown[:limit - 1] + "…"
+
+
+def check_urdf(text: str, source: str = "<string>", *,
+               max_joints: int | None = None) -> UrdfTree:
     """Check that ``text`` is a URDF describing one valid kinematic tree.
 
     Raises :class:`RobotModelError` naming ``source`` and the offending element for: text that is
-    not XML, XML whose root is not ``<robot>``, missing or duplicate names, joints referring to
-    unknown links, a link with two parents, cycles or several roots, unknown joint types, a
-    floating joint, zero or non-finite axes, non-numeric origins, inverted limits, and a file
-    without any movable joint.
+    not XML, a DOCTYPE or ENTITY declaration, XML whose root is not ``<robot>``, an element with
+    more than :data:`MAX_ATTRIBUTES` attributes, more than :data:`MAX_LINKS` links, missing or
+    duplicate names, joints referring to unknown links, a link with two parents, cycles or
+    several roots, unknown joint types, a floating joint, zero, huge or non-finite axes,
+    non-numeric or huge origins, inverted limits, a negative, huge or non-finite mass or
+    inertia, a file without any movable joint, and more than ``max_joints`` movable joints
+    (default :func:`max_joints`). Limits at or beyond ±:data:`UNBOUNDED_LIMIT` are read as
+    unbounded (files write ±1e16 for that).
     """
     root = _robot_element(text, source)
     links = _link_names(root, source)
+    for el in root.findall("link"):
+        _check_inertial(el, source)
     link_set = set(links)
     joints: dict[str, JointInfo] = {}
     parent_joint: dict[str, str] = {}
@@ -117,18 +161,38 @@ def check_urdf(text: str, source: str = "<string>") -> UrdfTree:
         parent_joint[info.child] = info.name
         children[info.parent].append(info.child)
     base = _single_root(links, parent_joint, children, source)
-    if not any(JOINT_TYPES[j.type] for j in joints.values()):
+    movable = sum(JOINT_TYPES[j.type] for j in joints.values())
+    if not movable:
         raise RobotModelError(f"{source}: the robot has no movable joint")
+    limit = _env_bound("STIFFNESS_PIN_MAX_JOINTS", MAX_JOINTS) if max_joints is None \
+        else int(max_joints)
+    if movable > limit:
+        raise RobotModelError(
+            f"{source}: {movable} movable joints, more than the limit of {limit} (Pinocchio's "
+            "data grows as the cube of the joint count); raise it with "
+            f"STIFFNESS_PIN_MAX_JOINTS={movable} or load_robot(..., max_joints={movable})")
     return UrdfTree(root.get("name") or "robot", links, joints, base, parent_joint, children)
 
 
 def _robot_element(text: str, source: str) -> ET.Element:
     if not text.strip():
         raise RobotModelError(f"{source}: the file is empty")
+    decl = _DECLARATION.search(text)
+    if decl:
+        raise RobotModelError(
+            f"{source}: a <!{decl.group(1).upper()}> declaration is not accepted (entities would "
+            "be expanded by one parser and not the other); remove it")
     try:
         root = ET.fromstring(text)
     except ET.ParseError as exc:
         raise RobotModelError(f"{source}: not valid XML ({exc})") from None
+    except RecursionError:
+        raise RobotModelError(f"{source}: the XML is nested too deeply") from None
+    for el in root.iter():
+        if len(el.attrib) > MAX_ATTRIBUTES:
+            raise RobotModelError(
+                f"{source}: element <{_cut(el.tag, 40)[1:-1]}> has {len(el.attrib)} attributes "
+                f"(at most {MAX_ATTRIBUTES})")
     if root.tag != "robot":
         raise RobotModelError(
             f"{source}: not a URDF: the root element is <{root.tag}>, expected <robot>"
@@ -147,7 +211,39 @@ def _link_names(root: ET.Element, source: str) -> list[str]:
         links.append(name)
     if not links:
         raise RobotModelError(f"{source}: not a URDF robot: it defines no <link>")
+    if len(links) > MAX_LINKS:
+        raise RobotModelError(
+            f"{source}: {len(links)} links, more than the {MAX_LINKS} this loader accepts "
+            "(Pinocchio's URDF parser fails on much deeper files)")
     return links
+
+
+def _check_inertial(link: ET.Element, source: str) -> None:
+    """``<inertial>``: a finite mass in [0, MAX_MAGNITUDE], finite moments with a
+    non-negative diagonal (the full tensor is not required to be positive definite: shipped
+    robot files violate that slightly, and the kinematic analysis does not use it)."""
+    inertial = link.find("inertial")
+    if inertial is None:
+        return
+    where = f"{source}: link {link.get('name')!r} inertial"
+    mass = inertial.find("mass")
+    if mass is not None:
+        value = _numbers(mass.get("value"), 1, f"{where} mass", "0")[0]
+        if value < 0:
+            raise RobotModelError(f"{where} mass: must be non-negative, got {value:g}")
+    origin = inertial.find("origin")
+    if origin is not None:
+        _numbers(origin.get("xyz"), 3, f"{where} origin xyz", "0 0 0")
+        _numbers(origin.get("rpy"), 3, f"{where} origin rpy", "0 0 0")
+    inertia = inertial.find("inertia")
+    if inertia is None:
+        return
+    for attr in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
+        value = _numbers(inertia.get(attr), 1, f"{where} inertia {attr}", "0")[0]
+        if attr in ("ixx", "iyy", "izz") and value < 0:
+            raise RobotModelError(
+                f"{where} inertia {attr}: a moment of inertia must be non-negative, got "
+                f"{value:g}")
 
 
 def _check_joint(el: ET.Element, i: int, source: str, link_set: set[str],
@@ -178,6 +274,10 @@ def _check_joint(el: ET.Element, i: int, source: str, link_set: set[str],
     axis = _numbers(None if axis_el is None else axis_el.get("xyz"), 3, f"{where} axis", "1 0 0")
     if JOINT_TYPES[jtype] and math.hypot(*axis) < 1e-12:
         raise RobotModelError(f"{where}: axis {axis} is zero")
+    if jtype == "planar":
+        raise RobotModelError(
+            f"{where} is planar (3 degrees of freedom, x, y and a rotation): not a serial-arm "
+            "joint this package analyses; model it as two prismatic joints and a revolute one")
     lower, upper = _joint_limits(el, jtype, where)
     return JointInfo(name, jtype, parent, child, axis, lower, upper)
 
@@ -208,14 +308,14 @@ def _joint_limits(el: ET.Element, jtype: str, where: str) -> tuple[float | None,
     if lim is not None:
         lower = _scalar(lim.get("lower"), f"{where} limit lower")
         upper = _scalar(lim.get("upper"), f"{where} limit upper")
+        lower = None if lower is not None and lower <= -UNBOUNDED_LIMIT else lower
+        upper = None if upper is not None and upper >= UNBOUNDED_LIMIT else upper
         for attr in ("effort", "velocity"):
             _scalar(lim.get(attr), f"{where} limit {attr}")
     if jtype in ("revolute", "prismatic"):
         if lim is None:
             raise RobotModelError(f"{where}: a {jtype} joint needs a <limit> element")
-        lower = 0.0 if lower is None else lower
-        upper = 0.0 if upper is None else upper
-        if lower > upper:
+        if lower is not None and upper is not None and lower > upper:
             raise RobotModelError(f"{where}: limit lower {lower} exceeds upper {upper}")
     return lower, upper
 
@@ -242,23 +342,84 @@ def _single_root(links: list[str], parent_joint: dict[str, str],
     return roots[0]
 
 
-def read_urdf(path: str | os.PathLike) -> str:
-    """Read a URDF file's text, with clear errors for a missing or unreadable file."""
-    p = Path(path)
-    if not p.exists():
-        raise RobotModelError(f"{p}: no such file")
-    if p.is_dir():
-        raise RobotModelError(f"{p}: is a directory, expected a URDF file")
+def max_urdf_bytes() -> int:
+    """The bound of :func:`read_urdf`: ``STIFFNESS_PIN_MAX_URDF_BYTES``, else
+    :data:`MAX_URDF_BYTES`."""
+    return _env_bound("STIFFNESS_PIN_MAX_URDF_BYTES", MAX_URDF_BYTES)
+
+
+def max_joints() -> int:
+    """The default bound on movable joints: ``STIFFNESS_PIN_MAX_JOINTS`` or :data:`MAX_JOINTS`."""
+    return _env_bound("STIFFNESS_PIN_MAX_JOINTS", MAX_JOINTS)
+
+
+def _env_bound(variable: str, default: int) -> int:
+    text = os.environ.get(variable)
+    if text is None or not text.strip():
+        return default
     try:
-        return p.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise RobotModelError(f"{p}: not a text file (not UTF-8), expected a URDF") from None
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise RobotModelError(f"{variable} must be a positive integer, got {_cut(text)}")
+    return value
+
+
+def read_urdf(path: str | os.PathLike) -> str:
+    """Read a URDF file's text: a regular file (symlinks followed) of at most
+    :func:`max_urdf_bytes` bytes, UTF-8; clear errors for anything else.
+
+    A FIFO, a device, a socket or a folder is refused from ``stat`` before it is opened for
+    reading (opening a FIFO would block; ``/dev/zero`` never ends).
+    """
+    p = Path(path)
+    shown = _cut(str(p), 200)[1:-1]
+    try:
+        info = os.stat(p)
+    except FileNotFoundError:
+        raise RobotModelError(f"{shown}: no such file") from None
     except OSError as exc:
-        raise RobotModelError(f"{p}: cannot be read ({exc.strerror})") from None
+        raise RobotModelError(f"{shown}: cannot be read ({exc.strerror})") from None
+    if stat.S_ISDIR(info.st_mode):
+        raise RobotModelError(f"{shown}: is a directory, expected a URDF file")
+    if not stat.S_ISREG(info.st_mode):
+        raise RobotModelError(f"{shown}: is a {_file_kind(info.st_mode)}, not a regular file; "
+                              "expected a URDF file")
+    limit = max_urdf_bytes()
+    if info.st_size > limit:
+        raise RobotModelError(f"{shown}: {info.st_size} bytes, larger than the {limit} a URDF "
+                              "may have (set STIFFNESS_PIN_MAX_URDF_BYTES to raise it)")
+    try:
+        # O_NONBLOCK: if the path was swapped for a FIFO since the stat, open does not block
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with os.fdopen(fd, "rb") as fh:
+            if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):
+                raise RobotModelError(f"{shown}: not a regular file; expected a URDF file")
+            data = fh.read(limit + 1)
+    except OSError as exc:
+        raise RobotModelError(f"{shown}: cannot be read ({exc.strerror})") from None
+    if len(data) > limit:
+        raise RobotModelError(f"{shown}: larger than the {limit} bytes a URDF may have "
+                              "(set STIFFNESS_PIN_MAX_URDF_BYTES to raise it)")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise RobotModelError(f"{shown}: not a text file (not UTF-8), expected a URDF") from None
+
+
+def _file_kind(mode: int) -> str:
+    for test, kind in ((stat.S_ISFIFO, "FIFO (named pipe)"), (stat.S_ISCHR, "character device"),
+                       (stat.S_ISBLK, "block device"), (stat.S_ISSOCK, "socket")):
+        if test(mode):
+            return kind
+    return "special file"
 
 
 def parse_with_yourdfpy(text: str, source: str) -> None:
-    """Let yourdfpy parse and validate the text (meshes are not loaded)."""
+    """Let yourdfpy parse and validate the text (meshes are not loaded): an optional
+    cross-check, not part of loading (:func:`check_urdf` is the gate; yourdfpy's ``validate()``
+    rejects files the URDF specification allows, such as a ``<limit>`` without ``lower``)."""
     import yourdfpy
 
     try:
