@@ -45,6 +45,13 @@ from .properties import (
 )
 from .robot import Robot, RobotTree, load_robot, load_tree
 from .robot_catalog import CatalogEntry, ErdRobot, catalog, erd_robots
+from .screws import (
+    CenterOfStiffness,
+    Eigenscrews,
+    center_of_stiffness,
+    change_reference_point,
+    eigenscrews,
+)
 
 # The studies and applications load on first use (PEP 562): they pull in scipy.integrate and
 # scipy.optimize, which a user of the core mappings should not wait for at import.
@@ -58,6 +65,7 @@ _LAZY = {
     "studies": ("fig5_study", "fig7_study", "stewart_loop", "two_link_loop"),
     "workspace": ("WorkspaceMap", "grid_angles", "sample_angles",
                   "stiffness_map"),
+    "plots": (),
 }
 _LAZY_NAMES = {name: module for module, names in _LAZY.items() for name in names}
 
@@ -89,9 +97,11 @@ __all__ = [
     "AnalysisError",
     "BatchStiffnessResult",
     "CatalogEntry",
+    "CenterOfStiffness",
     "ClusterError",
     "DataError",
     "DegenerateInputError",
+    "Eigenscrews",
     "EqualStiffnessError",
     "ErdRobot",
     "FieldReport",
@@ -114,6 +124,8 @@ __all__ = [
     "cartesian_stiffness",
     "cartesian_stiffness_batch",
     "catalog",
+    "center_of_stiffness",
+    "change_reference_point",
     "change_wrench_frame",
     "check_control_stiffness",
     "check_field",
@@ -123,6 +135,7 @@ __all__ = [
     "convergence",
     "cross_matrix",
     "deflection",
+    "eigenscrews",
     "erd_robots",
     "fig5_study",
     "fig7_study",

@@ -2,6 +2,19 @@
 
 The single-configuration and the batched results share them (:class:`StiffnessQuantities`), so
 the symmetric and skew parts, the translational block and the principal stiffnesses have one home.
+
+Two principal translational stiffnesses are defined:
+
+- **force only** (:attr:`~StiffnessQuantities.principal_stiffnesses`): a force on the tool leaves
+  the tip free to rotate, so the stiffness it meets is ``(C_tt)⁻¹``, the inverse of the
+  translational block of the compliance ``C = K⁻¹`` (``δp = C_tt f`` for a pure force ``f``);
+  the eigenvalues of its symmetric part, each ``k_i = |f|/|δp|`` for a force along its direction;
+- **rotations held** (:attr:`~StiffnessQuantities.principal_stiffnesses_rotations_held`): the
+  eigenvalues of the symmetric part of ``K_tt = K[:3, :3]``, the force per unit translation when
+  the tip's rotations are held fixed; stiffer, ``K_tt − (C_tt)⁻¹ = K_tr K_rr⁻¹ K_rt ⪰ 0`` for a
+  symmetric ``K``.
+
+On the translation and planar spaces ``C_tt = C`` and the two coincide.
 """
 
 from __future__ import annotations
@@ -10,6 +23,7 @@ from functools import cached_property
 
 import numpy as np
 
+from .congruence import invert_screened
 from .errors import InvalidInputError
 
 
@@ -37,6 +51,36 @@ def principal_axes(B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return w, V
 
 
+#: what a failed inversion of the compliance block names
+WHAT_C_TT = "the translational block C_tt of the Cartesian compliance"
+
+
+def translational_rows(space: str) -> int:
+    """Rows of the translational block: 3 on se3 (of 6) and translation, 2 on planar."""
+    return 2 if space == "planar" else 3
+
+
+def force_only_stiffness(C: np.ndarray, space: str, *, max_condition: float,
+                         singular: str = "raise") -> np.ndarray:
+    """``(C_tt)⁻¹`` of each compliance of a stack (or one matrix): the translational stiffness a
+    pure force meets (the tip free to rotate). ``C_tt = C[:3, :3]`` on se3, ``C`` otherwise.
+
+    ``C_tt`` is screened against ``max_condition``; ``singular`` ``"raise"`` raises
+    :class:`~stiffness_pin.errors.SingularConfigurationError`, ``"mask"`` gives NaN, ``"pinv"``
+    the pseudo-inverse. Matrices of a stack that are not finite (masked rows) give NaN.
+    """
+    t = translational_rows(space)
+    Ctt = C[..., :t, :t]
+    single = Ctt.ndim == 2
+    stack = Ctt[None] if single else Ctt
+    ok = np.isfinite(stack).all(axis=(-2, -1))
+    safe = np.where(ok[:, None, None], stack, np.eye(t))
+    X, _ = invert_screened(safe, what=WHAT_C_TT, max_condition=max_condition,
+                           singular=singular, row_offset=None if single else 0)
+    X[~ok] = np.nan
+    return X[0] if single else X
+
+
 class StiffnessQuantities:
     """Derived quantities of a result with fields ``K`` (``None`` when the arm has fewer joints
     than task rows; ``note`` says why), ``space`` and ``max_condition``; computed on first use."""
@@ -45,6 +89,7 @@ class StiffnessQuantities:
     space: str
     note: str
     max_condition: float
+    compliance: np.ndarray  # C = K⁻¹, defined by each result (conditioned like K_θ − K_g)
 
     @property
     def finite(self) -> bool:
@@ -79,17 +124,51 @@ class StiffnessQuantities:
         return K[..., :3, :3] if self.space == "se3" else K
 
     @cached_property
+    def force_only_translational_stiffness(self) -> np.ndarray:
+        """``(C_tt)⁻¹`` (see :func:`force_only_stiffness`): ``f = (C_tt)⁻¹ δp`` for a pure force,
+        the rotations free. Needs only the compliance, so it exists for an arm with fewer joints
+        than task rows too, wherever ``C_tt`` is invertible."""
+        return force_only_stiffness(self.compliance, self.space, max_condition=self.max_condition,
+                                    singular=self._block_policy())
+
+    def _block_policy(self) -> str:
+        if getattr(self, "pseudo_inverse", False) or getattr(self, "policy", "") == "pinv":
+            return "pinv"
+        return "raise" if self.compliance.ndim == 2 else "mask"
+
+    @cached_property
     def principal(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(stiffnesses, directions)`` of :attr:`force_only_translational_stiffness` (see
+        :func:`principal_axes`)."""
+        return principal_axes(self.force_only_translational_stiffness)
+
+    @property
+    def principal_stiffnesses(self) -> np.ndarray:
+        """Force-only principal translational stiffnesses (N/m), ascending: the eigenvalues of the
+        symmetric part of ``(C_tt)⁻¹``, ``C_tt`` the translational block of the compliance. A
+        force ``f`` along direction ``i`` moves the tip by ``|δp| = |f|/k_i`` (exactly when
+        ``C_tt`` is symmetric)."""
+        return self.principal[0]
+
+    @property
+    def principal_directions(self) -> np.ndarray:
+        """Unit eigenvectors as columns (axes of the result's frame), matching
+        :attr:`principal_stiffnesses`."""
+        return self.principal[1]
+
+    @cached_property
+    def principal_rotations_held(self) -> tuple[np.ndarray, np.ndarray]:
         """``(stiffnesses, directions)`` of :attr:`translational_block` (see
         :func:`principal_axes`)."""
         return principal_axes(self.translational_block)
 
     @property
-    def principal_stiffnesses(self) -> np.ndarray:
-        """Eigenvalues (ascending) of the symmetric part of :attr:`translational_block`."""
-        return self.principal[0]
+    def principal_stiffnesses_rotations_held(self) -> np.ndarray:
+        """Eigenvalues (ascending) of the symmetric part of :attr:`translational_block`
+        ``K[:3, :3]``: the translational stiffness with the tip's rotations held fixed (N/m)."""
+        return self.principal_rotations_held[0]
 
     @property
-    def principal_directions(self) -> np.ndarray:
-        """Unit eigenvectors as columns, matching :attr:`principal_stiffnesses`."""
-        return self.principal[1]
+    def principal_directions_rotations_held(self) -> np.ndarray:
+        """Unit eigenvectors as columns, matching :attr:`principal_stiffnesses_rotations_held`."""
+        return self.principal_rotations_held[1]

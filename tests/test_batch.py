@@ -64,7 +64,12 @@ def _compare(robot, Q, k, W, **kw):
         _close(b.k_g[i] + np.eye(robot.nv), s.k_g + np.eye(robot.nv))  # k_g may be all zero
         assert b.condition_number[i] == pytest.approx(s.condition_number, rel=1e-12)
         assert bool(b.singular[i]) == bool(s.pseudo_inverse)
+        # force only, (C_tt)⁻¹: from the compliance, which agrees to 1e-15 κ(K) (above)
         np.testing.assert_allclose(b.principal_stiffnesses[i], s.principal_stiffnesses,
+                                   rtol=max(1e-12, 1e-15 * kappa),
+                                   atol=1e-12 * np.abs(s.K).max())
+        np.testing.assert_allclose(b.principal_stiffnesses_rotations_held[i],
+                                   s.principal_stiffnesses_rotations_held,
                                    rtol=max(1e-12, 1e-15 * kappa),
                                    atol=1e-12 * np.abs(s.K).max())
         assert b.frame == s.frame and b.space == s.space and b.mapping == s.mapping
@@ -230,11 +235,14 @@ def test_singular_mask(arms, name):
     assert b.singular.tolist() == [False, True, False]
     assert np.isnan(b.K[1]).all() and np.isnan(b.compliance[1]).all()
     assert np.isnan(b.principal_stiffnesses[1]).all()
+    assert np.isnan(b.principal_stiffnesses_rotations_held[1]).all()
     assert b.condition_number[1] > 1e8  # the Jacobian itself is still reported
     for i in (0, 2):  # the other rows are untouched
         s = cartesian_stiffness(robot, Q[i], 1e4, F)
         _close(b.K[i], s.K, np.linalg.cond(s.K))
         _close(b.principal_stiffnesses[i], s.principal_stiffnesses, np.linalg.cond(s.K))
+        _close(b.principal_stiffnesses_rotations_held[i], s.principal_stiffnesses_rotations_held,
+               np.linalg.cond(s.K))
 
 
 @pytest.mark.parametrize("name", ["ur5", "panda"])

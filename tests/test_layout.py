@@ -20,7 +20,7 @@ import pytest
 import stiffness_pin as sp
 
 PACKAGE = Path(sp.__file__).resolve().parent
-FAMILIES = ("studies", "identification", "control", "workspace", "flexible")
+FAMILIES = ("studies", "identification", "control", "workspace", "flexible", "plots")
 MAX_FUNCTION_LINES = 60
 MAX_MODULE_LINES = 600
 

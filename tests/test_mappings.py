@@ -166,12 +166,19 @@ def test_translation_space_uses_world_aligned_rows(rng):
     # C to ~(ε|f|/k)^⅔ ≈ 1e-13 relative, times κ(C) ≲ 1e3 for K_C = C⁻¹
     assert rel(res.compliance, C) < 1e-11
     assert rel(res.K, np.linalg.inv(C)) < 1e-9
-    # principal stiffnesses: eigenvalues of the symmetric part, ascending, with unit directions
-    # (LAPACK eigh: residual and orthogonality ~ n ε relative)
-    w, V = res.principal_stiffnesses, res.principal_directions
+    # rotations-held principal stiffnesses: eigenvalues of the symmetric part of K_C, ascending,
+    # with unit directions (LAPACK eigh: residual and orthogonality ~ n ε relative)
+    w, V = res.principal_stiffnesses_rotations_held, res.principal_directions_rotations_held
     assert np.all(np.diff(w) >= 0)
     assert np.allclose(res.symmetric @ V, V * w, rtol=0, atol=1e-12 * w.max())
     assert np.allclose(V.T @ V, np.eye(3), rtol=0, atol=1e-14)
+    # force only: the symmetric part of C⁻¹ for the finite-difference compliance (on T(3) C_tt
+    # is all of C, so the two measures agree): to the 1e-11 of C times κ(C) ≲ 1e3
+    Kf = np.linalg.inv(C)
+    wf, Vf = res.principal_stiffnesses, res.principal_directions
+    assert np.allclose(wf, np.linalg.eigvalsh(0.5 * (Kf + Kf.T)), rtol=1e-8, atol=0)
+    assert np.allclose(0.5 * (Kf + Kf.T) @ Vf, Vf * wf, rtol=0, atol=1e-8 * wf.max())
+    assert np.allclose(wf, w, rtol=1e-9, atol=0)
 
 
 def test_deflection_under_a_load(rng):

@@ -131,10 +131,16 @@ def test_map_rows_equal_cartesian_stiffness(name, space, frame):
         d = ref.compliance @ F
         tol = max(1e-9, 1e-15 * np.linalg.cond(ref.K))
         np.testing.assert_allclose(wm.deflection[i], d, rtol=tol, atol=tol * np.abs(d).max())
-        w, V = np.linalg.eigh(ref.symmetric[:m, :m] if space != "se3" else ref.symmetric[:3, :3])
-        np.testing.assert_allclose(wm.k_min[i], w[0], rtol=1e-9)
-        np.testing.assert_allclose(wm.k_max[i], w[-1], rtol=1e-9)
+        # force only: (C_tt)⁻¹ is the Schur complement K_tt − K_tr K_rr⁻¹ K_rt of the API's K_C
+        # (the block-inverse identity, any invertible K with K_rr invertible); C and K agree to
+        # κ(K_C) ε (above)
+        Kf = (ref.K[:3, :3] - ref.K[:3, 3:] @ np.linalg.solve(ref.K[3:, 3:], ref.K[3:, :3])
+              if space == "se3" else ref.K)
+        w, V = np.linalg.eigh(0.5 * (Kf + Kf.T))
+        np.testing.assert_allclose(wm.k_min[i], w[0], rtol=tol)
+        np.testing.assert_allclose(wm.k_max[i], w[-1], rtol=tol)
         assert abs(abs(wm.k_min_direction[i] @ V[:, 0]) - 1) < 1e-9
+        np.testing.assert_allclose(wm.k_min[i], ref.principal_stiffnesses[0], rtol=1e-12)
         np.testing.assert_allclose(wm.condition_number[i], ref.condition_number, rtol=1e-9)
         np.testing.assert_allclose(wm.tip_position[i], r.tip_position(q), atol=1e-14)
     assert checked >= 25  # most of the 30 random samples are regular: the check is not vacuous

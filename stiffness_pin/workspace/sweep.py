@@ -8,8 +8,10 @@ or a grid over chosen joints), with ``F_i`` the load expressed in the analysis f
 - the tip deflection ``δx = C F`` (translation in mm, rotation in mrad); in the spatial frame
   the linear part of ``δx`` is that of the point at the world origin, so the tip point's
   translation is reported, ``δp = δv + δθ × p`` (:func:`tip_translation`);
-- the smallest eigenvalue of the symmetric part of the translational block ``K_C[:3, :3]`` and its
-  unit direction (in the axes of the analysis frame), and the largest;
+- the force-only principal translational stiffnesses, the eigenvalues of the symmetric part of
+  ``(C_tt)⁻¹`` (``C_tt`` the translational block of the compliance: the tip free to rotate, as
+  :attr:`StiffnessResult.principal_stiffnesses`): the smallest with its unit direction (in the
+  axes of the analysis frame), and the largest;
 - the condition number of ``J`` and the tip position in the world.
 
 Configurations where ``J`` (or ``K_θ − K_g``, or ``K_C``) is too ill-conditioned to invert are
@@ -48,6 +50,7 @@ from ..validation import (
     check_max_condition,
     check_option,
 )
+from .dask_backend import check_client, map_chunks
 from .sampling import configurations_from_angles
 from .table import COLUMN_SOURCES, format_csv_rows, map_columns
 
@@ -85,9 +88,9 @@ class WorkspaceMap:
     condition_number: np.ndarray  # (N,) of J
     singular: np.ndarray          # (N,) bool
     singular_jacobian: np.ndarray  # (N,) bool: J itself too ill-conditioned
-    k_min: np.ndarray             # (N,) smallest translational stiffness
+    k_min: np.ndarray             # (N,) smallest force-only translational stiffness, (C_tt)⁻¹
     k_min_direction: np.ndarray   # (N, t) its unit direction, t = 3 (2 on planar)
-    k_max: np.ndarray             # (N,) largest translational stiffness
+    k_max: np.ndarray             # (N,) largest force-only translational stiffness
     extras: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -207,10 +210,11 @@ def _evaluate_chunk(robot: Robot, job: _Job, angles: np.ndarray,
     bad_j = ~(cond <= job.max_condition)
     bad |= bad_j
     defl = np.einsum("nij,nj->ni", C, F)
-    t = 2 if job.space == "planar" else 3
-    B = np.where(bad[:, None, None], np.eye(t), K[:, :t, :t])
-    w, V = np.linalg.eigh(0.5 * (B + np.swapaxes(B, 1, 2)))
-    d = V[:, :, 0]
+    # force-only principal stiffnesses, eigenvalues of the symmetric part of (C_tt)⁻¹ (the
+    # results' one home, quantities.py); NaN where C_tt fails its screening: singular too
+    w, V = res.principal_stiffnesses, res.principal_directions
+    bad |= ~np.isfinite(w).all(axis=1)
+    d = np.where(bad[:, None], 1.0, V[:, :, 0])
     # a direction is defined up to sign: make its largest component positive (deterministic)
     sign = np.sign(d[np.arange(N), np.argmax(np.abs(d), axis=1)])
     d = d * np.where(sign == 0, 1.0, sign)[:, None]
@@ -245,13 +249,36 @@ def _pool_context():
     return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
 
 
+def _run_locally(robot: Robot, job: _Job, chunks: list, workers: int,
+                 progress: Callable[[int], None] | None) -> list[dict[str, np.ndarray]]:
+    """The chunks in this process (``workers=1``) or a process pool, in chunk order."""
+    parts: list[dict[str, np.ndarray]] = []
+    done = 0
+    workers = min(int(workers), len(chunks), os.cpu_count() or 1) if len(chunks) > 1 else 1
+    if workers == 1:
+        for start, ch in chunks:
+            parts.append(_evaluate_chunk(robot, job, ch, start))
+            done += ch.shape[0]
+            if progress:
+                progress(done)
+        return parts
+    with _pool_context().Pool(workers, initializer=_init_worker,
+                              initargs=(robot, job)) as pool:
+        for part in pool.imap(_run_chunk, chunks):  # imap keeps the order of the chunks
+            parts.append(part)
+            done += part["q"].shape[0]
+            if progress:
+                progress(done)
+    return parts
+
+
 def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
                   wrench_frame: Frame | None = None, frame: Frame = "body",
                   space: Space | None = None, mapping: WorkspaceMapping = "cct",
                   max_condition: float = MAX_CONDITION, workers: int = 1,
                   chunk_size: int = CHUNK_SIZE,
                   progress: Callable[[int], None] | None = None,
-                  csv: bool = False) -> WorkspaceMap:
+                  csv: bool = False, client=None) -> WorkspaceMap:
     """The CCT stiffness (32) under ``wrench`` at each row of ``angles`` (N, nv).
 
     Parameters
@@ -276,6 +303,11 @@ def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
         Called with the number of configurations done after each chunk.
     csv:
         Also format the CSV rows chunk by chunk (in the workers); see :meth:`WorkspaceMap.csv_text`.
+    client:
+        A ``distributed.Client``: run the same chunks as Dask futures on its cluster instead of
+        local processes (``workers`` is then ignored); the results are identical
+        (:mod:`stiffness_pin.workspace.dask_backend`). The workers build the robot from its URDF
+        text (``robot.build_recipe``).
     """
     space = robot.default_space if space is None else space
     tf = task_frame(frame, space)
@@ -307,23 +339,10 @@ def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
     job = _Job(tf, space, mapping, Kt, F, wrench_frame, float(max_condition), bool(csv),
                tuple(robot.joint_names))
     chunks = [(i, Q[i:i + chunk_size]) for i in range(0, Q.shape[0], chunk_size)]
-    parts: list[dict[str, np.ndarray]] = []
-    done = 0
-    workers = min(int(workers), len(chunks), os.cpu_count() or 1) if len(chunks) > 1 else 1
-    if workers == 1:
-        for start, ch in chunks:
-            parts.append(_evaluate_chunk(robot, job, ch, start))
-            done += ch.shape[0]
-            if progress:
-                progress(done)
+    if client is not None:
+        parts = map_chunks(check_client(client), robot, _evaluate_chunk, job, chunks, progress)
     else:
-        with _pool_context().Pool(workers, initializer=_init_worker,
-                                  initargs=(robot, job)) as pool:
-            for part in pool.imap(_run_chunk, chunks):  # imap keeps the order of the chunks
-                parts.append(part)
-                done += part["q"].shape[0]
-                if progress:
-                    progress(done)
+        parts = _run_locally(robot, job, chunks, workers, progress)
     csv_parts = [p.pop("csv") for p in parts] if csv else None
     cat = {k: np.concatenate([p[k] for p in parts]) for k in parts[0] if k != "angles"}
     return WorkspaceMap(robot=robot.name, tip=robot.tip, joint_names=robot.joint_names,

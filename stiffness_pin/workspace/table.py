@@ -25,8 +25,9 @@ def map_columns(a: dict, joint_names: list[str], space: str, frame: str,
 
     Columns: ``sample``, the joint coordinates (rad, m), ``tip_x/y/z`` (m), ``condition_number``,
     ``singular`` (0/1), the tip point's translation per axis and its norm (mm), on se3 the
-    rotation per axis and its norm (mrad), ``k_min`` (N/m), its unit direction ``k_min_dir_*``
-    (axes of the analysis frame) and ``k_max`` (N/m).
+    rotation per axis and its norm (mrad), ``k_min`` (N/m; force only: the smallest eigenvalue
+    of the symmetric part of ``(C_tt)⁻¹``, the tip free to rotate), its unit direction
+    ``k_min_dir_*`` (axes of the analysis frame) and ``k_max`` (N/m, the largest).
     """
     n = a["angles"].shape[0]
     t = a["k_min_direction"].shape[1]
