@@ -27,6 +27,6 @@ class Progress:
             sys.stderr.flush()
 
     def close(self) -> None:
-        if self.enabled:
+        if self.enabled and self._last >= 0:  # a line was written: end it
             sys.stderr.write("\n")
             sys.stderr.flush()
