@@ -59,6 +59,11 @@ class AnalysisError(StiffnessPinError):
     dependency or a singular configuration reported with its command-line context (exit 1)."""
 
 
+class ClusterError(StiffnessPinError, ConnectionError):
+    """A Dask scheduler that cannot be reached within the timeout, or a cluster that cannot be
+    started (``stiffness_map(..., client=...)``, ``map --dask``; exit 1)."""
+
+
 # -- the PROMPT procedure (stiffness_pin.studies.prompt) ----------------------------------------
 
 class DegenerateInputError(InvalidInputError):
