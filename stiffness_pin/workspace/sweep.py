@@ -50,6 +50,7 @@ from ..validation import (
     check_max_condition,
     check_option,
 )
+from .dask_backend import check_client, map_chunks
 from .sampling import configurations_from_angles
 from .table import COLUMN_SOURCES, format_csv_rows, map_columns
 
@@ -248,13 +249,36 @@ def _pool_context():
     return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
 
 
+def _run_locally(robot: Robot, job: _Job, chunks: list, workers: int,
+                 progress: Callable[[int], None] | None) -> list[dict[str, np.ndarray]]:
+    """The chunks in this process (``workers=1``) or a process pool, in chunk order."""
+    parts: list[dict[str, np.ndarray]] = []
+    done = 0
+    workers = min(int(workers), len(chunks), os.cpu_count() or 1) if len(chunks) > 1 else 1
+    if workers == 1:
+        for start, ch in chunks:
+            parts.append(_evaluate_chunk(robot, job, ch, start))
+            done += ch.shape[0]
+            if progress:
+                progress(done)
+        return parts
+    with _pool_context().Pool(workers, initializer=_init_worker,
+                              initargs=(robot, job)) as pool:
+        for part in pool.imap(_run_chunk, chunks):  # imap keeps the order of the chunks
+            parts.append(part)
+            done += part["q"].shape[0]
+            if progress:
+                progress(done)
+    return parts
+
+
 def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
                   wrench_frame: Frame | None = None, frame: Frame = "body",
                   space: Space | None = None, mapping: WorkspaceMapping = "cct",
                   max_condition: float = MAX_CONDITION, workers: int = 1,
                   chunk_size: int = CHUNK_SIZE,
                   progress: Callable[[int], None] | None = None,
-                  csv: bool = False) -> WorkspaceMap:
+                  csv: bool = False, client=None) -> WorkspaceMap:
     """The CCT stiffness (32) under ``wrench`` at each row of ``angles`` (N, nv).
 
     Parameters
@@ -279,6 +303,11 @@ def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
         Called with the number of configurations done after each chunk.
     csv:
         Also format the CSV rows chunk by chunk (in the workers); see :meth:`WorkspaceMap.csv_text`.
+    client:
+        A ``distributed.Client``: run the same chunks as Dask futures on its cluster instead of
+        local processes (``workers`` is then ignored); the results are identical
+        (:mod:`stiffness_pin.workspace.dask_backend`). The workers build the robot from its URDF
+        text (``robot.build_recipe``).
     """
     space = robot.default_space if space is None else space
     tf = task_frame(frame, space)
@@ -310,23 +339,10 @@ def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
     job = _Job(tf, space, mapping, Kt, F, wrench_frame, float(max_condition), bool(csv),
                tuple(robot.joint_names))
     chunks = [(i, Q[i:i + chunk_size]) for i in range(0, Q.shape[0], chunk_size)]
-    parts: list[dict[str, np.ndarray]] = []
-    done = 0
-    workers = min(int(workers), len(chunks), os.cpu_count() or 1) if len(chunks) > 1 else 1
-    if workers == 1:
-        for start, ch in chunks:
-            parts.append(_evaluate_chunk(robot, job, ch, start))
-            done += ch.shape[0]
-            if progress:
-                progress(done)
+    if client is not None:
+        parts = map_chunks(check_client(client), robot, _evaluate_chunk, job, chunks, progress)
     else:
-        with _pool_context().Pool(workers, initializer=_init_worker,
-                                  initargs=(robot, job)) as pool:
-            for part in pool.imap(_run_chunk, chunks):  # imap keeps the order of the chunks
-                parts.append(part)
-                done += part["q"].shape[0]
-                if progress:
-                    progress(done)
+        parts = _run_locally(robot, job, chunks, workers, progress)
     csv_parts = [p.pop("csv") for p in parts] if csv else None
     cat = {k: np.concatenate([p[k] for p in parts]) for k in parts[0] if k != "angles"}
     return WorkspaceMap(robot=robot.name, tip=robot.tip, joint_names=robot.joint_names,

@@ -7,7 +7,9 @@ writes the files atomically and prints the summary.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -18,6 +20,7 @@ from ...frames import FRAMES
 from ...kinematics import SPACE_DIM
 from ...mappings import MAX_CONDITION
 from ...workspace import GridAxis, grid_angles, sample_angles, stiffness_map
+from ...workspace.dask_backend import CONNECT_TIMEOUT, dask_client
 from ..arguments import (
     WRENCH_FRAME,
     add_format_argument,
@@ -89,6 +92,12 @@ def register(subparsers) -> None:
                    "to this NumPy archive")
     p.add_argument("--workers", type=int, default=1, metavar="N",
                    help="worker processes (default 1); results are identical for any N")
+    p.add_argument("--dask", metavar="ADDRESS", default=None,
+                   help="run the chunks on Dask distributed: 'local' (a LocalCluster of --workers "
+                   "processes, one thread each, on 127.0.0.1) or a running scheduler's "
+                   "tcp://HOST:PORT; the files are byte-identical to the process pool's")
+    p.add_argument("--dask-timeout", type=float, default=CONNECT_TIMEOUT, metavar="S",
+                   help=f"seconds to wait for the Dask scheduler (default {CONNECT_TIMEOUT:g})")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     add_format_argument(p)
     p.set_defaults(func=run)
@@ -125,6 +134,7 @@ def _angles(args: argparse.Namespace, robot) -> tuple[np.ndarray, dict]:
 def run(args: argparse.Namespace) -> int:
     if args.workers < 1:
         raise UsageError(f"--workers must be a positive integer, got {args.workers}")
+    _check_dask(args)
     parse_max_condition(args.max_condition)
     robot = robot_from_args(args)
     space = args.space or robot.default_space
@@ -142,12 +152,16 @@ def run(args: argparse.Namespace) -> int:
     wrench = None if args.wrench is None else parse_floats(args.wrench, "--wrench", m)
     angles, sampling = _angles(args, robot)
     progress = Progress(angles.shape[0], f"map {robot.name}", quiet=args.quiet, min_total=5000)
+    cluster = (dask_client(args.dask, workers=args.workers, timeout=args.dask_timeout)
+               if args.dask else contextlib.nullcontext())
     try:
-        # explicit: the API's default is the frame of J, the command's is --wrench-frame's
-        wmap = stiffness_map(robot, angles, Kt, wrench, wrench_frame=args.wrench_frame,
-                             frame=args.frame, space=space, mapping=args.mapping,
-                             max_condition=args.max_condition, workers=args.workers,
-                             progress=progress.update, csv=csv_path is not None)
+        with cluster as client:
+            # explicit: the API's default is the frame of J, the command's is --wrench-frame's
+            wmap = stiffness_map(robot, angles, Kt, wrench, wrench_frame=args.wrench_frame,
+                                 frame=args.frame, space=space, mapping=args.mapping,
+                                 max_condition=args.max_condition, workers=args.workers,
+                                 progress=progress.update, csv=csv_path is not None,
+                                 client=client)
     finally:
         progress.close()
     if csv_path is not None:
@@ -175,6 +189,15 @@ def run(args: argparse.Namespace) -> int:
     else:
         _print_summary(report, wmap)
     return 0
+
+
+def _check_dask(args: argparse.Namespace) -> None:
+    if args.dask is not None and args.dask != "local" and not re.fullmatch(
+            r"(tcp|tls|inproc|ucx)://\S+|[^\s:/]+:\d+", args.dask):
+        raise UsageError(f"--dask: expected 'local' or a scheduler address tcp://HOST:PORT, "
+                         f"got {args.dask!r}")
+    if not args.dask_timeout > 0:
+        raise UsageError(f"--dask-timeout must be positive, got {args.dask_timeout}")
 
 
 def _meta(wmap, robot, sampling: dict) -> dict:

@@ -1,0 +1,204 @@
+"""Workspace maps on a Dask distributed cluster: the chunks of :func:`stiffness_map` as futures.
+
+:func:`map_chunks` is the executor that ``stiffness_map(..., client=...)`` uses instead of the
+process pool. It submits the same fixed chunks (the rows ``start, …, start + chunk_size - 1``)
+as futures, a bounded number at a time, reports progress as they complete and returns the parts in
+chunk order, so the map, its CSV and its arrays are byte-identical to ``workers=N`` for every N.
+
+Nothing Pinocchio-specific crosses the wire: each task carries the robot's *recipe* (the URDF text
+and the :func:`~stiffness_pin.robot.build_robot` arguments, ``robot.build_recipe``) with a
+fingerprint of the model; a worker builds the robot once (per thread: a :class:`Robot` owns its
+Pinocchio ``data``), checks the fingerprint and caches it. A worker that dies mid-run has its
+chunks re-run elsewhere by Dask (``distributed.scheduler.allowed-failures``), with the same
+result. Dask is an optional dependency (``pip install 'stiffness-pin[dask]'``), imported only
+here and only when used.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import threading
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+
+import numpy as np
+
+from ..errors import AnalysisError, ClusterError, InvalidInputError, RobotModelError
+from ..robot import Robot, build_robot
+
+#: seconds to wait for a scheduler (or a local cluster) before giving up
+CONNECT_TIMEOUT = 10.0
+#: robots cached per worker thread (a long-lived worker serves many runs)
+_CACHE_SIZE = 8
+_LOCAL = threading.local()
+
+
+def _distributed():
+    try:
+        import distributed
+    except ImportError:  # pragma: no cover - the test extra installs it
+        raise AnalysisError("Dask distributed is not installed: "
+                            "pip install 'stiffness-pin[dask]'") from None
+    return distributed
+
+
+# -- the robot on the workers --------------------------------------------------------------------
+
+def model_fingerprint(robot: Robot) -> str:
+    """A SHA-256 digest of what the map computes from: names, tip, joint types, placements,
+    inertias, limits, frames and gravity of ``robot.model`` (bit for bit)."""
+    m = robot.model
+    h = hashlib.sha256(repr((robot.name, robot.tip, m.nq, m.nv, list(m.names),
+                             [j.shortname() for j in m.joints],
+                             [f.name for f in m.frames])).encode())
+    for values in ([M.homogeneous for M in m.jointPlacements],
+                   [inertia.toDynamicParameters() for inertia in m.inertias],
+                   [f.placement.homogeneous for f in m.frames],
+                   m.lowerPositionLimit, m.upperPositionLimit, m.gravity.vector):
+        h.update(np.ascontiguousarray(values, dtype=float).tobytes())
+    return h.hexdigest()
+
+
+def robot_recipe(robot: Robot) -> dict:
+    """What a worker needs to rebuild ``robot``: ``robot.build_recipe`` and its fingerprint."""
+    recipe = getattr(robot, "build_recipe", None)
+    if recipe is None:
+        raise InvalidInputError(
+            "client: the robot must come from load_robot or build_robot (its URDF text is sent "
+            "to the Dask workers, never a pickled Pinocchio model)")
+    return {**recipe, "fingerprint": model_fingerprint(robot)}
+
+
+def worker_robot(recipe: dict) -> Robot:
+    """The robot of ``recipe``, built once per worker thread and cached."""
+    cache = getattr(_LOCAL, "robots", None)
+    if cache is None:
+        cache = _LOCAL.robots = {}
+    key = recipe["fingerprint"]
+    robot = cache.get(key)
+    if robot is None:
+        args = {k: v for k, v in recipe.items() if k not in ("text", "fingerprint")}
+        robot = build_robot(recipe["text"], **args)
+        if model_fingerprint(robot) != key:
+            raise RobotModelError(
+                f"{recipe['source']}: the model built from its URDF text on the Dask worker "
+                "differs from the client's (was robot.model modified after loading, or do the "
+                "worker's Pinocchio and stiffness-pin versions differ?)")
+        if len(cache) >= _CACHE_SIZE:
+            cache.clear()
+        cache[key] = robot
+    return robot
+
+
+def _run_chunk(evaluate: Callable, recipe: dict, job, start: int, angles: np.ndarray):
+    part = evaluate(worker_robot(recipe), job, angles, start)
+    part.pop("angles", None)  # the client has them
+    return part
+
+
+# -- the executor --------------------------------------------------------------------------------
+
+def check_client(client):
+    """``client`` if it is a ``distributed.Client``, else :class:`InvalidInputError`."""
+    distributed = _distributed()
+    if not isinstance(client, distributed.Client):
+        raise InvalidInputError(f"client must be a distributed.Client; got {type(client).__name__}")
+    if client.status not in ("running", "newly-created"):
+        raise ClusterError(f"client: the Dask client is {client.status}, not running")
+    return client
+
+
+def map_chunks(client, robot: Robot, evaluate: Callable, job,
+               chunks: Sequence[tuple[int, np.ndarray]],
+               progress: Callable[[int], None] | None = None) -> list[dict]:
+    """``[evaluate(robot, job, angles, start) for start, angles in chunks]`` on the cluster of
+    ``client``, in chunk order (without the ``"angles"`` entries).
+
+    At most ``max(8, 4 × threads)`` chunks are in flight; ``progress(done)`` is called with the
+    number of configurations done as each future completes. On any exception (including
+    ``KeyboardInterrupt``) the outstanding futures are cancelled before it propagates.
+    """
+    distributed = _distributed()
+    check_client(client)
+    recipe = robot_recipe(robot)
+    window = max(8, 4 * sum(client.nthreads().values()))
+    todo = iter(enumerate(chunks))
+    inflight: dict = {}  # future key -> (chunk index, future)
+    results: list = [None] * len(chunks)
+    running = distributed.as_completed(loop=client.loop)
+
+    def submit_next() -> None:
+        for i, (start, angles) in todo:
+            fut = client.submit(_run_chunk, evaluate, recipe, job, start, angles, pure=False)
+            inflight[fut.key] = (i, fut)
+            running.add(fut)
+            return
+
+    done = 0
+    try:
+        for _ in range(window):
+            submit_next()
+        for fut in running:
+            i, _ = inflight.pop(fut.key)
+            results[i] = part = _result(fut)
+            submit_next()
+            done += part["q"].shape[0]
+            if progress:
+                progress(done)
+    except BaseException:
+        _cancel(client, [f for _, f in inflight.values()])
+        raise
+    return results
+
+
+def _result(fut):
+    distributed = _distributed()
+    try:
+        return fut.result()
+    except (distributed.client.FutureCancelledError, distributed.KilledWorker, OSError) as exc:
+        # a lost scheduler, a chunk that killed its workers too often: not the map's fault
+        raise ClusterError(f"Dask: {_one_line(exc)}") from exc
+
+
+def _cancel(client, futures) -> None:
+    try:
+        client.cancel(futures, force=True)
+    except Exception:  # the scheduler may be gone: nothing left to cancel
+        pass
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+# -- clients --------------------------------------------------------------------------------------
+
+@contextmanager
+def dask_client(address: str, *, workers: int = 1,
+                timeout: float = CONNECT_TIMEOUT) -> Iterator:
+    """A ``distributed.Client`` for ``map``: ``address="local"`` starts a ``LocalCluster`` of
+    ``workers`` processes with one thread each on 127.0.0.1 (closed on exit); any other address
+    (``tcp://HOST:PORT``) is a running scheduler, reached within ``timeout`` seconds or
+    :class:`ClusterError`."""
+    distributed = _distributed()
+    cluster = None
+    try:
+        if address == "local":
+            cluster = distributed.LocalCluster(
+                n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
+            address = cluster
+        client = distributed.Client(address, timeout=timeout, set_as_default=False)
+    except (OSError, TimeoutError, ValueError, RuntimeError) as exc:
+        if cluster is not None:
+            cluster.close()
+        where = "start a local Dask cluster" if cluster is not None or address == "local" \
+            else f"reach the Dask scheduler {address} within {timeout:g} s"
+        raise ClusterError(f"cannot {where}: {_one_line(exc)}") from None
+    try:
+        yield client
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
