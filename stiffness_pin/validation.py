@@ -40,6 +40,14 @@ def check_finite(name: str, arr: np.ndarray) -> np.ndarray:
     return arr
 
 
+def real_scalar(name: str, value: Any) -> float:
+    """``value`` as a finite float; :class:`InvalidInputError` naming ``name`` otherwise."""
+    arr = as_float_array(name, value)
+    if arr.ndim != 0:
+        raise InvalidInputError(f"{name} must be a scalar; got shape {arr.shape}")
+    return float(check_finite(name, arr))
+
+
 def as_vector(name: str, value: Any, size: int) -> np.ndarray:
     """A finite float vector of length ``size`` (a copy)."""
     arr = as_float_array(name, value)
@@ -88,3 +96,19 @@ def check_max_condition(value: Any) -> float:
     if not value >= 1.0:
         raise InvalidInputError(f"max_condition must be a number >= 1; got {value!r}")
     return value
+
+
+def is_positive_definite(K: np.ndarray, rtol: float = 1e-10) -> bool:
+    """Whether the square matrix ``K`` is symmetric (to ``rtol`` of its largest entry) and
+    positive definite (a Cholesky factorization of it exists). ``False`` for non-finite ``K``."""
+    K = np.asarray(K, dtype=float)
+    if K.ndim != 2 or K.shape[0] != K.shape[1] or not np.all(np.isfinite(K)):
+        return False
+    scale = float(np.abs(K).max()) if K.size else 0.0
+    if scale == 0.0 or not np.allclose(K, K.T, rtol=0.0, atol=rtol * scale):
+        return False
+    try:
+        np.linalg.cholesky(0.5 * (K + K.T))
+    except np.linalg.LinAlgError:
+        return False
+    return True

@@ -276,7 +276,8 @@ def test_map_urdf_grid_npz_and_table(tmp_path):
     r = sp.load_robot(RRP)
     yaw = np.repeat(np.deg2rad([-90, -45, 0, 45, 90]), 3)
     pitch = np.tile(np.deg2rad([-30, 0, 30]), 5)
-    close(z["angles"], np.c_[yaw, pitch, np.zeros(15)], atol=1e-15)
+    # the fixed joint sits at the URDF's default q0: the middle of its limits [0, 0.3] m
+    close(z["angles"], np.c_[yaw, pitch, np.full(15, 0.15)], atol=1e-15)
     for i in (0, 7, 14):
         ref = sp.cartesian_stiffness(r, z["q"][i], [400, 300, 8000], [0, 0, -20],
                                      space="translation")

@@ -8,19 +8,30 @@ discovered, so adding a command is adding a file. The commands build on the shar
 
 Exit codes (:func:`exit_code`): 0 success; 2 usage error (bad flag or value, raised as
 :class:`~stiffness_pin.errors.UsageError`, or an ``InvalidInputError`` from a value given on the
-command line); 1 analysis error (bad URDF or robot description, singular configuration,
-:class:`~stiffness_pin.errors.AnalysisError`, …); 130 interrupted. Errors print one line on
-stderr; ``--debug`` shows the traceback.
+command line, or a file that cannot be read or written); 1 analysis error (bad URDF or robot
+description, singular configuration, :class:`~stiffness_pin.errors.AnalysisError`, …); 130
+interrupted (SIGINT), 143 terminated (SIGTERM). Errors print one line on stderr; ``--debug``
+(before or after the subcommand) shows the traceback. Every exit path removes temporary files and
+stops worker processes quietly; no Python warning reaches the user.
+
+Values that start with a minus sign are values, not flags (``--q -0.5,0,1``, ``--wrench
+-50,0,0,0,0,0``), as users type them.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import pkgutil
+import re
+import signal
 import sys
 import traceback
+import warnings
 from collections.abc import Sequence
+
+import numpy as np
 
 from .. import __version__
 from ..errors import InvalidInputError, RobotModelError, StiffnessPinError, UsageError
@@ -30,11 +41,28 @@ EXIT_OK = 0
 EXIT_ANALYSIS = 1
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143
+
+#: the longest error line printed (a message quoting a huge value is cut)
+MAX_MESSAGE = 1000
+
+#: a value that starts like a negative number (or -inf, -nan): argparse's own test only knows
+#: plain numbers, so ``--q -0.5,0,1`` would be read as an unknown flag
+_NEGATIVE_VALUE = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_VALUE  # argparse's hook for "-1" values
+
     def error(self, message: str):  # one line, exit 2, as argparse does, without the usage dump
         raise UsageError(f"{self.prog}: {message}")
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM in the main process, raised where it lands so that every ``finally`` and
+    cleanup runs (temporary files removed, worker pools terminated)."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -49,6 +77,10 @@ def build_parser() -> argparse.ArgumentParser:
     for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
         module = importlib.import_module(f"{commands.__name__}.{info.name}")
         module.register(sub)
+    for command in sub.choices.values():  # --debug after the subcommand too
+        if "--debug" not in command._option_string_actions:
+            command.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                                 help="show tracebacks on errors")
     return parser
 
 
@@ -70,31 +102,102 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run ``stiffness-pin`` with ``argv`` (default ``sys.argv[1:]``); returns the exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in argv
+    if sys.stdout is None or sys.stdout.closed:
+        return _fail(UsageError("standard output is closed"), EXIT_USAGE, debug)
+    previous = _catch_sigterm()
+    try:
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore")  # non-finite results are checked, never warned
+            return _run(argv, debug)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _run(argv: list[str], debug: bool) -> int:
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
         if not getattr(args, "func", None):
             parser.print_help(sys.stderr)
             return EXIT_USAGE
-        return int(args.func(args) or EXIT_OK)
+        code = int(args.func(args) or EXIT_OK)
+        sys.stdout.flush()
+        return code
     except StiffnessPinError as exc:
         return _fail(exc, exit_code(exc), debug)
+    except Terminated:
+        print("stiffness-pin: terminated", file=sys.stderr)
+        return EXIT_TERMINATED
     except KeyboardInterrupt:
         print("stiffness-pin: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except BrokenPipeError:
+        _silence_stdout()
         return EXIT_OK
+    except (OSError, UnicodeError, RecursionError, OverflowError, MemoryError) as exc:
+        return _fail(UsageError(_input_problem(exc)), EXIT_USAGE, debug, cause=exc)
     except Exception as exc:  # unexpected: still one line unless --debug
         return _fail(exc, EXIT_ANALYSIS, debug, prefix="internal error: ")
 
 
-def _fail(exc: BaseException, code: int, debug: bool, prefix: str = "") -> int:
+def _input_problem(exc: BaseException) -> str:
+    """The one line for an error that only the input can cause (a file, a size, a depth)."""
+    if isinstance(exc, OSError):
+        name = exc.filename if exc.filename is not None else ""
+        shown = f"{str(name)[:120]!r}: " if name != "" else ""
+        return f"{shown}{exc.strerror or exc}"
+    if isinstance(exc, RecursionError):
+        return "the input is nested too deeply"
+    if isinstance(exc, MemoryError):
+        return "not enough memory for this input (reduce its size)"
+    if isinstance(exc, UnicodeError):
+        return f"the input is not valid UTF-8 text ({exc.reason})" \
+            if isinstance(exc, UnicodeDecodeError) else f"text encoding error ({exc})"
+    return f"a number is out of range ({exc})"
+
+
+def _catch_sigterm():
+    """Turn SIGTERM into :class:`Terminated` in this process (worker processes forked from it
+    die quietly instead); returns the previous handler, or ``None`` off the main thread."""
+    pid = os.getpid()
+
+    def handler(signum, frame):
+        if os.getpid() != pid:  # a forked worker: die as SIGTERM would, without a traceback
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            os.kill(os.getpid(), signal.SIGTERM)
+            return
+        raise Terminated()
+
+    try:
+        return signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread (an embedding application): leave signals alone
+        return None
+
+
+def _silence_stdout() -> None:
+    """After a closed pipe, point stdout at /dev/null so the exit-time flush stays quiet."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):
+        pass
+
+
+def _fail(exc: BaseException, code: int, debug: bool, prefix: str = "",
+          cause: BaseException | None = None) -> int:
     if debug:
-        traceback.print_exception(exc)
+        traceback.print_exception(cause or exc)
     msg = " ".join(str(exc).split()) or type(exc).__name__
     if not msg.startswith("stiffness-pin"):
         msg = f"stiffness-pin: error: {prefix}{msg}"
-    print(msg, file=sys.stderr)
+    if len(msg) > MAX_MESSAGE:
+        msg = msg[:MAX_MESSAGE - 1] + "…"
+    try:
+        print(msg, file=sys.stderr)
+    except (OSError, ValueError, AttributeError):  # no stderr either: the exit code says it
+        pass
     return code
 
 

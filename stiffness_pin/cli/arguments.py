@@ -4,14 +4,22 @@ Every parser here raises :class:`~stiffness_pin.errors.UsageError` (exit code 2)
 naming the option and the text it got: ``ROBOT``/``--tip``/``--lock`` (:func:`robot_from_args`),
 ``--q`` (:func:`parse_configuration`), ``--joint-stiffness`` and other matrices
 (:func:`parse_joint_stiffness`, :func:`parse_matrix_option`), comma lists
-(:func:`parse_floats`), ``--grid`` (:func:`parse_grid_axes`) and ``--max-condition``
-(:func:`parse_max_condition`).
+(:func:`parse_floats`), ``--grid`` (:func:`parse_grid_axes`), ``--max-condition``
+(:func:`parse_max_condition`) and ``--tcp`` (:func:`parse_tcp`).
+
+Bounds, so that no value reaches an overflow or an allocation it cannot survive: numbers are
+finite with ``|x| <=`` :data:`MAX_VALUE`; matrix files are regular files of at most
+:data:`MAX_FILE_BYTES`; K_θ must be symmetric positive definite unless ``--allow-indefinite``;
+messages quote user values cut to :data:`QUOTE_LENGTH` characters (:func:`shown`).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
+import stat
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
@@ -19,8 +27,18 @@ import numpy as np
 
 from ..errors import InvalidInputError, UsageError
 from ..robot import load_robot
-from ..validation import as_stiffness_matrix, check_max_condition
+from ..validation import as_stiffness_matrix, check_max_condition, is_positive_definite
 from ..workspace import GridAxis
+
+#: the largest magnitude of a number on the command line (N, N·m, N·m/rad, m, rad): beyond it
+#: products such as K_g = (∂J/∂ξ)ᵀ F and their inverses would leave the floating-point range
+MAX_VALUE = 1e15
+#: the largest matrix or data file read (bytes)
+MAX_FILE_BYTES = 64 * 1024 * 1024
+#: user values quoted in messages are cut to this many characters
+QUOTE_LENGTH = 60
+#: the most points on one grid axis (the product over the axes is checked by the command)
+MAX_GRID_COUNT = 10_000_000
 
 #: the documented default of ``--wrench-frame`` (analyze, map): world axes at the tip point, as a
 #: weight is given; the Python API takes the wrench in the frame of J, so the commands pass it
@@ -30,18 +48,47 @@ WRENCH_FRAME = "world_aligned"
 MATRIX_SUFFIXES = (".npy", ".csv", ".json", ".txt")
 
 
+def shown(text, limit: int = QUOTE_LENGTH) -> str:
+    """``repr(text)``, cut to ``limit`` characters with an ellipsis, for messages."""
+    out = repr(str(text))
+    return out if len(out) <= limit else out[:limit - 2] + "…" + out[0]
+
+
 def parse_floats(text: str, name: str, size: int | None = None) -> np.ndarray:
-    """A comma-separated list of finite numbers (``--wrench 0,0,-50,0,0,0``)."""
+    """A comma-separated list of finite numbers with ``|x| <=`` :data:`MAX_VALUE`
+    (``--wrench 0,0,-50,0,0,0``)."""
     try:
         values = np.array([float(x) for x in text.replace(" ", "").split(",") if x != ""])
     except ValueError:
-        raise UsageError(f"{name}: expected comma-separated numbers, got {text!r}") from None
+        raise UsageError(f"{name}: expected comma-separated numbers, got {shown(text)}") from None
     if values.size == 0:
-        raise UsageError(f"{name}: expected comma-separated numbers, got {text!r}")
+        raise UsageError(f"{name}: expected comma-separated numbers, got {shown(text)}")
     if not np.all(np.isfinite(values)):
-        raise UsageError(f"{name}: values must be finite, got {text!r}")
+        raise UsageError(f"{name}: values must be finite, got {shown(text)}")
+    check_magnitude(values, name, text)
     if size is not None and values.size != size:
-        raise UsageError(f"{name}: expected {size} values, got {values.size} ({text!r})")
+        raise UsageError(f"{name}: expected {size} values, got {values.size} ({shown(text)})")
+    return values
+
+
+def check_magnitude(values: np.ndarray, name: str, text) -> np.ndarray:
+    """Refuse ``|x| >`` :data:`MAX_VALUE` (usage error naming ``name``)."""
+    if values.size and float(np.max(np.abs(values))) > MAX_VALUE:
+        raise UsageError(f"{name}: |values| must be at most {MAX_VALUE:g} (SI units), got "
+                         f"{shown(text)}")
+    return values
+
+
+def parse_tcp(text: str | None) -> np.ndarray | None:
+    """``--tcp x,y,z[,roll,pitch,yaw]``: the tool offset from the tip (m, rad, tip frame)."""
+    if text is None:
+        return None
+    values = parse_floats(text, "--tcp")
+    if values.size not in (3, 6):
+        raise UsageError(f"--tcp: expected x,y,z or x,y,z,roll,pitch,yaw (m, rad), got "
+                         f"{values.size} values ({shown(text)})")
+    if np.abs(values).max() > 1e6:
+        raise UsageError(f"--tcp: |values| must be at most 1e6 (m, rad), got {shown(text)}")
     return values
 
 
@@ -65,6 +112,16 @@ def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--lock", action="append", default=[], metavar="JOINT[=VALUE]",
                         help="lock a joint at its neutral value or at VALUE (rad or m); "
                         "comma-separated or repeated")
+    parser.add_argument("--tcp", metavar="X,Y,Z[,ROLL,PITCH,YAW]",
+                        help="tool offset from the tip frame (m, rad; URDF rpy): the analysed "
+                        "tip becomes a frame TIP_tcp there, without editing the URDF")
+
+
+def add_stiffness_check_argument(parser: argparse.ArgumentParser) -> None:
+    """``--allow-indefinite``: accept a K_θ that is not symmetric positive definite."""
+    parser.add_argument("--allow-indefinite", action="store_true",
+                        help="accept a joint stiffness that is not symmetric positive definite "
+                        "(zero, negative or indefinite); the output says so")
 
 
 def add_format_argument(parser: argparse.ArgumentParser) -> None:
@@ -83,7 +140,7 @@ def parse_lock(specs: Sequence[str]) -> dict[str, float | None]:
                 continue
             name, eq, value = item.partition("=")
             if not name:
-                raise UsageError(f"--lock: expected JOINT or JOINT=VALUE, got {item!r}")
+                raise UsageError(f"--lock: expected JOINT or JOINT=VALUE, got {shown(item)}")
             out[name] = _lock_value(name, value) if eq else None
     return out
 
@@ -92,15 +149,19 @@ def _lock_value(name: str, value: str) -> float:
     try:
         val = float(value)
     except ValueError:
-        raise UsageError(f"--lock: value of {name!r} is not a number: {value!r}") from None
-    if not np.isfinite(val):
-        raise UsageError(f"--lock: value of {name!r} must be finite, got {value!r}")
+        raise UsageError(f"--lock: value of {shown(name)} is not a number: {shown(value)}") \
+            from None
+    if not np.isfinite(val) or abs(val) > 1e6:
+        raise UsageError(f"--lock: value of {shown(name)} must be finite, at most 1e6 in "
+                         f"magnitude, got {shown(value)}")
     return val
 
 
 def robot_from_args(args: argparse.Namespace):
-    """Load ``args.robot`` with ``args.tip`` and ``args.lock`` (errors: RobotModelError, exit 1)."""
-    return load_robot(args.robot, tip=args.tip, lock=parse_lock(getattr(args, "lock", [])))
+    """Load ``args.robot`` with ``args.tip``, ``args.lock`` and ``args.tcp`` (errors:
+    RobotModelError, exit 1)."""
+    return load_robot(args.robot, tip=args.tip, lock=parse_lock(getattr(args, "lock", [])),
+                      tcp=parse_tcp(getattr(args, "tcp", None)))
 
 
 def angular_coordinates(robot) -> np.ndarray:
@@ -134,12 +195,15 @@ def parse_configuration(robot, text: str, degrees: bool = False):
         values = np.array([float(x) for x in text.replace(" ", "").split(",") if x != ""])
     except ValueError:
         raise UsageError(f"--q: expected q0, random[:SEED] or {robot.nv} comma-separated joint "
-                         f"coordinates, got {text!r}") from None
+                         f"coordinates, got {shown(text)}") from None
     if values.size != robot.nv:
         raise UsageError(f"--q: expected {robot.nv} joint coordinates for {robot.name} "
-                         f"({', '.join(robot.joint_names)}), got {values.size} ({text!r})")
+                         f"({', '.join(robot.joint_names)}), got {values.size} ({shown(text)})")
     if not np.all(np.isfinite(values)):
-        raise UsageError(f"--q: joint coordinates must be finite numbers, got {text!r}")
+        raise UsageError(f"--q: joint coordinates must be finite numbers, got {shown(text)}")
+    if np.abs(values).max() > 1e6:
+        raise UsageError(f"--q: |joint coordinates| must be at most 1e6 (rad, m), got "
+                         f"{shown(text)}")
     if degrees:
         values = np.where(angular_coordinates(robot), np.deg2rad(values), values)
     return robot.configuration_from_angles(values), values, "given"
@@ -152,42 +216,111 @@ def _seed(text: str) -> int | None:
         seed = int(seed_text) if seed_text else None
     except ValueError:
         raise UsageError(f"--q: expected random or random:SEED with an integer seed, "
-                         f"got {text!r}") from None
-    if seed is not None and seed < 0:
-        raise UsageError(f"--q: the seed must be non-negative, got {seed}")
+                         f"got {shown(text)}") from None
+    if seed is not None and not 0 <= seed < 2**63:
+        raise UsageError(f"--q: the seed must be an integer in [0, 2**63), got {shown(seed)}")
     return seed
 
 
-def _load_matrix_file(path: Path) -> np.ndarray:
+def read_input_file(path: Path, option: str, binary: bool = False):
+    """The content of a regular file of at most :data:`MAX_FILE_BYTES` (text: UTF-8).
+
+    A FIFO, device or folder is refused before it is opened for reading; errors are usage
+    errors naming ``option`` and the path (cut), never the file's content.
+    """
+    name = shown(path, 120)
+    try:
+        info = os.stat(path)
+    except FileNotFoundError:
+        raise UsageError(f"{option}: no such file {name}") from None
+    except OSError as exc:
+        raise UsageError(f"{option}: cannot read {name} ({exc.strerror})") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise UsageError(f"{option}: {name} is not a regular file")
+    if info.st_size > MAX_FILE_BYTES:
+        raise UsageError(f"{option}: {name} is larger than {MAX_FILE_BYTES} bytes")
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with os.fdopen(fd, "rb") as fh:
+            data = fh.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise UsageError(f"{option}: cannot read {name} ({exc.strerror})") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise UsageError(f"{option}: {name} is larger than {MAX_FILE_BYTES} bytes")
+    if binary:
+        return data
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise UsageError(f"{option}: {name} is not UTF-8 text") from None
+
+
+def _load_matrix_file(path: Path, option: str = "--joint-stiffness") -> np.ndarray:
+    """A real, finite numeric array from a ``.npy``, ``.json`` or text (``.csv``/``.txt``) file;
+    complex, boolean, non-numeric, too deep or out-of-range content is a usage error."""
     suffix = path.suffix.lower()
-    if not path.is_file():
-        raise UsageError(f"--joint-stiffness: no such file {str(path)!r}")
+    if not path.exists():
+        raise UsageError(f"{option}: no such file {shown(path, 120)}")
     try:
         if suffix == ".npy":
-            return np.asarray(np.load(path, allow_pickle=False), dtype=float)
-        if suffix == ".json":
-            with open(path, encoding="utf-8") as fh:
-                return np.asarray(json.load(fh), dtype=float)
-        text = path.read_text(encoding="utf-8")
-        rows = [r for r in (line.split("#")[0].strip() for line in text.splitlines()) if r]
-        if not rows:
-            raise ValueError("the file is empty")
-        data = [[float(x) for x in r.replace(";", ",").split(",") if x.strip() != ""]
-                for r in rows]
-        if len({len(r) for r in data}) != 1:
-            raise ValueError("rows have different lengths")
-        arr = np.asarray(data, dtype=float)
-        return arr[0] if arr.shape[0] == 1 else arr
-    except (ValueError, TypeError, OSError) as exc:
-        msg = " ".join(str(exc).split())
-        raise UsageError(f"--joint-stiffness: cannot read a numeric matrix from {str(path)!r} "
+            import io
+
+            raw = np.load(io.BytesIO(read_input_file(path, option, binary=True)),
+                          allow_pickle=False)
+            if raw.dtype.kind not in "iuf":
+                raise ValueError(f"expected real numbers, the array holds {raw.dtype}")
+            arr = np.asarray(raw, dtype=float)
+        elif suffix == ".json":
+            arr = _json_matrix(read_input_file(path, option))
+        else:
+            arr = _text_matrix(read_input_file(path, option))
+    except (ValueError, TypeError, OverflowError, RecursionError, EOFError) as exc:
+        msg = " ".join(str(exc).split())[:120] or type(exc).__name__
+        if isinstance(exc, RecursionError):
+            msg = "nested too deeply"
+        raise UsageError(f"{option}: cannot read a numeric matrix from {shown(path, 120)} "
                          f"({msg})") from None
+    if not np.all(np.isfinite(arr)):
+        raise UsageError(f"{option}: {shown(path, 120)} holds non-finite numbers")
+    return check_magnitude(arr, option, path)
+
+
+def _json_matrix(text: str) -> np.ndarray:
+    def refuse(name):
+        raise ValueError(f"{name} is not a finite number")
+
+    data = json.loads(text, parse_constant=refuse)
+
+    def check(x, depth=0):
+        if depth > 2:
+            raise ValueError("expected a scalar, a list or a list of lists")
+        if isinstance(x, bool) or not isinstance(x, (int, float, list)):
+            raise ValueError(f"expected numbers, found {type(x).__name__}")
+        if isinstance(x, list):
+            for v in x:
+                check(v, depth + 1)
+        elif not math.isfinite(float(x)):  # an int beyond the float range raises OverflowError
+            raise ValueError("numbers must be finite")
+
+    check(data)
+    return np.asarray(data, dtype=float)
+
+
+def _text_matrix(text: str) -> np.ndarray:
+    rows = [r for r in (line.split("#")[0].strip() for line in text.splitlines()) if r]
+    if not rows:
+        raise ValueError("the file is empty")
+    data = [[float(x) for x in r.replace(";", ",").split(",") if x.strip() != ""] for r in rows]
+    if len({len(r) for r in data}) != 1:
+        raise ValueError("rows have different lengths")
+    arr = np.asarray(data, dtype=float)
+    return arr[0] if arr.shape[0] == 1 else arr
 
 
 def parse_matrix_option(robot, text: str, option: str) -> np.ndarray:
     """A scalar, a comma list or a ``.npy``/``.csv``/``.json`` file, as an (nv, nv) matrix."""
     if Path(text).suffix.lower() in MATRIX_SUFFIXES:
-        arr = _load_matrix_file(Path(text))
+        arr = _load_matrix_file(Path(text), option)
         arr = arr.item() if arr.size == 1 else arr
     else:
         arr = parse_floats(text, option)
@@ -195,13 +328,16 @@ def parse_matrix_option(robot, text: str, option: str) -> np.ndarray:
     try:
         return as_stiffness_matrix(option, arr, robot.nv)
     except InvalidInputError as exc:
-        raise UsageError(f"{exc} (from {text!r})") from None
+        raise UsageError(f"{exc} (from {shown(text)})") from None
 
 
-def parse_joint_stiffness(robot, text: str | None) -> tuple[np.ndarray, str]:
+def parse_joint_stiffness(robot, text: str | None, *,
+                          allow_indefinite: bool = False) -> tuple[np.ndarray, str]:
     """``--joint-stiffness``, or the robot's nominal stiffness when not given.
 
-    Returns ``(K_θ (nv, nv), label)`` with label ``"nominal"`` or ``"given"``.
+    Returns ``(K_θ (nv, nv), label)`` with label ``"nominal"`` or ``"given"``. K_θ must be
+    symmetric positive definite (a zero, negative or indefinite stiffness has no Cartesian
+    stiffness to map) unless ``allow_indefinite`` (``--allow-indefinite``).
     """
     if text is None:
         if robot.nominal_stiffness is None:
@@ -212,7 +348,39 @@ def parse_joint_stiffness(robot, text: str | None) -> tuple[np.ndarray, str]:
         return as_stiffness_matrix("nominal_stiffness", robot.nominal_stiffness, robot.nv), \
             "nominal"
     K = parse_matrix_option(robot, text, "--joint-stiffness")
+    if not allow_indefinite and not is_positive_definite(K):
+        raise UsageError(
+            f"--joint-stiffness must be symmetric positive definite, got {shown(text)} "
+            f"(smallest eigenvalue of the symmetric part {_smallest_eigenvalue(K):.4g}); "
+            "pass --allow-indefinite to analyse it anyway")
     return K, "given"
+
+
+def _smallest_eigenvalue(K: np.ndarray) -> float:
+    return float(np.linalg.eigvalsh(0.5 * (K + K.T))[0])
+
+
+def joint_stiffness_units(robot, K: np.ndarray, label: str) -> str:
+    """The units of K_θ's diagonal by joint type, and a note when a prismatic joint is
+    involved (a scalar ``--joint-stiffness`` is then N/m on that joint)."""
+    angular = angular_coordinates(robot)
+    if angular.all():
+        return "N·m/rad"
+    prismatic = [n for j, n in zip(robot.joints, robot.joint_names, strict=True)
+                 if not angular[j.idx_v]]
+    what = "N/m on prismatic " + ", ".join(prismatic)
+    return f"N·m/rad, {what}" + ("" if label == "nominal" else
+                                  " (the given value applies there in N/m)")
+
+
+def coordinate_units(robot, degrees: bool = False) -> str:
+    """The units of joint coordinates in joint order: ``rad`` (or ``deg``), or a list when a
+    prismatic joint (m) is present."""
+    angular = angular_coordinates(robot)
+    unit = "deg" if degrees else "rad"
+    if angular.all():
+        return unit
+    return "(" + ", ".join(unit if a else "m" for a in angular) + ")"
 
 
 def parse_grid_axes(specs: Iterable[str]) -> list[GridAxis]:
@@ -223,12 +391,18 @@ def parse_grid_axes(specs: Iterable[str]) -> list[GridAxis]:
         name, eq, rng = spec.partition("=")
         parts = rng.split(":")
         if not eq or not name or len(parts) != 3:
-            raise UsageError(f"--grid: grid axis must be JOINT=LO:HI:COUNT; got {spec!r}")
+            raise UsageError(f"--grid: grid axis must be JOINT=LO:HI:COUNT; got {shown(spec)}")
         try:
             lo, hi = float(parts[0]), float(parts[1])
             count = int(parts[2])
         except ValueError:
-            raise UsageError(
-                f"--grid: grid axis must be JOINT=LO:HI:COUNT with numbers; got {spec!r}") from None
+            raise UsageError(f"--grid: grid axis must be JOINT=LO:HI:COUNT with numbers; got "
+                             f"{shown(spec)}") from None
+        if not (math.isfinite(lo) and math.isfinite(hi)) or max(abs(lo), abs(hi)) > 1e6:
+            raise UsageError(f"--grid: bounds must be finite, at most 1e6 in magnitude; got "
+                             f"{shown(spec)}")
+        if not 1 <= count <= MAX_GRID_COUNT:
+            raise UsageError(f"--grid: COUNT must be between 1 and {MAX_GRID_COUNT}; got "
+                             f"{shown(spec)}")
         axes.append(GridAxis(name, lo, hi, count))
     return axes
