@@ -44,6 +44,11 @@ class SingularConfigurationError(StiffnessPinError, ArithmeticError):
         self.limit = None if limit is None else float(limit)
 
 
+class EquilibriumError(StiffnessPinError, ArithmeticError):
+    """The loaded static equilibrium cannot be found: Newton's method did not converge, or it
+    converged to an unstable (buckled) state whose tangent stiffness is not positive definite."""
+
+
 # -- the command line (stiffness_pin.cli): exit code 2 for UsageError, 1 for AnalysisError ------
 
 class UsageError(StiffnessPinError):

@@ -1,7 +1,9 @@
 """The architecture rules of the package, checked on its source (see README, "Layout").
 
 - The core (the modules directly in ``stiffness_pin/``) imports no family; a family
-  (``studies``, ``identification``, ``control``, ``workspace``) imports the core and no CLI; only
+  (``studies``, ``identification``, ``control``, ``workspace``, ``flexible``) imports the core and
+  no CLI (the studies may use every family; identification uses the one equilibrium solver of
+  ``flexible``); only
   ``cli`` imports from every layer. No module imports a private name from another module.
 - Every exception class is defined in ``errors.py`` (and exported at top level).
 - Function bodies hold at most 60 lines and modules at most 600, unless a comment says why
@@ -75,7 +77,8 @@ def test_imports_follow_the_layers(path):
         if layer == "core":
             assert target == "core", f"{path.name}:{node.lineno} core imports {module}"
         elif layer != "cli":
-            assert target in ("core", layer) or (layer == "studies" and target in FAMILIES), (
+            assert target in ("core", layer) or (layer == "studies" and target in FAMILIES) or (
+                layer == "identification" and target == "flexible"), (
                 f"{path.name}:{node.lineno} family {layer} imports {module}")
         private = [n for n in names if n.startswith("_") and not n.startswith("__")]
         assert not private, f"{path.name}:{node.lineno} imports private {private} from {module}"

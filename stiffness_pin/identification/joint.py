@@ -31,6 +31,8 @@ from scipy.optimize import least_squares
 
 from ..congruence import compliance_from, geometric_stiffness_from, joint_matrix
 from ..errors import DataError, InvalidInputError, SingularConfigurationError, StiffnessPinError
+from ..flexible.equilibrium import static_equilibrium as flexible_equilibrium
+from ..flexible.equilibrium import tip_displacement
 from ..kinematics import SPACE_DIM, SPACE_ROWS, SPACES, compute_kinematics, task_frame
 from ..mappings import MAX_CONDITION
 from ..robot import Robot
@@ -38,7 +40,6 @@ from ..screening import solve_screened
 from ..validation import (
     as_float_array,
     as_stiffness_matrix,
-    as_vector,
     check_finite,
     check_max_condition,
     check_option,
@@ -387,57 +388,24 @@ def _stiffness(k_theta, n: int) -> np.ndarray:
 def static_equilibrium(robot: Robot, q_ref, wrench, k_theta, *, space: str | None = None,
                        frame: str = "body", q_start=None, tol: float = 1e-13,
                        max_iter: int = 50, max_condition: float = MAX_CONDITION) -> np.ndarray:
-    """The exact loaded equilibrium ``q`` of ``K_θ (q ⊖ q_ref) = J(q)ᵀ F``.
+    """The exact loaded equilibrium ``q`` of ``K_θ (q ⊖ q_ref) = J(q)ᵀ F`` (rigid links).
 
-    ``wrench`` ``F`` keeps its components in the frame of ``J`` (``space``, default the robot's
-    ``default_space``, and ``frame`` as in :func:`stiffness_pin.cartesian_stiffness`): on
-    translation / planar a dead force at the tip point (world axes, potential ``−Fᵀ p(q)``); on
-    se3 a wrench constant in ``frame`` (body: a follower wrench; world_aligned: a dead force at
-    the tip point and a couple fixed in world
+    The configuration of :func:`stiffness_pin.flexible.static_equilibrium` (the one
+    implementation; here without flexible links, passive joints or weights, and with this
+    module's argument order). ``wrench`` ``F`` keeps its components in the frame of ``J``
+    (``space``, default the robot's ``default_space``, and ``frame`` as in
+    :func:`stiffness_pin.cartesian_stiffness`): on translation / planar a dead force at the tip
+    point (world axes, potential ``−Fᵀ p(q)``); on se3 a wrench constant in ``frame`` (body: a
+    follower wrench; world_aligned: a dead force at the tip point and a couple fixed in world
     axes). ``τ = J(q)ᵀ F`` is then exact at every ``q``. Newton's method, whose tangent is the
     CCT joint stiffness ``K_θ − K_g`` (32) (screened against ``max_condition``), started from
     ``q_start`` (default ``q_ref``). The equilibrium must be stable (the symmetric part of
     ``K_θ − K_g`` positive definite, sufficient also for the non-conservative se3 loads),
-    otherwise :class:`StiffnessPinError`.
+    otherwise :class:`~stiffness_pin.errors.EquilibriumError` (a :class:`StiffnessPinError`).
     """
-    space = check_option("space", robot.default_space if space is None else space, SPACES)
-    tf, rows = task_frame(frame, space), SPACE_ROWS[space]
-    max_condition = check_max_condition(max_condition)
-    q_ref = robot.check_configuration(q_ref, "q_ref")
-    F = as_vector("wrench", wrench, SPACE_DIM[space])
-    K = _stiffness(k_theta, robot.nv)
-    d = np.zeros(robot.nv) if q_start is None else \
-        pin.difference(robot.model, q_ref, robot.check_configuration(q_start, "q_start"))
-    for _ in range(max_iter):
-        q = pin.integrate(robot.model, q_ref, d)
-        J6, dJ6 = compute_kinematics(robot, q, tf, hessian=True)
-        g = K @ d - J6[rows].T @ F
-        T = joint_matrix("cct", K, geometric_stiffness_from(dJ6[rows], F))
-        if np.linalg.norm(g) <= tol * max(1.0, np.linalg.norm(K @ d)):
-            if np.linalg.eigvalsh(0.5 * (T + T.T))[0] <= 0:
-                raise StiffnessPinError("the loaded equilibrium is unstable (K_θ − K_g is not "
-                                        "positive definite): the load is too large for K_θ")
-            return q
-        d = d - solve_screened(T, g, "the equilibrium's tangent K_θ − K_g", max_condition)
-    raise StiffnessPinError("static equilibrium did not converge (load too large for K_θ?)")
-
-
-def tip_displacement(robot: Robot, q0, q1, *, space: str = "se3",
-                     frame: str = "body") -> np.ndarray:
-    """The finite tip displacement from ``q0`` to ``q1`` whose first order is ``J(q0) Δq``.
-
-    translation / planar: ``p(q1) − p(q0)`` (rows of world axes); se3: the twist ``Δx`` with
-    ``M1 = M0 exp(Δx)`` (body), ``M1 = exp(Δx) M0`` (spatial), or ``[p1 − p0; log(R1 R0ᵀ)]``
-    (world_aligned), linear part first.
-    """
-    tf, rows = task_frame(frame, space), SPACE_ROWS[space]
-    M0, M1 = robot.tip_placement(q0), robot.tip_placement(q1)
-    if space != "se3" or tf == "world_aligned":
-        dp = M1.translation - M0.translation
-        if space != "se3":
-            return dp[rows]
-        return np.concatenate([dp, pin.log3(M1.rotation @ M0.rotation.T)])
-    return pin.log6(M0.inverse() * M1 if tf == "body" else M1 * M0.inverse()).vector
+    return flexible_equilibrium(robot, q_ref, k_theta, wrench, space=space, frame=frame,
+                                q_start=q_start, tol=tol, max_iter=max_iter,
+                                max_condition=max_condition).q
 
 
 def _exact_deflection(robot, q, f0, df, K, space, frame, max_condition) -> np.ndarray:

@@ -2,11 +2,13 @@
 
 Modules: :mod:`.closed_paths` (Sec. VI, Figs. 5 and 7; re-exported here), :mod:`.stewart` (the
 platform of Sec. VI-B), :mod:`.prompt` (the PROMPT paper's procedure and its comparison, with
-:mod:`.primer`, the HPV theorem, and :mod:`.sections`, the link stiffness P(1)),
+:mod:`.primer`, the HPV theorem; the link stiffness P(1) is in
+:mod:`stiffness_pin.flexible.sections`, also reachable here as ``studies.sections``),
 :mod:`.tables` (Tables IV–V) and :mod:`.example_fields` (the control fields of Sec. VII-B).
 """
 
-from . import example_fields, primer, prompt, sections, stewart, tables
+from ..flexible import sections
+from . import example_fields, primer, prompt, stewart, tables
 from .closed_paths import (
     FIG5_CASES,
     PAPER_STEPS,

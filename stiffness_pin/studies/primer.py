@@ -13,18 +13,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError, ZeroAdapterDenominatorError, ZeroCoefficientError
-from ..validation import as_float_array, as_vector, check_finite
+from ..validation import as_float_array, as_vector, check_finite, real_scalar
 
 #: relative tolerance under which a divisor of the HPV theorem counts as zero
 DEGENERATE_RTOL = 1e-12
-
-
-def real_scalar(name: str, value) -> float:
-    """``value`` as a finite float; :class:`InvalidInputError` naming ``name`` otherwise."""
-    arr = as_float_array(name, value)
-    if arr.ndim != 0:
-        raise InvalidInputError(f"{name} must be a scalar; got shape {arr.shape}")
-    return float(check_finite(name, arr))
 
 
 def coefficient_vector(name: str, value) -> np.ndarray:

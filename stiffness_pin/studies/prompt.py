@@ -38,7 +38,7 @@ in N·m/rad with the value of ``3EI_z/L³``): it is what the procedure does, and
 uses the same stiffness so that it measures the procedure, not this choice.
 
 The theorem lives in :mod:`~stiffness_pin.studies.primer` and the link stiffness P(1) in
-:mod:`~stiffness_pin.studies.sections`; both are re-exported here.
+:mod:`~stiffness_pin.flexible.sections`; both are re-exported here.
 """
 
 from __future__ import annotations
@@ -70,7 +70,7 @@ from ..validation import (
     check_max_condition,
 )
 from .primer import DEGENERATE_RTOL, primer_ratios, primer_value, real_scalar
-from .sections import (
+from ..flexible.sections import (
     MATERIALS,
     Material,
     Section,

@@ -1,5 +1,13 @@
-"""The link stiffness P(1) of the PROMPT paper: materials, beam cross-sections, ``K = diag(AE/L,
-3EI_y/L³, 3EI_z/L³)``. SI units (m, Pa, N/m)."""
+"""Materials and beam cross-sections: the link stiffness P(1) of the PROMPT paper, ``K = diag(AE/L,
+3EI_y/L³, 3EI_z/L³)``, and the section constants of the flexible links (:mod:`.beams`). SI units
+(m, Pa, N/m).
+
+Section axes: x along the beam, y and z across it. ``i_y = ∫ y² dA`` resists the deflection
+along y and ``i_z = ∫ z² dA`` the deflection along z (the pairing of P(1)); ``torsion_constant``
+``J`` resists the twist about x (``GJ/ℓ``). A rectangle has its ``height`` along y and its
+``width`` along z: where the beam's y axis points is the ``height_axis`` of
+:class:`~stiffness_pin.flexible.beams.Beam`.
+"""
 
 from __future__ import annotations
 
@@ -8,23 +16,27 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidInputError
-from .primer import real_scalar
+from ..validation import real_scalar
 
 
 @dataclass(frozen=True)
 class Material:
-    """A named material: Young's modulus ``E`` in Pa."""
+    """A named material: Young's modulus ``E`` and the shear modulus ``G``, in Pa."""
 
     name: str
     youngs_modulus: float
     description: str
+    shear_modulus: float | None = None
 
 
 #: room-temperature handbook values (nominal; a real part should use its datasheet)
 MATERIALS: dict[str, Material] = {
-    "steel": Material("steel", 200e9, "structural / carbon steel, E ≈ 200 GPa"),
-    "aluminium": Material("aluminium", 68.9e9, "aluminium alloy 6061-T6, E ≈ 68.9 GPa"),
-    "titanium": Material("titanium", 113.8e9, "titanium alloy Ti-6Al-4V, E ≈ 113.8 GPa"),
+    "steel": Material("steel", 200e9, "structural / carbon steel, E ≈ 200 GPa, G ≈ 79.3 GPa",
+                      79.3e9),
+    "aluminium": Material("aluminium", 68.9e9,
+                          "aluminium alloy 6061-T6, E ≈ 68.9 GPa, G ≈ 26 GPa", 26e9),
+    "titanium": Material("titanium", 113.8e9,
+                         "titanium alloy Ti-6Al-4V, E ≈ 113.8 GPa, G ≈ 44 GPa", 44e9),
 }
 _MATERIAL_ALIASES = {"aluminum": "aluminium", "aluminium-alloy": "aluminium",
                      "aluminium_alloy": "aluminium", "al": "aluminium", "ti": "titanium"}
@@ -57,11 +69,14 @@ def youngs_modulus(value: float | str | Material) -> float:
 
 @dataclass(frozen=True)
 class Section:
-    """A beam cross-section: area ``A`` (m²) and the second moments of P(1) (m⁴).
+    """A beam cross-section: area ``A`` (m²), the second moments of P(1) and the torsion
+    constant ``J`` (m⁴).
 
     P(1) pairs ``δy`` with ``3EI_y/L³`` and ``δz`` with ``3EI_z/L³``: here ``i_y = ∫ y² dA`` is
     the second moment that resists the deflection along y (the moment about z in the usual
     notation) and ``i_z = ∫ z² dA`` the one that resists the deflection along z.
+    ``torsion_constant`` is Saint-Venant's ``J`` (``GJ`` the torsional rigidity): the polar
+    moment for round sections, the series approximation for a rectangle.
     """
 
     kind: str
@@ -69,6 +84,7 @@ class Section:
     i_y: float
     i_z: float
     dimensions: tuple[float, ...]
+    torsion_constant: float = 0.0
 
     def describe(self) -> str:
         dims = ", ".join(f"{d:g}" for d in self.dimensions)
@@ -84,29 +100,36 @@ def positive_length(name: str, value) -> float:
 
 
 def solid_circular_section(diameter: float) -> Section:
-    """Solid round bar of diameter ``D``: ``A = πD²/4``, ``I_y = I_z = πD⁴/64``."""
+    """Solid round bar of diameter ``D``: ``A = πD²/4``, ``I_y = I_z = πD⁴/64``, ``J = πD⁴/32``."""
     D = positive_length("diameter", diameter)
     i = np.pi * D**4 / 64
-    return Section("solid", np.pi * D**2 / 4, i, i, (D,))
+    return Section("solid", np.pi * D**2 / 4, i, i, (D,), 2 * i)
 
 
 def hollow_circular_section(outer_diameter: float, inner_diameter: float) -> Section:
-    """Tube: ``A = π(D² − d²)/4``, ``I_y = I_z = π(D⁴ − d⁴)/64``, with ``0 ≤ d < D``."""
+    """Tube: ``A = π(D² − d²)/4``, ``I_y = I_z = π(D⁴ − d⁴)/64``, ``J = π(D⁴ − d⁴)/32``, with
+    ``0 ≤ d < D``."""
     D = positive_length("outer_diameter", outer_diameter)
     d = real_scalar("inner_diameter", inner_diameter)
     if not 0 <= d < D:
         raise InvalidInputError(
             f"inner_diameter must satisfy 0 <= inner_diameter < outer_diameter = {D!r}; got {d!r}")
     i = np.pi * (D**4 - d**4) / 64
-    return Section("hollow", np.pi * (D**2 - d**2) / 4, i, i, (D, d))
+    return Section("hollow", np.pi * (D**2 - d**2) / 4, i, i, (D, d), 2 * i)
 
 
 def rectangular_section(height: float, width: float) -> Section:
     """Rectangle of ``height`` along y and ``width`` along z: ``A = hw``, ``I_y = wh³/12``,
-    ``I_z = hw³/12`` (``I_y`` resists δy, ``I_z`` resists δz, as P(1) pairs them)."""
+    ``I_z = hw³/12`` (``I_y`` resists δy, ``I_z`` resists δz, as P(1) pairs them).
+
+    Torsion: ``J = a b³ (1/3 − 0.21 (b/a)(1 − b⁴/(12 a⁴)))`` with ``a ≥ b`` the longer and the
+    shorter side (Roark's approximation, within 0.5 % of Saint-Venant's series).
+    """
     h = positive_length("height", height)
     w = positive_length("width", width)
-    return Section("rect", h * w, w * h**3 / 12, h * w**3 / 12, (h, w))
+    a, b = max(h, w), min(h, w)
+    J = a * b**3 * (1 / 3 - 0.21 * (b / a) * (1 - b**4 / (12 * a**4)))
+    return Section("rect", h * w, w * h**3 / 12, h * w**3 / 12, (h, w), J)
 
 
 def parse_section(text: str) -> Section:
