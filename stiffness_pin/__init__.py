@@ -23,7 +23,7 @@ from .errors import (
     ZeroCoefficientError,
 )
 from .frames import change_wrench_frame
-from .kinematics import jacobian, jacobian_derivative, task_jacobian
+from .kinematics import gravity_stiffness, jacobian, jacobian_derivative, task_jacobian
 from .mappings import (
     StiffnessResult,
     cartesian_stiffness,
@@ -58,6 +58,9 @@ from .screws import (
 # scipy.optimize, which a user of the core mappings should not wait for at import.
 _LAZY = {
     "control": ("VariableStiffnessController", "check_control_stiffness"),
+    "flexible": ("Beam", "Equilibrium", "Section", "VJMResult", "flexible_arm",
+                 "hollow_circular_section", "rectangular_section", "solid_circular_section",
+                 "static_equilibrium", "vjm_stiffness"),
     "identification": ("identify_joint_stiffness", "identify_rotational_stiffness",
                        "identify_se3_stiffness", "orientation_error", "predict_orientation"),
     "paths": ("LoopResult", "circle_path", "convergence", "integrate_closed_path"),
@@ -97,6 +100,7 @@ __version__ = "0.1.0"
 __all__ = [
     "AnalysisError",
     "BatchStiffnessResult",
+    "Beam",
     "CatalogEntry",
     "CenterOfStiffness",
     "ClusterError",
@@ -104,6 +108,7 @@ __all__ = [
     "DegenerateInputError",
     "Eigenscrews",
     "EqualStiffnessError",
+    "Equilibrium",
     "EquilibriumError",
     "ErdRobot",
     "FieldReport",
@@ -111,6 +116,7 @@ __all__ = [
     "LoopResult",
     "Robot",
     "RobotModelError",
+    "Section",
     "RobotTree",
     "SingularConfigurationError",
     "StewartGough",
@@ -118,6 +124,7 @@ __all__ = [
     "StiffnessResult",
     "UntunableError",
     "UsageError",
+    "VJMResult",
     "VariableStiffnessController",
     "WorkspaceMap",
     "ZeroAdapterDenominatorError",
@@ -141,9 +148,13 @@ __all__ = [
     "erd_robots",
     "fig5_study",
     "fig7_study",
+    "flexible",
+    "flexible_arm",
     "from_paper_order",
     "geometric_stiffness",
+    "gravity_stiffness",
     "grid_angles",
+    "hollow_circular_section",
     "identification",
     "identify_joint_stiffness",
     "identify_rotational_stiffness",
@@ -163,10 +174,13 @@ __all__ = [
     "primer_value",
     "prompt",
     "prompt_procedure",
+    "rectangular_section",
     "reorder",
     "sample_angles",
     "skew_identity",
     "skew_residual",
+    "solid_circular_section",
+    "static_equilibrium",
     "stewart",
     "stewart_loop",
     "stewart_platform",
@@ -175,6 +189,7 @@ __all__ = [
     "task_jacobian",
     "to_paper_order",
     "two_link_loop",
+    "vjm_stiffness",
     "workspace",
     "wrench_from_skew",
 ]
