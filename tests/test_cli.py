@@ -328,8 +328,11 @@ def test_analyze_options_in_process(capsys, tmp_path):
     close(res["deflection"], ref.compliance @ F, atol=1e-15)
 
 
-def test_map_progress_on_stderr_and_quiet(capsys, tmp_path):
+def test_map_progress_on_stderr_and_quiet(capsys, tmp_path, monkeypatch):
     argv = ["map", "two-link", "-n", "6000", "-o", str(tmp_path / "m.csv"), "--format", "json"]
+    assert main(argv) == 0
+    assert capsys.readouterr().err == ""  # stderr is not a terminal: no progress line
+    monkeypatch.setenv("STIFFNESS_PIN_PROGRESS", "1")  # as on a terminal
     assert main(argv) == 0
     cap = capsys.readouterr()
     assert "map two-link: 6000/6000 (100%)" in cap.err

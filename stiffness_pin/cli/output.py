@@ -4,12 +4,19 @@ JSON (``--format json``) is one object with plain floats and nested lists, ``nul
 non-finite number (:func:`to_jsonable`); tables print numbers with :func:`format_matrix` and
 :func:`format_vector`; files go through :func:`atomic_write`, so a failed run leaves no partial
 file, after :func:`check_output_path` has refused an impossible path before any long work.
+
+Output paths: a regular file (new or existing) is written atomically (a temporary file in the
+same folder, renamed into place) and keeps the mode of the file it replaces; a symlink is written
+through to its target (the link stays); an existing FIFO or character device (``/dev/null``,
+``/dev/stdout``) is written directly, never replaced; an empty name, a folder, a name ending in
+``/``, a block device or a socket is a usage error.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import stat
 import sys
 import tempfile
 from collections.abc import Callable
@@ -53,28 +60,68 @@ def print_json(obj) -> None:
 def atomic_write(path: str | os.PathLike, write: Callable[[Path], None]) -> Path:
     """Write ``path`` through a temporary file in the same folder, then rename it into place.
 
-    ``write(tmp_path)`` fills the temporary file; on any failure it is removed and ``path`` is
-    left untouched, so a failed run leaves no partial file.
+    ``write(tmp_path)`` fills the temporary file; on any failure (an exception, SIGINT, SIGTERM)
+    it is removed and ``path`` is left untouched, so a failed run leaves no partial file. The new
+    file keeps the mode of the one it replaces (else ``0666 & ~umask``); a symlink is written
+    through to its target; an existing FIFO or character device is written directly.
     """
     target = check_output_path(path)
-    folder = target.parent
+    info = _stat(target)
+    if info is not None and not stat.S_ISREG(info.st_mode):  # a FIFO or a character device
+        return _write_directly(target, info, write)
+    real = Path(os.path.realpath(target))  # through symlinks: the link itself stays
+    mode = stat.S_IMODE(info.st_mode) if info is not None else 0o666 & ~_umask()
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
+        fd, tmp = tempfile.mkstemp(prefix=f".{real.name[:100]}.", suffix=".tmp", dir=real.parent)
     except OSError as exc:
-        raise UsageError(f"cannot write {target}: {exc.strerror}") from None
-    os.close(fd)
+        raise UsageError(f"cannot write {_shown(target)}: {exc.strerror}") from None
     tmp_path = Path(tmp)
     try:
+        os.close(fd)
         write(tmp_path)
-        os.chmod(tmp_path, 0o666 & ~_umask())  # mkstemp creates 0600: give the usual mode
-        os.replace(tmp_path, target)
+        os.chmod(tmp_path, mode)  # mkstemp creates 0600
+        os.replace(tmp_path, real)
     except OSError as exc:
         tmp_path.unlink(missing_ok=True)
-        raise UsageError(f"cannot write {target}: {exc.strerror or exc}") from None
+        raise UsageError(f"cannot write {_shown(target)}: {exc.strerror or exc}") from None
     except BaseException:
         tmp_path.unlink(missing_ok=True)
         raise
     return target
+
+
+def _write_directly(target: Path, info: os.stat_result, write: Callable[[Path], None]) -> Path:
+    """Write an existing FIFO or character device in place (``/dev/null``, ``/dev/stdout``)."""
+    keep = None
+    if stat.S_ISFIFO(info.st_mode):  # a FIFO without a reader would block forever
+        try:
+            keep = os.open(target, os.O_WRONLY | os.O_NONBLOCK)
+        except OSError as exc:
+            raise UsageError(f"cannot write {_shown(target)}: a FIFO with no reader "
+                             f"({exc.strerror})") from None
+    try:
+        write(target)
+    except OSError as exc:
+        raise UsageError(f"cannot write {_shown(target)}: {exc.strerror or exc}") from None
+    finally:
+        if keep is not None:
+            os.close(keep)
+    return target
+
+
+def _stat(path: Path) -> os.stat_result | None:
+    """``os.stat`` (through symlinks), ``None`` when nothing is there (or a dangling link)."""
+    try:
+        return os.stat(path)
+    except FileNotFoundError:
+        return None
+    except OSError as exc:
+        raise UsageError(f"cannot write {_shown(path)}: {exc.strerror}") from None
+
+
+def _shown(path, limit: int = 120) -> str:
+    text = str(path)
+    return text if len(text) <= limit else text[:limit - 1] + "…"
 
 
 def _umask() -> int:
@@ -84,15 +131,35 @@ def _umask() -> int:
 
 
 def check_output_path(path: str | os.PathLike, option: str = "") -> Path:
-    """Fail early (usage error) when ``path`` cannot be an output file: a folder, or in a
-    folder that does not exist. Call it before a long computation."""
-    target = Path(path)
+    """Fail early (usage error) when ``path`` cannot be an output file: an empty name, a folder
+    (or a name ending in ``/``), a block device or a socket, a read-only file, or a folder that
+    does not exist or cannot be written. Call it before a long computation."""
+    text = os.fspath(path)
     where = f"{option}: " if option else ""
-    if target.is_dir():
-        raise UsageError(f"{where}cannot write {target}: it is a directory, expected a file name")
-    folder = target.parent if str(target.parent) else Path(".")
+    if not str(text).strip():
+        raise UsageError(f"{where}empty file name")
+    target = Path(text)
+    if str(text).endswith(("/", os.sep)):
+        raise UsageError(f"{where}cannot write {_shown(target)}: a folder name, expected a "
+                         "file name")
+    info = _stat(target)
+    if info is not None and stat.S_ISDIR(info.st_mode):
+        raise UsageError(f"{where}cannot write {_shown(target)}: it is a directory, expected a "
+                         "file name")
+    if info is not None and not (stat.S_ISREG(info.st_mode) or stat.S_ISFIFO(info.st_mode)
+                                 or stat.S_ISCHR(info.st_mode)):
+        raise UsageError(f"{where}cannot write {_shown(target)}: not a regular file, FIFO or "
+                         "character device")
+    if info is not None and not stat.S_ISREG(info.st_mode):
+        return target  # written in place
+    real = Path(os.path.realpath(target))
+    folder = real.parent
     if not folder.is_dir():
-        raise UsageError(f"{where}cannot write {target}: folder {folder} does not exist")
+        raise UsageError(f"{where}cannot write {_shown(target)}: folder {_shown(folder)} does "
+                         "not exist")
+    if not os.access(folder, os.W_OK | os.X_OK) or (info is not None
+                                                    and not os.access(real, os.W_OK)):
+        raise UsageError(f"{where}cannot write {_shown(target)}: permission denied")
     return target
 
 
