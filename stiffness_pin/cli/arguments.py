@@ -104,11 +104,12 @@ def parse_max_condition(value: float) -> float:
 # -- robot, configuration and stiffness arguments (shared by analyze, info, map) ---------------
 
 def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
-    """``ROBOT`` (catalog name or URDF path), ``--tip`` and ``--lock``."""
+    """``ROBOT`` (catalog name, ``erd:`` name or URDF path), ``--tip`` and ``--lock``."""
     parser.add_argument("robot", metavar="ROBOT",
-                        help="a built-in robot name (see 'stiffness-pin robots') or a URDF path")
+                        help="a built-in robot name (see 'stiffness-pin robots'), an erd: name "
+                        "(see 'stiffness-pin robots --all') or a URDF path")
     parser.add_argument("--tip", help="tip frame (link) to study (default: the catalog's tip, "
-                        "or the unique deepest leaf link of a URDF)")
+                        "or the tip of a chain; a branched tree needs it)")
     parser.add_argument("--lock", action="append", default=[], metavar="JOINT[=VALUE]",
                         help="lock a joint at its neutral value or at VALUE (rad or m); "
                         "comma-separated or repeated")

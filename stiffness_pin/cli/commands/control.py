@@ -61,8 +61,10 @@ def register(subparsers) -> None:
         "'diag(20 + 10*sin(xi2), 10 + 20*cos(xi1))' --cycle 0.3 --damping 0.05. " +
         EXPRESSION_HELP)
     p.add_argument("robot", metavar="ROBOT",
-                   help="a built-in robot name (see 'stiffness-pin robots') or a URDF path")
-    p.add_argument("--tip", help="tip frame (default: the catalog's tip or the deepest link)")
+                   help="a built-in robot name (see 'stiffness-pin robots'), an erd: name "
+                   "(see 'stiffness-pin robots --all') or a URDF path")
+    p.add_argument("--tip", help="tip frame (default: the catalog's tip, or the tip of a chain; "
+                   "a branched tree needs it)")
     _add_law_arguments(p)
     _add_excitation_arguments(p)
     _add_cycle_arguments(p)

@@ -120,10 +120,15 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def analyze_command(robot_arg: str, tip: str) -> str:
-    """The command line that analyses ``tip`` of a tree given as ``robot_arg``."""
+def analyze_command(robot_arg: str, tip: str, movable_joints: int) -> str:
+    """The command line that analyses ``tip`` of a tree given as ``robot_arg``.
+
+    A chain of 3 to 5 joints cannot have a finite stiffness in all six directions of SE(3): the
+    command asks for the translation space.
+    """
+    space = " --space translation" if 3 <= movable_joints < 6 else ""
     return (f"stiffness-pin analyze {shlex.quote(robot_arg)} --tip {shlex.quote(tip)} "
-            f"--joint-stiffness {EXAMPLE_STIFFNESS}")
+            f"--joint-stiffness {EXAMPLE_STIFFNESS}{space}")
 
 
 def _run_tree(args: argparse.Namespace, tree: RobotTree) -> int:
@@ -141,6 +146,7 @@ def _run_tree(args: argparse.Namespace, tree: RobotTree) -> int:
           f"nv = {info['nv']}), branched: {len(tips)} candidate tips, no --tip given")
     print()
     _print_joints(info, args.degrees)
+    print("q0 above: the neutral configuration (the default q0 of a chain is chosen with its tip)")
     print()
     print("candidate tips (leaf links) and the movable joints on their chains from the root:")
     width = max(len(name) for name in tips)
@@ -149,7 +155,7 @@ def _run_tree(args: argparse.Namespace, tree: RobotTree) -> int:
     best = max(tips, key=tips.get)
     print()
     print("analyse one (any link can be the tip; the joint stiffness here is an example value):")
-    print(f"  {analyze_command(args.robot, best)}")
+    print(f"  {analyze_command(args.robot, best, tips[best])}")
     print(f"  stiffness-pin info {shlex.quote(args.robot)} --tip {shlex.quote(best)}")
     return 0
 

@@ -47,7 +47,7 @@ def register(subparsers) -> None:
         "stiffness-pin loop two-link --all --plot fig5.png;  "
         "stiffness-pin loop stewart --motion se3 --k K2;  stiffness-pin loop ur5 --radius 0.05")
     p.add_argument("target", metavar="TARGET",
-                   help="two-link, stewart, or a robot (catalog name or URDF path)")
+                   help="two-link, stewart, or a robot (catalog name, erd: name or URDF path)")
     p.add_argument("--k", metavar="K",
                    help="joint stiffness: K1..K4 (two-link, stewart), or a scalar, n values "
                    "(diagonal) or n*n values (row-major) in N·m/rad or N/m. Default: K1 for "
