@@ -164,15 +164,30 @@ def _catch_sigterm():
 
     def handler(signum, frame):
         if os.getpid() != pid:  # a forked worker: die as SIGTERM would, without a traceback
-            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            _default_sigterm()
             os.kill(os.getpid(), signal.SIGTERM)
             return
         raise Terminated()
 
     try:
-        return signal.signal(signal.SIGTERM, handler)
+        previous = signal.signal(signal.SIGTERM, handler)
     except ValueError:  # not the main thread (an embedding application): leave signals alone
         return None
+    global _AT_FORK
+    if not _AT_FORK:  # a forked worker gets the default action at once: a Python-level handler
+        os.register_at_fork(after_in_child=_default_sigterm)  # waits for bytecode to run
+        _AT_FORK = True
+    return previous
+
+
+_AT_FORK = False
+
+
+def _default_sigterm() -> None:
+    try:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    except ValueError:
+        pass
 
 
 def _silence_stdout() -> None:

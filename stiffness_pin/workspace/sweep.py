@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal
@@ -235,6 +236,10 @@ _WORKER: dict = {}
 
 
 def _init_worker(robot: Robot, job: _Job) -> None:
+    # Ctrl-C reaches the whole process group: the parent stops the pool, the workers stay
+    # quiet; SIGTERM (the pool's terminate, or a kill) ends a worker without a traceback
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     _WORKER["robot"], _WORKER["job"] = robot, job
 
 

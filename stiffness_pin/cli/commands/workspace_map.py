@@ -9,6 +9,8 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import math
+import os
 import re
 import sys
 from pathlib import Path
@@ -19,12 +21,14 @@ from ...errors import InvalidInputError, UsageError
 from ...frames import FRAMES
 from ...kinematics import SPACE_DIM
 from ...mappings import MAX_CONDITION
+from ...validation import is_positive_definite
 from ...workspace import GridAxis, grid_angles, sample_angles, stiffness_map
 from ...workspace.dask_backend import CONNECT_TIMEOUT, dask_client
 from ..arguments import (
     WRENCH_FRAME,
     add_format_argument,
     add_robot_arguments,
+    add_stiffness_check_argument,
     angular_coordinates,
     parse_configuration,
     parse_floats,
@@ -32,6 +36,7 @@ from ..arguments import (
     parse_joint_stiffness,
     parse_max_condition,
     robot_from_args,
+    shown,
 )
 from ..output import (
     JSON_ORDER,
@@ -42,6 +47,10 @@ from ..output import (
     to_jsonable,
 )
 from ..progress import Progress
+
+#: the most uniform samples of one run, and the most grid configurations
+MAX_SAMPLES = 100_000_000
+MAX_GRID = 10_000_000
 
 
 def register(subparsers) -> None:
@@ -86,8 +95,7 @@ def register(subparsers) -> None:
                    help=f"condition number above which a sample is singular "
                    f"(default {MAX_CONDITION:g})")
     p.add_argument("-o", "--output", metavar="FILE.csv", default=None,
-                   help="CSV file to write (default: ROBOT_map.csv in the current folder); "
-                   "'-' for none")
+                   help="CSV file to write (default: none, the summary only; '-' is the same)")
     p.add_argument("--npz", metavar="FILE.npz", help="also write all arrays (including K_C) "
                    "to this NumPy archive")
     p.add_argument("--workers", type=int, default=1, metavar="N",
@@ -99,6 +107,7 @@ def register(subparsers) -> None:
     p.add_argument("--dask-timeout", type=float, default=CONNECT_TIMEOUT, metavar="S",
                    help=f"seconds to wait for the Dask scheduler (default {CONNECT_TIMEOUT:g})")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    add_stiffness_check_argument(p)
     add_format_argument(p)
     p.set_defaults(func=run)
 
@@ -113,9 +122,10 @@ def _angles(args: argparse.Namespace, robot) -> tuple[np.ndarray, dict]:
             axes = [GridAxis(a.joint, *(np.deg2rad([a.lower, a.upper]) if ang.get(a.joint)
                                         else (a.lower, a.upper)), a.count) for a in axes]
         _, base, label = parse_configuration(robot, args.q, args.degrees)
-        total = int(np.prod([a.count for a in axes])) if axes else 0
-        if total > 10_000_000:
-            raise UsageError(f"--grid: {total} configurations is too many (limit 10 000 000)")
+        total = math.prod(a.count for a in axes) if axes else 0  # Python ints: no overflow
+        if total > MAX_GRID:
+            raise UsageError(f"--grid: {total} configurations is too many (limit {MAX_GRID})")
+        check_map_size(robot, total, "--grid")
         try:
             angles = grid_angles(robot, axes, base)
         except InvalidInputError as exc:
@@ -123,10 +133,12 @@ def _angles(args: argparse.Namespace, robot) -> tuple[np.ndarray, dict]:
         return angles, {"kind": "grid", "axes": [a.__dict__ for a in axes], "base": base,
                         "base_source": label}
     n = 1000 if args.samples is None else args.samples
-    if n < 1:
-        raise UsageError(f"-n/--samples must be a positive integer, got {n}")
-    if args.seed < 0:
-        raise UsageError(f"--seed must be non-negative, got {args.seed}")
+    if not 1 <= n <= MAX_SAMPLES:
+        raise UsageError(f"-n/--samples must be an integer from 1 to {MAX_SAMPLES}, got "
+                         f"{shown(n)}")
+    if not 0 <= args.seed < 2**63:
+        raise UsageError(f"--seed must be an integer in [0, 2**63), got {shown(args.seed)}")
+    check_map_size(robot, n, "-n/--samples")
     return sample_angles(robot, n, args.seed), {"kind": "uniform", "samples": n,
                                                  "seed": args.seed}
 
@@ -145,10 +157,11 @@ def run(args: argparse.Namespace) -> int:
     if space != "se3" and args.wrench_frame != "world_aligned":
         raise UsageError(f"--wrench-frame {args.wrench_frame}: on space {space!r} the load is a "
                          "force in world axes (world_aligned)")
-    csv_path = None if args.output == "-" else check_output_path(
-        args.output or f"{robot.name}_map.csv", "--output")
-    npz_path = check_output_path(args.npz, "--npz") if args.npz else None
-    Kt, k_label = parse_joint_stiffness(robot, args.joint_stiffness)
+    csv_path = None if args.output is None or args.output == "-" else check_output_path(
+        args.output, "--output")
+    npz_path = check_output_path(args.npz, "--npz") if args.npz is not None else None
+    Kt, k_label = parse_joint_stiffness(robot, args.joint_stiffness,
+                                        allow_indefinite=args.allow_indefinite)
     wrench = None if args.wrench is None else parse_floats(args.wrench, "--wrench", m)
     angles, sampling = _angles(args, robot)
     progress = Progress(angles.shape[0], f"map {robot.name}", quiet=args.quiet, min_total=5000)
@@ -181,7 +194,9 @@ def run(args: argparse.Namespace) -> int:
                     meta=np.array(json.dumps(to_jsonable(_meta(wmap, robot, sampling)))))
         atomic_write(npz_path, write_npz)
     report = _meta(wmap, robot, sampling)
-    report.update(joint_stiffness_source=k_label, summary=wmap.summary(),
+    report.update(joint_stiffness_source=k_label,
+                  joint_stiffness_positive_definite=is_positive_definite(Kt),
+                  summary=wmap.summary(),
                   csv=None if csv_path is None else str(csv_path),
                   npz=None if npz_path is None else str(npz_path))
     if args.format == "json":
@@ -242,6 +257,41 @@ def _print_summary(r: dict, wmap) -> None:
                   f"deflection {w['deflection_mm']:.4g} mm, cond {w['condition_number']:.4g}")
             print(f"  angles {format_vector(w['angles'], '.4f')} rad, "
                   f"tip {format_vector(w['tip_position'], '.4f')} m")
+    print()
+    if not r["joint_stiffness_positive_definite"]:
+        print("K_theta is not positive definite (accepted with --allow-indefinite)")
     if r["csv"] or r["npz"]:
-        print()
         print("wrote " + ", ".join(x for x in (r["csv"], r["npz"]) if x))
+    else:
+        print("no file written (-o FILE.csv writes the CSV, --npz FILE.npz the arrays)")
+
+
+def check_map_size(robot, n: int, option: str) -> None:
+    """Refuse a map whose arrays would not fit in the available memory, before allocating.
+
+    The estimate counts the per-sample arrays the map keeps (K_C, angles, q, tip, deflection,
+    the summary columns and the CSV text): about ``8 (m² + nq + 2 nv + 40) + 400`` bytes.
+    """
+    per_sample = 8 * (36 + robot.nq + 2 * robot.nv + 40) + 400
+    need = per_sample * n
+    available = _available_memory()
+    if available is not None and need > available:
+        raise UsageError(
+            f"{option}: {n} configurations need about {need / 1e9:.3g} GB, more than the "
+            f"{available / 1e9:.3g} GB of memory available; map fewer at a time (-n with "
+            "different --seed values)")
+
+
+def _available_memory() -> int | None:
+    """MemAvailable of /proc/meminfo (bytes), else the free pages; ``None`` if unknown."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
