@@ -115,7 +115,8 @@ def map_chunks(client, robot: Robot, evaluate: Callable, job,
     """``[evaluate(robot, job, angles, start) for start, angles in chunks]`` on the cluster of
     ``client``, in chunk order (without the ``"angles"`` entries).
 
-    At most ``max(8, 4 × threads)`` chunks are in flight; ``progress(done)`` is called with the
+    At most ``max(8, 4 × threads)`` chunks are in flight (the cluster's threads, looked up again
+    every 16 chunks); ``progress(done)`` is called with the
     number of configurations done as each future completes. On any exception (including
     ``KeyboardInterrupt``) the outstanding futures are cancelled before it propagates.
     """
@@ -128,21 +129,25 @@ def map_chunks(client, robot: Robot, evaluate: Callable, job,
     results: list = [None] * len(chunks)
     running = distributed.as_completed(loop=client.loop)
 
-    def submit_next() -> None:
+    def submit_next() -> bool:
         for i, (start, angles) in todo:
             fut = client.submit(_run_chunk, evaluate, recipe, job, start, angles, pure=False)
             inflight[fut.key] = (i, fut)
             running.add(fut)
-            return
+            return True
+        return False
 
     done = 0
     try:
         for _ in range(window):
             submit_next()
-        for fut in running:
+        for n_back, fut in enumerate(running, 1):
             i, _ = inflight.pop(fut.key)
             results[i] = part = _result(fut)
-            submit_next()
+            if n_back % 16 == 0:  # workers may have joined (or left) the cluster
+                window = max(8, 4 * sum(client.nthreads().values()))
+            while len(inflight) < window and submit_next():
+                pass
             done += part["q"].shape[0]
             if progress:
                 progress(done)
