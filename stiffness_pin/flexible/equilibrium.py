@@ -115,10 +115,13 @@ def _residual_and_tangent(arm: FlexibleArm, K, qa, d, F, tf, rows, gravity):
     return r, T
 
 
+def _passive_clause(arm: FlexibleArm) -> str:
+    return (f" (the passive joints {', '.join(arm.passive)} carry no stiffness: the load and "
+            "the weights must hold them)" if arm.passive else "")
+
+
 def _what(arm: FlexibleArm) -> str:
-    extra = (f" (the passive joints {', '.join(arm.passive)} carry no stiffness: the load and "
-             "the weights must hold them)" if arm.passive else "")
-    return "the equilibrium's tangent K − K_g + ∂g/∂q" + extra
+    return "the equilibrium's tangent K − K_g + ∂g/∂q" + _passive_clause(arm)
 
 
 def _newton(arm: FlexibleArm, K, q_ref, d, F, tf, rows, gravity, tol, max_iter, max_condition):
@@ -131,7 +134,8 @@ def _newton(arm: FlexibleArm, K, q_ref, d, F, tf, rows, gravity, tol, max_iter, 
             if np.linalg.eigvalsh(0.5 * (T + T.T))[0] <= 0:
                 raise EquilibriumError(
                     "the loaded equilibrium is unstable (K − K_g + ∂g/∂q is not positive "
-                    "definite): the arm buckles, the load is too large for its stiffness")
+                    "definite): the arm buckles, the load is too large for its stiffness"
+                    + _passive_clause(arm))
             return qa, d, it, float(np.linalg.norm(r))
         try:
             d = d - solve_screened(T, r, _what(arm), max_condition)

@@ -1,0 +1,388 @@
+"""The virtual-joint family (Table III rows 2, 4–6): beam links, the augmented model, (145),
+(142), (147), passive joints, the static equilibrium and its tangent, (128) on the Stewart–Gough
+platform. Every reference is computed independently: closed-form beam theory, finite
+differences of Pinocchio quantities or of the package's own solutions, the rigid CCT."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import stiffness_pin as sp
+from stiffness_pin.errors import EquilibriumError, InvalidInputError, SingularConfigurationError
+from stiffness_pin.flexible import flexible_arm
+from stiffness_pin.robot import build_robot
+from support import rel, robot, well_conditioned_configuration
+
+UR5_LINKS = ("shoulder_link", "upper_arm_link", "forearm_link", "wrist_1_link", "wrist_2_link",
+             "wrist_3_link")
+PANDA_LINKS = ("panda_link0", "panda_link2", "panda_link3", "panda_link4", "panda_link6",
+               "panda_link7")
+TUBE = sp.hollow_circular_section(0.06, 0.05)
+F_TEST = np.array([10.0, -5.0, -20.0, 0.5, 1.0, -0.3])
+
+#: a straight arm along x: joints at x = 0, 0.4, 0.7 (z, y, z axes), tip at x = 0.95
+STRAIGHT_URDF = """<robot name="straight">
+  <link name="base"/>
+  <link name="l1"><inertial><mass value="1"/><origin xyz="0.2 0 0"/>
+    <inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="l2"><inertial><mass value="1"/><origin xyz="0.15 0 0"/>
+    <inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="l3"><inertial><mass value="1"/><origin xyz="0.1 0 0"/>
+    <inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="tip"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <origin xyz="0 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.4 0 0"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/>
+    <origin xyz="0.3 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="jt" type="fixed"><parent link="l3"/><child link="tip"/><origin xyz="0.25 0 0"/></joint>
+</robot>"""
+SEGMENTS = ((0.0, 0.4), (0.4, 0.7), (0.7, 0.95))
+
+
+def straight_arm() -> sp.Robot:
+    return build_robot(STRAIGHT_URDF, name="straight", source="STRAIGHT_URDF")
+
+
+def cantilever_compliance(segments, beams, L: float) -> np.ndarray:
+    """Maxwell–Mohr integrals of a straight cantilever of piecewise sections clamped at x = 0,
+    loaded at its tip x = L (beam axes = world axes, [v; ω], wrench at the tip):
+    δ_y/f_y = Σ ∫ (L−x)²/(E i_y), θ_z/f_y = Σ ∫ (L−x)/(E i_y), θ_z/m_z = Σ ∫ 1/(E i_y), the same
+    in z with i_z and the opposite coupling sign, axial ∫ 1/EA, torsion ∫ 1/GJ."""
+    C = np.zeros((6, 6))
+    for (a, b), beam in zip(segments, beams, strict=True):
+        s, E, G = beam.section, beam.E, beam.G
+        sq = ((L - a) ** 2 - (L - b) ** 2) / 2
+        cube = ((L - a) ** 3 - (L - b) ** 3) / 3
+        C[0, 0] += (b - a) / (E * s.area)
+        C[3, 3] += (b - a) / (G * s.torsion_constant)
+        C[1, 1] += cube / (E * s.i_y)
+        C[5, 5] += (b - a) / (E * s.i_y)
+        C[1, 5] += sq / (E * s.i_y)
+        C[2, 2] += cube / (E * s.i_z)
+        C[4, 4] += (b - a) / (E * s.i_z)
+        C[2, 4] -= sq / (E * s.i_z)
+    C[5, 1], C[4, 2] = C[1, 5], C[2, 4]
+    return C
+
+
+def straight_beams():
+    return (sp.Beam(sp.hollow_circular_section(0.05, 0.04), "aluminium"),
+            sp.Beam(sp.rectangular_section(0.04, 0.02), E=200e9, G=79.3e9, height_axis=[0, 1, 0]),
+            sp.Beam(sp.solid_circular_section(0.02), "titanium"))
+
+
+@pytest.mark.parametrize("k_joint", [1e20, 3e4])
+def test_straight_beam_chain_equals_the_closed_form_cantilever(k_joint):
+    # the tip compliance of the virtual-joint model (145) of a straight arm at zero
+    # configuration is the Euler–Bernoulli cantilever by superposition of segments, plus the
+    # joints' J K_θ⁻¹ Jᵀ; 1e-9 relative (the model is exact, the rest is rounding)
+    r = straight_arm()
+    beams = straight_beams()
+    q = r.neutral()
+    res = sp.vjm_stiffness(r, q, k_joint, links=dict(zip(("l1", "l2", "l3"), beams,
+                                                            strict=True)))
+    J = sp.jacobian(r, q)
+    expected = cantilever_compliance(SEGMENTS, beams, 0.95) + J @ J.T / k_joint
+    assert res.equation == "(145)"
+    assert rel(res.compliance, expected) < 1e-9
+    assert rel(np.linalg.inv(res.K), expected) < 1e-9
+
+
+def test_rectangular_orientation_follows_height_axis():
+    # a rectangle's height along y stiffens δy (i_y = w h³/12); turning its height to z
+    # swaps the two bending compliances of that segment
+    r = straight_arm()
+    q = r.neutral()
+    rect = sp.rectangular_section(0.04, 0.02)
+    along_y = sp.vjm_stiffness(r, q, 1e20, links={"l3": sp.Beam(rect, "steel",
+                                                                    height_axis=[0, 1, 0])})
+    along_z = sp.vjm_stiffness(r, q, 1e20, links={"l3": sp.Beam(rect, "steel",
+                                                                    height_axis=[0, 0, 1])})
+    Cy, Cz = along_y.compliance, along_z.compliance
+    assert Cy[1, 1] == pytest.approx(Cz[2, 2], rel=1e-9)
+    assert Cy[2, 2] == pytest.approx(Cz[1, 1], rel=1e-9)
+    assert Cy[1, 1] < Cy[2, 2]
+
+
+def test_sections_torsion_constants():
+    D, d = 0.06, 0.05
+    assert sp.solid_circular_section(D).torsion_constant == pytest.approx(np.pi * D**4 / 32,
+                                                                          rel=1e-15)
+    assert sp.hollow_circular_section(D, d).torsion_constant == pytest.approx(
+        np.pi * (D**4 - d**4) / 32, rel=1e-15)
+    # square: Saint-Venant's exact 0.1406 a⁴; the approximation is within 0.5 %
+    assert sp.rectangular_section(0.02, 0.02).torsion_constant == pytest.approx(
+        0.1406 * 0.02**4, rel=5e-3)
+    # thin strip: J → a b³ / 3 (1 − 0.63 b/a)
+    assert sp.rectangular_section(0.1, 0.002).torsion_constant == pytest.approx(
+        0.1 * 0.002**3 / 3 * (1 - 0.63 * 0.02), rel=1e-6)
+
+
+@pytest.mark.parametrize("name,links", [("ur5", UR5_LINKS), ("panda", PANDA_LINKS)])
+@pytest.mark.parametrize("case", ["unloaded", "loaded", "gravity", "loaded+gravity"])
+def test_rigid_links_reproduce_the_cct(name, links, case):
+    # 6×6 of 1e16 in every link: (145)/(142)/(147) equal cartesian_stiffness (CT without load,
+    # CCT with it, with the weights) to 1e-8; the remaining gap (~1e-9) is the physical
+    # compliance 1e-16 of the springs, not rounding
+    r = robot(name)
+    q = well_conditioned_configuration(r, np.random.default_rng(3))
+    wrench = None if case in ("unloaded", "gravity") else F_TEST
+    gravity = "gravity" in case
+    rigid = {lk: 1e16 * np.eye(6) for lk in links}
+    res = sp.vjm_stiffness(r, q, r.nominal_stiffness, wrench, links=rigid, gravity=gravity)
+    mapping = "ct" if case == "unloaded" else "cct"
+    ref = sp.cartesian_stiffness(r, q, r.nominal_stiffness, wrench, mapping=mapping,
+                                 gravity=gravity)
+    assert res.equation == {"unloaded": "(145)", "loaded": "(142)"}.get(case, "(147)")
+    assert rel(res.K, ref.K) < 1e-8
+    assert rel(res.compliance, ref.compliance) < 1e-8
+
+
+def _fd_load_term(aug, qa, F, frame, gravity, h=1e-6):
+    """Central differences of ``Jᵀ F − g`` along ``pin.integrate`` on the augmented model."""
+    out = np.empty((aug.nv, aug.nv))
+    for k in range(aug.nv):
+        e = np.zeros(aug.nv)
+        e[k] = h
+        vals = []
+        for s in (1, -1):
+            qk = pin.integrate(aug.model, qa, s * e)
+            val = sp.jacobian(aug, qk, frame).T @ F
+            if gravity:
+                val = val - pin.computeGeneralizedGravity(aug.model, aug.model.createData(), qk)
+            vals.append(val)
+        out[:, k] = (vals[0] - vals[1]) / (2 * h)
+    return out
+
+
+@pytest.mark.parametrize("frame", ["body", "world_aligned"])
+@pytest.mark.parametrize("gravity", [False, True])
+def test_load_blocks_are_finite_differences_of_jt_f(frame, gravity):
+    # H of (142)/(147) on the augmented model (actuated, virtual and passive coordinates) from
+    # Pinocchio's kinematic Hessians (and −∂g/∂ξ) against central differences of Jᵀ F (− g),
+    # at a configuration with deflected springs; truncation O(h²) ~ 1e-12, rounding ~ε/h ~ 1e-10
+    r = robot("ur5")
+    q = well_conditioned_configuration(r, np.random.default_rng(5))
+    beam = sp.Beam(TUBE, "aluminium")
+    links = {lk: beam for lk in UR5_LINKS[:3]}
+    arm = flexible_arm(r, links, ("wrist_2_joint",))
+    rng = np.random.default_rng(6)
+    qa = arm.augmented_configuration(
+        q, {lk: 1e-3 * rng.standard_normal(6) for lk in UR5_LINKS[:3]})
+    F = 20 * rng.standard_normal(6)
+    res = sp.flexible.vjm.vjm_at(arm, qa, np.diag(r.nominal_stiffness), F, gravity=gravity,
+                                 frame=frame, space="se3", max_condition=1e8)
+    fd = _fd_load_term(arm.augmented, qa, F, frame, gravity)
+    assert np.abs(res.h - fd).max() < 1e-7 * np.abs(fd).max()
+    assert set(res.coordinates) >= {f"{UR5_LINKS[0]}_{a}" for a in sp.flexible.VIRTUAL_AXES}
+
+
+def test_augmented_model_is_the_robot_at_zero_deflection():
+    # zero spring coordinates: the same tip placement, the same Jacobian columns of the
+    # robot's joints, the same gravity torques; the spring columns at the distal joint origin
+    r = robot("panda")
+    q = r.random_configuration(2)
+    arm = flexible_arm(r, {lk: sp.Beam(TUBE, "aluminium") for lk in PANDA_LINKS})
+    aug, qa = arm.augmented, arm.augmented_configuration(q)
+    assert np.allclose(aug.tip_placement(qa).homogeneous, r.tip_placement(q).homogeneous,
+                       atol=1e-14)
+    assert np.abs(sp.jacobian(aug, qa)[:, arm.original_v] - sp.jacobian(r, q)).max() < 1e-14
+    g = pin.computeGeneralizedGravity(r.model, r.data, q)
+    ga = pin.computeGeneralizedGravity(aug.model, aug.data, qa)
+    assert np.abs(ga[arm.original_v] - g).max() < 1e-12
+    link = arm.links[1]
+    assert (link.name, link.distal) == ("panda_link2", "panda_joint3")
+    assert link.length == pytest.approx(0.316, abs=1e-12)
+
+
+def test_passive_joints_leave_their_twists_free():
+    # unloaded (145): K_C J_q = 0 for the passive joints' columns, the zero-stiffness
+    # directions span J_q, and there is no finite compliance
+    r = robot("ur5")
+    q = well_conditioned_configuration(r, np.random.default_rng(8))
+    passive = ("elbow_joint", "wrist_2_joint")
+    res = sp.vjm_stiffness(r, q, r.nominal_stiffness, passive=passive,
+                           links={lk: sp.Beam(TUBE, "aluminium") for lk in UR5_LINKS})
+    Jq = sp.jacobian(r, q)[:, [2, 4]]
+    assert np.abs(res.K @ Jq).max() < 1e-10 * np.abs(res.K).max() * np.abs(Jq).max()
+    Z = res.zero_stiffness_directions
+    assert Z.shape == (6, 2)
+    assert np.abs(Z @ Z.T @ Jq - Jq).max() < 1e-10
+    with pytest.raises(InvalidInputError, match="leave the tip free along 2 direction"):
+        _ = res.compliance
+    # the stiffness in the other directions is the elastic model's restricted to them
+    P = np.eye(6) - Z @ Z.T
+    assert np.linalg.matrix_rank(P @ res.symmetric @ P, tol=1e-8 * np.abs(res.K).max()) == 4
+
+
+def test_passive_joint_held_by_gravity_is_stiffened_by_it():
+    # a passive shoulder_lift under the arm's own weight: (147) gives it a finite stiffness
+    # exactly when ∂g/∂ξ makes the bordered matrix regular; its K_C J_q is no longer zero
+    r = robot("ur5")
+    q = r.configuration_from_angles([0, 0.3, 1.0, -1.2, -1.57, 0])  # arm hanging off the base
+    unloaded = sp.vjm_stiffness(r, q, r.nominal_stiffness, passive=["shoulder_lift_joint"])
+    assert unloaded.zero_stiffness_directions.shape[1] == 1
+    weighted = sp.vjm_stiffness(r, q, r.nominal_stiffness, passive=["shoulder_lift_joint"],
+                                gravity=True)
+    assert weighted.equation == "(147)"
+    assert weighted.zero_stiffness_directions.shape[1] == 0
+
+
+def test_equilibrium_tangent_is_the_derivative_of_re_solved_equilibria():
+    # UR5 with aluminium tube links, its own weight and a 200 N dead load at the tip point
+    # (world_aligned); the tangent (147) at the deformed equilibrium against central
+    # differences of re-solved equilibria (±1 N, ±0.1 N·m per component; the tip displacement
+    # from the equilibrium pose in the same frame); the difference is O(ε²) of the third
+    # derivative: measured 2.1e-9 at ±4 N, 1.3e-10 at ±1 N (ε²), 3e-11 at ±0.25 N
+    r = robot("ur5")
+    q = r.q0
+    links = {lk: sp.Beam(TUBE, "aluminium") for lk in UR5_LINKS}
+    F = np.array([0.0, 0.0, -200.0, 0.0, 0.0, 0.0])
+    eq = sp.static_equilibrium(r, q, r.nominal_stiffness, F, links=links, gravity=True,
+                               frame="world_aligned", space="se3")
+    C = eq.stiffness.compliance
+    eps = 1.0
+    fd = np.empty((6, 6))
+    for k in range(6):
+        d = np.zeros(6)
+        d[k] = eps if k < 3 else eps / 10
+        xs = [sp.flexible.tip_displacement(
+            eq.arm.augmented, eq.q_augmented,
+            sp.static_equilibrium(r, q, r.nominal_stiffness, F + s * d, links=links,
+                                  gravity=True, frame="world_aligned").q_augmented,
+            frame="world_aligned") for s in (1, -1)]
+        fd[:, k] = (xs[0] - xs[1]) / (2 * d[k])
+    assert rel(C, fd) < 1e-8
+    # the equilibrium itself: K d + g = Jᵀ F on the augmented model
+    arm = eq.arm
+    Kd = arm.stiffness(np.diag(r.nominal_stiffness)) @ np.concatenate(
+        [pin.difference(arm.augmented.model, arm.augmented_configuration(q), eq.q_augmented)])
+    g = pin.computeGeneralizedGravity(arm.augmented.model, arm.augmented.data, eq.q_augmented)
+    JtF = sp.jacobian(arm.augmented, eq.q_augmented, "world_aligned").T @ F
+    assert np.abs(Kd + g - JtF).max() < 1e-9 * np.abs(JtF).max()
+    assert eq.tip_translation[2] < 0 and np.linalg.norm(eq.tip_translation) > 1e-4
+    assert eq.joint_torques.shape == (6,)
+    assert set(eq.link_deflections) == set(UR5_LINKS)
+
+
+def test_equilibrium_linear_limit_is_the_vjm_deflection():
+    # a small load: the equilibrium displacement is C F of the unloaded (145) to O(|F|²)
+    r = robot("ur5")
+    links = {lk: sp.Beam(TUBE, "aluminium") for lk in UR5_LINKS}
+    F = np.array([0.0, 0.0, -0.01, 0.0, 0.0, 0.0])
+    eq = sp.static_equilibrium(r, r.q0, r.nominal_stiffness, F, links=links,
+                               frame="world_aligned", space="se3")
+    C = sp.vjm_stiffness(r, r.q0, r.nominal_stiffness, links=links,
+                         frame="world_aligned").compliance
+    assert rel(eq.tip_displacement, C @ F) < 1e-6
+
+
+def test_equilibrium_errors():
+    r = robot("two-link")
+    up = r.configuration_from_angles([np.pi / 2, 0.0])
+    with pytest.raises(EquilibriumError, match="unstable"):
+        sp.static_equilibrium(r, up, [10.0, 20.0], [0.0, -200.0], space="planar")
+    with pytest.raises(EquilibriumError, match="did not converge"):
+        sp.static_equilibrium(r, r.q0, [10.0, 20.0], [0.0, -200.0], space="planar",
+                              max_iter=1)
+    # a passive joint with no load holding it: no equilibrium tangent
+    with pytest.raises(EquilibriumError, match="passive joints joint1"):
+        sp.static_equilibrium(r, r.q0, [10.0, 20.0], [0.0, 0.0], space="planar",
+                              passive=["joint1"])
+
+
+def test_bad_inputs_name_the_link_or_joint():
+    r = robot("ur5")
+    q = r.q0
+    k = r.nominal_stiffness
+    beam = sp.Beam(TUBE, "aluminium")
+    cases = [
+        ({"links": {"elbow": beam}}, "'elbow' is not a link of the robot"),
+        ({"links": {"ee_link": beam}}, "'ee_link' is not on the chain from the root to the tip"),
+        ({"links": {"wrist_3_link": beam, "tool0": beam}}, "are one rigid body"),
+        ({"links": {"forearm_link": np.ones((6, 6)) + np.diag(np.arange(6.0))[::-1]}},
+         "must be symmetric"),
+        ({"links": {"forearm_link": -np.eye(6)}}, "must be positive definite"),
+        ({"links": {"forearm_link": np.eye(3)}}, "6×6"),
+        ({"links": {"forearm_link": np.full((6, 6), np.nan)}}, "finite"),
+        ({"passive": ["knee"]}, "'knee' is not a movable joint"),
+        ({"passive": ["elbow_joint", "elbow_joint"]}, "named twice"),
+        ({"links": ["forearm_link"]}, "links must be a mapping"),
+    ]
+    for kwargs, match in cases:
+        with pytest.raises(InvalidInputError, match=match):
+            sp.vjm_stiffness(r, q, k, **kwargs)
+    with pytest.raises(InvalidInputError, match="panda_link1.*zero-length segment"):
+        sp.vjm_stiffness(robot("panda"), robot("panda").q0, robot("panda").nominal_stiffness,
+                         links={"panda_link1": beam})
+    with pytest.raises(InvalidInputError, match="height_axis"):
+        sp.vjm_stiffness(r, q, k, links={"forearm_link": sp.Beam(sp.rectangular_section(
+            0.04, 0.02), "steel")})
+    with pytest.raises(InvalidInputError, match="parallel"):
+        sp.vjm_stiffness(r, q, k, links={"forearm_link": sp.Beam(sp.rectangular_section(
+            0.04, 0.02), "steel", height_axis=[0, 0, 1])})
+    with pytest.raises(InvalidInputError, match="G .*required"):
+        sp.Beam(TUBE, E=70e9)
+    with pytest.raises(InvalidInputError, match="E .*required"):
+        sp.Beam(TUBE)
+    with pytest.raises(InvalidInputError, match="gravity must be True or False"):
+        sp.vjm_stiffness(r, q, k, gravity="yes")
+
+
+def test_passive_joints_that_form_a_mechanism_are_refused():
+    # wrist_2 at 0: the axes of wrist_1 and wrist_3 are parallel; both passive, their twists
+    # are dependent and the bordered matrix of (145) is singular: no finite stiffness
+    r = robot("ur5")
+    q = r.configuration_from_angles([0, -1.2, 1.5, -1.9, 0.0, 0.3])
+    with pytest.raises(SingularConfigurationError, match="passive joints wrist_1_joint, "
+                       "wrist_3_joint .*mechanism"):
+        sp.vjm_stiffness(r, q, r.nominal_stiffness, passive=["wrist_1_joint", "wrist_3_joint"])
+
+
+# -- (128): the Stewart–Gough platform with elastic passive joints ------------------------------
+
+def test_stewart_passive_joint_stiffness_is_the_hessian_of_the_potential():
+    from stiffness_pin.studies import stewart as st
+
+    platform = st.stewart_platform()
+    R, p = st.platform_poses("se3", np.array([0.0, 1.0]))
+    K_lambda = np.diag(np.linspace(50.0, 250.0, 24))
+    lam_ref = st.passive_joint_coordinates(platform, R[:1], p[:1])[0]
+    pose = pin.SE3(R[1], p[1])
+    K_I, G, tau = st.passive_joint_stiffness(platform, R[1], p[1], K_lambda, lam_ref)
+    lengths0 = platform.leg_lengths(R[1:], p[1:])[0]
+
+    def potential(lengths):
+        g = platform.forward_kinematics(lengths, pose, tol=1e-14)
+        lam = st.passive_joint_coordinates(platform, g.rotation[None], g.translation[None])[0]
+        d = lam - lam_ref
+        return 0.5 * d @ K_lambda @ d
+
+    # second central differences of the potential through the forward kinematics; truncation
+    # O(h²): measured 4.4e-3, 4.0e-4, 4.4e-5, 4.0e-6 at h = 1e-2, 3e-3, 1e-3, 3e-4 (the analytic
+    # K_I is the limit)
+    h = 3e-4
+    n = 6
+    fd = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            ei, ej = h * np.eye(n)[i], h * np.eye(n)[j]
+            fd[i, j] = (potential(lengths0 + ei + ej) - potential(lengths0 + ei - ej)
+                        - potential(lengths0 - ei + ej)
+                        + potential(lengths0 - ei - ej)) / (4 * h * h)
+    assert rel(K_I, fd) < 1e-5
+    assert np.abs(tau).max() > 1.0  # λ ≠ λ_ref: the (∂Gᵀ/∂ξ) τ_λ term is exercised
+    assert rel(K_I, K_I.T) < 1e-10
+    # (128): K_C = J⁻ᵀ (K_θ + K_I − K_g) J⁻¹
+    F = np.array([5.0, -3.0, 2.0, 1.0, 0.5, -0.2])
+    K_C = st.elastic_passive_stiffness(platform, R[1], p[1], np.diag([1.0, 2, 3, 4, 5, 6]),
+                                       K_lambda, F, lam_ref)
+    J = platform.jacobian(R[1:], p[1:])[0]
+    dJ = platform.jacobian_derivative(R[1:], p[1:])[0]
+    Kg = np.einsum("r,rjk->jk", F, dJ)
+    A = np.diag([1.0, 2, 3, 4, 5, 6]) + K_I - Kg
+    assert rel(K_C, np.linalg.solve(J.T, np.linalg.solve(J.T, A.T).T)) < 1e-12
