@@ -69,14 +69,14 @@ def test_cct_with_weights_is_the_tangent_of_the_weighted_equilibrium(name):
     res = sp.cartesian_stiffness(r, eq.q, k, F, gravity=True,
                                  frame="world_aligned")
     fd = np.empty((6, 6))
-    for k in range(6):
+    for j in range(6):
         d = np.zeros(6)
-        d[k] = 0.5 if k < 3 else 0.05
+        d[j] = 0.5 if j < 3 else 0.05
         xs = [sp.flexible.tip_displacement(
             r, eq.q, sp.static_equilibrium(r, q_cmd, k, F + s * d,
                                            gravity=True, frame="world_aligned").q,
             frame="world_aligned") for s in (1, -1)]
-        fd[:, k] = (xs[0] - xs[1]) / (2 * d[k])
+        fd[:, j] = (xs[0] - xs[1]) / (2 * d[j])
     assert rel(res.compliance, fd) < 2e-8
     # the weights matter here: without them the compliance is off by much more than that
     plain = sp.cartesian_stiffness(r, eq.q, k, F, frame="world_aligned")
