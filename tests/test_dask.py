@@ -174,7 +174,9 @@ def test_sigint_cancels_the_futures_and_leaves_no_file(tmp_path, scheduler, wher
     address = "local" if where == "local" else scheduler
     cmd = [sys.executable, "-m", "stiffness_pin", "map", "panda", "-n", "400000", "--workers",
            "2", "--dask", address, "-o", "m.csv", "--npz", "m.npz"]
-    proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    env = {**os.environ, "STIFFNESS_PIN_PROGRESS": "1"}  # progress on the pipe, to wait for
+    proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            env=env)
     try:
         seen = b""
         while b"map panda: " not in seen:  # the first chunk is back: the run is under way
