@@ -62,7 +62,7 @@ def test_cct_with_weights_is_the_tangent_of_the_weighted_equilibrium(name):
     # 3.8e-5 (ur5) and 4.9e-3 (panda)); O(ε²): measured 5.8e-10 (ur5), 3.2e-9 (panda)
     r = robot(name)
     q_cmd = well_conditioned_configuration(r, np.random.default_rng(4))
-    k = k / 20
+    k = r.nominal_stiffness / 20
     F = np.array([0.0, 0.0, -50.0, 0.0, 0.0, 0.0])
     eq = sp.static_equilibrium(r, q_cmd, k, F, gravity=True,
                                frame="world_aligned", space="se3")
