@@ -8,12 +8,12 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from support import rel, robot, well_conditioned_configuration
 
 import stiffness_pin as sp
 from stiffness_pin.errors import EquilibriumError, InvalidInputError, SingularConfigurationError
 from stiffness_pin.flexible import flexible_arm
 from stiffness_pin.robot import build_robot
-from support import rel, robot, well_conditioned_configuration
 
 UR5_LINKS = ("shoulder_link", "upper_arm_link", "forearm_link", "wrist_1_link", "wrist_2_link",
              "wrist_3_link")
@@ -33,12 +33,16 @@ STRAIGHT_URDF = """<robot name="straight">
     <inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
   <link name="tip"/>
   <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
-    <origin xyz="0 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+    <origin xyz="0 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
   <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
-    <origin xyz="0.4 0 0"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+    <origin xyz="0.4 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
   <joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/>
-    <origin xyz="0.3 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-  <joint name="jt" type="fixed"><parent link="l3"/><child link="tip"/><origin xyz="0.25 0 0"/></joint>
+    <origin xyz="0.3 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="jt" type="fixed"><parent link="l3"/><child link="tip"/>
+    <origin xyz="0.25 0 0"/></joint>
 </robot>"""
 SEGMENTS = ((0.0, 0.4), (0.4, 0.7), (0.7, 0.95))
 

@@ -7,12 +7,12 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from support import rel, robot, well_conditioned_configuration
 
 import stiffness_pin as sp
 from stiffness_pin.batch import cartesian_stiffness_batch
 from stiffness_pin.errors import InvalidInputError
 from stiffness_pin.kinematics import gravity_stiffness_into
-from support import rel, robot, well_conditioned_configuration
 
 
 @pytest.mark.parametrize("name", ["ur5", "panda", "kinova"])
