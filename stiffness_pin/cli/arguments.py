@@ -186,7 +186,9 @@ def parse_configuration(robot, text: str, degrees: bool = False):
     text = text.strip()
     if text == "q0":
         q = robot.q0.copy()
-        return q, robot.angles_from_configuration(q), "q0"
+        source = getattr(robot, "q0_source", "q0")
+        label = "q0" if source in ("q0", "given", "neutral") else f"q0: {source}"
+        return q, robot.angles_from_configuration(q), label
     if text == "random" or text.startswith("random:"):
         seed = _seed(text)
         q = robot.random_configuration(np.random.default_rng(seed))

@@ -21,11 +21,15 @@ from ...frames import FRAMES, change_wrench_frame_arrays, tip_translation
 from ...kinematics import SPACE_DIM
 from ...mappings import MAX_CONDITION, cartesian_stiffness
 from ...properties import skew_identity, skew_residual
+from ...validation import is_positive_definite
 from ..arguments import (
     WRENCH_FRAME,
     add_format_argument,
     add_robot_arguments,
+    add_stiffness_check_argument,
     angular_coordinates,
+    coordinate_units,
+    joint_stiffness_units,
     parse_configuration,
     parse_floats,
     parse_joint_stiffness,
@@ -103,6 +107,7 @@ def register(subparsers) -> None:
                    help="at a singular configuration use pseudo-inverses instead of failing")
     p.add_argument("-o", "--output", metavar="FILE",
                    help="also write the output (table or JSON) to FILE, atomically")
+    add_stiffness_check_argument(p)
     add_format_argument(p)
     p.set_defaults(func=run)
 
@@ -197,7 +202,8 @@ def _inputs(args: argparse.Namespace):
     if outside:
         print(f"stiffness-pin: warning: q is outside the joint limits of {', '.join(outside)}",
               file=sys.stderr)
-    Kt, k_label = parse_joint_stiffness(robot, args.joint_stiffness)
+    Kt, k_label = parse_joint_stiffness(robot, args.joint_stiffness,
+                                        allow_indefinite=args.allow_indefinite)
     wrench = None if args.wrench is None else parse_floats(args.wrench, "--wrench", m)
     mappings = ALL_MAPPINGS if args.mapping == "all" else (args.mapping,)
     c = None if args.c is None else parse_floats(args.c, "--c", m)
@@ -222,9 +228,13 @@ def run(args: argparse.Namespace) -> int:
                          singular="pinv" if args.pinv else "raise")
     except SingularConfigurationError as exc:
         raise AnalysisError(f"{robot.name} at q = {format_vector(q, '.4g')} ({q_label}): {exc} "
-                            "(or use --pinv)") from None
+                            "(choose another configuration, e.g. --q random:SEED or --q with "
+                            "joint coordinates, or use --pinv)") from None
+    check_finite_report(report)
     report["q_source"] = q_label
     report["joint_stiffness_source"] = k_label
+    report["joint_stiffness_positive_definite"] = is_positive_definite(Kt)
+    report["tcp"] = None if robot.tcp is None else robot.tcp.homogeneous
     if args.format == "json":
         text = json_text(report)
     else:
@@ -236,6 +246,18 @@ def run(args: argparse.Namespace) -> int:
         atomic_write(args.output, lambda p: p.write_text(text, encoding="utf-8"))
     sys.stdout.write(text)
     return 0
+
+
+def check_finite_report(report: dict) -> None:
+    """Non-finite numbers in a finite result (an overflow of huge inputs) are an error, never
+    printed as ``nan`` with exit 0."""
+    for name, res in report["results"].items():
+        for key in ("K", "compliance", "deflection", "k_g"):
+            value = res.get(key)
+            if value is not None and not np.all(np.isfinite(value)):
+                raise AnalysisError(
+                    f"{name}: the {key} is not finite (the inputs overflow the floating-point "
+                    "range: reduce the wrench, the stiffness or the robot's dimensions)")
 
 
 def print_table(r: dict, robot, degrees: bool = False) -> None:
@@ -253,7 +275,7 @@ def print_table(r: dict, robot, degrees: bool = False) -> None:
 def _print_inputs(r: dict, robot, degrees: bool) -> None:
     ang = angular_coordinates(robot)
     a = np.where(ang, np.rad2deg(r["angles"]) if degrees else r["angles"], r["angles"])
-    unit = "deg" if degrees else "rad"
+    unit = coordinate_units(robot, degrees)
     se3 = r["space"] == "se3"
     print(f"robot        {r['robot']}, tip {r['tip']} (nq = {r['nq']}, nv = {r['nv']})")
     print(f"q            {format_vector(a, '.6g')} {unit} ({r['q_source']})")
@@ -261,8 +283,11 @@ def _print_inputs(r: dict, robot, degrees: bool) -> None:
     diag = np.allclose(Kt, np.diag(np.diag(Kt)))
     label = ("nominal: the catalog value, not an identified stiffness"
              if r["joint_stiffness_source"] == "nominal" else "given")
+    if not r.get("joint_stiffness_positive_definite", True):
+        label += "; not positive definite, accepted with --allow-indefinite"
+    units = joint_stiffness_units(robot, Kt, r["joint_stiffness_source"])
     print(f"K_theta      {'diag ' + format_vector(np.diag(Kt), '.4g') if diag else '(matrix)'}"
-          f" N·m/rad or N/m ({label})")
+          f" {units} ({label})")
     if not diag:
         print(format_matrix(Kt, indent="             "))
     wl = "N, N·m" if se3 else "N"
