@@ -35,7 +35,11 @@ RESULT_KEYS = {"mapping", "finite", "note", "K", "symmetric", "skew", "skew_iden
                "skew_residual", "skew_residual_abs", "compliance", "k_g",
                "principal_stiffnesses", "principal_directions", "deflection", "deflection_mm",
                "deflection_norm_mm", "rotation_mrad", "rotation_norm_mrad", "condition_number",
-               "pseudo_inverse", "c", "S"}
+               "pseudo_inverse", "c", "S", "principal_stiffnesses_rotations_held",
+               "principal_directions_rotations_held", "eigenscrews", "center_of_stiffness",
+               "screw_note"}
+EIGENSCREW_KEYS = {"stiffness", "pitch", "direction", "point", "rotational_stiffness",
+                   "translational_stiffness"}
 #: the JSON keys that the README's "JSON" paragraph lists for map (and its summary) and info
 MAP_KEYS = {"command", "robot", "source", "tip", "joint_names", "locked", "frame", "space",
             "mapping", "order", "wrench_given", "wrench_frame", "joint_stiffness",
@@ -84,7 +88,29 @@ def check_result(res: dict, ref: sp.StiffnessResult, F: np.ndarray, frame: str, 
     close(res["symmetric"], ref.symmetric, atol=1e-12 * scale)
     close(res["skew"], ref.skew, atol=1e-12 * scale)
     close(res["compliance"], ref.compliance, atol=1e-12 * np.abs(ref.compliance).max())
-    close(res["principal_stiffnesses"], ref.principal_stiffnesses)
+    # force only: (C_tt)⁻¹ of the API's compliance, the tip free to rotate; rotations held:
+    # the symmetric part of K_C's translational block (independent references, rounding of the
+    # inversions ~ κ(K) ε ≲ 1e-9)
+    t = 2 if space == "planar" else 3
+    Kf = np.linalg.inv(ref.compliance[:t, :t])
+    close(res["principal_stiffnesses"], np.linalg.eigvalsh(0.5 * (Kf + Kf.T)), rtol=1e-9)
+    Ktt = ref.K[:t, :t]
+    close(res["principal_stiffnesses_rotations_held"], np.linalg.eigvalsh(0.5 * (Ktt + Ktt.T)),
+          rtol=1e-12)
+    if space == "se3":
+        e = res["eigenscrews"]
+        assert set(e) == EIGENSCREW_KEYS and ("not symmetric" in res["screw_note"]) == (
+            np.abs(ref.skew).max() > 1e-12 * scale)
+        Ks = np.asarray(ref.symmetric)
+        for i in range(6):  # K t = λ Γ t for the twist of the printed axis, pitch and λ
+            d, h, pt = (np.asarray(e[k][i]) for k in ("direction", "pitch", "point"))
+            tw = np.concatenate([h * d + np.cross(pt, d), d])
+            gt = np.concatenate([tw[3:], tw[:3]])
+            close(Ks @ tw, e["stiffness"][i] * gt, atol=1e-9 * np.abs(Ks @ tw).max())
+        B = sp.change_reference_point(Ks, res["center_of_stiffness"]["point"])[:3, 3:]
+        assert np.abs(B - B.T).max() < 1e-11 * scale
+    else:
+        assert res["eigenscrews"] is None and res["center_of_stiffness"] is None
     close(res["condition_number"], ref.condition_number)
     d = ref.compliance @ F
     t = 2 if space == "planar" else 3

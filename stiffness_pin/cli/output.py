@@ -163,6 +163,18 @@ def check_output_path(path: str | os.PathLike, option: str = "") -> Path:
     return target
 
 
+def check_plot_path(path: str | os.PathLike, option: str = "--plot") -> Path:
+    """A ``.png`` file name that :func:`check_output_path` accepts, with matplotlib installed
+    (the ``plot`` extra): checked before any work, so a failed plot costs no computation."""
+    if Path(path).suffix.lower() != ".png":
+        raise UsageError(f"{option}: expected a .png file name, got {str(path)!r}")
+    target = check_output_path(path, option)
+    from ..plots import require_matplotlib
+
+    require_matplotlib()
+    return target
+
+
 def format_matrix(M: np.ndarray, indent: str = "  ", width: int = 12,
                   zero_below: float = 0.0) -> str:
     """Rows of ``M`` with aligned ``%.5g`` numbers; entries with ``|x| < zero_below`` print as 0

@@ -16,11 +16,12 @@ from contextlib import redirect_stdout
 
 import numpy as np
 
-from ...errors import AnalysisError, SingularConfigurationError, UsageError
+from ...errors import AnalysisError, InvalidInputError, SingularConfigurationError, UsageError
 from ...frames import FRAMES, change_wrench_frame_arrays, tip_translation
 from ...kinematics import SPACE_DIM
 from ...mappings import MAX_CONDITION, cartesian_stiffness
 from ...properties import skew_identity, skew_residual
+from ...screws import center_of_stiffness, eigenscrews
 from ...validation import is_positive_definite
 from ..arguments import (
     WRENCH_FRAME,
@@ -41,6 +42,7 @@ from ..output import (
     JSON_ORDER,
     atomic_write,
     check_output_path,
+    check_plot_path,
     format_matrix,
     format_vector,
     json_text,
@@ -60,6 +62,9 @@ UNITS = {
     "deflection_mm": "mm", "rotation_mrad": "mrad",
     "joint_stiffness": "N·m/rad (revolute), N/m (prismatic)",
     "angles": "rad (revolute), m (prismatic)", "position": "m",
+    "principal_stiffnesses": "N/m (force only, (C_tt)^-1; rotations_held: K_C[:3, :3])",
+    "eigenscrews": "stiffness N/rad, pitch m/rad, point m (in frame, from its origin), "
+                   "rotational_stiffness N·m/rad, translational_stiffness N/m",
 }
 
 
@@ -107,6 +112,10 @@ def register(subparsers) -> None:
                    help="at a singular configuration use pseudo-inverses instead of failing")
     p.add_argument("-o", "--output", metavar="FILE",
                    help="also write the output (table or JSON) to FILE, atomically")
+    p.add_argument("--plot", metavar="FILE.png",
+                   help="draw the arm's frames, the force-only stiffness ellipsoid at the tip and "
+                   "the eigenscrew axes (of the CCT result, else the first; se3 or translation; "
+                   "needs matplotlib)")
     add_stiffness_check_argument(p)
     add_format_argument(p)
     p.set_defaults(func=run)
@@ -164,6 +173,8 @@ def _result(res, F: np.ndarray, frame: str, space: str, tip_position: np.ndarray
         "K": res.K, "symmetric": None, "skew": None, "skew_identity": None,
         "skew_residual": None, "skew_residual_abs": None, "compliance": C, "k_g": res.k_g,
         "principal_stiffnesses": None, "principal_directions": None,
+        "principal_stiffnesses_rotations_held": None, "principal_directions_rotations_held": None,
+        "eigenscrews": None, "center_of_stiffness": None, "screw_note": "",
         "deflection": defl, "deflection_mm": 1e3 * dp,
         "deflection_norm_mm": 1e3 * float(np.linalg.norm(dp)),
         "rotation_mrad": 1e3 * defl[3:] if space == "se3" else None,
@@ -171,15 +182,41 @@ def _result(res, F: np.ndarray, frame: str, space: str, tip_position: np.ndarray
         "condition_number": res.condition_number, "pseudo_inverse": res.pseudo_inverse,
         "c": res.c, "S": res.S,
     }
+    try:  # force only, (C_tt)⁻¹: needs the compliance only (also for n < m, where C_tt is full)
+        out.update(principal_stiffnesses=res.principal_stiffnesses,
+                   principal_directions=res.principal_directions)
+    except SingularConfigurationError:
+        pass
     if res.finite:
         out.update(symmetric=res.symmetric, skew=res.skew,
-                   principal_stiffnesses=res.principal_stiffnesses,
-                   principal_directions=res.principal_directions)
+                   principal_stiffnesses_rotations_held=res.principal_stiffnesses_rotations_held,
+                   principal_directions_rotations_held=res.principal_directions_rotations_held)
+        if space == "se3":
+            out.update(_screws(res.K))
         if space == "se3" and frame in ("body", "spatial"):
             out.update(skew_identity=skew_identity(F, frame),
                        skew_residual=skew_residual(res.K, F, frame),
                        skew_residual_abs=skew_residual(res.K, F, frame, relative=False))
     return out
+
+
+def _screws(K: np.ndarray) -> dict:
+    """The ``eigenscrews`` and ``center_of_stiffness`` JSON blocks of a 6×6 ``K`` (of its
+    symmetric part), or ``None`` with the reason in ``screw_note``."""
+    try:
+        e, c = eigenscrews(K), center_of_stiffness(K)
+    except InvalidInputError as exc:
+        return {"screw_note": str(exc)}
+    return {"screw_note": e.note,
+            "eigenscrews": {"stiffness": e.stiffness, "pitch": e.pitch, "direction": e.direction,
+                            "point": e.point, "rotational_stiffness": e.rotational_stiffness,
+                            "translational_stiffness": e.translational_stiffness},
+            "center_of_stiffness": {
+                "point": c.point, "translational_stiffnesses": c.translational_stiffnesses,
+                "translational_axes": c.translational_axes,
+                "rotational_stiffnesses": c.rotational_stiffnesses,
+                "rotational_axes": c.rotational_axes, "coupling": c.coupling,
+                "coupling_axes": c.coupling_axes}}
 
 
 # -- argument handling ------------------------------------------------------------------------
@@ -220,7 +257,11 @@ def _inputs(args: argparse.Namespace):
 def run(args: argparse.Namespace) -> int:
     if args.output:
         check_output_path(args.output, "--output")
+    if args.plot is not None:
+        check_plot_path(args.plot)
     robot, space, q, q_label, Kt, k_label, wrench, mappings, c, S = _inputs(args)
+    if args.plot is not None and space == "planar":
+        raise UsageError("--plot draws in 3-D: use --space se3 or translation")
     try:
         report = analyze(robot, q, Kt, wrench, wrench_frame=args.wrench_frame, frame=args.frame,
                          space=space, mappings=mappings, c=c, S=S,
@@ -242,10 +283,31 @@ def run(args: argparse.Namespace) -> int:
         with redirect_stdout(buf):
             print_table(report, robot, degrees=args.degrees)
         text = buf.getvalue()
+    if args.plot is not None:
+        atomic_write(args.plot, lambda p: _plot(p, report, robot, q))
     if args.output:
         atomic_write(args.output, lambda p: p.write_text(text, encoding="utf-8"))
     sys.stdout.write(text)
     return 0
+
+
+def _plot(path, report: dict, robot, q) -> None:
+    """The ``--plot`` figure of the CCT result (else the first with a force-only stiffness)."""
+    from ...plots import plot_stiffness
+    from ...plots.style import format_load
+
+    results = report["results"]
+    usable = [n for n, res in results.items() if res["principal_stiffnesses"] is not None]
+    if not usable:
+        raise AnalysisError("--plot: no mapping gave a finite force-only stiffness to draw")
+    name = "cct" if "cct" in usable else usable[0]
+    res = results[name]
+    e = res["eigenscrews"] or {}
+    plot_stiffness(robot, q, report["frame"], res["principal_stiffnesses"],
+                   res["principal_directions"], screw_points=e.get("point"),
+                   screw_directions=e.get("direction"), screw_pitches=e.get("pitch"),
+                   mapping=name, load=format_load(report["wrench_given"], report["wrench_frame"]),
+                   path=path)
 
 
 def check_finite_report(report: dict) -> None:
@@ -307,6 +369,8 @@ def _print_result(name: str, res: dict, r: dict) -> None:
         print("compliance C (m/N):")
         print(format_matrix(res["compliance"],
                             zero_below=1e-12 * float(np.abs(res["compliance"]).max())))
+        if res["principal_stiffnesses"] is not None:
+            _print_principal(res, r["frame"])
     else:
         tiny = 1e-12 * float(np.abs(res["K"]).max())
         units = ("blocks [[N/m, N/rad], [N·m/m, N·m/rad]]" if se3 else "N/m")
@@ -324,8 +388,8 @@ def _print_result(name: str, res: dict, r: dict) -> None:
                   + ("" if name == "cct" else " [the identity is a CCT property]"))
         elif se3:
             print("skew residual: no SE(3) identity in the world_aligned frame")
-        print("principal translational stiffnesses (N/m): "
-              + format_vector(res["principal_stiffnesses"], ".6g"))
+        _print_principal(res, r["frame"])
+        _print_screws(res, r["frame"])
     dm = res["deflection_mm"]
     at = " (tip point, world axes)" if r["frame"] == "spatial" and se3 else ""
     line = (f"deflection   δp = {format_vector(dm, '.4g')} mm{at} "
@@ -335,3 +399,34 @@ def _print_result(name: str, res: dict, r: dict) -> None:
                  f"(|δθ| = {res['rotation_norm_mrad']:.4g} mrad)")
     print(line)
     print(f"condition number of J: {res['condition_number']:.4g}")
+
+
+def _print_principal(res: dict, frame: str) -> None:
+    print("principal translational stiffnesses (N/m), force only (C_tt)^-1, the tip free to "
+          "rotate: " + format_vector(res["principal_stiffnesses"], ".6g"))
+    V = np.asarray(res["principal_directions"])
+    print(f"  directions ({frame} axes): "
+          + ", ".join(format_vector(V[:, i], ".3f") for i in range(V.shape[1])))
+    if res["principal_stiffnesses_rotations_held"] is not None:
+        print("principal translational stiffnesses (N/m), rotations held, K_C[:3, :3]: "
+              + format_vector(res["principal_stiffnesses_rotations_held"], ".6g"))
+
+
+def _print_screws(res: dict, frame: str) -> None:
+    e, c = res["eigenscrews"], res["center_of_stiffness"]
+    if e is None:
+        if res["screw_note"]:
+            print(f"eigenscrews: none ({res['screw_note']})")
+        return
+    print(f"eigenscrews K t = λ Γ t, Γ = [[0, I], [I, 0]] ({frame} axes, points from its origin)"
+          + (": of the symmetric part, the skew part is above" if res["screw_note"] else ""))
+    print(f"  {'λ (N/rad)':>12} {'pitch (m/rad)':>14} {'λh (N·m/rad)':>13} {'λ/h (N/m)':>12}"
+          f"  {'direction':<26} point (m)")
+    for i in range(6):
+        print(f"  {e['stiffness'][i]:>12.5g} {e['pitch'][i]:>14.5g} "
+              f"{e['rotational_stiffness'][i]:>13.5g} {e['translational_stiffness'][i]:>12.5g}"
+              f"  {format_vector(e['direction'][i], '.3f'):<26} "
+              f"{format_vector(e['point'][i], '.4g')}")
+    print(f"centre of stiffness {format_vector(c['point'], '.4g')} m ({frame} axes; coupling "
+          f"block symmetric there), K_rr there {format_vector(c['rotational_stiffnesses'], '.5g')}"
+          f" N·m/rad, coupling {format_vector(c['coupling'], '.4g')} N/rad")
