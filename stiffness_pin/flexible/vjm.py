@@ -82,7 +82,17 @@ class VJMResult(StiffnessQuantities):
     note: str = ""
     max_condition: float = MAX_CONDITION
     mapping: str = "vjm"
+    #: as in :class:`~stiffness_pin.mappings.StiffnessResult` (never pseudo-inverses here)
+    pseudo_inverse: bool = False
+    c: np.ndarray | None = None
+    S: np.ndarray | None = None
     _compliance: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def k_g(self) -> np.ndarray:
+        """The load term ``H`` on the augmented coordinates (the ``K_g`` of (32) there, minus
+        ``∂g/∂ξ`` with the weights)."""
+        return self.h
 
     @cached_property
     def compliance(self) -> np.ndarray:

@@ -17,6 +17,7 @@ from contextlib import redirect_stdout
 import numpy as np
 
 from ...errors import AnalysisError, InvalidInputError, SingularConfigurationError, UsageError
+from ...flexible import vjm_stiffness
 from ...frames import FRAMES, change_wrench_frame_arrays, tip_translation
 from ...kinematics import SPACE_DIM
 from ...mappings import MAX_CONDITION, cartesian_stiffness
@@ -38,6 +39,7 @@ from ..arguments import (
     parse_max_condition,
     robot_from_args,
 )
+from ..links import add_flexible_arguments, flexible_options, flexible_report, print_flexible
 from ..output import (
     JSON_ORDER,
     atomic_write,
@@ -53,7 +55,9 @@ ALL_MAPPINGS = ("ct", "cct", "ect", "symmetric")
 TITLES = {"ct": "CT, conventional K_C = J^-T K_θ J^-1",
           "cct": "CCT (32), K_C = J^-T (K_θ - K_g) J^-1",
           "ect": "ECT (57)/(58), K_C = CCT - c F^T",
-          "symmetric": "symmetric (51), K_C = J^-T (K_θ + S) J^-1"}
+          "symmetric": "symmetric (51), K_C = J^-T (K_θ + S) J^-1",
+          "vjm": "virtual joints, Table III (145)/(142)/(147): flexible links, passive joints, "
+                 "link weights"}
 UNITS = {
     "K_se3": "blocks [[N/m, N/rad], [N·m/m, N·m/rad]] in linear-angular order",
     "K_task": "N/m",
@@ -117,6 +121,7 @@ def register(subparsers) -> None:
                    "the eigenscrew axes (of the CCT result, else the first; se3 or translation; "
                    "needs matplotlib)")
     add_stiffness_check_argument(p)
+    add_flexible_arguments(p)
     add_format_argument(p)
     p.set_defaults(func=run)
 
@@ -131,8 +136,11 @@ def _wrench_in_frame(robot, q, given: np.ndarray, given_frame: str, frame: str,
 
 def analyze(robot, q, k_theta, wrench_given=None, *, wrench_frame: str = WRENCH_FRAME,
             frame: str = "body", space: str | None = None, mappings=("cct",), c=None, S=None,
-            max_condition: float = MAX_CONDITION, singular: str = "raise") -> dict:
-    """The ``analyze`` JSON object (before :func:`to_jsonable`) for one configuration ``q``."""
+            max_condition: float = MAX_CONDITION, singular: str = "raise",
+            flexible=None) -> dict:
+    """The ``analyze`` JSON object (before :func:`to_jsonable`) for one configuration ``q``;
+    with ``flexible`` (:class:`~stiffness_pin.cli.links.FlexibleOptions`) the one result is the
+    virtual-joint stiffness ``"vjm"``."""
     space = robot.default_space if space is None else space
     m = SPACE_DIM[space]
     tf = frame if space == "se3" else "world_aligned"
@@ -140,6 +148,14 @@ def analyze(robot, q, k_theta, wrench_given=None, *, wrench_frame: str = WRENCH_
     F = _wrench_in_frame(robot, q, given, wrench_frame, tf, space)
     M = robot.tip_placement(q)
     results, skipped = {}, {}
+    if flexible is not None:  # --links / --passive / --gravity: Table III on the augmented model
+        res = vjm_stiffness(robot, q, k_theta, F, links=flexible.links, passive=flexible.passive,
+                            gravity=flexible.gravity, frame=tf, space=space,
+                            max_condition=max_condition)
+        free = res.zero_stiffness_directions.shape[1] > 0
+        results["vjm"] = flexible_report(
+            res, None if free else _result(res, F, tf, space, M.translation))
+        mappings = ()
     for name in mappings:
         if name == "ect" and c is None:
             skipped[name] = "needs --c (the ECT vector c of (57))"
@@ -260,18 +276,23 @@ def run(args: argparse.Namespace) -> int:
     if args.plot is not None:
         check_plot_path(args.plot)
     robot, space, q, q_label, Kt, k_label, wrench, mappings, c, S = _inputs(args)
+    flexible = flexible_options(args, robot)
+    if flexible is not None and args.mapping != "cct":
+        raise UsageError("--links, --passive and --gravity give the virtual-joint stiffness "
+                         "(Table III), a load mapping: use them with --mapping cct (default)")
     if args.plot is not None and space == "planar":
         raise UsageError("--plot draws in 3-D: use --space se3 or translation")
     try:
         report = analyze(robot, q, Kt, wrench, wrench_frame=args.wrench_frame, frame=args.frame,
                          space=space, mappings=mappings, c=c, S=S,
                          max_condition=args.max_condition,
-                         singular="pinv" if args.pinv else "raise")
+                         singular="pinv" if args.pinv else "raise", flexible=flexible)
     except SingularConfigurationError as exc:
         raise AnalysisError(f"{robot.name} at q = {format_vector(q, '.4g')} ({q_label}): {exc} "
                             "(choose another configuration, e.g. --q random:SEED or --q with "
                             "joint coordinates, or use --pinv)") from None
     check_finite_report(report)
+    report["flexible"] = None if flexible is None else flexible.describe()
     report["q_source"] = q_label
     report["joint_stiffness_source"] = k_label
     report["joint_stiffness_positive_definite"] = is_positive_definite(Kt)
@@ -328,7 +349,10 @@ def print_table(r: dict, robot, degrees: bool = False) -> None:
     for name, res in r["results"].items():
         print()
         print(f"== {TITLES[name]} ==")
-        _print_result(name, res, r)
+        if name == "vjm":
+            print_flexible(res)
+        if res["compliance"] is not None or name != "vjm":
+            _print_result(name, res, r)
     for name, why in r["skipped"].items():
         print()
         print(f"== {name}: skipped, {why} ==")
@@ -385,7 +409,7 @@ def _print_result(name: str, res: dict, r: dict) -> None:
             print(f"skew residual vs the SE(3) identity {eq}: "
                   f"{res['skew_residual']:.3g} (relative Frobenius; "
                   f"{res['skew_residual_abs']:.3g} absolute)"
-                  + ("" if name == "cct" else " [the identity is a CCT property]"))
+                  + ("" if name in ("cct", "vjm") else " [the identity is a CCT property]"))
         elif se3:
             print("skew residual: no SE(3) identity in the world_aligned frame")
         _print_principal(res, r["frame"])

@@ -1,0 +1,165 @@
+"""``--links FILE``, ``--passive JOINT,…`` and ``--gravity``: the virtual-joint options shared by
+``analyze``, ``map`` and ``sag`` (Table III rows 2, 5, 6; :mod:`stiffness_pin.flexible`).
+
+``--links`` is a JSON object, link name → one of::
+
+    {"section": "hollow:0.06,0.05", "material": "aluminium"}           # E, G of the material
+    {"section": "rect:0.04,0.02", "E": 200e9, "G": 79.3e9, "height_axis": [0, 0, 1]}
+    [[...6 numbers...], ... 6 rows]                                    # 6×6 stiffness, PX..RZ
+
+(sections ``solid:D``, ``hollow:D,d``, ``rect:H,W`` in metres; ``height_axis`` is the direction of
+the section's height in the frame of the link's joint, required for a rectangle).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InvalidInputError, UsageError
+from ..flexible import Beam, VJMResult, flexible_arm, parse_section
+from ..flexible.beams import shear_modulus
+from ..flexible.sections import youngs_modulus
+from .arguments import read_input_file, shown
+from .output import format_matrix, format_vector
+
+_BEAM_KEYS = {"section", "material", "E", "G", "height_axis"}
+
+
+@dataclass(frozen=True)
+class FlexibleOptions:
+    """The parsed options: ``links`` (name → Beam or 6×6), ``passive`` names, ``gravity``,
+    and the file they came from (``source``)."""
+
+    links: dict
+    passive: tuple[str, ...]
+    gravity: bool
+    source: str | None = None
+
+    def describe(self) -> dict:
+        return {"links_file": self.source, "links": sorted(self.links),
+                "passive": list(self.passive), "gravity": self.gravity}
+
+
+def add_flexible_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--links FILE``, ``--passive JOINT,…``, ``--gravity``."""
+    g = parser.add_argument_group("flexible links, passive joints, link weights (Table III)")
+    g.add_argument("--links", metavar="FILE",
+                   help="JSON file: link name -> {\"section\": \"hollow:D,d\", \"material\": "
+                   "\"aluminium\"} or {\"section\": …, \"E\": Pa, \"G\": Pa[, \"height_axis\": "
+                   "[x,y,z]]} or a 6x6 stiffness (virtual coordinates PX,PY,PZ,RX,RY,RZ at the "
+                   "link's distal joint)")
+    g.add_argument("--passive", metavar="JOINT,...",
+                   help="joints without stiffness (comma-separated names)")
+    g.add_argument("--gravity", action="store_true",
+                   help="count the link weights (URDF inertias, gravity -9.81 z)")
+
+
+def _beam(name: str, spec: dict, option: str) -> Beam:
+    unknown = set(spec) - _BEAM_KEYS
+    if unknown:
+        raise UsageError(f"{option}: link {shown(name)}: unknown key(s) "
+                         f"{', '.join(sorted(map(str, unknown)))} (use section, material or E "
+                         "and G, height_axis)")
+    if "section" not in spec:
+        raise UsageError(f"{option}: link {shown(name)}: needs \"section\" (e.g. "
+                         "\"hollow:0.06,0.05\") or a 6x6 matrix")
+    if ("material" in spec) == ("E" in spec):
+        raise UsageError(f"{option}: link {shown(name)}: give either \"material\" or \"E\" "
+                         "(and \"G\")")
+    try:
+        section = parse_section(spec["section"])
+        E = spec.get("material", spec.get("E"))
+        E = youngs_modulus(E if isinstance(E, str) else float(E))
+        G = shear_modulus(spec.get("G"), spec.get("material"))
+        return Beam(section, E, G, height_axis=spec.get("height_axis"))
+    except (InvalidInputError, TypeError, ValueError) as exc:
+        raise UsageError(f"{option}: link {shown(name)}: {exc}") from None
+
+
+def read_links_file(path: str, option: str = "--links") -> dict:
+    """The ``links`` mapping of a ``--links`` JSON file (module docstring); usage errors name
+    the file and the link."""
+    text = read_input_file(Path(path), option)
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise UsageError(f"{option}: {shown(path, 120)} is not JSON ({exc.msg}, line "
+                         f"{exc.lineno})") from None
+    if not isinstance(data, dict) or not data:
+        raise UsageError(f"{option}: {shown(path, 120)} must hold a non-empty JSON object "
+                         "link name -> beam or 6x6 matrix")
+    links = {}
+    for name, spec in data.items():
+        if isinstance(spec, dict):
+            links[name] = _beam(name, spec, option)
+        elif isinstance(spec, list):
+            try:
+                K = np.array(spec, dtype=float)
+            except (TypeError, ValueError):
+                K = None
+            if K is None or K.shape != (6, 6) or not np.all(np.isfinite(K)):
+                raise UsageError(f"{option}: link {shown(name)}: a matrix must be 6x6 of "
+                                 "finite numbers")
+            links[name] = K
+        else:
+            raise UsageError(f"{option}: link {shown(name)}: expected an object (a beam) or a "
+                             "6x6 matrix")
+    return links
+
+
+def flexible_options(args: argparse.Namespace, robot) -> FlexibleOptions | None:
+    """The options of ``args`` checked against ``robot`` (names, segments, matrices), or
+    ``None`` when none of ``--links``, ``--passive``, ``--gravity`` is given."""
+    if args.links is None and args.passive is None and not args.gravity:
+        return None
+    links = {} if args.links is None else read_links_file(args.links)
+    passive = () if args.passive is None else tuple(
+        n.strip() for n in args.passive.split(",") if n.strip())
+    if args.passive is not None and not passive:
+        raise UsageError("--passive: give joint names, comma-separated")
+    try:
+        flexible_arm(robot, links, passive)  # names, chain, segments, matrices: checked now
+    except InvalidInputError as exc:
+        option = "--passive" if str(exc).startswith("passive") else "--links"
+        raise UsageError(f"{option}: {exc}") from None
+    return FlexibleOptions(links, passive, bool(args.gravity), args.links)
+
+
+def flexible_report(res: VJMResult, base: dict | None) -> dict:
+    """The JSON result of a virtual-joint stiffness: ``base`` (the mapping keys of ``analyze``,
+    when the compliance is finite) plus ``equation``, ``links``, ``passive``, ``gravity``,
+    ``zero_stiffness_directions`` (columns), ``coordinates`` and ``h`` (the load term)."""
+    out = dict(base) if base is not None else {
+        "mapping": "vjm", "finite": True, "note": res.note, "K": res.K,
+        "symmetric": res.symmetric, "skew": res.skew, "compliance": None, "k_g": res.h,
+        "deflection": None, "deflection_mm": None, "deflection_norm_mm": None,
+        "rotation_mrad": None, "rotation_norm_mrad": None,
+        "condition_number": res.condition_number, "pseudo_inverse": False,
+        "principal_stiffnesses": None, "principal_directions": None}
+    out.update(equation=res.equation, links=list(res.links), passive=list(res.passive),
+               gravity=res.gravity, zero_stiffness_directions=res.zero_stiffness_directions,
+               coordinates=res.coordinates)
+    return out
+
+
+def print_flexible(res: dict) -> None:
+    """The table lines of a virtual-joint result that the mapping table does not show."""
+    links = ", ".join(res["links"]) or "none (rigid)"
+    weights = "on" if res["gravity"] else "off"
+    print(f"virtual joints {res['equation']}: flexible links {links}; passive "
+          f"{', '.join(res['passive']) or 'none'}; link weights {weights}")
+    Z = np.asarray(res["zero_stiffness_directions"])
+    if Z.size:
+        print(f"zero stiffness along {Z.shape[1]} direction(s) (twists the passive joints leave "
+              "free; no finite compliance, no deflection):")
+        for i in range(Z.shape[1]):
+            print("  " + format_vector(Z[:, i], ".4f"))
+        K = np.asarray(res["K"])
+        print("K_C (singular):")
+        print(format_matrix(K, zero_below=1e-12 * float(np.abs(K).max())))
+        print(f"condition number of J (augmented): {res['condition_number']:.4g}")
