@@ -58,6 +58,7 @@ from .congruence import (
 from .errors import InvalidInputError
 from .kinematics import (
     SPACE_DIM,
+    SPACE_ROWS,
     Frame,
     Space,
     as_configurations,
@@ -214,10 +215,11 @@ def cartesian_stiffness_batch(robot: Robot, Q, k_theta, wrenches=None, *,
         J = J_out[start:stop]
         kinematics_into(robot, Q[start:stop], tf, J if m == 6 else J6, H)
         if m != 6:
-            J[:] = J6[:b, :m]
+            J[:] = J6[:b, SPACE_ROWS[space]]
         Kg, A, E = Kg_out[start:stop], A_const, Kg_out[start:stop]
         if need_hessian:
-            Kg[:] = geometric_stiffness_from(hessian_tensors(H[:b])[:, :m], F[start:stop])
+            Kg[:] = geometric_stiffness_from(hessian_tensors(H[:b])[:, SPACE_ROWS[space]],
+                                             F[start:stop])
             A = joint_matrix(mapping, Kt, Kg, Sm)
         if gravity:  # A = K_θ − K_g + ∂g/∂q: the perturbation of K_θ is E = K_g − ∂g/∂q
             G = G_out[start:stop]

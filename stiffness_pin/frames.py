@@ -69,7 +69,7 @@ def tip_translation(deflection: np.ndarray, tip_position: np.ndarray, frame: str
     linear part is the motion of the body point at the world origin, so the tip point at ``p``
     moves by ``δp = δv + δθ × p`` (world axes). Translation/planar tasks are tip displacements.
     """
-    t = 2 if space == "planar" else 3
+    t = 2 if space.startswith("planar") else 3
     dp = deflection[..., :t]
     if space == "se3" and frame == "spatial":
         dp = dp + np.cross(deflection[..., 3:], tip_position)

@@ -11,7 +11,9 @@ coordinates (``nv`` of them, which differs from ``nq`` for continuous joints).
 
 ``space`` selects the task rows: ``"se3"`` all six rows of ``frame``; ``"translation"`` the three
 linear rows of the world_aligned Jacobian (the paper's T(3)); ``"planar"`` the rows x, y of the
-world_aligned Jacobian (the two-link case of Sec. VI-A).
+world_aligned Jacobian (the two-link case of Sec. VI-A); ``"planar_xz"`` and ``"planar_yz"`` the
+rows x, z and y, z (an arm moving in another world plane). :data:`SPACE_ROWS` is the one home
+of these rows, :data:`TASK_AXES` of their axis names.
 """
 
 from __future__ import annotations
@@ -26,17 +28,21 @@ from .robot import Robot
 from .validation import as_float_array, check_finite, check_option
 
 Frame = Literal["body", "spatial", "world_aligned"]
-Space = Literal["se3", "translation", "planar"]
+Space = Literal["se3", "translation", "planar", "planar_xz", "planar_yz"]
 
 REFERENCE_FRAMES: dict[str, pin.ReferenceFrame] = {
     "body": pin.LOCAL,
     "spatial": pin.WORLD,
     "world_aligned": pin.LOCAL_WORLD_ALIGNED,
 }
-SPACES = ("se3", "translation", "planar")
-#: task rows of each space
-SPACE_ROWS = {"se3": slice(0, 6), "translation": slice(0, 3), "planar": slice(0, 2)}
-SPACE_DIM = {"se3": 6, "translation": 3, "planar": 2}
+SPACES = ("se3", "translation", "planar", "planar_xz", "planar_yz")
+#: task rows of each space (of the 6-row Jacobian; world_aligned off se3)
+SPACE_ROWS = {"se3": slice(0, 6), "translation": slice(0, 3), "planar": slice(0, 2),
+              "planar_xz": [0, 2], "planar_yz": [1, 2]}
+SPACE_DIM = {"se3": 6, "translation": 3, "planar": 2, "planar_xz": 2, "planar_yz": 2}
+#: the world axes of the tip point's translation rows of each space
+TASK_AXES = {"se3": "xyz", "translation": "xyz", "planar": "xy", "planar_xz": "xz",
+             "planar_yz": "yz"}
 
 
 def check_frame(frame: str) -> pin.ReferenceFrame:

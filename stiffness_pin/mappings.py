@@ -203,8 +203,9 @@ def cartesian_stiffness(robot: Robot, q, k_theta, wrench=None, *, mapping: Mappi
     need_hessian = (mapping == "cct" or mapping == "ect") and F.any()
     J, dJ = compute_kinematics(robot, q, tf, hessian=need_hessian)
     if m < 6:  # Pinocchio hands out fresh arrays: only the task rows need copying
-        J = J[:m].copy()
-        dJ = None if dJ is None else dJ[:m].copy()
+        rows = SPACE_ROWS[space]
+        J = J[rows].copy()
+        dJ = None if dJ is None else dJ[rows].copy()
     Kg = geometric_stiffness_from(dJ, F) if dJ is not None else np.zeros((n, n))
     Kgrav = gravity_stiffness_from(robot, q).copy() if gravity else None
     return stiffness_from_arrays(J, Kt, Kg, F, mapping=mapping, c=cv, S=Sm, frame=tf,

@@ -56,8 +56,9 @@ WHAT_C_TT = "the translational block C_tt of the Cartesian compliance"
 
 
 def translational_rows(space: str) -> int:
-    """Rows of the translational block: 3 on se3 (of 6) and translation, 2 on planar."""
-    return 2 if space == "planar" else 3
+    """Rows of the translational block: 3 on se3 (of 6) and translation, 2 on the planar
+    spaces."""
+    return 2 if space.startswith("planar") else 3
 
 
 def force_only_stiffness(C: np.ndarray, space: str, *, max_condition: float,

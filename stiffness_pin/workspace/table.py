@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..frames import tip_translation
+from ..kinematics import TASK_AXES
 
 #: the fields the CSV columns are built from
 COLUMN_SOURCES = ("angles", "tip_position", "condition_number", "singular", "deflection",
@@ -31,7 +32,7 @@ def map_columns(a: dict, joint_names: list[str], space: str, frame: str,
     """
     n = a["angles"].shape[0]
     t = a["k_min_direction"].shape[1]
-    axes = "xyz"[:t]
+    axes = TASK_AXES[space] if t == 2 else "xyz"
     dp = 1e3 * tip_translation(a["deflection"], a["tip_position"], frame, space)
     names = (["sample"] + list(joint_names) + ["tip_x", "tip_y", "tip_z", "condition_number",
                                                "singular"]

@@ -109,7 +109,8 @@ def register(subparsers) -> None:
     p.add_argument("--frame", choices=FRAMES, default="body",
                    help="frame of J, K_C and the deflection (default body)")
     p.add_argument("--space", choices=SPACES, default=None,
-                   help="task space (default: the robot's default, se3 for most)")
+                   help="task space (default: the robot's default, se3 for most): se3, "
+                   "translation, or a plane of world axes: planar (x, y), planar_xz, planar_yz")
     p.add_argument("--max-condition", type=float, default=MAX_CONDITION, metavar="X",
                    help=f"largest accepted condition number (default {MAX_CONDITION:g})")
     p.add_argument("--pinv", action="store_true",
@@ -280,7 +281,7 @@ def run(args: argparse.Namespace) -> int:
     if flexible is not None and args.mapping != "cct":
         raise UsageError("--links, --passive and --gravity give the virtual-joint stiffness "
                          "(Table III), a load mapping: use them with --mapping cct (default)")
-    if args.plot is not None and space == "planar":
+    if args.plot is not None and space.startswith("planar"):
         raise UsageError("--plot draws in 3-D: use --space se3 or translation")
     try:
         report = analyze(robot, q, Kt, wrench, wrench_frame=args.wrench_frame, frame=args.frame,

@@ -38,6 +38,7 @@ from ..arguments import (
     robot_from_args,
     shown,
 )
+from ..links import add_flexible_arguments, map_gravity
 from ..output import (
     JSON_ORDER,
     atomic_write,
@@ -108,6 +109,7 @@ def register(subparsers) -> None:
                    help=f"seconds to wait for the Dask scheduler (default {CONNECT_TIMEOUT:g})")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     add_stiffness_check_argument(p)
+    add_flexible_arguments(p)
     add_format_argument(p)
     p.set_defaults(func=run)
 
@@ -163,6 +165,7 @@ def run(args: argparse.Namespace) -> int:
     Kt, k_label = parse_joint_stiffness(robot, args.joint_stiffness,
                                         allow_indefinite=args.allow_indefinite)
     wrench = None if args.wrench is None else parse_floats(args.wrench, "--wrench", m)
+    gravity = map_gravity(args, robot)  # --gravity; --links/--passive: analyze or sag only
     angles, sampling = _angles(args, robot)
     progress = Progress(angles.shape[0], f"map {robot.name}", quiet=args.quiet, min_total=5000)
     cluster = (dask_client(args.dask, workers=args.workers, timeout=args.dask_timeout)
@@ -174,7 +177,7 @@ def run(args: argparse.Namespace) -> int:
                                  frame=args.frame, space=space, mapping=args.mapping,
                                  max_condition=args.max_condition, workers=args.workers,
                                  progress=progress.update, csv=csv_path is not None,
-                                 client=client)
+                                 client=client, gravity=gravity)
     finally:
         progress.close()
     if csv_path is not None:
@@ -183,17 +186,9 @@ def run(args: argparse.Namespace) -> int:
                 wmap.write_csv(fh)
         atomic_write(csv_path, write_csv)
     if npz_path is not None:
-        def write_npz(p: Path) -> None:
-            with open(p, "wb") as fh:
-                np.savez(
-                    fh, angles=wmap.angles, q=wmap.q, tip_position=wmap.tip_position,
-                    wrench=wmap.wrench, K=wmap.K, deflection=wmap.deflection,
-                    condition_number=wmap.condition_number, singular=wmap.singular,
-                    k_min=wmap.k_min, k_min_direction=wmap.k_min_direction, k_max=wmap.k_max,
-                    k_theta=wmap.k_theta, joint_names=np.array(wmap.joint_names),
-                    meta=np.array(json.dumps(to_jsonable(_meta(wmap, robot, sampling)))))
-        atomic_write(npz_path, write_npz)
+        atomic_write(npz_path, lambda p: _write_npz(p, wmap, robot, sampling))
     report = _meta(wmap, robot, sampling)
+    report["gravity"] = gravity
     report.update(joint_stiffness_source=k_label,
                   joint_stiffness_positive_definite=is_positive_definite(Kt),
                   summary=wmap.summary(),
@@ -204,6 +199,18 @@ def run(args: argparse.Namespace) -> int:
     else:
         _print_summary(report, wmap)
     return 0
+
+
+def _write_npz(path: Path, wmap, robot, sampling: dict) -> None:
+    """``--npz``: every array of the map (K_C included) and the run's conventions as ``meta``."""
+    with open(path, "wb") as fh:
+        np.savez(
+            fh, angles=wmap.angles, q=wmap.q, tip_position=wmap.tip_position,
+            wrench=wmap.wrench, K=wmap.K, deflection=wmap.deflection,
+            condition_number=wmap.condition_number, singular=wmap.singular,
+            k_min=wmap.k_min, k_min_direction=wmap.k_min_direction, k_max=wmap.k_max,
+            k_theta=wmap.k_theta, joint_names=np.array(wmap.joint_names),
+            meta=np.array(json.dumps(to_jsonable(_meta(wmap, robot, sampling)))))
 
 
 def _check_dask(args: argparse.Namespace) -> None:
