@@ -163,3 +163,16 @@ def print_flexible(res: dict) -> None:
         print("K_C (singular):")
         print(format_matrix(K, zero_below=1e-12 * float(np.abs(K).max())))
         print(f"condition number of J (augmented): {res['condition_number']:.4g}")
+
+
+def map_gravity(args: argparse.Namespace, robot) -> bool:
+    """``--gravity`` of ``map`` (the batched CCT with the link weights). ``--links`` and
+    ``--passive`` are refused there: the virtual-joint model has no batched path yet; ``analyze``
+    and ``sag`` take them at one configuration."""
+    if args.links is not None or args.passive is not None:
+        raise UsageError("map: --links and --passive are not available on the workspace map "
+                         "(the virtual-joint model runs one configuration at a time): use "
+                         "analyze or sag; --gravity works here")
+    if args.gravity and args.mapping != "cct":
+        raise UsageError("--gravity needs --mapping cct (the link weights are a load term)")
+    return bool(args.gravity)

@@ -181,6 +181,7 @@ class _Job:
     max_condition: float
     csv: bool = False
     joint_names: tuple[str, ...] = ()
+    gravity: bool = False
 
 
 def _evaluate_chunk(robot: Robot, job: _Job, angles: np.ndarray,
@@ -203,7 +204,8 @@ def _evaluate_chunk(robot: Robot, job: _Job, angles: np.ndarray,
         F = np.broadcast_to(job.wrench, (N, m)).copy()
     res = cartesian_stiffness_batch(robot, Q, job.k_theta, F, mapping=job.mapping,
                                     frame=job.frame, space=job.space,
-                                    max_condition=job.max_condition, singular="mask")
+                                    max_condition=job.max_condition, singular="mask",
+                                    gravity=job.gravity)
     K = res.K
     C = res.compliance  # J (K_θ − K_g)⁻¹ Jᵀ, screened: NaN where it does not exist
     bad = res.singular | np.isnan(C).any(axis=(1, 2))
@@ -283,7 +285,7 @@ def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
                   max_condition: float = MAX_CONDITION, workers: int = 1,
                   chunk_size: int = CHUNK_SIZE,
                   progress: Callable[[int], None] | None = None,
-                  csv: bool = False, client=None) -> WorkspaceMap:
+                  csv: bool = False, client=None, gravity: bool = False) -> WorkspaceMap:
     """The CCT stiffness (32) under ``wrench`` at each row of ``angles`` (N, nv).
 
     Parameters
@@ -313,6 +315,9 @@ def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
         local processes (``workers`` is then ignored); the results are identical
         (:mod:`stiffness_pin.workspace.dask_backend`). The workers build the robot from its URDF
         text (``robot.build_recipe``).
+    gravity:
+        Count the link weights: ``K_C = J⁻ᵀ (K_θ − K_g + ∂g/∂q) J⁻¹`` (``"cct"`` only; see
+        :func:`stiffness_pin.cartesian_stiffness`).
     """
     space = robot.default_space if space is None else space
     tf = task_frame(frame, space)
@@ -341,8 +346,10 @@ def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
     if not (isinstance(chunk_size, (int, np.integer)) and chunk_size >= 1):
         raise InvalidInputError(f"chunk_size must be a positive integer; got {chunk_size!r}")
     max_condition = check_max_condition(max_condition)
+    if gravity and mapping != "cct":
+        raise InvalidInputError(f"gravity=True needs the mapping 'cct'; got {mapping!r}")
     job = _Job(tf, space, mapping, Kt, F, wrench_frame, float(max_condition), bool(csv),
-               tuple(robot.joint_names))
+               tuple(robot.joint_names), bool(gravity))
     chunks = [(i, Q[i:i + chunk_size]) for i in range(0, Q.shape[0], chunk_size)]
     if client is not None:
         parts = map_chunks(check_client(client), robot, _evaluate_chunk, job, chunks, progress)
