@@ -156,9 +156,25 @@ def read_k_ctrl(text: str | None, n: int, angles0: np.ndarray):
     try:
         if path.suffix and path.is_file():
             source, expr = f"file {text}", read_stiffness_file(text)
-        return parse_stiffness_expression(expr, n, angles0), expr, source
+        field = parse_stiffness_expression(expr, n, angles0)
+        field(np.asarray(angles0, dtype=float))  # evaluated once: shapes of @, finiteness
+        return field, expr, source
     except InvalidInputError as exc:
-        raise _usage(exc, "--k-ctrl") from None
+        raise _usage(_without_content(exc, expr, source), "--k-ctrl") from None
+    except (ValueError, TypeError, ArithmeticError) as exc:  # numpy: shapes of @, domains
+        reason = " ".join(str(exc).split())[:160]
+        what = f"the expression in {source}" if source != "expression" else "the expression"
+        raise UsageError(f"--k-ctrl: {what} cannot be evaluated at the rest point "
+                         f"({reason})") from None
+
+
+def _without_content(exc: InvalidInputError, expr: str, source: str) -> InvalidInputError:
+    """A file's expression is never echoed: its text in the message becomes the file name."""
+    if source.startswith("file "):
+        msg = str(exc).replace(repr(expr), f"the expression of {source}").replace(
+            expr, "…")
+        return InvalidInputError(msg)
+    return exc
 
 
 def _positive(value: float | None, option: str) -> None:
