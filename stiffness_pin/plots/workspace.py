@@ -27,8 +27,9 @@ def plot_workspace_map(wmap, color: str = "k_min", path: str | Path | None = Non
     """``wmap``: a :class:`~stiffness_pin.workspace.WorkspaceMap`. ``color``: ``"k_min"`` (N/m)
     or ``"deflection"`` (mm). Without ``grid``: the regular samples' tip positions in 3-D
     coloured by it, the :data:`SOFTEST` smallest ``k_min`` marked. ``grid``: two
-    ``(joint name, values)`` pairs of the grid the map was evaluated on (first slowest): a heat
-    map over the two joints, the softest cell marked. Returns the figure; ``path``: PNG."""
+    ``(joint name, values[, unit])`` tuples of the grid the map was evaluated on (first
+    slowest): a heat map over the two joints, the softest cell marked. Returns the figure;
+    ``path``: PNG."""
     plt = require_matplotlib()
     if color not in COLORS:
         from ..errors import InvalidInputError
@@ -63,7 +64,7 @@ def _scatter(plt, wmap, values, label, soft):
 
 
 def _heat_map(plt, wmap, values, label, grid, soft):
-    (name0, v0), (name1, v1) = grid
+    (name0, v0, *unit0), (name1, v1, *unit1) = grid
     v0, v1 = np.asarray(v0, dtype=float), np.asarray(v1, dtype=float)
     if v0.size * v1.size != wmap.n:
         from ..errors import InvalidInputError
@@ -79,6 +80,7 @@ def _heat_map(plt, wmap, values, label, grid, soft):
         ax.plot(v1[j], v0[i], "x", color="red", ms=12, mew=2, gid="softest",
                 label=f"smallest k_min, {wmap.k_min[soft[0]]:.4g} N/m")
         ax.legend(fontsize=8)
-    ax.set(xlabel=f"{name1} (rad or m)", ylabel=f"{name0} (rad or m)")
+    ax.set(xlabel=f"{name1} ({(unit1 or ['rad'])[0]})",
+           ylabel=f"{name0} ({(unit0 or ['rad'])[0]})")
     colorbar(fig, mesh, ax, label)
     return fig

@@ -43,6 +43,7 @@ from ..output import (
     JSON_ORDER,
     atomic_write,
     check_output_path,
+    check_plot_path,
     format_vector,
     json_text,
     to_jsonable,
@@ -54,6 +55,7 @@ MAX_SAMPLES = 100_000_000
 MAX_GRID = 10_000_000
 
 
+# long: one add_argument per option of the command, in the order of --help
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "map", help="workspace stiffness map: CCT stiffness under a load over many configurations",
@@ -108,6 +110,11 @@ def register(subparsers) -> None:
     p.add_argument("--dask-timeout", type=float, default=CONNECT_TIMEOUT, metavar="S",
                    help=f"seconds to wait for the Dask scheduler (default {CONNECT_TIMEOUT:g})")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.add_argument("--plot", metavar="FILE.png",
+                   help="draw the tip positions coloured by --color, the softest samples marked; "
+                   "a heat map over the grid for --grid over two joints (needs matplotlib)")
+    p.add_argument("--color", choices=("k_min", "deflection"), default="k_min",
+                   help="what --plot colours by: k_min (N/m, default) or the deflection (mm)")
     add_stiffness_check_argument(p)
     add_flexible_arguments(p)
     add_format_argument(p)
@@ -162,6 +169,7 @@ def run(args: argparse.Namespace) -> int:
     csv_path = None if args.output is None or args.output == "-" else check_output_path(
         args.output, "--output")
     npz_path = check_output_path(args.npz, "--npz") if args.npz is not None else None
+    plot_path = check_plot_path(args.plot) if args.plot is not None else None
     Kt, k_label = parse_joint_stiffness(robot, args.joint_stiffness,
                                         allow_indefinite=args.allow_indefinite)
     wrench = None if args.wrench is None else parse_floats(args.wrench, "--wrench", m)
@@ -187,18 +195,33 @@ def run(args: argparse.Namespace) -> int:
         atomic_write(csv_path, write_csv)
     if npz_path is not None:
         atomic_write(npz_path, lambda p: _write_npz(p, wmap, robot, sampling))
+    if plot_path is not None:
+        atomic_write(plot_path, lambda p: _plot(p, wmap, robot, sampling, args.color))
     report = _meta(wmap, robot, sampling)
     report["gravity"] = gravity
     report.update(joint_stiffness_source=k_label,
                   joint_stiffness_positive_definite=is_positive_definite(Kt),
                   summary=wmap.summary(),
                   csv=None if csv_path is None else str(csv_path),
-                  npz=None if npz_path is None else str(npz_path))
+                  npz=None if npz_path is None else str(npz_path),
+                  plot=None if plot_path is None else str(plot_path))
     if args.format == "json":
         sys.stdout.write(json_text(report))
     else:
         _print_summary(report, wmap)
     return 0
+
+
+def _plot(path: Path, wmap, robot, sampling: dict, color: str) -> None:
+    """The ``--plot`` figure: a heat map for a grid over two joints, else the tip positions."""
+    from ...plots import plot_workspace_map
+
+    grid = None
+    if sampling["kind"] == "grid" and len(sampling["axes"]) == 2:
+        unit = dict(zip(robot.joint_names, angular_coordinates(robot), strict=True))
+        grid = [(a["joint"], np.linspace(a["lower"], a["upper"], a["count"]),
+                 "rad" if unit[a["joint"]] else "m") for a in sampling["axes"]]
+    plot_workspace_map(wmap, color, path, grid=grid)
 
 
 def _write_npz(path: Path, wmap, robot, sampling: dict) -> None:
@@ -267,8 +290,8 @@ def _print_summary(r: dict, wmap) -> None:
     print()
     if not r["joint_stiffness_positive_definite"]:
         print("K_theta is not positive definite (accepted with --allow-indefinite)")
-    if r["csv"] or r["npz"]:
-        print("wrote " + ", ".join(x for x in (r["csv"], r["npz"]) if x))
+    if r["csv"] or r["npz"] or r["plot"]:
+        print("wrote " + ", ".join(x for x in (r["csv"], r["npz"], r["plot"]) if x))
     else:
         print("no file written (-o FILE.csv writes the CSV, --npz FILE.npz the arrays)")
 
