@@ -20,14 +20,14 @@ from pathlib import Path
 import numpy as np
 
 from ... import studies
-from ...errors import AnalysisError, InvalidInputError, UsageError
+from ...errors import InvalidInputError, UsageError
 from ...kinematics import SPACE_DIM, SPACE_ROWS, compute_kinematics, task_frame
 from ...paths import LoopResult, circle_path, integrate_closed_path, wrench_from_skew_path
 from ...robot import load_robot
 from ...studies import stewart
 from ...validation import as_stiffness_matrix
 from ..arguments import add_format_argument, parse_floats, parse_lock
-from ..output import JSON_ORDER, atomic_write, print_json
+from ..output import JSON_ORDER, atomic_write, check_plot_path, format_vector, print_json
 from ..progress import Progress
 
 COMPONENTS = ("fx", "fy", "fz", "mx", "my", "mz")
@@ -285,56 +285,26 @@ def _write_csv(path: Path, results: dict[str, LoopResult]) -> None:
                          ",".join(f"{v:.12g}" for v in row[1:]) + "\n")
 
 
-def _require_matplotlib():
-    try:  # imported here: matplotlib is optional (the plot extra) and slow to import
-        import matplotlib
-    except ImportError:
-        raise AnalysisError("--plot needs matplotlib, which is not installed: pip install "
-                            "'stiffness-pin[plot]' (or pip install matplotlib)") from None
-    return matplotlib
-
-
 def _plot(path: Path, results: dict[str, LoopResult], args) -> None:
-    matplotlib = _require_matplotlib()
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # deferred with matplotlib itself: optional and slow
+    """The ``--plot`` figure (:func:`stiffness_pin.plots.plot_loops`), with the Fig. 8 curve
+    recovered from skew(K_C) (44) for a single CCT case on SE(3) in the body frame."""
+    from ...plots import plot_loops
 
     first = next(iter(results.values()))
     idx, comp = _component(args, first)
-    unit = "N·m" if comp.startswith("m") else "N"
-    fig, (ax_f, ax_w) = plt.subplots(1, 2, figsize=(11, 4.2))
-    for label, r in results.items():
-        deg = np.rad2deg(r.alpha)
-        ax_f.plot(deg, r.force[:, idx], label=label)
-        fig8 = _fig8(r) if len(results) == 1 else None
-        if fig8 is not None:  # Fig. 8: the same component recovered from skew(K_C)
-            ax_f.plot(deg, fig8[0][:, idx], "k--", lw=1.2, label="from skew(K_C), (44)")
-            ax_f.legend(fontsize=8)
-        ax_w.plot(deg, r.W_cartesian, label=label)
-    seen: list[str] = []
-    styles = ("--", ":", "-.", (0, (6, 2, 1, 2, 1, 2)))
-    for r in results.values():  # joint-space work: one black broken line per distinct K
-        if r.k in seen:
-            continue
-        seen.append(r.k)
-        ax_w.plot(np.rad2deg(r.alpha), r.W_joint, color="k", lw=1.3,
-                  ls=styles[(len(seen) - 1) % len(styles)], label=f"joint work {r.k}")
-    ax_f.set(xlabel="α (deg)", ylabel=f"{comp} ({unit})", title=f"(a) force, {first.name}")
-    ax_w.set(xlabel="α (deg)", ylabel="W (J)", title="(b) work (dashed: joint space)")
-    for ax in (ax_f, ax_w):
-        ax.grid(alpha=0.3)
-        ax.set_xlim(0, 360)
-    ax_w.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
-    fig.savefig(path, format="png", dpi=90)
-    plt.close(fig)
+    fig8 = {}
+    if len(results) == 1:
+        label, r = next(iter(results.items()))
+        skew = _fig8(r)
+        if skew is not None:
+            fig8[label] = skew[0]
+    plot_loops(results, idx, comp, path, fig8=fig8,
+               load=f"τ0 = {format_vector(first.tau[0], '.4g')}")
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.plot is not None and Path(args.plot).suffix.lower() != ".png":
-        raise UsageError(f"--plot: expected a .png file name, got {args.plot!r}")
     if args.plot is not None:
-        _require_matplotlib()  # before any work or any file is written
+        check_plot_path(args.plot)  # before any work or any file is written
     progress = Progress(args.steps + 1, "loop: inverse kinematics", args.quiet, min_total=5000)
     try:
         results, info = _run_cases(args, progress)
