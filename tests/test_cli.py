@@ -50,8 +50,9 @@ SUMMARY_KEYS = {"samples", "singular", "singular_jacobian", "not_positive_defini
                 "worst_deflection"}
 INFO_KEYS = {"robot", "source", "tip", "nq", "nv", "default_space", "joints", "locked", "q0",
              "q0_angles", "nominal_stiffness", "nominal_stiffness_units", "tip_position_q0",
-             "tip_rotation_q0", "units", "root", "candidate_tips"}
-INFO_JOINT_KEYS = {"name", "kind", "type", "nq", "nv", "idx_v", "lower", "upper", "unit", "q0"}
+             "tip_rotation_q0", "units", "root", "candidate_tips", "q0_source"}
+INFO_JOINT_KEYS = {"name", "kind", "type", "nq", "nv", "idx_v", "lower", "upper", "unit", "q0",
+                   "limit_note"}
 
 
 @functools.cache

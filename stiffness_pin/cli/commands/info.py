@@ -69,12 +69,14 @@ def describe(robot, tree: RobotTree | None = None) -> dict:
             "lower": j.lower if np.isfinite(j.lower) else None,
             "upper": j.upper if np.isfinite(j.upper) else None,
             "unit": "rad" if angular[k] else "m", "q0": float(angles[k]),
+            "limit_note": j.limit_note or None,
         })
     nominal = robot.nominal_stiffness
     return {
         "robot": robot.name, "source": robot.source, "tip": robot.tip,
         "nq": robot.nq, "nv": robot.nv, "default_space": robot.default_space,
         "joints": joints, "locked": robot.locked, "q0": robot.q0, "q0_angles": angles,
+        "q0_source": getattr(robot, "q0_source", "neutral"),
         "nominal_stiffness": None if nominal is None else nominal,
         "nominal_stiffness_units": "N·m/rad (revolute), N/m (prismatic)",
         "tip_position_q0": M.translation, "tip_rotation_q0": M.rotation,
@@ -110,7 +112,10 @@ def run(args: argparse.Namespace) -> int:
     print()
     _print_joints(info, args.degrees)
     print()
-    print(f"q0 (configuration, nq)    {format_vector(robot.q0)}")
+    for j in info["joints"]:
+        if j["limit_note"]:
+            print(f"  note: {j['name']}: {j['limit_note']}")
+    print(f"q0 (configuration, nq)    {format_vector(robot.q0)} ({info['q0_source']})")
     nominal = robot.nominal_stiffness
     print("nominal joint stiffness   "
           + ("none (pass --joint-stiffness to analyze)" if nominal is None
