@@ -1,0 +1,180 @@
+"""The figures: rendered headless (Agg), valid PNG files, and the numbers behind the artists are
+the computed ones (line and marker coordinates, colour arrays), never pixels.
+
+Tolerances: the artists hold the arrays they were given (float64 through matplotlib), so the
+coordinates match to rounding of the world transformation (~1e-15 m); 1e-12 leaves margin.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import stiffness_pin as sp
+from stiffness_pin.cli.app import main
+from stiffness_pin.workspace import GridAxis, grid_angles, sample_angles, stiffness_map
+
+pytest.importorskip("matplotlib")
+
+from stiffness_pin.plots import plot_loops, plot_stiffness, plot_workspace_map  # noqa: E402
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+WEIGHT = np.array([0.0, 0.0, -50.0, 0.0, 0.0, 0.0])
+
+
+def assert_png(path):
+    import matplotlib.image
+
+    data = path.read_bytes()
+    assert data[:8] == PNG_MAGIC and b"IEND" in data[-12:]
+    img = matplotlib.image.imread(path)
+    assert img.ndim == 3 and img.shape[0] > 100 and img.shape[1] > 100
+
+
+def by_gid(ax, gid):
+    found = [a for a in ax.get_children() if a.get_gid() == gid]
+    assert len(found) == 1, f"{gid}: {len(found)} artists"
+    return found[0]
+
+
+@pytest.fixture(scope="module")
+def ur5():
+    return sp.load_robot("ur5")
+
+
+def test_the_backend_is_headless_and_the_module_is_lazy():
+    code = ("import sys, stiffness_pin.plots, stiffness_pin.cli.app; "
+            "print('matplotlib' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"  # imported only when a figure is drawn
+    from stiffness_pin.plots import require_matplotlib
+
+    require_matplotlib()
+    import matplotlib
+
+    assert matplotlib.get_backend().lower() == "agg"
+
+
+def test_stiffness_figure_draws_the_computed_ellipsoid_and_screws(ur5, tmp_path):
+    F = sp.change_wrench_frame(ur5, ur5.q0, WEIGHT, "world_aligned", "body")
+    res = sp.cartesian_stiffness(ur5, ur5.q0, ur5.nominal_stiffness, F)
+    e = sp.eigenscrews(res.K)
+    png = tmp_path / "ur5.png"
+    fig = plot_stiffness(ur5, ur5.q0, "body", res.principal_stiffnesses,
+                         res.principal_directions, screw_points=e.point,
+                         screw_directions=e.direction, screw_pitches=e.pitch, load="50 N down",
+                         path=png, scale=1e-7)
+    assert_png(png)
+    ax = fig.axes[0]
+    M = ur5.tip_placement(ur5.q0)
+    p, R = M.translation, M.rotation
+    for i in range(3):  # semi-axis scale · k_i along the principal direction, in world axes
+        xs, ys, zs = by_gid(ax, f"principal axis {i}").get_data_3d()
+        half = 1e-7 * res.principal_stiffnesses[i] * (R @ res.principal_directions[:, i])
+        np.testing.assert_allclose(np.c_[xs, ys, zs], [p - half, p + half], atol=1e-12)
+    for i in range(6):  # each eigenscrew segment lies on its axis: point and direction in world
+        xs, ys, zs = by_gid(ax, f"eigenscrew {i}").get_data_3d()
+        a, b = np.array([xs[0], ys[0], zs[0]]), np.array([xs[1], ys[1], zs[1]])
+        d, P = R @ e.direction[i], p + R @ e.point[i]
+        assert np.linalg.norm(np.cross(b - a, d)) < 1e-12 * np.linalg.norm(b - a)
+        assert np.linalg.norm(np.cross(a - P, d)) < 1e-12
+    # the links run through Pinocchio's joint placements to the tip
+    xs, ys, zs = by_gid(ax, "links").get_data_3d()
+    np.testing.assert_allclose([xs[-1], ys[-1], zs[-1]], ur5.tip_position(ur5.q0), atol=1e-15)
+    assert len(xs) == ur5.nv + 2  # the world origin, six joints, the tip
+    title = ax.get_title()
+    assert "ur5" in title and "50 N down" in title and "CCT" in title
+    assert "(N/m)" in fig.axes[1].get_ylabel()  # the colour bar, with its unit
+    assert all(u in ax.get_xlabel() + ax.get_ylabel() + ax.get_zlabel() for u in ("x (m)",
+                                                                                   "z (m)"))
+
+
+def test_workspace_scatter_colours_the_tips_by_k_min_and_marks_the_softest(ur5, tmp_path):
+    wm = stiffness_map(ur5, sample_angles(ur5, 300, 1), ur5.nominal_stiffness, WEIGHT,
+                       wrench_frame="world_aligned")
+    png = tmp_path / "map.png"
+    fig = plot_workspace_map(wm, "k_min", png)
+    assert_png(png)
+    ax = fig.axes[0]
+    ok = ~wm.singular
+    sc = by_gid(ax, "samples")
+    np.testing.assert_array_equal(np.asarray(sc.get_array()), wm.k_min[ok])
+    np.testing.assert_allclose(np.column_stack(sc._offsets3d), wm.tip_position[ok], atol=1e-15)
+    soft = by_gid(ax, "softest")
+    idx = np.argsort(np.where(ok, wm.k_min, np.inf))[:5]
+    np.testing.assert_allclose(np.column_stack(soft._offsets3d), wm.tip_position[idx],
+                               atol=1e-15)
+    assert "k_min" in fig.axes[1].get_ylabel() and "(N/m)" in fig.axes[1].get_ylabel()
+    assert "ur5" in ax.get_title() and "CCT" in ax.get_title() and "-50" in ax.get_title()
+    fig = plot_workspace_map(wm, "deflection")  # --color deflection
+    np.testing.assert_allclose(np.asarray(by_gid(fig.axes[0], "samples").get_array()),
+                               wm.deflection_mm[ok], rtol=1e-15)
+    assert "(mm)" in fig.axes[1].get_ylabel()
+    with pytest.raises(sp.InvalidInputError, match="color must be one of"):
+        plot_workspace_map(wm, "stiffness")
+
+
+def test_workspace_heat_map_over_a_two_joint_grid(ur5):
+    axes = [GridAxis("shoulder_lift_joint", -2.0, 0.0, 7), GridAxis("elbow_joint", -2.0, 2.0, 9)]
+    wm = stiffness_map(ur5, grid_angles(ur5, axes), ur5.nominal_stiffness, WEIGHT,
+                       wrench_frame="world_aligned")
+    grid = [(a.joint, np.linspace(a.lower, a.upper, a.count), "rad") for a in axes]
+    fig = plot_workspace_map(wm, "k_min", grid=grid)
+    ax = fig.axes[0]
+    Z = np.asarray(by_gid(ax, "heatmap").get_array()).reshape(7, 9)
+    np.testing.assert_array_equal(Z, np.where(wm.singular, np.nan, wm.k_min).reshape(7, 9))
+    i, j = np.unravel_index(np.nanargmin(np.where(wm.singular, np.nan, wm.k_min)), (7, 9))
+    x, y = by_gid(ax, "softest").get_data()
+    assert (x[0], y[0]) == (grid[1][1][j], grid[0][1][i])
+    assert ax.get_xlabel() == "elbow_joint (rad)" and ax.get_ylabel() == "shoulder_lift_joint (rad)"
+
+
+def test_loop_figure_plots_the_integrated_force_and_work(tmp_path):
+    runs = {"CCT K1": sp.two_link_loop("K1", "cct", steps=360),
+            "CT K1": sp.two_link_loop("K1", "ct", steps=360)}
+    png = tmp_path / "loop.png"
+    fig = plot_loops(runs, 0, "fx", png, load="τ0 = [10, 20]")
+    assert_png(png)
+    ax_f, ax_w = fig.axes
+    for label, r in runs.items():
+        x, y = by_gid(ax_f, f"force {label}").get_data()
+        np.testing.assert_allclose(x, np.rad2deg(r.alpha), rtol=1e-15)
+        np.testing.assert_array_equal(y, r.force[:, 0])
+        np.testing.assert_array_equal(by_gid(ax_w, f"work {label}").get_data()[1], r.W_cartesian)
+    np.testing.assert_array_equal(by_gid(ax_w, "joint work K1").get_data()[1],
+                                  runs["CCT K1"].W_joint)
+    assert ax_f.get_ylabel() == "fx (N)" and ax_w.get_ylabel() == "W (J)"
+    assert "two-link" in fig._suptitle.get_text() and "τ0" in fig._suptitle.get_text()
+
+
+# -- the commands ----------------------------------------------------------------------------
+
+def test_analyze_and_map_write_their_pngs(tmp_path, capsys):
+    png = tmp_path / "a.png"
+    assert main(["analyze", "ur5", "--wrench", "0,0,-50,0,0,0", "--plot", str(png)]) == 0
+    assert_png(png)
+    grid = tmp_path / "g.png"
+    assert main(["map", "ur5", "--grid", "shoulder_lift_joint=-2:0:5", "--grid",
+                 "elbow_joint=-2:2:6", "--wrench", "0,0,-50,0,0,0", "-o", "-", "--quiet",
+                 "--plot", str(grid), "--color", "deflection"]) == 0
+    assert_png(grid)
+    assert f"wrote {grid}" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv", [["analyze", "ur5"], ["map", "ur5", "-n", "10", "-o", "-"]])
+def test_plot_without_matplotlib_says_so_and_writes_nothing(argv, tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # import matplotlib -> ImportError
+    png = tmp_path / "x.png"
+    assert main([*argv, "--plot", str(png)]) == 1
+    err = capsys.readouterr().err
+    assert "matplotlib" in err and "pip install" in err and len(err.strip().splitlines()) == 1
+    assert not png.exists() and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("argv", [["analyze", "ur5"], ["map", "ur5", "-n", "10", "-o", "-"]])
+def test_plot_needs_a_png_name(argv, tmp_path, capsys):
+    assert main([*argv, "--plot", str(tmp_path / "x.pdf")]) == 2
+    assert "--plot: expected a .png file name" in capsys.readouterr().err
