@@ -88,6 +88,9 @@ def _read(fn, *args, **kwargs):
         return fn(*args, **kwargs)
     except DataError as exc:          # a bad data file is an analysis error (exit 1)
         raise AnalysisError(str(exc)) from None
+    except UnicodeDecodeError:        # as read_table says it, also for the header's first look
+        path = next((a for a in args if isinstance(a, str)), "the data file")
+        raise AnalysisError(f"{path}: not a UTF-8 text file") from None
 
 
 def run_cartesian(args: argparse.Namespace) -> int:
