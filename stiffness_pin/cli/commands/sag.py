@@ -98,9 +98,6 @@ def _inputs(args):
     m = SPACE_DIM[space]
     wrench = np.zeros(m) if args.wrench is None else parse_floats(args.wrench, "--wrench", m)
     flexible = flexible_options(args, robot)
-    if not wrench.any() and (flexible is None or not flexible.gravity):
-        print("stiffness-pin: note: no wrench and no --gravity: the equilibrium is the "
-              "unloaded pose", file=sys.stderr)
     return robot, space, q, q_label, Kt, k_label, wrench, flexible
 
 
