@@ -2,9 +2,11 @@
 
 For each requested mapping (CT, CCT (32), ECT (57)/(58), symmetric (51)) it reports ``K_C``, its
 symmetric and skew parts, the skew residual against the SE(3) identity (44)–(47) in the body and
-spatial frames, the principal translational stiffnesses, the tip deflection ``δx = C F`` and the
-condition number of ``J``. The wrench may be given in another frame than the analysis frame
-(``--wrench-frame``, default world_aligned); it is re-expressed with the tip placement.
+spatial frames, the principal translational stiffnesses (force only, ``(C_tt)⁻¹``, and with the
+rotations held, ``K_C[:3, :3]``), the eigenscrews and the centre of stiffness (se3), the tip
+deflection ``δx = C F`` and the condition number of ``J``. The wrench may be given in another
+frame than the analysis frame (``--wrench-frame``, default world_aligned); it is re-expressed with
+the tip placement.
 """
 
 from __future__ import annotations
@@ -79,8 +81,9 @@ def register(subparsers) -> None:
         "Cartesian stiffness K_C at the tip under a tip wrench: CT, CCT (32), ECT (57)/(58) or "
         "the symmetric mapping (51). Prints K_C, its symmetric and skew parts, the skew residual "
         "against the SE(3) identity (44)-(47) (body and spatial frames), the principal "
-        "translational stiffnesses, the deflection under the wrench (mm, mrad) and the "
-        "condition number of J. Order: linear-angular, [v; ω] and [f; m]. SI units.",
+        "translational stiffnesses (force only, (C_tt)^-1, and rotations held, K_C[:3, :3]), the "
+        "eigenscrews and the centre of stiffness (se3), the deflection under the wrench (mm, "
+        "mrad) and the condition number of J. Order: linear-angular, [v; ω] and [f; m]. SI units.",
         epilog="Example: stiffness-pin analyze ur5 --wrench 0,0,-50,0,0,0")
     add_robot_arguments(p)
     p.add_argument("--q", default="q0", metavar="Q",
@@ -452,6 +455,7 @@ def _print_screws(res: dict, frame: str) -> None:
               f"{e['rotational_stiffness'][i]:>13.5g} {e['translational_stiffness'][i]:>12.5g}"
               f"  {format_vector(e['direction'][i], '.3f'):<26} "
               f"{format_vector(e['point'][i], '.4g')}")
-    print(f"centre of stiffness {format_vector(c['point'], '.4g')} m ({frame} axes; coupling "
-          f"block symmetric there), K_rr there {format_vector(c['rotational_stiffnesses'], '.5g')}"
-          f" N·m/rad, coupling {format_vector(c['coupling'], '.4g')} N/rad")
+    print(f"centre of stiffness {format_vector(c['point'], '.4g')} m ({frame} axes): the "
+          "coupling block is symmetric there")
+    print(f"  K_rr there {format_vector(c['rotational_stiffnesses'], '.5g')} N·m/rad, coupling "
+          f"{format_vector(c['coupling'], '.4g')} N/rad (eigenvalues)")

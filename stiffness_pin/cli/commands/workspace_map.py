@@ -62,9 +62,10 @@ def register(subparsers) -> None:
         description="Evaluate the CCT stiffness (32) of ROBOT under a tip load at N "
         "configurations drawn uniformly inside the joint limits (seeded), or on a grid over "
         "chosen joints (the others at --q). For each: tip position, condition number of J, "
-        "tip deflection (mm, mrad), smallest translational stiffness and its direction, "
-        "largest translational stiffness. Writes a CSV (and .npz with --npz) atomically and "
-        "prints a summary. Singular configurations are counted and reported, never fatal.",
+        "tip deflection (mm, mrad), the smallest force-only translational stiffness (of "
+        "(C_tt)^-1, the tip free to rotate) and its direction, and the largest. Writes a CSV (and "
+        ".npz with --npz) atomically and prints a summary. Singular configurations are counted "
+        "and reported, never fatal.",
         epilog="Example: stiffness-pin map panda -n 100000 --wrench 0,0,-50,0,0,0 --workers 2 "
         "-o panda_map.csv")
     add_robot_arguments(p)
