@@ -49,6 +49,10 @@ TARGETS = [
      "rtb cct panda", "cartesian_stiffness panda", 5.0, "min"),
     ("roboticstoolbox CCT / batched CCT per configuration, panda",
      "rtb cct panda", "batch cct panda N=10000", 5.0, "min"),
+    ("vjm_stiffness, 6 flexible links, loaded / cartesian_stiffness, ur5, interleaved",
+     "ratio vjm/cct ur5 6 links", None, 3.0, "ratio"),
+    ("batched CCT with link weights / batched CCT, panda, N=1e4, interleaved",
+     "ratio batch gravity/batch panda N=10000", None, 1.2, "ratio"),
 ]
 
 

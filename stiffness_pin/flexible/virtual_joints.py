@@ -24,7 +24,7 @@ no stiffness).
 from __future__ import annotations
 
 import weakref
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
@@ -74,10 +74,15 @@ class FlexibleArm:
     passive_v: np.ndarray
     elastic_v: np.ndarray
 
+    #: per-arm caches (the coordinate names, the last joint stiffness's matrices)
+    _cache: dict = field(default_factory=dict, compare=False, repr=False)
+
     @property
     def coordinate_names(self) -> list[str]:
         """The augmented velocity coordinates' names (joints and ``<link>_PX`` …)."""
-        return self.augmented.joint_names
+        if "names" not in self._cache:
+            self._cache["names"] = self.augmented.joint_names
+        return list(self._cache["names"])
 
     def augmented_configuration(self, q, link_deflections=None) -> np.ndarray:
         """``q_aug`` with the robot's ``q`` and the springs at ``link_deflections`` (zero)."""
@@ -98,13 +103,36 @@ class FlexibleArm:
     def stiffness(self, k_theta: np.ndarray) -> np.ndarray:
         """The block-diagonal stiffness of the augmented coordinates: ``K_θ`` on the robot's
         joints (rows and columns of the passive ones zeroed), ``K_link`` on each link's springs."""
-        K = np.zeros((self.augmented.nv, self.augmented.nv))
+        return self.elastic(k_theta)[0].copy()
+
+    def elastic(self, k_theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
+        """``(K, d, ‖D K D‖₁, ‖(D K D)⁻¹‖₁)`` with ``D = diag(d)``, ``d = 1/√|K_ii|`` on the
+        elastic coordinates (1 elsewhere): the scaling under which nearly rigid links keep the
+        joint matrix well conditioned, and the norms of the Neumann screening
+        (:func:`~stiffness_pin.screening.certified_perturbation`). Cached for the last K_θ."""
+        key = np.asarray(k_theta, dtype=float).tobytes()
+        hit = self._cache.get("elastic")
+        if hit is not None and hit[0] == key:
+            return hit[1]
+        n = self.augmented.nv
+        K = np.zeros((n, n))
         K[np.ix_(self.original_v, self.original_v)] = k_theta
         K[self.passive_v, :] = 0.0
         K[:, self.passive_v] = 0.0
         for link in self.links:
             K[np.ix_(link.coordinates, link.coordinates)] = link.stiffness
-        return K
+        a = np.sqrt(np.abs(np.diag(K)))
+        d = np.where(a > 0, 1.0 / np.where(a > 0, a, 1.0), 1.0)
+        e = self.elastic_v
+        DKD = (d[:, None] * K * d)[np.ix_(e, e)]
+        norm = float(np.abs(DKD).sum(axis=0).max()) if e.size else 0.0
+        try:
+            inv_norm = float(np.abs(np.linalg.inv(DKD)).sum(axis=0).max())
+        except np.linalg.LinAlgError:
+            inv_norm = np.inf
+        out = (K, d, norm, inv_norm)
+        self._cache["elastic"] = (key, out)
+        return out
 
 
 def chain_links(robot: Robot) -> dict[str, int]:
@@ -292,9 +320,8 @@ _CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 def _key(links, passive) -> tuple:
     def one(value):
-        if isinstance(value, Beam):
-            ax = None if value.height_axis is None else tuple(value.height_axis)
-            return ("beam", value.section, value.E, value.G, ax)
+        if isinstance(value, Beam):  # immutable: its identity names it (the cache keeps it)
+            return ("beam", id(value))
         arr = np.asarray(value, dtype=float)
         return ("matrix", arr.shape, arr.tobytes())
 
@@ -322,5 +349,6 @@ def flexible_arm(robot: Robot, links=None, passive=()) -> FlexibleArm:
     if key not in cache:
         if len(cache) > 16:
             cache.clear()
-        cache[key] = _build(robot, links, passive)
-    return cache[key]
+        beams = tuple(v for v in (links or {}).values() if isinstance(v, Beam))
+        cache[key] = (_build(robot, links, passive), beams)  # the beams keep their ids alive
+    return cache[key][0]
