@@ -106,7 +106,9 @@ def plot_stiffness(robot: Robot, q, frame: str, principal_stiffnesses, principal
             drawn.append(seg.T)
     set_equal_3d(ax, np.vstack(drawn))
     ax.legend(fontsize=7, loc="upper left")
-    ax.set_title(title(robot.name, load, mapping, f"tip {robot.tip}: frames, force-only "
-                       f"stiffness ellipsoid (semi-axis {scale:.3g} m per N/m), eigenscrews"),
-                 fontsize=9)
+    what = (f"tip {robot.tip}: frames, force-only stiffness ellipsoid (semi-axis {scale:.3g} m "
+            "per N/m), eigenscrews")
+    if frame == "spatial":  # its translational block is the world origin's, drawn at the tip
+        what += "\nspatial frame: the ellipsoid is the world origin's stiffness"
+    ax.set_title(title(robot.name, load, mapping, what), fontsize=9)
     return finish(fig, path)
