@@ -347,6 +347,25 @@ def test_passive_joints_that_form_a_mechanism_are_refused():
         sp.vjm_stiffness(r, q, r.nominal_stiffness, passive=["wrist_1_joint", "wrist_3_joint"])
 
 
+def test_batched_vjm_rows_are_the_single_configuration_results():
+    from stiffness_pin.flexible import vjm_stiffness_batch
+
+    r = robot("ur5")
+    rng = np.random.default_rng(9)
+    Q = np.array([r.random_configuration(rng) for _ in range(8)])
+    links = {lk: sp.Beam(TUBE, "aluminium") for lk in UR5_LINKS}
+    b = vjm_stiffness_batch(r, Q, r.nominal_stiffness, F_TEST, links=links, gravity=True)
+    for i, q in enumerate(Q):
+        s = sp.vjm_stiffness(r, q, r.nominal_stiffness, F_TEST, links=links, gravity=True)
+        assert np.array_equal(b.K[i], s.K) and np.array_equal(b.compliance[i], s.compliance)
+        assert b.principal_stiffnesses[i] == pytest.approx(s.principal_stiffnesses, rel=1e-12)
+    # unloaded passive joints leave the tip free: the rows are masked, not fatal
+    free = vjm_stiffness_batch(r, Q[:2], r.nominal_stiffness, passive=["elbow_joint"])
+    assert free.singular.all() and np.isnan(free.K).all()
+    with pytest.raises(InvalidInputError, match="mapping must be 'cct'"):
+        vjm_stiffness_batch(r, Q, r.nominal_stiffness, mapping="ct")
+
+
 # -- (128): the Stewart–Gough platform with elastic passive joints ------------------------------
 
 def test_stewart_passive_joint_stiffness_is_the_hessian_of_the_potential():

@@ -122,6 +122,24 @@ def test_map_gravity_is_the_batched_weighted_cct(capsys):
     assert out["summary"]["k_min"]["min"] != plain["summary"]["k_min"]["min"]
 
 
+def test_map_with_flexible_links_sweeps_the_vjm_stiffness(capsys, links_file):
+    # map --links: every row is vjm_stiffness at that configuration (the softest direction's
+    # stiffness of the force-only (C_tt)⁻¹, as for the CCT map)
+    r = robot("ur5")
+    out = run_json(capsys, "map", "ur5", "-n", "12", "--wrench", "0,0,-50,0,0,0", "--links",
+                   str(links_file), "--quiet")
+    assert out["flexible"]["links"] == sorted(UR5_LINKS) and out["summary"]["singular"] == 0
+    k_min = []
+    for a in sp.sample_angles(r, 12, seed=0):
+        q = r.configuration_from_angles(a)
+        M = r.tip_placement(q)
+        F = M.rotation.T @ np.array([0.0, 0.0, -50.0])  # world-aligned force in the body frame
+        res = sp.vjm_stiffness(r, q, r.nominal_stiffness, np.r_[F, 0, 0, 0], links=api_links())
+        k_min.append(res.principal_stiffnesses[0])
+    assert out["summary"]["k_min"]["min"] == pytest.approx(min(k_min), rel=1e-10)
+    assert out["summary"]["k_min"]["max"] == pytest.approx(max(k_min), rel=1e-10)
+
+
 def _bad_files(tmp_path):
     files = {}
     for name, content in {
@@ -167,7 +185,9 @@ BAD = [
     (["analyze", "ur5", "--gravity", "--mapping", "ct"], 2, "use them with --mapping cct"),
     (["analyze", "ur5", "--q", "0,-1.2,1.5,-1.9,0,0.3", "--passive",
       "wrist_1_joint,wrist_3_joint"], 1, "mechanism"),
-    (["map", "ur5", "-n", "10", "--links", "{unknown}"], 2, "not available on the workspace map"),
+    (["map", "ur5", "-n", "10", "--links", "{unknown}"], 2, "'elbow' is not a link"),
+    (["map", "ur5", "-n", "10", "--passive", "elbow_joint", "--mapping", "ct"], 2,
+     "use them with --mapping cct"),
     (["map", "ur5", "-n", "10", "--gravity", "--mapping", "ct"], 2,
      "--gravity needs --mapping cct"),
     (["sag", "two-link", "--passive", "joint1"], 1, "passive joints joint1"),

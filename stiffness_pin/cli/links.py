@@ -14,6 +14,7 @@ the section's height in the frame of the link's joint, required for a rectangle)
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +25,7 @@ from ..errors import InvalidInputError, UsageError
 from ..flexible import Beam, VJMResult, flexible_arm, parse_section
 from ..flexible.beams import shear_modulus
 from ..flexible.sections import youngs_modulus
+from ..flexible.vjm import vjm_stiffness_batch
 from .arguments import read_input_file, shown
 from .output import format_matrix, format_vector
 
@@ -165,14 +167,21 @@ def print_flexible(res: dict) -> None:
         print(f"condition number of J (augmented): {res['condition_number']:.4g}")
 
 
-def map_gravity(args: argparse.Namespace, robot) -> bool:
-    """``--gravity`` of ``map`` (the batched CCT with the link weights). ``--links`` and
-    ``--passive`` are refused there: the virtual-joint model has no batched path yet; ``analyze``
-    and ``sag`` take them at one configuration."""
-    if args.links is not None or args.passive is not None:
-        raise UsageError("map: --links and --passive are not available on the workspace map "
-                         "(the virtual-joint model runs one configuration at a time): use "
-                         "analyze or sag; --gravity works here")
+def map_flexible(args: argparse.Namespace, robot) -> tuple[bool, object, dict | None]:
+    """``map``'s ``(gravity, evaluator, flexible)``: ``--gravity`` alone runs the batched CCT
+    with the link weights; ``--links``/``--passive`` sweep the virtual-joint stiffness
+    (:func:`stiffness_pin.flexible.vjm.vjm_stiffness_batch`, one configuration at a time, about
+    4× the CCT's time per configuration); ``flexible`` is the JSON description (or ``None``)."""
     if args.gravity and args.mapping != "cct":
         raise UsageError("--gravity needs --mapping cct (the link weights are a load term)")
-    return bool(args.gravity)
+    options = flexible_options(args, robot)
+    if options is None:
+        return False, None, None
+    if args.links is None and args.passive is None:
+        return True, None, options.describe()
+    if args.mapping != "cct":
+        raise UsageError("--links and --passive give the virtual-joint stiffness (Table III), "
+                         "a load mapping: use them with --mapping cct (default)")
+    evaluator = functools.partial(vjm_stiffness_batch, links=options.links,
+                                  passive=options.passive)
+    return options.gravity, evaluator, options.describe()

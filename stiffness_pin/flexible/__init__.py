@@ -25,12 +25,12 @@ from .sections import (
     youngs_modulus,
 )
 from .virtual_joints import VIRTUAL_AXES, FlexibleArm, FlexibleLink, chain_links, flexible_arm
-from .vjm import VJMResult, vjm_stiffness, zero_stiffness_directions
+from .vjm import VJMResult, vjm_stiffness, vjm_stiffness_batch, zero_stiffness_directions
 
 __all__ = [
     "MATERIALS", "VIRTUAL_AXES", "Beam", "Equilibrium", "FlexibleArm", "FlexibleLink",
     "Material", "Section", "VJMResult", "chain_links", "flexible_arm", "hollow_circular_section",
     "link_stiffness", "material", "parse_section", "rectangular_section", "shear_modulus",
     "solid_circular_section", "static_equilibrium", "tip_displacement", "vjm_stiffness",
-    "youngs_modulus", "zero_stiffness_directions",
+    "vjm_stiffness_batch", "youngs_modulus", "zero_stiffness_directions",
 ]

@@ -31,13 +31,15 @@ from functools import cached_property
 
 import numpy as np
 
+from ..batch import BatchStiffnessResult
 from ..congruence import WHAT_K, congruence_stiffness, geometric_stiffness_from, invert_screened
-from ..errors import InvalidInputError
+from ..errors import InvalidInputError, SingularConfigurationError
 from ..kinematics import (
     SPACE_DIM,
     SPACE_ROWS,
     Frame,
     Space,
+    as_configurations,
     compute_kinematics,
     gravity_stiffness_from,
     task_frame,
@@ -46,7 +48,13 @@ from ..mappings import MAX_CONDITION
 from ..quantities import StiffnessQuantities
 from ..robot import Robot
 from ..screening import certified_perturbation, condition_numbers, screened_solve, singular_error
-from ..validation import as_stiffness_matrix, as_vector, check_max_condition
+from ..validation import (
+    as_float_array,
+    as_stiffness_matrix,
+    as_vector,
+    check_max_condition,
+    check_option,
+)
 from .virtual_joints import FlexibleArm, flexible_arm
 
 #: relative size under which a singular value of K_C counts as a zero stiffness
@@ -235,3 +243,51 @@ def vjm_stiffness(robot: Robot, q, k_theta, wrench=None, *, links=None, passive=
     arm = flexible_arm(robot, links, passive)
     return vjm_at(arm, arm.augmented_configuration(q), Kt, F, gravity=bool(gravity), frame=tf,
                   space=space, max_condition=max_condition, q=q)
+
+
+def vjm_stiffness_batch(robot: Robot, Q, k_theta, wrenches=None, *, links=None, passive=(),
+                        gravity: bool = False, mapping: str = "cct", frame: Frame = "body",
+                        space: Space = "se3", max_condition: float = MAX_CONDITION,
+                        singular: str = "mask") -> BatchStiffnessResult:
+    """:func:`vjm_stiffness` at every row of ``Q`` (N, nq), stacked as a
+    :class:`~stiffness_pin.batch.BatchStiffnessResult` (``J`` the augmented task Jacobians,
+    ``k_g`` the load terms ``H``, ``compliance`` the rows' ``C``), so that the workspace map can
+    sweep it (``stiffness_map(..., evaluator=)``). One configuration at a time (Pinocchio on
+    the augmented model, then the algebra of :func:`vjm_at`); ``mapping`` must be ``"cct"``
+    (the load mapping the virtual-joint model generalises). Rows that are singular, or where
+    passive joints leave the tip free (no finite compliance), are flagged in ``singular`` and
+    filled with NaN (``singular="mask"``), or raise (``"raise"``).
+    """
+    if mapping != "cct":
+        raise InvalidInputError(f"the virtual-joint model is a load mapping: mapping must be "
+                                f"'cct'; got {mapping!r}")
+    check_option("singular", singular, ("raise", "mask"))
+    tf = task_frame(frame, space)
+    max_condition = check_max_condition(max_condition)
+    Q = as_configurations(robot, Q)
+    N, m = Q.shape[0], SPACE_DIM[space]
+    Kt = as_stiffness_matrix("k_theta", k_theta, robot.nv)
+    F = np.zeros((N, m)) if wrenches is None else np.broadcast_to(
+        as_float_array("wrenches", wrenches), (N, m))
+    arm = flexible_arm(robot, links, passive)
+    n = arm.augmented.nv
+    K, C = np.full((N, m, m), np.nan), np.full((N, m, m), np.nan)
+    J, H = np.empty((N, m, n)), np.zeros((N, n, n))
+    bad = np.zeros(N, dtype=bool)
+    for i in range(N):
+        qa = arm.augmented_configuration(Q[i])
+        try:
+            res = vjm_at(arm, qa, Kt, F[i], gravity=bool(gravity), frame=tf, space=space,
+                         max_condition=max_condition, q=Q[i])
+            C[i] = res.compliance
+        except (SingularConfigurationError, InvalidInputError):
+            if singular == "raise":
+                raise
+            bad[i] = True
+            J[i] = compute_kinematics(arm.augmented, qa, tf, hessian=False)[0][SPACE_ROWS[space]]
+            continue
+        K[i], J[i], H[i] = res.K, res.J, res.h
+    return BatchStiffnessResult(K=K, J=J, k_g=H, wrenches=np.array(F), singular=bad,
+                                mapping="vjm", frame=tf, space=space,
+                                k_theta=arm.stiffness(Kt), policy=singular,
+                                max_condition=max_condition, _compliance=C)

@@ -58,18 +58,6 @@ from ..errors import (
     ZeroAdapterDenominatorError,
     ZeroCoefficientError,
 )
-from ..kinematics import jacobian, jacobian_derivative
-from ..mappings import MAX_CONDITION
-from ..robot import Robot, build_robot
-from ..screening import solve_screened
-from ..validation import (
-    as_float_array,
-    as_stiffness_matrix,
-    as_vector,
-    check_finite,
-    check_max_condition,
-)
-from .primer import DEGENERATE_RTOL, primer_ratios, primer_value, real_scalar
 from ..flexible.sections import (
     MATERIALS,
     Material,
@@ -83,6 +71,18 @@ from ..flexible.sections import (
     solid_circular_section,
     youngs_modulus,
 )
+from ..kinematics import jacobian, jacobian_derivative
+from ..mappings import MAX_CONDITION
+from ..robot import Robot, build_robot
+from ..screening import solve_screened
+from ..validation import (
+    as_float_array,
+    as_stiffness_matrix,
+    as_vector,
+    check_finite,
+    check_max_condition,
+)
+from .primer import DEGENERATE_RTOL, primer_ratios, primer_value, real_scalar
 
 #: link lengths of the two-link arm (Sec. VI-A of the geometric paper), the default arm (m)
 L1 = 0.29

@@ -182,6 +182,8 @@ class _Job:
     csv: bool = False
     joint_names: tuple[str, ...] = ()
     gravity: bool = False
+    #: the batched stiffness (default cartesian_stiffness_batch), same keywords and result
+    evaluator: Callable | None = None
 
 
 def _evaluate_chunk(robot: Robot, job: _Job, angles: np.ndarray,
@@ -202,10 +204,10 @@ def _evaluate_chunk(robot: Robot, job: _Job, angles: np.ndarray,
                                        job.wrench_frame, job.frame)
     else:
         F = np.broadcast_to(job.wrench, (N, m)).copy()
-    res = cartesian_stiffness_batch(robot, Q, job.k_theta, F, mapping=job.mapping,
-                                    frame=job.frame, space=job.space,
-                                    max_condition=job.max_condition, singular="mask",
-                                    gravity=job.gravity)
+    evaluate = cartesian_stiffness_batch if job.evaluator is None else job.evaluator
+    res = evaluate(robot, Q, job.k_theta, F, mapping=job.mapping, frame=job.frame,
+                   space=job.space, max_condition=job.max_condition, singular="mask",
+                   gravity=job.gravity)
     K = res.K
     C = res.compliance  # J (K_θ − K_g)⁻¹ Jᵀ, screened: NaN where it does not exist
     bad = res.singular | np.isnan(C).any(axis=(1, 2))
@@ -285,7 +287,8 @@ def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
                   max_condition: float = MAX_CONDITION, workers: int = 1,
                   chunk_size: int = CHUNK_SIZE,
                   progress: Callable[[int], None] | None = None,
-                  csv: bool = False, client=None, gravity: bool = False) -> WorkspaceMap:
+                  csv: bool = False, client=None, gravity: bool = False,
+                  evaluator: Callable | None = None) -> WorkspaceMap:
     """The CCT stiffness (32) under ``wrench`` at each row of ``angles`` (N, nv).
 
     Parameters
@@ -318,6 +321,11 @@ def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
     gravity:
         Count the link weights: ``K_C = J⁻ᵀ (K_θ − K_g + ∂g/∂q) J⁻¹`` (``"cct"`` only; see
         :func:`stiffness_pin.cartesian_stiffness`).
+    evaluator:
+        Another batched stiffness with the keywords and result of
+        :func:`~stiffness_pin.batch.cartesian_stiffness_batch` (picklable for ``workers > 1``
+        and Dask), e.g. ``functools.partial(stiffness_pin.flexible.vjm_stiffness_batch,
+        links=…, passive=…)`` for flexible links (Table III).
     """
     space = robot.default_space if space is None else space
     tf = task_frame(frame, space)
@@ -349,7 +357,7 @@ def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
     if gravity and mapping != "cct":
         raise InvalidInputError(f"gravity=True needs the mapping 'cct'; got {mapping!r}")
     job = _Job(tf, space, mapping, Kt, F, wrench_frame, float(max_condition), bool(csv),
-               tuple(robot.joint_names), bool(gravity))
+               tuple(robot.joint_names), bool(gravity), evaluator)
     chunks = [(i, Q[i:i + chunk_size]) for i in range(0, Q.shape[0], chunk_size)]
     if client is not None:
         parts = map_chunks(check_client(client), robot, _evaluate_chunk, job, chunks, progress)

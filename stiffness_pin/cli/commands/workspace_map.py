@@ -38,7 +38,7 @@ from ..arguments import (
     robot_from_args,
     shown,
 )
-from ..links import add_flexible_arguments, map_gravity
+from ..links import add_flexible_arguments, map_flexible
 from ..output import (
     JSON_ORDER,
     atomic_write,
@@ -174,7 +174,7 @@ def run(args: argparse.Namespace) -> int:
     Kt, k_label = parse_joint_stiffness(robot, args.joint_stiffness,
                                         allow_indefinite=args.allow_indefinite)
     wrench = None if args.wrench is None else parse_floats(args.wrench, "--wrench", m)
-    gravity = map_gravity(args, robot)  # --gravity; --links/--passive: analyze or sag only
+    gravity, evaluator, flexible = map_flexible(args, robot)  # --gravity, --links, --passive
     angles, sampling = _angles(args, robot)
     progress = Progress(angles.shape[0], f"map {robot.name}", quiet=args.quiet, min_total=5000)
     cluster = (dask_client(args.dask, workers=args.workers, timeout=args.dask_timeout)
@@ -186,7 +186,7 @@ def run(args: argparse.Namespace) -> int:
                                  frame=args.frame, space=space, mapping=args.mapping,
                                  max_condition=args.max_condition, workers=args.workers,
                                  progress=progress.update, csv=csv_path is not None,
-                                 client=client, gravity=gravity)
+                                 client=client, gravity=gravity, evaluator=evaluator)
     finally:
         progress.close()
     if csv_path is not None:
@@ -199,7 +199,7 @@ def run(args: argparse.Namespace) -> int:
     if plot_path is not None:
         atomic_write(plot_path, lambda p: _plot(p, wmap, robot, sampling, args.color))
     report = _meta(wmap, robot, sampling)
-    report["gravity"] = gravity
+    report["gravity"], report["flexible"] = gravity, flexible
     report.update(joint_stiffness_source=k_label,
                   joint_stiffness_positive_definite=is_positive_definite(Kt),
                   summary=wmap.summary(),
