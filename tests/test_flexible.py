@@ -223,6 +223,19 @@ def test_passive_joints_leave_their_twists_free():
     assert np.linalg.matrix_rank(P @ res.symmetric @ P, tol=1e-8 * np.abs(res.K).max()) == 4
 
 
+def test_gravity_follows_the_robot_model():
+    # robot.model.gravity is settable: the augmented model (cached) follows it; no gravity
+    # makes (147) the (145) of the same arm
+    r = sp.load_robot("ur5")  # a private copy: its gravity is changed below
+    links = {lk: sp.Beam(TUBE, "aluminium") for lk in UR5_LINKS}
+    weighted = sp.vjm_stiffness(r, r.q0, r.nominal_stiffness, links=links, gravity=True)
+    r.model.gravity = pin.Motion.Zero()
+    weightless = sp.vjm_stiffness(r, r.q0, r.nominal_stiffness, links=links, gravity=True)
+    plain = sp.vjm_stiffness(r, r.q0, r.nominal_stiffness, links=links)
+    assert rel(weightless.K, plain.K) < 1e-14
+    assert rel(weighted.K, plain.K) > 1e-4
+
+
 def test_passive_joint_held_by_gravity_is_stiffened_by_it():
     # a passive shoulder_lift under the arm's own weight: (147) gives it a finite stiffness
     # exactly when ∂g/∂ξ makes the bordered matrix regular; its K_C J_q is no longer zero

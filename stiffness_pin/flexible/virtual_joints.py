@@ -351,4 +351,6 @@ def flexible_arm(robot: Robot, links=None, passive=()) -> FlexibleArm:
             cache.clear()
         beams = tuple(v for v in (links or {}).values() if isinstance(v, Beam))
         cache[key] = (_build(robot, links, passive), beams)  # the beams keep their ids alive
-    return cache[key][0]
+    arm = cache[key][0]
+    arm.augmented.model.gravity = robot.model.gravity  # settable on the robot, at any time
+    return arm
