@@ -24,7 +24,7 @@ import pytest
 from stiffness_pin import ClusterError, InvalidInputError, load_robot
 from stiffness_pin.cli.app import main
 from stiffness_pin.workspace import CHUNK_SIZE, sample_angles, stiffness_map
-from stiffness_pin.workspace.dask_backend import dask_client
+from stiffness_pin.workspace.dask_backend import dask_client, map_chunks
 
 HOST = "127.0.0.1"
 N = 5000  # 3 chunks of the CLI, the last one partial
@@ -121,6 +121,18 @@ def test_api_client_checks_its_arguments(scheduler, kinova):
     with distributed.Client(scheduler, timeout=30, set_as_default=False) as client, \
             pytest.raises(InvalidInputError, match="load_robot or build_robot"):
         stiffness_map(robot, sample_angles(robot, 3, 0), 1e4, client=client)
+
+
+def _evaluate_elsewhere(robot, job, angles, start):  # pragma: no cover - never runs
+    raise AssertionError("the workers cannot import this test module")
+
+
+def test_a_worker_without_the_code_is_a_cluster_error(scheduler, kinova):
+    """The chunk function is pickled by reference: a scheduler (and workers) that cannot import
+    its module (here this test module; in real life stiffness-pin itself) is one ClusterError."""
+    with distributed.Client(scheduler, timeout=30, set_as_default=False) as client, \
+            pytest.raises(ClusterError, match="install stiffness-pin .* on the scheduler"):
+        map_chunks(client, kinova, _evaluate_elsewhere, None, [(0, np.zeros((2, 6)))])
 
 
 def test_a_dead_worker_is_replaced_and_the_map_is_unchanged():

@@ -164,6 +164,16 @@ def _result(fut):
     except (distributed.client.FutureCancelledError, distributed.KilledWorker, OSError) as exc:
         # a lost scheduler, a chunk that killed its workers too often: not the map's fault
         raise ClusterError(f"Dask: {_one_line(exc)}") from exc
+    except ImportError as exc:  # a worker without the package (or without Pinocchio)
+        raise ClusterError(f"a Dask worker cannot import {exc.name or 'a module'}: install "
+                           "stiffness-pin (the client's version) on the scheduler and every "
+                           "worker") from exc
+    except RuntimeError as exc:
+        if "deserializ" not in str(exc):
+            raise
+        raise ClusterError("the Dask scheduler cannot load the task (another software "
+                           "environment): install stiffness-pin (the client's version) on the "
+                           "scheduler and every worker") from exc
 
 
 def _cancel(client, futures) -> None:
