@@ -238,3 +238,17 @@ def test_batch_equals_single(name, space):
                                    s.principal_stiffnesses_rotations_held, rtol=tol)
         dots = np.abs(np.einsum("ij,ij->j", b.principal_directions[i], s.principal_directions))
         np.testing.assert_allclose(dots, 1.0, atol=1e-8)
+
+
+def test_analyze_reports_no_screws_for_an_indefinite_symmetric_part(capsys):
+    """A soft arm under a load it cannot carry: K_θ − K_g, hence the symmetric part of K_C, is
+    indefinite; the screws are refused with the reason, the rest of the report stands."""
+    assert main(["analyze", "ur5", "--joint-stiffness", "10", "--wrench", "0,0,-50,0,0,0",
+                 "--format", "json"]) == 0
+    res = json.loads(capsys.readouterr().out)["results"]["cct"]
+    assert res["eigenscrews"] is None and res["center_of_stiffness"] is None
+    assert "not positive definite" in res["screw_note"]
+    assert min(res["principal_stiffnesses"]) < 0 < max(res["principal_stiffnesses"])
+    assert main(["analyze", "ur5", "--joint-stiffness", "10", "--wrench", "0,0,-50,0,0,0"]) == 0
+    assert "eigenscrews: none (the symmetric part of K is not positive definite" in (
+        capsys.readouterr().out)
