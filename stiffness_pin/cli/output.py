@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import json
 import os
+import secrets
 import stat
 import sys
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
@@ -71,13 +71,11 @@ def atomic_write(path: str | os.PathLike, write: Callable[[Path], None]) -> Path
         return _write_directly(target, info, write)
     real = Path(os.path.realpath(target))  # through symlinks: the link itself stays
     mode = stat.S_IMODE(info.st_mode) if info is not None else 0o666 & ~_umask()
+    # the name is chosen first and the file created inside the try: a signal that lands at any
+    # point after the file exists is inside it, so the temporary is always removed
+    tmp_path = real.parent / f".{real.name[:100]}.{secrets.token_hex(6)}.tmp"
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{real.name[:100]}.", suffix=".tmp", dir=real.parent)
-    except OSError as exc:
-        raise UsageError(f"cannot write {_shown(target)}: {exc.strerror}") from None
-    tmp_path = Path(tmp)
-    try:
-        os.close(fd)
+        os.close(os.open(tmp_path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
         write(tmp_path)
         os.chmod(tmp_path, mode)  # mkstemp creates 0600
         os.replace(tmp_path, real)

@@ -275,7 +275,7 @@ def _inputs(args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.output:
+    if args.output is not None:  # "" is an error, not "no file"
         check_output_path(args.output, "--output")
     if args.plot is not None:
         check_plot_path(args.plot)
@@ -310,7 +310,7 @@ def run(args: argparse.Namespace) -> int:
         text = buf.getvalue()
     if args.plot is not None:
         atomic_write(args.plot, lambda p: _plot(p, report, robot, q))
-    if args.output:
+    if args.output is not None:
         atomic_write(args.output, lambda p: p.write_text(text, encoding="utf-8"))
     sys.stdout.write(text)
     return 0

@@ -27,7 +27,14 @@ from ...robot import load_robot
 from ...studies import stewart
 from ...validation import as_stiffness_matrix
 from ..arguments import add_format_argument, parse_floats, parse_lock
-from ..output import JSON_ORDER, atomic_write, check_plot_path, format_vector, print_json
+from ..output import (
+    JSON_ORDER,
+    atomic_write,
+    check_output_path,
+    check_plot_path,
+    format_vector,
+    print_json,
+)
 from ..progress import Progress
 
 COMPONENTS = ("fx", "fy", "fz", "mx", "my", "mz")
@@ -305,6 +312,8 @@ def _plot(path: Path, results: dict[str, LoopResult], args) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.plot is not None:
         check_plot_path(args.plot)  # before any work or any file is written
+    if args.csv is not None:
+        check_output_path(args.csv, "--csv")  # an empty name or a folder: before the work
     progress = Progress(args.steps + 1, "loop: inverse kinematics", args.quiet, min_total=5000)
     try:
         results, info = _run_cases(args, progress)
@@ -312,9 +321,9 @@ def run(args: argparse.Namespace) -> int:
         progress.close()
     first = next(iter(results.values()))
     _component(args, first)  # validate --component before writing anything
-    if args.csv:
+    if args.csv is not None:
         atomic_write(args.csv, lambda tmp: _write_csv(tmp, results))
-    if args.plot:
+    if args.plot is not None:
         atomic_write(args.plot, lambda tmp: _plot(tmp, results, args))
     if args.format == "json":
         body = {**info, "order": JSON_ORDER, "units": UNITS}
