@@ -116,9 +116,9 @@ def map_chunks(client, robot: Robot, evaluate: Callable, job,
     ``client``, in chunk order (without the ``"angles"`` entries).
 
     At most ``max(8, 4 × threads)`` chunks are in flight (the cluster's threads, looked up again
-    every 16 chunks); ``progress(done)`` is called with the
-    number of configurations done as each future completes. On any exception (including
-    ``KeyboardInterrupt``) the outstanding futures are cancelled before it propagates.
+    every 16 chunks); ``progress(done)`` is called with the number of configurations done as
+    each future completes. On any exception (including ``KeyboardInterrupt``) the outstanding
+    futures are cancelled before it propagates.
     """
     distributed = _distributed()
     check_client(client)
@@ -210,7 +210,7 @@ def dask_client(address: str, *, workers: int = 1,
             cluster.close()
         where = "start a local Dask cluster" if cluster is not None or address == "local" \
             else f"reach the Dask scheduler {address} within {timeout:g} s"
-        raise ClusterError(f"cannot {where}: {_one_line(exc)}") from None
+        raise ClusterError(f"cannot {where}: {_one_line(exc)}") from exc
     try:
         yield client
     finally:
