@@ -242,6 +242,10 @@ CORPUS = [
      ["--k-ctrl", "cannot be evaluated"]),
     ("--tcp of two numbers", ["analyze", "ur5", "--tcp", "0.1,0.2"], {}, 2,
      ["--tcp", "x,y,z"]),
+    ("loop of 1e11 steps", ["loop", "two-link", "--steps", "100000000000"], {}, 2,
+     ["--steps", "1000000"]),
+    ("control for 1e300 s", ["control", "two-link", "--duration", "1e300", "--quiet"], {}, 2,
+     ["--duration", "at most 1000 s"]),
     ("non-UTF-8 data for identify", ["identify", "joints", "ur5", "{latin1.csv}"], {}, 1,
      ["latin1.csv", "UTF-8"]),
 ]

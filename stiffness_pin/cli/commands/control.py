@@ -177,6 +177,10 @@ def _without_content(exc: InvalidInputError, expr: str, source: str) -> InvalidI
     return exc
 
 
+#: the longest simulated time of one run (s)
+MAX_DURATION = 1000.0
+
+
 def _positive(value: float | None, option: str) -> None:
     if value is not None and not (np.isfinite(value) and value > 0):
         raise UsageError(f"{option}: must be a positive number, got {value}")
@@ -201,6 +205,9 @@ def _check_options(args: argparse.Namespace) -> None:
     """The numbers every run needs, refused before the robot is loaded."""
     for opt in ("duration", "period", "frequency", "rtol", "atol", "hand_stiffness"):
         _positive(getattr(args, opt), "--" + opt.replace("_", "-"))
+    if args.duration is not None and args.duration > MAX_DURATION:
+        raise UsageError(f"--duration: at most {MAX_DURATION:g} s (the integration would not "
+                         f"end in reasonable time), got {args.duration:g}")
     if args.hand_damping is not None and not (np.isfinite(args.hand_damping)
                                               and args.hand_damping >= 0):
         raise UsageError(f"--hand-damping: must be non-negative, got {args.hand_damping}")

@@ -139,8 +139,8 @@ def _reject(args, allowed: set[str], target: str) -> None:
 
 def _run_cases(args, progress: Progress) -> tuple[dict[str, LoopResult], dict]:
     target = args.target
-    if args.steps < 2:
-        raise UsageError(f"--steps must be at least 2, got {args.steps}")
+    if not 2 <= args.steps <= MAX_STEPS:
+        raise UsageError(f"--steps must be an integer from 2 to {MAX_STEPS}, got {args.steps}")
     if target == "two-link":
         _reject(args, set(), target)
         path = studies.two_link_path(args.steps, progress=progress.update)
@@ -307,6 +307,10 @@ def _plot(path: Path, results: dict[str, LoopResult], args) -> None:
             fig8[label] = skew[0]
     plot_loops(results, idx, comp, path, fig8=fig8,
                load=f"τ0 = {format_vector(first.tau[0], '.4g')}")
+
+
+#: the most steps around a loop (each keeps an IK solution and the force along the path)
+MAX_STEPS = 1_000_000
 
 
 def run(args: argparse.Namespace) -> int:
