@@ -14,6 +14,7 @@ import socket
 import subprocess
 import sys
 import time
+from contextlib import redirect_stdout
 from pathlib import Path
 
 import distributed
@@ -76,7 +77,6 @@ def scheduler():
 def _run_cli(tmp_path: Path, name: str, *extra: str) -> tuple[bytes, bytes, dict]:
     csv, npz = tmp_path / f"{name}.csv", tmp_path / f"{name}.npz"
     out = tmp_path / f"{name}.json"
-    from contextlib import redirect_stdout
     with open(out, "w") as fh, redirect_stdout(fh):
         assert main([*MAP, "-o", str(csv), "--npz", str(npz), "--format", "json", *extra]) == 0
     report = json.loads(out.read_text())
@@ -90,6 +90,25 @@ def test_dask_local_and_a_scheduler_write_the_bytes_of_the_pool(tmp_path, schedu
     assert _run_cli(tmp_path, "local", "--dask", "local", "--workers", "2") == reference
     assert _run_cli(tmp_path, "tcp", "--dask", scheduler) == reference
     assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".")) == []
+
+
+def test_gravity_and_flexible_links_on_a_scheduler_write_the_bytes_of_the_pool(tmp_path,
+                                                                             scheduler):
+    """--gravity (the link weights: inertias from the URDF) and --links (a chunk evaluator
+    pickled by reference) reach the workers as they do the pool."""
+    links = tmp_path / "links.json"
+    links.write_text(json.dumps({"forearm_link": {"section": "hollow:0.06,0.05",
+                                                  "material": "aluminium"},
+                                 "wrist_3_link": (5e6 * np.eye(6)).tolist()}))
+    argv = ["map", "ur5", "-n", "2100", "--wrench", "0,0,-50,0,0,0", "--gravity", "--links",
+            str(links), "--quiet"]
+    files = []
+    for name, extra in (("pool", ["--workers", "2"]), ("tcp", ["--dask", scheduler])):
+        csv, npz = tmp_path / f"{name}.csv", tmp_path / f"{name}.npz"
+        with open(tmp_path / f"{name}.txt", "w") as fh, redirect_stdout(fh):
+            assert main([*argv, "-o", str(csv), "--npz", str(npz), *extra]) == 0
+        files.append((csv.read_bytes(), npz.read_bytes()))
+    assert files[0] == files[1]
 
 
 @pytest.fixture(scope="module")
