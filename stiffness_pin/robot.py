@@ -34,7 +34,7 @@ from .urdf import (
     check_urdf,
     read_urdf,
 )
-from .validation import as_float_array, as_vector, check_finite
+from .validation import as_float_array, as_vector, check_finite, quoted
 
 #: cond(J) up to which the middle of the joint limits is the default configuration of a URDF
 Q0_MAX_CONDITION = 100.0
@@ -83,7 +83,7 @@ class Robot:
         self.tip = tip
         self.tip_id = _frame_id(model, tip)
         if self.tip_id is None:
-            raise RobotModelError(f"{name}: unknown tip frame {tip!r}")
+            raise RobotModelError(f"{name}: unknown tip frame {quoted(tip)}")
         self.joints: list[Joint] = _movable_joints(model)
         self.q0 = self.neutral() if q0 is None else self.check_configuration(q0, "q0")
         #: how q0 was chosen (printed by the command line)
@@ -269,7 +269,7 @@ def build_robot(text: str, *, name: str, source: str, tip: str | None = None,
     fid = _frame_id(full, tip)
     if fid is None:
         raise RobotModelError(
-            f"{source}: unknown tip {tip!r}; links are: {', '.join(tree.links)}"
+            f"{source}: unknown tip {quoted(tip)}; links are: {', '.join(tree.links)}"
         )
     lock_values = dict(lock) if isinstance(lock, Mapping) else {n: None for n in lock}
     movable = {full.names[i]: i for i in range(1, full.njoints) if full.joints[i].nv > 0}
@@ -277,7 +277,8 @@ def build_robot(text: str, *, name: str, source: str, tip: str | None = None,
         if jn not in movable:
             known = ", ".join(movable) or "none"
             raise RobotModelError(
-                f"{source}: cannot lock {jn!r}: not a movable joint (movable joints: {known})"
+                f"{source}: cannot lock {quoted(jn)}: not a movable joint (movable joints: "
+                f"{known})"
             )
     on_chain = set()
     j = full.frames[fid].parentJoint
@@ -298,7 +299,8 @@ def build_robot(text: str, *, name: str, source: str, tip: str | None = None,
             continue
         jm = full.joints[movable[jn]]
         if jm.nq != 1:
-            raise RobotModelError(f"{source}: cannot lock {jn!r} at a value: not a 1-dof joint")
+            raise RobotModelError(f"{source}: cannot lock {quoted(jn)} at a value: not a 1-dof "
+                                  "joint")
         q_ref[jm.idx_q] = float(val)
     locked = {}
     for jn in lock_values:

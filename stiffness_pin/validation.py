@@ -112,3 +112,10 @@ def is_positive_definite(K: np.ndarray, rtol: float = 1e-10) -> bool:
     except np.linalg.LinAlgError:
         return False
     return True
+
+
+def quoted(value: Any, limit: int = 60) -> str:
+    """``repr(str(value))`` cut to ``limit`` characters with an ellipsis: how messages quote a
+    user's value (a name, a path, a text), so that a huge one cannot flood the message."""
+    out = repr(str(value))
+    return out if len(out) <= limit else out[:limit - 2] + "…" + out[0]

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..errors import InvalidInputError, UsageError
 from ..robot import load_robot
-from ..validation import as_stiffness_matrix, check_max_condition, is_positive_definite
+from ..validation import as_stiffness_matrix, check_max_condition, is_positive_definite, quoted
 from ..workspace import GridAxis
 
 #: the largest magnitude of a number on the command line (N, N·m, N·m/rad, m, rad): beyond it
@@ -49,9 +49,9 @@ MATRIX_SUFFIXES = (".npy", ".csv", ".json", ".txt")
 
 
 def shown(text, limit: int = QUOTE_LENGTH) -> str:
-    """``repr(text)``, cut to ``limit`` characters with an ellipsis, for messages."""
-    out = repr(str(text))
-    return out if len(out) <= limit else out[:limit - 2] + "…" + out[0]
+    """``repr(text)``, cut to ``limit`` characters with an ellipsis, for messages
+    (:func:`stiffness_pin.validation.quoted`)."""
+    return quoted(text, limit)
 
 
 def parse_floats(text: str, name: str, size: int | None = None) -> np.ndarray:

@@ -35,7 +35,7 @@ from ...errors import InvalidInputError, UsageError
 from ...kinematics import SPACE_DIM
 from ...robot import load_robot
 from ...validation import as_stiffness_matrix
-from ..arguments import parse_floats
+from ..arguments import parse_floats, shown
 from ..output import atomic_write, print_json
 from ..progress import Progress
 
@@ -151,7 +151,7 @@ def read_k_ctrl(text: str | None, n: int, angles0: np.ndarray):
     path = Path(text)
     looks_like_file = path.suffix.lower() in (".json", ".txt", ".expr")
     if looks_like_file and not path.is_file():
-        raise UsageError(f"--k-ctrl: no such file {text!r}")
+        raise UsageError(f"--k-ctrl: no such file {shown(text)}")
     source, expr = "expression", text
     try:
         if path.suffix and path.is_file():
@@ -190,7 +190,8 @@ def _check_plot_target(path: str | None) -> None:
     if path is None:
         return
     if Path(path).suffix.lower() not in PLOT_SUFFIXES:
-        raise UsageError(f"--plot: the file must end in {', '.join(PLOT_SUFFIXES)}; got {path!r}")
+        raise UsageError(f"--plot: the file must end in {', '.join(PLOT_SUFFIXES)}; got "
+                         f"{shown(path)}")
     folder = Path(path).parent
     if str(folder) and not folder.is_dir():
         raise UsageError(f"--plot: folder {str(folder)!r} does not exist")
@@ -235,7 +236,7 @@ def _guided_cycle(args: argparse.Namespace, n: int, center: np.ndarray):
     ij = parse_floats(args.joints, "--joints", 2)
     if not np.all(ij == np.round(ij)) or ij.min() < 1 or ij.max() > n or ij[0] == ij[1]:
         raise UsageError(f"--joints: two different joint numbers in 1..{n}, "
-                         f"got {args.joints!r}")
+                         f"got {shown(args.joints)}")
     hand = GuidedCycle(center=center, amplitude=args.cycle, period=args.period,
                        cycles=args.cycles, joints=(int(ij[0]) - 1, int(ij[1]) - 1),
                        hand_stiffness=args.hand_stiffness, hand_damping=args.hand_damping,

@@ -22,7 +22,7 @@ from ...studies.prompt import (
     wrist_arm,
     youngs_modulus,
 )
-from ..arguments import parse_floats, parse_max_condition
+from ..arguments import parse_floats, parse_max_condition, shown
 from ..output import format_vector, print_json
 
 _TASK = ("x", "y", "phi")
@@ -84,7 +84,8 @@ def _check_finite_flags(args: argparse.Namespace) -> None:
 def _angles(args: argparse.Namespace) -> np.ndarray:
     angles = parse_floats(args.angles, "--angles")
     if angles.size not in (2, 3):
-        raise UsageError(f"--angles: expected 2 or 3 values, got {angles.size} ({args.angles!r})")
+        raise UsageError(f"--angles: expected 2 or 3 values, got {angles.size} "
+                         f"({shown(args.angles)})")
     return np.deg2rad(angles) if args.degrees else angles
 
 

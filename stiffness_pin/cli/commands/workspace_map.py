@@ -241,7 +241,7 @@ def _check_dask(args: argparse.Namespace) -> None:
     if args.dask is not None and args.dask != "local" and not re.fullmatch(
             r"(tcp|tls|inproc|ucx)://\S+|[^\s:/]+:\d+", args.dask):
         raise UsageError(f"--dask: expected 'local' or a scheduler address tcp://HOST:PORT, "
-                         f"got {args.dask!r}")
+                         f"got {shown(args.dask)}")
     if not args.dask_timeout > 0:
         raise UsageError(f"--dask-timeout must be positive, got {args.dask_timeout}")
 
