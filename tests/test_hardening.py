@@ -177,7 +177,7 @@ CORPUS = [
      ["100001 attributes", "at most 256"]),
     ("2101 links", ["info", "{links.urdf}"], {}, 1, ["2101 links", "2000"]),
     ("600 joints", ["info", "{c600.urdf}"], {}, 1,
-     ["600 movable joints", "limit of 100", "STIFFNESS_PIN_MAX_JOINTS"]),
+     ["600 movable joints", "limit of 128", "STIFFNESS_PIN_MAX_JOINTS"]),
     ("joint bound from the environment", ["info", "{arm.urdf}"],
      {"STIFFNESS_PIN_MAX_JOINTS": "1"}, 1, ["2 movable joints", "limit of 1"]),
     ("joint bound not a number", ["info", "{arm.urdf}"], {"STIFFNESS_PIN_MAX_JOINTS": "abc"}, 1,
