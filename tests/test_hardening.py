@@ -31,7 +31,7 @@ import stiffness_pin as sp
 from stiffness_pin.cli.app import main
 from stiffness_pin.errors import InvalidInputError, RobotModelError
 from stiffness_pin.robot import build_robot
-from stiffness_pin.urdf import check_urdf, read_urdf
+from stiffness_pin.urdf import MAX_JOINTS, check_urdf, read_urdf
 
 RRP = Path(__file__).resolve().parent / "data" / "rrp_arm.urdf"
 
@@ -177,7 +177,7 @@ CORPUS = [
      ["100001 attributes", "at most 256"]),
     ("2101 links", ["info", "{links.urdf}"], {}, 1, ["2101 links", "2000"]),
     ("600 joints", ["info", "{c600.urdf}"], {}, 1,
-     ["600 movable joints", "limit of 128", "STIFFNESS_PIN_MAX_JOINTS"]),
+     ["600 movable joints", f"limit of {MAX_JOINTS}", "STIFFNESS_PIN_MAX_JOINTS"]),
     ("joint bound from the environment", ["info", "{arm.urdf}"],
      {"STIFFNESS_PIN_MAX_JOINTS": "1"}, 1, ["2 movable joints", "limit of 1"]),
     ("joint bound not a number", ["info", "{arm.urdf}"], {"STIFFNESS_PIN_MAX_JOINTS": "abc"}, 1,
