@@ -34,8 +34,12 @@ from .errors import RobotModelError
 #: the largest URDF file read, in bytes (env ``STIFFNESS_PIN_MAX_URDF_BYTES`` raises it)
 MAX_URDF_BYTES = 32 * 1024 * 1024
 #: the default bound on the movable joints of a robot (env ``STIFFNESS_PIN_MAX_JOINTS``): the
-#: memory of Pinocchio's ``Data`` grows as nv³ (about 160 MB at 100, 13.6 GB at 600)
-MAX_JOINTS = 100
+#: memory of Pinocchio's ``Data`` grows as nv³ on a chain (about 340 MB at 128, 13.6 GB at 600);
+#: the largest example-robot-data file, tiago_dual, has 101 movable joints (69 MB as a tree)
+MAX_JOINTS = 128
+#: a principal moment of inertia at least this negative (kg·m²) is refused; smaller negatives
+#: are round-off of a zero moment (icub writes -5.42101e-20 = -2⁻⁶⁴)
+INERTIA_ROUNDOFF = 1e-12
 #: the most links in a file: beyond about 4000 nested links Pinocchio's URDF parser crashes
 MAX_LINKS = 2000
 #: the most attributes of one element (Pinocchio's XML parser is quadratic in them)
@@ -240,7 +244,7 @@ def _check_inertial(link: ET.Element, source: str) -> None:
         return
     for attr in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
         value = _numbers(inertia.get(attr), 1, f"{where} inertia {attr}", "0")[0]
-        if attr in ("ixx", "iyy", "izz") and value < 0:
+        if attr in ("ixx", "iyy", "izz") and value < -INERTIA_ROUNDOFF:
             raise RobotModelError(
                 f"{where} inertia {attr}: a moment of inertia must be non-negative, got "
                 f"{value:g}")

@@ -26,7 +26,7 @@ from stiffness_pin.robot_catalog import CATALOG, erd_robot, example_robot_data_d
 MOVABLE = {"revolute", "continuous", "prismatic", "planar", "floating"}
 INFO_KEYS = {"robot", "source", "tip", "nq", "nv", "default_space", "joints", "locked", "q0",
              "q0_angles", "nominal_stiffness", "nominal_stiffness_units", "tip_position_q0",
-             "tip_rotation_q0", "units", "root", "candidate_tips"}
+             "tip_rotation_q0", "units", "root", "candidate_tips", "q0_source"}
 ERD_ROW_KEYS = {"name", "joints", "root", "tip", "candidate_tips", "catalog", "source", "path",
                 "error"}
 NAMES = [e.name for e in sp.erd_robots()]
@@ -194,3 +194,17 @@ def test_robots_all_lists_every_file_and_keeps_the_catalog_default():
                for line in lines)
     code, out, _ = run("robots")
     assert code == 0 and len(out.splitlines()) == 1 + len(sp.catalog())
+
+
+def test_what_example_robot_data_needs_of_the_loader():
+    """icub writes principal moments of -2⁻⁶⁴ kg·m² (round-off of 0) and tiago_dual has 101
+    movable joints: both load; a real negative moment is still refused."""
+    from stiffness_pin.urdf import INERTIA_ROUNDOFF, MAX_JOINTS, check_urdf
+
+    assert len(sp.load_tree("erd:tiago/tiago_dual").movable_joints) == 101 <= MAX_JOINTS
+    text = ('<robot name="r"><link name="a"/><link name="b"><inertial><mass value="1"/>'
+            '<inertia ixx="{}" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>'
+            '<joint name="j" type="continuous"><parent link="a"/><child link="b"/></joint></robot>')
+    assert check_urdf(text.format(-5.42101e-20)).root == "a"
+    with pytest.raises(sp.RobotModelError, match="ixx: a moment of inertia must be non-negative"):
+        check_urdf(text.format(-10 * INERTIA_ROUNDOFF))
