@@ -328,6 +328,9 @@ def test_debug_after_the_subcommand_shows_the_traceback(capfd):
     assert main(["analyze", "ur5", "--q", "0,0,0,0,0,0", "--debug"]) == 1
     err = capfd.readouterr().err
     assert "Traceback" in err and "singular" in err
+    assert main(["identify", "joints", "ur5", "/nonexistent.csv", "--debug"]) == 1  # nested
+    err = capfd.readouterr().err
+    assert "Traceback" in err and "/nonexistent.csv" in err
 
 
 def test_joint_and_link_with_the_same_name(inputs, capfd):

@@ -77,11 +77,18 @@ def build_parser() -> argparse.ArgumentParser:
     for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
         module = importlib.import_module(f"{commands.__name__}.{info.name}")
         module.register(sub)
-    for command in sub.choices.values():  # --debug after the subcommand too
+    _add_debug(sub)  # --debug after the subcommand too, at every level (identify joints …)
+    return parser
+
+
+def _add_debug(subparsers) -> None:
+    for command in subparsers.choices.values():
         if "--debug" not in command._option_string_actions:
             command.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                                  help="show tracebacks on errors")
-    return parser
+        for action in command._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                _add_debug(action)
 
 
 def exit_code(exc: StiffnessPinError) -> int:
