@@ -142,8 +142,19 @@ def catalog_entry(name: str) -> CatalogEntry:
         raise RobotModelError(
             f"unknown robot {name!r}: not a built-in name ({', '.join(CATALOG)}), not an "
             "erd: name (see 'stiffness-pin robots --all') and not an existing URDF path"
+            + _erd_hint(key)
         )
     return CATALOG[key]
+
+
+def _erd_hint(key: str) -> str:
+    """``"; did you mean erd:…?"`` for a name that is the file stem of example-robot-data URDFs."""
+    try:
+        names = list(_erd_index(example_robot_data_dir()))
+    except RobotModelError:  # example-robot-data missing: no hint
+        return ""
+    same = [n for n in names if n.rsplit("/", 1)[-1].lower() == key]
+    return f"; did you mean {', '.join(same[:3])}?" if same else ""
 
 
 # -- every URDF of example-robot-data, by short name -------------------------------------------

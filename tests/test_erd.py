@@ -166,6 +166,8 @@ def test_load_robot_by_erd_name_is_the_same_file():
     assert arm.locked == {"gripper_left_joint": 0.0}
     with pytest.raises(sp.RobotModelError, match="did you mean erd:talos/talos_left_arm"):
         sp.load_robot("erd:talos/talos_left")
+    with pytest.raises(sp.RobotModelError, match="path; did you mean erd:talos/talos_left_arm"):
+        sp.load_robot("talos_left_arm")  # a file stem without erd:
     tree = sp.load_tree("erd:talos/talos_left_arm")
     assert tree.tip is None and tree.root == "arm_left_1_link" and len(tree.movable_joints) == 7
     assert sp.load_tree("panda").tip == CATALOG["panda"].tip
