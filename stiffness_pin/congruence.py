@@ -47,6 +47,10 @@ class Congruence(NamedTuple):
 
 def geometric_stiffness_from(dJ: np.ndarray, F: np.ndarray) -> np.ndarray:
     """(32): ``K_g[j, k] = Σ_r ∂J_rj/∂ξ^k F_r`` from ``dJ`` (…, m, n, n) and ``F`` (…, m)."""
+    if dJ.ndim == 3 and F.ndim == 1:  # one matrix: a vector–matrix product over (j, k), on a
+        m, n = dJ.shape[:2]           # view of dJ in its own memory order (einsum costs 3 µs)
+        order = "F" if dJ.flags.f_contiguous else "C"
+        return (F @ dJ.reshape(m, n * n, order=order)).reshape(n, n, order=order)
     return np.einsum("...r,...rjk->...jk", F, dJ)
 
 
@@ -89,7 +93,7 @@ def invert_screened(M: np.ndarray, *, what: str, max_condition: float,
 
     Errors name row ``row_offset + i`` of the batch (no row for ``row_offset=None``: one matrix).
     """
-    X, bad = screened_solve(M, np.broadcast_to(np.eye(M.shape[-1]), M.shape), max_condition)
+    X, bad = screened_solve(M, None, max_condition)
     if bad.any():
         i = int(np.argmax(bad))
         if singular == "raise":
@@ -134,8 +138,7 @@ def _square(J: np.ndarray, A: np.ndarray, max_condition: float, singular: Singul
         i = int(np.argmax(bad))
         raise singular_error(WHAT_J, JT[i], max_condition, row=_row(row_offset, i), hint=hint)
     if not bad.any():
-        return Congruence(np.swapaxes(np.linalg.solve(JT, np.swapaxes(X, -1, -2)), -1, -2),
-                          None, bad)
+        return Congruence(np.swapaxes(solve_rows(JT, np.swapaxes(X, -1, -2)), -1, -2), None, bad)
     ok = ~bad
     K = np.empty(J.shape[:1] + J.shape[-2:-1] * 2)
     K[ok] = np.swapaxes(np.linalg.solve(JT[ok], np.swapaxes(X[ok], -1, -2)), -1, -2)
@@ -158,7 +161,8 @@ def congruence_stiffness(J: np.ndarray, A: np.ndarray, *, max_condition: float,
     names the first row that fails either screening.
     """
     B, m, n = J.shape
-    A = np.broadcast_to(A, (B, n, n))
+    if A.shape != (B, n, n):
+        A = np.broadcast_to(A, (B, n, n))
     if m == n:
         return _square(J, A, max_condition, singular, hint, row_offset)
     inner = "mask" if singular == "raise" else singular
@@ -169,7 +173,8 @@ def congruence_stiffness(J: np.ndarray, A: np.ndarray, *, max_condition: float,
             i = int(np.argmax(bad_A))
             raise singular_error(WHAT_A, A[i], max_condition, row=_row(row_offset, i), hint=hint)
         return Congruence(None, C, bad_A)
-    K, bad_C = invert_screened(np.where(bad_A[:, None, None], np.eye(m), C), what=WHAT_C,
+    K, bad_C = invert_screened(np.where(bad_A[:, None, None], np.eye(m), C) if bad_A.any()
+                               else C, what=WHAT_C,
                                max_condition=max_condition, singular=inner)
     bad = bad_A | bad_C
     if bad.any():

@@ -11,17 +11,48 @@ factor ``n`` of the 2-norm condition number; the errors report the exact 2-norm 
 from __future__ import annotations
 
 import numpy as np
+from scipy.linalg.lapack import dgesv, dlange
 
 from .errors import SingularConfigurationError
+
+# A stack of one matrix (the single-configuration API) takes LAPACK's dgesv and dlange directly:
+# numpy's batched solve costs about 6 µs per call on 6×6–7×7 matrices, its reductions 2 µs,
+# dgesv 1.3 µs and dlange 0.6 µs (measured, see the README's performance section). Same
+# factorisation (LU with partial pivoting), same exact κ₁, same NaN/bad conventions.
 
 
 def norm1(M: np.ndarray) -> np.ndarray:
     """The matrix 1-norm (largest absolute column sum) of each matrix of a stack."""
+    if M.ndim == 2:  # one matrix: LAPACK's dlange, which propagates NaN as the sum does
+        return dlange("1", M)
     return np.abs(M).sum(axis=-2).max(axis=-1)
+
+
+_IDENTITY: dict[int, np.ndarray] = {}
+
+
+def identity(n: int) -> np.ndarray:
+    """A read-only ``n×n`` identity (a constant, built once per size)."""
+    eye = _IDENTITY.get(n)
+    if eye is None:
+        eye = np.eye(n)
+        eye.flags.writeable = False
+        _IDENTITY[n] = eye
+    return eye
+
+
+def _solve_one(M: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``solve(M, B)`` for one matrix by dgesv (which copies both): NaN when exactly singular."""
+    _, _, X, info = dgesv(M, B)
+    if info != 0:
+        return np.full(B.shape, np.nan)
+    return X
 
 
 def solve_rows(M: np.ndarray, B: np.ndarray) -> np.ndarray:
     """Batched ``solve(M, B)``; matrices of the stack that are exactly singular give NaN."""
+    if M.ndim == 3 and M.shape[0] == 1 and (B.ndim == 2 or B.ndim == 3 and B.shape[0] == 1):
+        return _solve_one(M[0], B.reshape(B.shape[-2:]))[None]
     try:
         return np.linalg.solve(M, B)
     except np.linalg.LinAlgError:  # numpy refuses the whole stack: redo matrix by matrix
@@ -42,8 +73,16 @@ def screened_solve(M: np.ndarray, B: np.ndarray,
     """``X = M⁻¹ B`` for a stack ``M`` (S, n, n), ``B`` (S, n, k), and the rows that fail.
 
     Returns ``(X, bad)``: ``bad[i]`` is true where ``κ₁(M[i]) > max_condition`` or ``M[i]`` is
-    exactly singular (then ``X[i]`` is NaN or unreliable).
+    exactly singular (then ``X[i]`` is NaN or unreliable). ``B=None`` asks for ``X = M⁻¹``.
     """
+    if M.ndim == 3 and M.shape[0] == 1:
+        X, bad = _screened_solve_one(M[0], None if B is None else B.reshape(B.shape[-2:]),
+                                     max_condition)
+        return X[None], np.array([bad])
+    if B is None:
+        Y = solve_rows(M, np.broadcast_to(identity(M.shape[-1]), M.shape))
+        with np.errstate(invalid="ignore"):
+            return Y, ~(norm1(M) * norm1(Y) <= max_condition)
     n, k = M.shape[-1], B.shape[-1]
     rhs = np.empty(M.shape[:-2] + (n, k + n))
     rhs[..., :k] = B
@@ -52,6 +91,23 @@ def screened_solve(M: np.ndarray, B: np.ndarray,
     with np.errstate(invalid="ignore"):
         bad = ~(norm1(M) * norm1(Y[..., k:]) <= max_condition)
     return Y[..., :k], bad
+
+
+def _screened_solve_one(M: np.ndarray, B: np.ndarray | None,
+                        max_condition: float) -> tuple[np.ndarray, bool]:
+    """:func:`screened_solve` on one matrix: one dgesv with ``[B | I]`` (or ``I``)."""
+    n = M.shape[0]
+    if B is None:
+        k, rhs = 0, identity(n)
+    else:
+        k = B.shape[1]
+        rhs = np.empty((n, k + n), order="F")
+        rhs[:, :k] = B
+        rhs[:, k:] = identity(n)
+    Y = _solve_one(M, rhs)
+    inverse = Y[:, k:] if k else Y
+    bad = not (dlange("1", M) * dlange("1", inverse) <= max_condition)
+    return (Y[:, :k] if k else Y), bad
 
 
 def kappa1(M: np.ndarray) -> np.ndarray:
