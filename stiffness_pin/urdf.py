@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import io
 import math
+import numbers
 import os
 import re
 import stat
@@ -29,7 +30,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import RobotModelError
+from .errors import InvalidInputError, RobotModelError
 
 #: the largest URDF file read, in bytes (env ``STIFFNESS_PIN_MAX_URDF_BYTES`` raises it)
 MAX_URDF_BYTES = 32 * 1024 * 1024
@@ -168,8 +169,13 @@ def check_urdf(text: str, source: str = "<string>", *,
     movable = sum(JOINT_TYPES[j.type] for j in joints.values())
     if not movable:
         raise RobotModelError(f"{source}: the robot has no movable joint")
-    limit = _env_bound("STIFFNESS_PIN_MAX_JOINTS", MAX_JOINTS) if max_joints is None \
-        else int(max_joints)
+    if max_joints is None:
+        limit = _env_bound("STIFFNESS_PIN_MAX_JOINTS", MAX_JOINTS)
+    elif (isinstance(max_joints, bool) or not isinstance(max_joints, numbers.Integral)
+          or max_joints < 1):
+        raise InvalidInputError(f"max_joints must be a positive integer; got {max_joints!r}")
+    else:
+        limit = int(max_joints)
     if movable > limit:
         raise RobotModelError(
             f"{source}: {movable} movable joints, more than the limit of {limit} (Pinocchio's "

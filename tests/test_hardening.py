@@ -545,6 +545,9 @@ def test_check_urdf_refuses_declarations_and_bounds_joints():
     with pytest.raises(RobotModelError, match="max_joints=2"):
         check_urdf(chain(2), max_joints=1)
     assert len(check_urdf(chain(150), max_joints=150).joints) == 150
+    for bad in (0, -3, 2.5, True, "10"):
+        with pytest.raises(InvalidInputError, match="max_joints must be a positive integer"):
+            check_urdf(chain(2), max_joints=bad)
     with pytest.raises(RobotModelError, match="600 movable joints"):
         build_robot(chain(600), name="c", source="<c600>")
 
