@@ -392,11 +392,15 @@ def test_stewart_passive_joint_stiffness_is_the_hessian_of_the_potential():
     K_I, G, tau = st.passive_joint_stiffness(platform, R[1], p[1], K_lambda, lam_ref)
     lengths0 = platform.leg_lengths(R[1:], p[1:])[0]
 
+    K_legs = np.diag([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+    rest = lengths0 - 10.0 / np.diag(K_legs)  # 10 N of spring force per leg, as in Sec. VI-B
+
     def potential(lengths):
+        """The total elastic potential: the leg springs and the passive joints' springs."""
         g = platform.forward_kinematics(lengths, pose, tol=1e-14)
         lam = st.passive_joint_coordinates(platform, g.rotation[None], g.translation[None])[0]
-        d = lam - lam_ref
-        return 0.5 * d @ K_lambda @ d
+        d, e = lam - lam_ref, lengths - rest
+        return 0.5 * d @ K_lambda @ d + 0.5 * e @ K_legs @ e
 
     # second central differences of the potential through the forward kinematics; truncation
     # O(h²): measured 4.4e-3, 4.0e-4, 4.4e-5, 4.0e-6 at h = 1e-2, 3e-3, 1e-3, 3e-4 (the analytic
@@ -410,7 +414,7 @@ def test_stewart_passive_joint_stiffness_is_the_hessian_of_the_potential():
             fd[i, j] = (potential(lengths0 + ei + ej) - potential(lengths0 + ei - ej)
                         - potential(lengths0 - ei + ej)
                         + potential(lengths0 - ei - ej)) / (4 * h * h)
-    assert rel(K_I, fd) < 1e-5
+    assert rel(K_legs + K_I, fd) < 1e-5
     assert np.abs(tau).max() > 1.0  # λ ≠ λ_ref: the (∂Gᵀ/∂ξ) τ_λ term is exercised
     assert rel(K_I, K_I.T) < 1e-10
     # (128): K_C = J⁻ᵀ (K_θ + K_I − K_g) J⁻¹
