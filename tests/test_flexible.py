@@ -146,6 +146,27 @@ def test_rigid_links_reproduce_the_cct(name, links, case):
     assert rel(res.compliance, ref.compliance) < 1e-8
 
 
+@pytest.mark.parametrize("name,frame,space", [("kinova", "spatial", "se3"),
+                                               ("kinova", "body", "translation"),
+                                               ("so101", "world_aligned", "translation")])
+def test_rigid_links_reproduce_the_cct_in_other_frames_and_spaces(name, frame, space):
+    # continuous joints (kinova: nq = 9, nv = 6), a 5-dof arm, the spatial frame and T(3):
+    # every link of the chain with a segment made nearly rigid, loaded and weighted
+    r = robot(name)
+    q = well_conditioned_configuration(r, np.random.default_rng(7), space)
+    arm_links = {}
+    for link, joint in sp.flexible.chain_links(r).items():
+        if joint not in arm_links.values():
+            arm_links[link] = joint
+    rigid = {lk: 1e16 * np.eye(6) for lk in arm_links}
+    F = F_TEST if space == "se3" else F_TEST[:3]
+    res = sp.vjm_stiffness(r, q, r.nominal_stiffness, F, links=rigid, gravity=True,
+                           frame=frame, space=space)
+    ref = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, gravity=True, frame=frame,
+                                 space=space)
+    assert len(res.links) == len(arm_links) and rel(res.K, ref.K) < 1e-8
+
+
 def _fd_load_term(aug, qa, F, frame, gravity, h=1e-6):
     """Central differences of ``Jᵀ F − g`` along ``pin.integrate`` on the augmented model."""
     out = np.empty((aug.nv, aug.nv))
