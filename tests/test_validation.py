@@ -26,7 +26,8 @@ def ur5():
     ({"wrench": [1, 2, 3, 4, 5, np.nan]}, "wrench must contain only finite"),
     ({"mapping": "cctx"}, "mapping must be one of 'ct', 'cct', 'ect', 'symmetric'; got 'cctx'"),
     ({"frame": "tool"}, "frame must be one of 'body', 'spatial', 'world_aligned'; got 'tool'"),
-    ({"space": "so3"}, "space must be one of 'se3', 'translation', 'planar'; got 'so3'"),
+    ({"space": "so3"}, "space must be one of 'se3', 'translation', 'planar', 'planar_xz', "
+                       "'planar_yz'; got 'so3'"),
     ({"mapping": "ect"}, "c is required for mapping 'ect': a vector of length 6"),
     ({"mapping": "ect", "c": np.ones(3)}, r"c must be a vector of length 6; got shape \(3,\)"),
     ({"mapping": "symmetric"}, r"S is required for mapping 'symmetric': a \(6, 6\) matrix"),
