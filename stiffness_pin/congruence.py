@@ -117,8 +117,9 @@ def compliance_from(J: np.ndarray, A: np.ndarray, *, max_condition: float,
     else:
         X = solve_rows(A, JT)
         bad = np.zeros(J.shape[0], dtype=bool)
-        with np.errstate(invalid="ignore"):
-            bad[~certified] = ~(kappa1(A[~certified]) <= max_condition)
+        if not certified.all():  # (an empty stack still costs a solve's overhead)
+            with np.errstate(invalid="ignore"):
+                bad[~certified] = ~(kappa1(A[~certified]) <= max_condition)
     C = J @ X
     if bad.any():
         i = int(np.argmax(bad))
