@@ -105,11 +105,13 @@ class FlexibleArm:
         joints (rows and columns of the passive ones zeroed), ``K_link`` on each link's springs."""
         return self.elastic(k_theta)[0].copy()
 
-    def elastic(self, k_theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
-        """``(K, d, ‖D K D‖₁, ‖(D K D)⁻¹‖₁)`` with ``D = diag(d)``, ``d = 1/√|K_ii|`` on the
-        elastic coordinates (1 elsewhere): the scaling under which nearly rigid links keep the
-        joint matrix well conditioned, and the norms of the Neumann screening
-        (:func:`~stiffness_pin.screening.certified_perturbation`). Cached for the last K_θ."""
+    def elastic(self, k_theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float,
+                                                    float]:
+        """``(K, d, D K D, ‖D K D‖₁, ‖(D K D)⁻¹‖₁)`` with ``D = diag(d)``, ``d = 1/√|K_ii|`` on
+        the elastic coordinates (1 elsewhere): the scaling under which nearly rigid links keep
+        the joint matrix well conditioned, and the norms of the Neumann screening
+        (:func:`~stiffness_pin.screening.certified_perturbation`). Cached for the last K_θ;
+        the matrices are read-only."""
         key = np.asarray(k_theta, dtype=float).tobytes()
         hit = self._cache.get("elastic")
         if hit is not None and hit[0] == key:
@@ -124,13 +126,16 @@ class FlexibleArm:
         a = np.sqrt(np.abs(np.diag(K)))
         d = np.where(a > 0, 1.0 / np.where(a > 0, a, 1.0), 1.0)
         e = self.elastic_v
-        DKD = (d[:, None] * K * d)[np.ix_(e, e)]
+        DKD_full = d[:, None] * K * d
+        DKD = DKD_full[np.ix_(e, e)]
         norm = float(np.abs(DKD).sum(axis=0).max()) if e.size else 0.0
         try:
             inv_norm = float(np.abs(np.linalg.inv(DKD)).sum(axis=0).max())
         except np.linalg.LinAlgError:
             inv_norm = np.inf
-        out = (K, d, norm, inv_norm)
+        for arr in (K, d, DKD_full):
+            arr.setflags(write=False)
+        out = (K, d, DKD_full, norm, inv_norm)
         self._cache["elastic"] = (key, out)
         return out
 

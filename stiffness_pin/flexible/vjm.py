@@ -128,13 +128,14 @@ def _scaled(A: np.ndarray) -> np.ndarray:
     return np.where(a > 0, 1.0 / np.where(a > 0, a, 1.0), 1.0)
 
 
-def _elastic_only(J, A, H, d, norms, max_condition) -> tuple[np.ndarray, np.ndarray | None]:
-    """``K_C = (J A⁻¹ Jᵀ)⁻¹`` on the scaled arrays ``J D``, ``D A D`` (core congruence); the
-    Neumann bound on ``D H D`` spares the exact screening of ``D A D`` in the usual case."""
+def _elastic_only(J, H, d, DKD, norms, max_condition) -> tuple[np.ndarray, np.ndarray | None]:
+    """``K_C = (J A⁻¹ Jᵀ)⁻¹``, ``A = K − H``, on the scaled arrays ``J D``, ``D A D = D K D −
+    D H D`` (core congruence); the Neumann bound on ``D H D`` spares the exact screening of
+    ``D A D`` in the usual case."""
     DH = d[:, None] * H * d
     certified = (certified_perturbation(DH[None], norms[0], norms[1], max_condition)
                  if H.any() else np.array([norms[0] * norms[1] * (1 + 1e-9) <= max_condition]))
-    out = congruence_stiffness((J * d)[None], (d[:, None] * A * d)[None],
+    out = congruence_stiffness((J * d)[None], (DKD - DH)[None],
                                max_condition=max_condition, row_offset=None, certified=certified,
                                hint="the elastic coordinates of the virtual-joint model")
     if out.K is None:
@@ -189,17 +190,17 @@ def vjm_at(arm: FlexibleArm, qa: np.ndarray, k_theta: np.ndarray, F: np.ndarray,
     H = geometric_stiffness_from(dJ6[rows], F) if loaded else np.zeros((n, n))
     if gravity:
         H = H - gravity_stiffness_from(aug, qa)
-    K, d, *norms = arm.elastic(k_theta)
-    A = K - H
+    K, d, DKD, *norms = arm.elastic(k_theta)
     C = None
     if arm.passive_v.size:
-        KC = _with_passive(J, A, H, arm.elastic_v, arm.passive_v, max_condition, arm.passive)
+        KC = _with_passive(J, K - H, H, arm.elastic_v, arm.passive_v, max_condition,
+                           arm.passive)
     else:
-        KC, C = _elastic_only(J, A, H, d, norms, max_condition)
+        KC, C = _elastic_only(J, H, d, DKD, norms, max_condition)
     equation = "(147)" if gravity else "(142)" if loaded else "(145)"
     zero = (zero_stiffness_directions(KC) if arm.passive_v.size
             else np.zeros((KC.shape[0], 0)))
-    return VJMResult(K=KC, J=J, k_theta=K.copy(), h=H, wrench=F, frame=frame, space=space,
+    return VJMResult(K=KC, J=J, k_theta=K, h=H, wrench=F, frame=frame, space=space,
                      q=arm.robot_configuration(qa) if q is None else q, q_augmented=qa,
                      coordinates=arm.coordinate_names, links=tuple(lk.name for lk in arm.links),
                      passive=arm.passive, gravity=gravity, equation=equation,
