@@ -419,8 +419,10 @@ def _from_entry(entry: CatalogEntry, tip: str | None, lock, *, tcp=None,
     text = read_urdf(path)
     lock_all = dict.fromkeys(entry.lock)
     lock_all.update(lock if isinstance(lock, Mapping) else dict.fromkeys(lock))
+    as_listed = tip is None and not lock  # the catalog's chain: its angles0 fit
     robot = build_robot(text, name=entry.name, source=str(path),
                         tip=entry.tip if tip is None else tip, lock=lock_all,
+                        angles0=entry.angles0 if as_listed else None,
                         default_space=entry.space, tcp=tcp, max_joints=max_joints)
     if robot.nv == entry.dof:
         robot.q0 = robot.configuration_from_angles(entry.angles0)
