@@ -5,7 +5,6 @@ geometric paper orders angular first, see :func:`reorder`); frames ``"body"`` (`
 ``"spatial"`` (``pin.WORLD``) and ``"world_aligned"`` (``pin.LOCAL_WORLD_ALIGNED``); SI units.
 """
 
-from .batch import BatchStiffnessResult, cartesian_stiffness_batch
 from .errors import (
     AnalysisError,
     ClusterError,
@@ -22,37 +21,24 @@ from .errors import (
     ZeroAdapterDenominatorError,
     ZeroCoefficientError,
 )
-from .frames import change_wrench_frame
-from .kinematics import gravity_stiffness, jacobian, jacobian_derivative, task_jacobian
-from .mappings import (
-    StiffnessResult,
-    cartesian_stiffness,
-    deflection,
-    geometric_stiffness,
-    joint_stiffness,
-)
-from .properties import (
-    FieldReport,
-    check_field,
-    cross_matrix,
-    from_paper_order,
-    is_exact,
-    is_symmetric,
-    reorder,
-    skew_identity,
-    skew_residual,
-    to_paper_order,
-    wrench_from_skew,
-)
-from .robot import Robot, RobotTree, load_robot, load_tree
-from .robot_catalog import CatalogEntry, ErdRobot, catalog, erd_robots
-from .screws import (
-    CenterOfStiffness,
-    Eigenscrews,
-    center_of_stiffness,
-    change_reference_point,
-    eigenscrews,
-)
+
+# Everything but the exceptions loads on first use (PEP 562), for start-up time: the command
+# line registers its parsers without Pinocchio or scipy (``stiffness-pin --help`` costs about an
+# ``import numpy``), and ``import stiffness_pin`` does not wait for them either.
+_CORE = {
+    "batch": ("BatchStiffnessResult", "cartesian_stiffness_batch"),
+    "frames": ("change_wrench_frame",),
+    "kinematics": ("gravity_stiffness", "jacobian", "jacobian_derivative", "task_jacobian"),
+    "mappings": ("StiffnessResult", "cartesian_stiffness", "deflection", "geometric_stiffness",
+                 "joint_stiffness"),
+    "properties": ("FieldReport", "check_field", "cross_matrix", "from_paper_order", "is_exact",
+                   "is_symmetric", "reorder", "skew_identity", "skew_residual", "to_paper_order",
+                   "wrench_from_skew"),
+    "robot": ("Robot", "RobotTree", "load_robot", "load_tree"),
+    "robot_catalog": ("CatalogEntry", "ErdRobot", "catalog", "erd_robots"),
+    "screws": ("CenterOfStiffness", "Eigenscrews", "center_of_stiffness",
+               "change_reference_point", "eigenscrews"),
+}
 
 # The studies and applications load on first use (PEP 562): they pull in scipy.integrate and
 # scipy.optimize, which a user of the core mappings should not wait for at import.
@@ -71,7 +57,8 @@ _LAZY = {
                   "stiffness_map"),
     "plots": (),
 }
-_LAZY_NAMES = {name: module for module, names in _LAZY.items() for name in names}
+_LAZY_NAMES = {name: module for module, names in (*_CORE.items(), *_LAZY.items())
+               for name in names}
 
 
 #: the studies' modules, also reachable by their old top-level names (``sp.prompt``)
@@ -81,7 +68,7 @@ _MODULE_ALIASES = {"prompt": "studies.prompt", "stewart": "studies.stewart"}
 def __getattr__(name: str):
     import importlib
 
-    if name in _LAZY or name in _MODULE_ALIASES:
+    if name in _CORE or name in _LAZY or name in _MODULE_ALIASES:
         return importlib.import_module(f".{_MODULE_ALIASES.get(name, name)}", __name__)
     if name in _LAZY_NAMES:
         value = getattr(importlib.import_module(f".{_LAZY_NAMES[name]}", __name__), name)
@@ -91,7 +78,8 @@ def __getattr__(name: str):
 
 
 def __dir__():
-    return sorted(set(globals()) | {k for k in _LAZY if "." not in k} | set(_MODULE_ALIASES)
+    return sorted(set(globals()) | set(_CORE) | {k for k in _LAZY if "." not in k}
+                  | set(_MODULE_ALIASES)
                   | set(_LAZY_NAMES))
 
 

@@ -24,25 +24,16 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import InvalidInputError
+from .options import FRAMES, SPACE_DIM, SPACE_ROWS, SPACES, TASK_AXES  # noqa: F401 (re-exported)
 from .robot import Robot
 from .validation import as_float_array, check_finite, check_option
 
 Frame = Literal["body", "spatial", "world_aligned"]
 Space = Literal["se3", "translation", "planar", "planar_xz", "planar_yz"]
 
-REFERENCE_FRAMES: dict[str, pin.ReferenceFrame] = {
-    "body": pin.LOCAL,
-    "spatial": pin.WORLD,
-    "world_aligned": pin.LOCAL_WORLD_ALIGNED,
-}
-SPACES = ("se3", "translation", "planar", "planar_xz", "planar_yz")
-#: task rows of each space (of the 6-row Jacobian; world_aligned off se3)
-SPACE_ROWS = {"se3": slice(0, 6), "translation": slice(0, 3), "planar": slice(0, 2),
-              "planar_xz": [0, 2], "planar_yz": [1, 2]}
-SPACE_DIM = {"se3": 6, "translation": 3, "planar": 2, "planar_xz": 2, "planar_yz": 2}
-#: the world axes of the tip point's translation rows of each space
-TASK_AXES = {"se3": "xyz", "translation": "xyz", "planar": "xy", "planar_xz": "xz",
-             "planar_yz": "yz"}
+REFERENCE_FRAMES: dict[str, pin.ReferenceFrame] = dict(
+    zip(FRAMES, (pin.LOCAL, pin.WORLD, pin.LOCAL_WORLD_ALIGNED), strict=True))
+# the spaces' names, rows and axes live in .options (importable without Pinocchio)
 
 
 def check_frame(frame: str) -> pin.ReferenceFrame:

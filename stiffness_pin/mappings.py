@@ -45,6 +45,7 @@ from .kinematics import (
     gravity_stiffness_from,
     task_frame,
 )
+from .options import MAX_CONDITION
 from .quantities import StiffnessQuantities
 from .robot import Robot
 from .screening import condition_numbers
@@ -57,9 +58,6 @@ from .validation import (
 )
 
 Singular = Literal["raise", "pinv"]
-
-#: default largest accepted condition number of J (and of K_θ − K_g when it is inverted)
-MAX_CONDITION = 1e8
 
 
 @dataclass(eq=False)

@@ -65,8 +65,10 @@ class Terminated(KeyboardInterrupt):
     cleanup runs (temporary files removed, worker pools terminated)."""
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The ``stiffness-pin`` parser with every module of :mod:`.commands` registered."""
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The ``stiffness-pin`` parser with every module of :mod:`.commands` registered, or only the
+    module of ``command`` (``<command>.py`` or ``*_<command>.py``) when there is exactly one:
+    for start-up time, a command does not import what the other commands use."""
     parser = _Parser(
         prog="stiffness-pin",
         description="Stiffness mappings (CT, CCT, ECT) of URDF robots with Pinocchio.",
@@ -74,9 +76,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"stiffness-pin {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
-        module = importlib.import_module(f"{commands.__name__}.{info.name}")
-        module.register(sub)
+    names = sorted(info.name for info in pkgutil.iter_modules(commands.__path__))
+    chosen = [n for n in names if command is not None and (n == command
+                                                           or n.endswith(f"_{command}"))]
+    for name in chosen if len(chosen) == 1 else names:
+        importlib.import_module(f"{commands.__name__}.{name}").register(sub)
     _add_debug(sub)  # --debug after the subcommand too, at every level (identify joints …)
     return parser
 
@@ -123,7 +127,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _run(argv: list[str], debug: bool) -> int:
     try:
-        parser = build_parser()
+        parser = build_parser(next((a for a in argv if not a.startswith("-")), None))
         args = parser.parse_args(argv)
         if not getattr(args, "func", None):
             parser.print_help(sys.stderr)

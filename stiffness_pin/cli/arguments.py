@@ -22,13 +22,17 @@ import os
 import stat
 from collections.abc import Iterable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import InvalidInputError, UsageError
-from ..robot import load_robot
 from ..validation import as_stiffness_matrix, check_max_condition, is_positive_definite, quoted
-from ..workspace import GridAxis
+
+# The numerical modules are imported inside the functions that use them, for start-up
+# time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
+if TYPE_CHECKING:
+    from ..workspace import GridAxis
 
 #: the largest magnitude of a number on the command line (N, N·m, N·m/rad, m, rad): beyond it
 #: products such as K_g = (∂J/∂ξ)ᵀ F and their inverses would leave the floating-point range
@@ -161,6 +165,7 @@ def _lock_value(name: str, value: str) -> float:
 def robot_from_args(args: argparse.Namespace):
     """Load ``args.robot`` with ``args.tip``, ``args.lock`` and ``args.tcp`` (errors:
     RobotModelError, exit 1)."""
+    from ..robot import load_robot
     return load_robot(args.robot, tip=args.tip, lock=parse_lock(getattr(args, "lock", [])),
                       tcp=parse_tcp(getattr(args, "tcp", None)))
 
@@ -389,6 +394,7 @@ def coordinate_units(robot, degrees: bool = False) -> str:
 def parse_grid_axes(specs: Iterable[str]) -> list[GridAxis]:
     """``--grid JOINT=LO:HI:COUNT`` strings to :class:`~stiffness_pin.workspace.GridAxis`
     (bounds as written: the caller converts degrees)."""
+    from ..workspace import GridAxis
     axes = []
     for spec in specs:
         name, eq, rng = spec.partition("=")

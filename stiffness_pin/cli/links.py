@@ -18,16 +18,18 @@ import functools
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import InvalidInputError, UsageError
-from ..flexible import Beam, VJMResult, flexible_arm, parse_section
-from ..flexible.beams import shear_modulus
-from ..flexible.sections import youngs_modulus
-from ..flexible.vjm import vjm_stiffness_batch
 from .arguments import read_input_file, shown
 from .output import format_matrix, format_vector
+
+# The numerical modules are imported inside the functions that use them, for start-up
+# time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
+if TYPE_CHECKING:
+    from ..flexible import Beam, VJMResult
 
 _BEAM_KEYS = {"section", "material", "E", "G", "height_axis"}
 
@@ -62,6 +64,9 @@ def add_flexible_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _beam(name: str, spec: dict, option: str) -> Beam:
+    from ..flexible import Beam, parse_section
+    from ..flexible.beams import shear_modulus
+    from ..flexible.sections import youngs_modulus
     unknown = set(spec) - _BEAM_KEYS
     if unknown:
         raise UsageError(f"{option}: link {shown(name)}: unknown key(s) "
@@ -119,6 +124,7 @@ def flexible_options(args: argparse.Namespace, robot) -> FlexibleOptions | None:
     ``None`` when none of ``--links``, ``--passive``, ``--gravity`` is given."""
     if args.links is None and args.passive is None and not args.gravity:
         return None
+    from ..flexible import flexible_arm
     links = {} if args.links is None else read_links_file(args.links)
     passive = () if args.passive is None else tuple(
         n.strip() for n in args.passive.split(",") if n.strip())
@@ -172,6 +178,7 @@ def map_flexible(args: argparse.Namespace, robot) -> tuple[bool, object, dict | 
     with the link weights; ``--links``/``--passive`` sweep the virtual-joint stiffness
     (:func:`stiffness_pin.flexible.vjm.vjm_stiffness_batch`, one configuration at a time, about
     4× the CCT's time per configuration); ``flexible`` is the JSON description (or ``None``)."""
+    from ..flexible.vjm import vjm_stiffness_batch
     if args.gravity and args.mapping != "cct":
         raise UsageError("--gravity needs --mapping cct (the link weights are a load term)")
     options = flexible_options(args, robot)

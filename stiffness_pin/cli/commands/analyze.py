@@ -19,12 +19,10 @@ from contextlib import redirect_stdout
 import numpy as np
 
 from ...errors import AnalysisError, InvalidInputError, SingularConfigurationError, UsageError
-from ...flexible import vjm_stiffness
-from ...frames import FRAMES, change_wrench_frame_arrays, tip_translation
-from ...kinematics import SPACE_DIM
-from ...mappings import MAX_CONDITION, cartesian_stiffness
-from ...properties import skew_identity, skew_residual
-from ...screws import center_of_stiffness, eigenscrews
+
+# The numerical modules are imported inside the functions that use them, for start-up
+# time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
+from ...options import FRAMES, MAX_CONDITION, SPACE_DIM
 from ...validation import is_positive_definite
 from ..arguments import (
     WRENCH_FRAME,
@@ -132,6 +130,7 @@ def register(subparsers) -> None:
 
 def _wrench_in_frame(robot, q, given: np.ndarray, given_frame: str, frame: str,
                      space: str) -> np.ndarray:
+    from ...frames import change_wrench_frame_arrays
     if space != "se3":
         return given.copy()
     M = robot.tip_placement(q)
@@ -145,6 +144,7 @@ def analyze(robot, q, k_theta, wrench_given=None, *, wrench_frame: str = WRENCH_
     """The ``analyze`` JSON object (before :func:`to_jsonable`) for one configuration ``q``;
     with ``flexible`` (:class:`~stiffness_pin.cli.links.FlexibleOptions`) the one result is the
     virtual-joint stiffness ``"vjm"``."""
+    from ...mappings import cartesian_stiffness
     space = robot.default_space if space is None else space
     m = SPACE_DIM[space]
     tf = frame if space == "se3" else "world_aligned"
@@ -153,6 +153,7 @@ def analyze(robot, q, k_theta, wrench_given=None, *, wrench_frame: str = WRENCH_
     M = robot.tip_placement(q)
     results, skipped = {}, {}
     if flexible is not None:  # --links / --passive / --gravity: Table III on the augmented model
+        from ...flexible import vjm_stiffness  # only here: scipy.optimize, for start-up time
         res = vjm_stiffness(robot, q, k_theta, F, links=flexible.links, passive=flexible.passive,
                             gravity=flexible.gravity, frame=tf, space=space,
                             max_condition=max_condition)
@@ -185,6 +186,8 @@ def analyze(robot, q, k_theta, wrench_given=None, *, wrench_frame: str = WRENCH_
 
 
 def _result(res, F: np.ndarray, frame: str, space: str, tip_position: np.ndarray) -> dict:
+    from ...frames import tip_translation
+    from ...properties import skew_identity, skew_residual
     C = res.compliance
     defl = C @ F
     dp = tip_translation(defl, tip_position, frame, space)  # the tip point, also for spatial
@@ -223,6 +226,7 @@ def _result(res, F: np.ndarray, frame: str, space: str, tip_position: np.ndarray
 def _screws(K: np.ndarray) -> dict:
     """The ``eigenscrews`` and ``center_of_stiffness`` JSON blocks of a 6×6 ``K`` (of its
     symmetric part), or ``None`` with the reason in ``screw_note``."""
+    from ...screws import center_of_stiffness, eigenscrews
     try:
         e, c = eigenscrews(K), center_of_stiffness(K)
     except InvalidInputError as exc:

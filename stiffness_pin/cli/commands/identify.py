@@ -14,16 +14,10 @@ from __future__ import annotations
 import argparse
 
 from ...errors import AnalysisError, DataError
-from ...identification import (
-    DeflectionSamples,
-    identify_joint_stiffness,
-    identify_rotational_stiffness,
-    identify_se3_stiffness,
-    read_cartesian_csv,
-    read_deflection_csv,
-    read_se3_csv,
-)
-from ...mappings import MAX_CONDITION
+
+# The numerical modules are imported inside the functions that use them, for start-up
+# time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
+from ...options import MAX_CONDITION
 from ..arguments import (
     add_format_argument,
     add_robot_arguments,
@@ -94,6 +88,12 @@ def _read(fn, *args, **kwargs):
 
 
 def run_cartesian(args: argparse.Namespace) -> int:
+    from ...identification import (
+        identify_rotational_stiffness,
+        identify_se3_stiffness,
+        read_cartesian_csv,
+        read_se3_csv,
+    )
     if args.m0 is not None:
         m0 = parse_floats(args.m0, "--m0", 3)
         dm, dw = _read(read_cartesian_csv, args.data)
@@ -135,6 +135,7 @@ def run_cartesian(args: argparse.Namespace) -> int:
 
 
 def run_joints(args: argparse.Namespace) -> int:
+    from ...identification import DeflectionSamples, identify_joint_stiffness, read_deflection_csv
     max_condition = parse_max_condition(args.max_condition)
     robot = robot_from_args(args)
     samples: DeflectionSamples = _read(read_deflection_csv, robot, args.data, space=args.space,

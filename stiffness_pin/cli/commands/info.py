@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import argparse
 import shlex
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ...errors import UsageError
-from ...robot import RobotTree, load_tree
 from ..arguments import (
     add_format_argument,
     add_robot_arguments,
@@ -21,6 +21,11 @@ from ..arguments import (
     robot_from_args,
 )
 from ..output import format_vector, print_json
+
+# The numerical modules are imported inside the functions that use them, for start-up
+# time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
+if TYPE_CHECKING:
+    from ...robot import RobotTree
 
 #: the example joint stiffness (N·m/rad or N/m) of the suggested analyze command of a tree
 EXAMPLE_STIFFNESS = "1e4"
@@ -96,6 +101,7 @@ def describe_tree(tree: RobotTree) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ...robot import load_tree
     tree = load_tree(args.robot)
     if args.tip is None and tree.tip is None:
         return _run_tree(args, tree)

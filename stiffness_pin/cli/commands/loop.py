@@ -16,15 +16,15 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ... import studies
 from ...errors import InvalidInputError, UsageError
-from ...kinematics import SPACE_DIM, SPACE_ROWS, compute_kinematics, task_frame
-from ...paths import LoopResult, circle_path, integrate_closed_path, wrench_from_skew_path
-from ...robot import load_robot
-from ...studies import stewart
+
+# The numerical modules are imported inside the functions that use them, for start-up
+# time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
+from ...options import SPACE_DIM, SPACE_ROWS
 from ...validation import as_stiffness_matrix
 from ..arguments import add_format_argument, parse_floats, parse_lock
 from ..output import (
@@ -36,6 +36,9 @@ from ..output import (
     print_json,
 )
 from ..progress import Progress
+
+if TYPE_CHECKING:
+    from ...paths import LoopResult
 
 COMPONENTS = ("fx", "fy", "fz", "mx", "my", "mz")
 
@@ -138,6 +141,9 @@ def _reject(args, allowed: set[str], target: str) -> None:
 # -- running -----------------------------------------------------------------------------------
 
 def _run_cases(args, progress: Progress) -> tuple[dict[str, LoopResult], dict]:
+    from ... import studies
+    from ...paths import integrate_closed_path
+    from ...studies import stewart
     target = args.target
     if not 2 <= args.steps <= MAX_STEPS:
         raise UsageError(f"--steps must be an integer from 2 to {MAX_STEPS}, got {args.steps}")
@@ -176,6 +182,9 @@ def _run_cases(args, progress: Progress) -> tuple[dict[str, LoopResult], dict]:
 
 
 def _run_robot(args, progress: Progress) -> tuple[dict[str, LoopResult], dict]:
+    from ...kinematics import compute_kinematics, task_frame
+    from ...paths import circle_path, integrate_closed_path
+    from ...robot import load_robot
     if args.motion is not None:
         raise UsageError("--motion applies to stewart only")
     if args.all:
@@ -239,6 +248,7 @@ UNITS = {"force": "N (planar, translation) or [N, N, N, N·m, N·m, N·m] (se3)"
 
 def _fig8(r: LoopResult):
     """The Fig. 8 comparison when it applies (CCT on se3, body frame), else ``None``."""
+    from ...paths import wrench_from_skew_path
     if r.mapping != "cct" or r.space != "se3" or r.frame != "body" or not r.k_symmetric:
         return None
     return wrench_from_skew_path(r)

@@ -9,10 +9,11 @@ from __future__ import annotations
 import argparse
 
 from ...errors import RobotModelError
-from ...robot import load_tree
-from ...robot_catalog import catalog, erd_robots
 from ..arguments import add_format_argument
 from ..output import print_json
+
+# The numerical modules are imported inside the functions that use them, for start-up
+# time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
 
 #: the width of the ``tips`` column of ``robots --all`` (the JSON lists every tip)
 TIPS_WIDTH = 60
@@ -33,6 +34,7 @@ def register(subparsers) -> None:
 
 
 def rows() -> list[dict]:
+    from ...robot_catalog import catalog
     out = []
     for e in catalog():
         kind, _, rel = e.source.partition(":")
@@ -47,6 +49,8 @@ def erd_rows() -> list[dict]:
     """One row per example-robot-data URDF: ``name``, ``joints``, ``root``, ``tip`` (the default
     tip of a chain, else ``None``), ``candidate_tips``, ``catalog``, ``source``, ``path`` and
     ``error`` (why the file is refused, else ``None``)."""
+    from ...robot import load_tree
+    from ...robot_catalog import erd_robots
     out = []
     for e in erd_robots():
         row = {"name": e.name, "joints": 0, "root": None, "tip": None, "candidate_tips": [],

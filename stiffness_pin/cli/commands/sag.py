@@ -19,10 +19,10 @@ from contextlib import redirect_stdout
 import numpy as np
 
 from ...errors import AnalysisError, SingularConfigurationError, UsageError
-from ...flexible import static_equilibrium
-from ...frames import FRAMES
-from ...kinematics import SPACE_DIM, SPACES
-from ...mappings import MAX_CONDITION
+
+# The numerical modules are imported inside the functions that use them, for start-up
+# time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
+from ...options import FRAMES, MAX_CONDITION, SPACE_DIM, SPACES
 from ..arguments import (
     WRENCH_FRAME,
     add_format_argument,
@@ -104,6 +104,7 @@ def _inputs(args):
 def sag_report(robot, q, Kt, wrench, *, wrench_frame: str, space: str, flexible,
                max_condition: float) -> dict:
     """The ``sag`` JSON object (before :func:`to_jsonable`)."""
+    from ...flexible import static_equilibrium
     links = {} if flexible is None else flexible.links
     passive = () if flexible is None else flexible.passive
     gravity = False if flexible is None else flexible.gravity
