@@ -30,6 +30,7 @@ from ..arguments import (
     add_robot_arguments,
     add_stiffness_check_argument,
     angular_coordinates,
+    coordinate_units,
     parse_configuration,
     parse_floats,
     parse_grid_axes,
@@ -209,7 +210,7 @@ def run(args: argparse.Namespace) -> int:
     if args.format == "json":
         sys.stdout.write(json_text(report))
     else:
-        _print_summary(report, wmap)
+        _print_summary(report, wmap, coordinate_units(robot))
     return 0
 
 
@@ -258,7 +259,7 @@ def _meta(wmap, robot, sampling: dict) -> dict:
                       "k_max": "N/m", "wrench": "N, N·m"}}
 
 
-def _print_summary(r: dict, wmap) -> None:
+def _print_summary(r: dict, wmap, units: str = "rad") -> None:
     s = r["summary"]
     how = (f"{s['samples']} uniform samples (seed {r['sampling']['seed']})"
            if r["sampling"]["kind"] == "uniform" else f"grid of {s['samples']} configurations")
@@ -286,7 +287,7 @@ def _print_summary(r: dict, wmap) -> None:
             print(f"{label}: sample {w['sample']}, k_min = {w['k_min']:.5g} N/m along "
                   f"{format_vector(w['k_min_direction'], '.3f')} ({r['frame']} axes), "
                   f"deflection {w['deflection_mm']:.4g} mm, cond {w['condition_number']:.4g}")
-            print(f"  angles {format_vector(w['angles'], '.4f')} rad, "
+            print(f"  angles {format_vector(w['angles'], '.4f')} {units}, "
                   f"tip {format_vector(w['tip_position'], '.4f')} m")
     print()
     if not r["joint_stiffness_positive_definite"]:
