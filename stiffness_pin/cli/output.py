@@ -99,6 +99,8 @@ def _write_directly(target: Path, info: os.stat_result, write: Callable[[Path], 
                              f"({exc.strerror})") from None
     try:
         write(target)
+    except BrokenPipeError:  # a reader that stopped early (-o /dev/stdout | head): as stdout
+        raise
     except OSError as exc:
         raise UsageError(f"cannot write {_shown(target)}: {exc.strerror or exc}") from None
     finally:
