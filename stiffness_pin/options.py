@@ -21,3 +21,22 @@ TASK_AXES = {"se3": "xyz", "translation": "xyz", "planar": "xy", "planar_xz": "x
 
 #: default largest accepted condition number of J (and of K_θ − K_g when it is inverted)
 MAX_CONDITION = 1e8
+
+# -- defaults of the families' command-line options (the families re-export them) -------------
+
+#: control: relative tolerance of solve_ivp (``control.simulation.DEFAULT_RTOL``)
+CONTROL_RTOL = 1e-10
+#: control: the language of K_ctrl expressions (``control.expressions.EXPRESSION_HELP``)
+EXPRESSION_HELP = (
+    "EXPR: a matrix expression in xi1..xin (joint coordinates, rad) and d1..dn (= xi_i − xi0_i); "
+    "numbers, pi, + - * / ** @, sin cos tan exp log sqrt tanh sinh cosh abs atan, diag(a1, ..., "
+    "an), eye(), nested lists [[..], [..]]. A scalar s means s·I, a list [a1, ..., an] means "
+    "diag(a1, ..., an). Example: 'diag(30 + 10*sin(xi2), 20 + 20*cos(xi1))'.")
+#: prompt: link lengths of the two-link arm (Sec. VI-A of the geometric paper, m) and the
+#: default payload F_y (N) (``studies.prompt.L1``, ``L2``, ``DEFAULT_FY``)
+PROMPT_L1 = 0.29
+PROMPT_L2 = 0.23
+PROMPT_FY = -50.0
+#: map --dask: seconds to wait for a scheduler or a local cluster
+#: (``workspace.dask_backend.CONNECT_TIMEOUT``)
+DASK_CONNECT_TIMEOUT = 10.0

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..options import EXPRESSION_HELP  # noqa: F401 (re-exported)
 from ..validation import as_vector
 from .controller import StiffnessField
 
@@ -30,11 +31,7 @@ _BINOPS = {ast.Add: np.add, ast.Sub: np.subtract, ast.Mult: np.multiply, ast.Div
            ast.Pow: np.power, ast.MatMult: np.matmul}
 _UNOPS = {ast.UAdd: np.positive, ast.USub: np.negative}
 MAX_EXPRESSION_LENGTH = 5000
-EXPRESSION_HELP = (
-    "EXPR: a matrix expression in xi1..xin (joint coordinates, rad) and d1..dn (= xi_i − xi0_i); "
-    "numbers, pi, + - * / ** @, sin cos tan exp log sqrt tanh sinh cosh abs atan, diag(a1, ..., "
-    "an), eye(), nested lists [[..], [..]]. A scalar s means s·I, a list [a1, ..., an] means "
-    "diag(a1, ..., an). Example: 'diag(30 + 10*sin(xi2), 20 + 20*cos(xi1))'.")
+# EXPRESSION_HELP (the language, for --help) lives in ..options: the CLI reads it at start-up
 
 
 def parse_stiffness_expression(text: str, n: int, angles0) -> StiffnessField:

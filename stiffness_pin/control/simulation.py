@@ -29,6 +29,7 @@ from scipy.integrate import solve_ivp
 
 from ..errors import InvalidInputError, StiffnessPinError
 from ..kinematics import SPACE_DIM, SPACE_ROWS, compute_kinematics, task_frame, task_jacobian
+from ..options import CONTROL_RTOL
 from ..validation import as_float_array, as_vector, check_finite, check_option
 from .controller import (
     FieldCheck,
@@ -43,7 +44,7 @@ Input = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
 Method = Literal["DOP853", "RK45", "Radau", "LSODA"]
 
 #: default integrator tolerances (DOP853): measured energy balance ~1e-11 J on runs of ~1 J
-DEFAULT_RTOL = 1e-10
+DEFAULT_RTOL = CONTROL_RTOL  # its home is ..options (the CLI's --help reads it)
 DEFAULT_ATOL = 1e-10
 
 

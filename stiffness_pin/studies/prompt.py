@@ -73,6 +73,7 @@ from ..flexible.sections import (
 )
 from ..kinematics import jacobian, jacobian_derivative
 from ..mappings import MAX_CONDITION
+from ..options import PROMPT_FY, PROMPT_L1, PROMPT_L2
 from ..robot import Robot, build_robot
 from ..screening import solve_screened
 from ..validation import (
@@ -85,8 +86,7 @@ from ..validation import (
 from .primer import DEGENERATE_RTOL, primer_ratios, primer_value, real_scalar
 
 #: link lengths of the two-link arm (Sec. VI-A of the geometric paper), the default arm (m)
-L1 = 0.29
-L2 = 0.23
+L1, L2 = PROMPT_L1, PROMPT_L2  # their home is ..options (the CLI's --help reads them)
 #: rows of the world_aligned Jacobian ([v; ω]) that make the task coordinates (x, y, φ)
 TASK_ROWS = (0, 1, 5)
 
@@ -482,7 +482,7 @@ def compare_prompt(robot: Robot, angles, k_x, f_y: float, *,
 DEFAULT_CONFIGURATIONS: tuple[tuple[float, float], ...] = ((1.21, -1.09), (0.5, 1.0), (0.3, 2.0))
 #: default section: solid round bar Ø 30 mm
 DEFAULT_SECTION = ("solid", 0.03)
-DEFAULT_FY = -50.0
+DEFAULT_FY = PROMPT_FY
 
 
 def comparison_table(configurations: Iterable[Sequence[float]] = DEFAULT_CONFIGURATIONS,

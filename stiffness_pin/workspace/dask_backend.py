@@ -25,10 +25,11 @@ from contextlib import contextmanager
 import numpy as np
 
 from ..errors import AnalysisError, ClusterError, InvalidInputError, RobotModelError
+from ..options import DASK_CONNECT_TIMEOUT
 from ..robot import Robot, build_robot
 
 #: seconds to wait for a scheduler (or a local cluster) before giving up
-CONNECT_TIMEOUT = 10.0
+CONNECT_TIMEOUT = DASK_CONNECT_TIMEOUT  # its home is ..options (the CLI's --help reads it)
 #: robots cached per worker thread (a long-lived worker serves many runs)
 _CACHE_SIZE = 8
 _LOCAL = threading.local()

@@ -16,28 +16,23 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ...control import (
-    DEFAULT_RTOL,
-    EXPRESSION_HELP,
-    ControlRun,
-    GuidedCycle,
-    VariableStiffnessController,
-    default_stiffness_expression,
-    parse_stiffness_expression,
-    read_stiffness_file,
-    simulate,
-    sinusoid,
-)
 from ...errors import InvalidInputError, UsageError
-from ...kinematics import SPACE_DIM
-from ...robot import load_robot
+
+# The numerical modules are imported inside the functions that use them, for start-up
+# time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
+from ...options import CONTROL_RTOL as DEFAULT_RTOL
+from ...options import EXPRESSION_HELP, SPACE_DIM
 from ...validation import as_stiffness_matrix
 from ..arguments import parse_floats, shown
 from ..output import atomic_write, print_json
 from ..progress import Progress
+
+if TYPE_CHECKING:
+    from ...control import ControlRun
 
 PLOT_SUFFIXES = (".png", ".pdf", ".svg")
 DEFAULT_DAMPING = 0.2
@@ -145,6 +140,11 @@ def _usage(exc: InvalidInputError, option: str) -> UsageError:
 def read_k_ctrl(text: str | None, n: int, angles0: np.ndarray):
     """``(K_ctrl callable, expression text, source)`` from ``--k-ctrl``: an expression, or a file
     when the text names one (``.json``, ``.txt`` and ``.expr`` always mean a file)."""
+    from ...control import (
+        default_stiffness_expression,
+        parse_stiffness_expression,
+        read_stiffness_file,
+    )
     if text is None:
         expr = default_stiffness_expression(n)
         return parse_stiffness_expression(expr, n, angles0), expr, "default"
@@ -233,6 +233,7 @@ def _damping_matrix(text: str, n: int) -> np.ndarray:
 
 def _guided_cycle(args: argparse.Namespace, n: int, center: np.ndarray):
     """``(GuidedCycle, its description)`` of ``--cycle``."""
+    from ...control import GuidedCycle
     ij = parse_floats(args.joints, "--joints", 2)
     if not np.all(ij == np.round(ij)) or ij.min() < 1 or ij.max() > n or ij[0] == ij[1]:
         raise UsageError(f"--joints: two different joint numbers in 1..{n}, "
@@ -250,6 +251,7 @@ def _guided_cycle(args: argparse.Namespace, n: int, center: np.ndarray):
 
 def _excitation(args: argparse.Namespace, n: int, space: str, center: np.ndarray):
     """``(joint_torque, tip_wrench, hand, description)``: the inputs of the run."""
+    from ...control import sinusoid
     wrench_fn = torque_fn = hand = None
     excitation: dict = {}
     if args.cycle is not None:
@@ -280,6 +282,8 @@ def _excitation(args: argparse.Namespace, n: int, space: str, center: np.ndarray
 # -- the command ---------------------------------------------------------------------------------
 
 def run(args: argparse.Namespace) -> int:
+    from ...control import VariableStiffnessController, simulate
+    from ...robot import load_robot
     _check_options(args)
     robot = load_robot(args.robot, tip=args.tip)
     n = robot.nv

@@ -8,20 +8,13 @@ import argparse
 import numpy as np
 
 from ...errors import UsageError
-from ...mappings import MAX_CONDITION
-from ...screening import condition_number
-from ...studies.prompt import (
-    DEFAULT_FY,
-    L1,
-    L2,
-    compare_prompt,
-    comparison_table,
-    format_comparison_table,
-    link_stiffness,
-    parse_section,
-    wrist_arm,
-    youngs_modulus,
-)
+
+# The numerical modules are imported inside the functions that use them, for start-up
+# time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
+from ...options import MAX_CONDITION
+from ...options import PROMPT_FY as DEFAULT_FY
+from ...options import PROMPT_L1 as L1
+from ...options import PROMPT_L2 as L2
 from ..arguments import parse_floats, parse_max_condition, shown
 from ..output import format_vector, print_json
 
@@ -91,6 +84,14 @@ def _angles(args: argparse.Namespace) -> np.ndarray:
 
 def analyse(args: argparse.Namespace) -> dict:
     """Every quantity of the run as one JSON-ready object (stable keys, SI units)."""
+    from ...screening import condition_number
+    from ...studies.prompt import (
+        compare_prompt,
+        link_stiffness,
+        parse_section,
+        wrist_arm,
+        youngs_modulus,
+    )
     angles = _angles(args)
     _check_finite_flags(args)
     max_condition = parse_max_condition(args.max_condition)
@@ -196,6 +197,7 @@ def _print_table(out: dict) -> None:
 
 def comparison(args: argparse.Namespace) -> list[dict]:
     """The rows of :func:`stiffness_pin.studies.prompt.comparison_table` for the flags given."""
+    from ...studies.prompt import comparison_table, parse_section, wrist_arm
     _check_finite_flags(args)
     max_condition = parse_max_condition(args.max_condition)
     wrist_arm(args.l1, args.l2)
@@ -204,6 +206,7 @@ def comparison(args: argparse.Namespace) -> list[dict]:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ...studies.prompt import format_comparison_table
     if args.table:
         rows = comparison(args)
         if args.format == "json":

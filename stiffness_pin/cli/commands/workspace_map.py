@@ -18,12 +18,12 @@ from pathlib import Path
 import numpy as np
 
 from ...errors import InvalidInputError, UsageError
-from ...frames import FRAMES
-from ...kinematics import SPACE_DIM
-from ...mappings import MAX_CONDITION
+
+# The numerical modules are imported inside the functions that use them, for start-up
+# time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
+from ...options import DASK_CONNECT_TIMEOUT as CONNECT_TIMEOUT
+from ...options import FRAMES, MAX_CONDITION, SPACE_DIM
 from ...validation import is_positive_definite
-from ...workspace import GridAxis, grid_angles, sample_angles, stiffness_map
-from ...workspace.dask_backend import CONNECT_TIMEOUT, dask_client
 from ..arguments import (
     WRENCH_FRAME,
     add_format_argument,
@@ -124,6 +124,7 @@ def register(subparsers) -> None:
 
 
 def _angles(args: argparse.Namespace, robot) -> tuple[np.ndarray, dict]:
+    from ...workspace import GridAxis, grid_angles, sample_angles
     if args.grid:
         if args.samples is not None:
             raise UsageError("give either -n/--samples or --grid, not both")
@@ -155,6 +156,8 @@ def _angles(args: argparse.Namespace, robot) -> tuple[np.ndarray, dict]:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ...workspace import stiffness_map
+    from ...workspace.dask_backend import dask_client
     if args.workers < 1:
         raise UsageError(f"--workers must be a positive integer, got {args.workers}")
     _check_dask(args)
