@@ -604,3 +604,59 @@ def test_no_progress_when_stderr_is_a_pipe(tmp_path):
     p = _process(["map", "two-link", "-n", "6000", "-o", "m.csv"], cwd=tmp_path)
     assert p.returncode == 0 and p.stderr == ""
     assert (tmp_path / "m.csv").is_file()
+
+
+def test_progress_on_a_terminal(tmp_path):
+    """stderr on a pseudo-terminal: the progress line is drawn (and --quiet hides it)."""
+    import pty
+
+    def run(*extra):
+        master, slave = pty.openpty()
+        p = subprocess.Popen([sys.executable, "-m", "stiffness_pin", "map", "two-link", "-n",
+                              "6000", "-o", "m.csv", *extra], cwd=tmp_path,
+                             stdout=subprocess.PIPE, stderr=slave)
+        os.close(slave)
+        chunks = []
+        while True:
+            try:
+                data = os.read(master, 4096)
+            except OSError:  # EIO: the child closed the terminal
+                break
+            if not data:
+                break
+            chunks.append(data)
+        p.communicate(timeout=120)
+        os.close(master)
+        return p.returncode, b"".join(chunks).decode()
+
+    code, err = run()
+    assert code == 0 and "map two-link: 6000/6000 (100%)" in err
+    code, err = run("--quiet")
+    assert code == 0 and err == ""
+
+
+@pytest.mark.skipif(not Path(f"/proc/{os.getpid()}/task/{os.getpid()}/children").exists(),
+                    reason="needs /proc/PID/task/TID/children to see the pool start")
+def test_ctrl_c_of_a_parallel_map(tmp_path):
+    """Ctrl-C reaches the whole process group: exit 130, one line, no worker traceback, no
+    temporary file."""
+    p = subprocess.Popen([sys.executable, "-m", "stiffness_pin", "map", "ur5", "-n", "400000",
+                          "--workers", "2", "-o", "out.csv"], cwd=tmp_path,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         start_new_session=True)
+    children = Path(f"/proc/{p.pid}/task/{p.pid}/children")
+    try:
+        t0 = time.monotonic()
+        while p.poll() is None and len(children.read_text().split()) < 2:  # the pool runs
+            assert time.monotonic() - t0 < 120
+            time.sleep(0.05)
+        time.sleep(0.5)
+        os.killpg(p.pid, signal.SIGINT)
+        out, err = p.communicate(timeout=60)
+    finally:
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.wait()
+    assert p.returncode == 130, err
+    assert err.strip() == "stiffness-pin: interrupted" and out == ""
+    assert list(tmp_path.iterdir()) == []
