@@ -16,10 +16,11 @@ from __future__ import annotations
 import os
 
 import distributed
+import psutil
 import pytest
 
 from stiffness_pin import load_robot
-from stiffness_pin.workspace import sample_angles, stiffness_map
+from stiffness_pin.workspace import CHUNK_SIZE, sample_angles, stiffness_map
 
 N = int(os.environ.get("STIFFNESS_PIN_BENCH_DASK_N", "10000"))
 TINY = 256  # one-configuration chunks: the per-task overhead
@@ -55,11 +56,24 @@ def test_bench_map_pool(benchmark, record, panda, workers):
     record(f"map pool panda per configuration, workers={workers}", per=N)
 
 
+def _cpu_seconds(processes) -> float:
+    return sum(sum(p.cpu_times()[:2]) for p in processes)
+
+
 def test_bench_map_dask(benchmark, record, panda, client):
+    """Also the CPU per chunk of this process (the client and the LocalCluster's scheduler) and
+    of the workers, in ``extra_info`` (``--benchmark-json``)."""
     workers, c = client
     robot, angles = panda
+    me, pool = psutil.Process(), [psutil.Process(p) for p in c.run(os.getpid).values()]
+    before = _cpu_seconds([me]), _cpu_seconds(pool)
     wm = benchmark.pedantic(stiffness_map, args=(robot, angles, robot.nominal_stiffness, LOAD),
                             kwargs={**KW, "client": c}, rounds=3, iterations=1)
+    if not benchmark.disabled:  # three rounds ran
+        per_chunk = 1e3 / (3 * -(-N // CHUNK_SIZE))
+        info = benchmark.extra_info
+        info["client_cpu_ms_per_chunk"] = (_cpu_seconds([me]) - before[0]) * per_chunk
+        info["worker_cpu_ms_per_chunk"] = (_cpu_seconds(pool) - before[1]) * per_chunk
     assert wm.n == N
     record(f"map dask panda per configuration, workers={workers}", per=N)
 

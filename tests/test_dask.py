@@ -116,10 +116,12 @@ def kinova():
     return load_robot("kinova")  # continuous joints: nq = 9 != nv = 6, built from its URDF
 
 
-def test_api_client_gives_the_arrays_of_the_pool(scheduler, kinova):
+@pytest.mark.parametrize("chunk_size", [512, 64])
+def test_api_client_gives_the_arrays_of_the_pool(scheduler, kinova, chunk_size):
+    """6 chunks: one a task; 47 chunks on 2 threads: two a task (fewer futures, same bytes)."""
     angles = sample_angles(kinova, 3000, 1)
     kw = {"wrench": [5.0, -3.0, -40.0, 0.5, 0.0, 1.0], "wrench_frame": "world_aligned",
-          "frame": "world_aligned", "chunk_size": 512, "csv": True}
+          "frame": "world_aligned", "chunk_size": chunk_size, "csv": True}
     ref = stiffness_map(kinova, angles, kinova.nominal_stiffness, **kw)
     done: list[int] = []
     with distributed.Client(scheduler, timeout=30, set_as_default=False) as client:
@@ -128,8 +130,9 @@ def test_api_client_gives_the_arrays_of_the_pool(scheduler, kinova):
     for key in ARRAYS:
         assert np.array_equal(getattr(got, key), getattr(ref, key), equal_nan=True), key
     assert got.csv_text() == ref.csv_text()
-    # progress from the futures as they complete: one call per chunk, up to N
-    assert len(done) == 6 and done == sorted(done) and done[-1] == 3000
+    # progress from the futures as they complete: one call per task, up to N
+    assert len(done) == (6 if chunk_size == 512 else 24)
+    assert done == sorted(done) and done[-1] == 3000
 
 
 def test_api_client_checks_its_arguments(scheduler, kinova):

@@ -92,10 +92,14 @@ def worker_robot(recipe: dict) -> Robot:
     return robot
 
 
-def _run_chunk(evaluate: Callable, recipe: dict, job, start: int, angles: np.ndarray):
-    part = evaluate(worker_robot(recipe), job, angles, start)
-    part.pop("angles", None)  # the client has them
-    return part
+def _run_chunks(evaluate: Callable, recipe: dict, job, group) -> list[dict]:
+    robot = worker_robot(recipe)
+    parts = []
+    for start, angles in group:  # each chunk on its own: the bytes do not depend on the group
+        part = evaluate(robot, job, angles, start)
+        part.pop("angles", None)  # the client has them
+        parts.append(part)
+    return parts
 
 
 # -- the executor --------------------------------------------------------------------------------
@@ -112,27 +116,33 @@ def check_client(client):
 
 def map_chunks(client, robot: Robot, evaluate: Callable, job,
                chunks: Sequence[tuple[int, np.ndarray]],
-               progress: Callable[[int], None] | None = None) -> list[dict]:
+               progress: Callable[[int], None] | None = None, *,
+               chunks_per_task: int | None = None) -> list[dict]:
     """``[evaluate(robot, job, angles, start) for start, angles in chunks]`` on the cluster of
     ``client``, in chunk order (without the ``"angles"`` entries).
 
-    At most ``max(8, 4 × threads)`` chunks are in flight (the cluster's threads, looked up again
-    every 16 chunks); ``progress(done)`` is called with the number of configurations done as
-    each future completes. On any exception (including ``KeyboardInterrupt``) the outstanding
-    futures are cancelled before it propagates.
+    A task evaluates ``chunks_per_task`` consecutive chunks one by one (default: enough tasks
+    for 8 per thread of the cluster, at most 8 chunks a task), which divides Dask's per-task
+    cost without changing a byte. At most ``max(8, 4 × threads)`` tasks are in flight (the
+    threads looked up again every 16 tasks); ``progress(done)`` is called with the number of
+    configurations done as each future completes. On any exception (including
+    ``KeyboardInterrupt``) the outstanding futures are cancelled before it propagates.
     """
     distributed = _distributed()
     check_client(client)
     recipe = robot_recipe(robot)
-    window = max(8, 4 * sum(client.nthreads().values()))
-    todo = iter(enumerate(chunks))
-    inflight: dict = {}  # future key -> (chunk index, future)
-    results: list = [None] * len(chunks)
+    threads = sum(client.nthreads().values())
+    k = chunks_per_task or min(8, max(1, len(chunks) // (8 * max(threads, 1))))
+    groups = [list(chunks[i:i + k]) for i in range(0, len(chunks), k)]
+    window = max(8, 4 * threads)
+    todo = iter(enumerate(groups))
+    inflight: dict = {}  # future key -> (group index, future)
+    results: list = [None] * len(groups)
     running = distributed.as_completed(loop=client.loop)
 
     def submit_next() -> bool:
-        for i, (start, angles) in todo:
-            fut = client.submit(_run_chunk, evaluate, recipe, job, start, angles, pure=False)
+        for i, group in todo:
+            fut = client.submit(_run_chunks, evaluate, recipe, job, group, pure=False)
             inflight[fut.key] = (i, fut)
             running.add(fut)
             return True
@@ -144,18 +154,18 @@ def map_chunks(client, robot: Robot, evaluate: Callable, job,
             submit_next()
         for n_back, fut in enumerate(running, 1):
             i, _ = inflight.pop(fut.key)
-            results[i] = part = _result(fut)
+            results[i] = parts = _result(fut)
             if n_back % 16 == 0:  # workers may have joined (or left) the cluster
                 window = max(8, 4 * sum(client.nthreads().values()))
             while len(inflight) < window and submit_next():
                 pass
-            done += part["q"].shape[0]
+            done += sum(part["q"].shape[0] for part in parts)
             if progress:
                 progress(done)
     except BaseException:
         _cancel(client, [f for _, f in inflight.values()])
         raise
-    return results
+    return [part for parts in results for part in parts]
 
 
 def _result(fut):
