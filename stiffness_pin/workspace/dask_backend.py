@@ -154,7 +154,7 @@ def map_chunks(client, robot: Robot, evaluate: Callable, job,
             submit_next()
         for n_back, fut in enumerate(running, 1):
             i, _ = inflight.pop(fut.key)
-            results[i] = parts = _result(fut)
+            results[i] = parts = _result(client, fut)
             if n_back % 16 == 0:  # workers may have joined (or left) the cluster
                 window = max(8, 4 * sum(client.nthreads().values()))
             while len(inflight) < window and submit_next():
@@ -168,10 +168,13 @@ def map_chunks(client, robot: Robot, evaluate: Callable, job,
     return [part for parts in results for part in parts]
 
 
-def _result(fut):
+def _result(client, fut):
+    """The future's value, fetched from its worker directly (not relayed by the scheduler, which
+    would carry every chunk's ~1.8 MB) unless the client says ``direct_to_workers=False``."""
     distributed = _distributed()
+    direct = True if client.direct_to_workers is None else client.direct_to_workers
     try:
-        return fut.result()
+        return client.gather(fut, direct=direct)
     except (distributed.client.FutureCancelledError, distributed.KilledWorker, OSError) as exc:
         # a lost scheduler, a chunk that killed its workers too often: not the map's fault
         raise ClusterError(f"Dask: {_one_line(exc)}") from exc
