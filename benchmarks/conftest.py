@@ -31,16 +31,29 @@ RESULTS: dict[str, float] = {}
 #: kind "max": the ratio must be <= target; "min": >= target; "abs": microseconds <= target;
 #: "ratio": a ratio recorded directly (measured interleaved), must be <= target
 TARGETS = [
+    # issue 14 (replacing issue 8's 2x batch and 30 µs single-configuration targets)
+    ("single-configuration cartesian_stiffness (CCT, body) / bare Pinocchio calls, panda",
+     "cartesian_stiffness panda", "pinocchio calls panda", 4.0, "max"),
+    ("single-configuration cartesian_stiffness (CCT, body) / bare Pinocchio calls, ur5",
+     "cartesian_stiffness ur5", "pinocchio calls ur5", 4.0, "max"),
     ("batched CCT per configuration / bare Pinocchio calls, panda, N=1e4",
-     "batch cct panda N=10000", "pinocchio calls panda", 2.0, "max"),
+     "batch cct panda N=10000", "pinocchio calls panda", 1.5, "max"),
     ("batched CCT per configuration / bare Pinocchio calls, panda, N=1e5",
-     "batch cct panda N=100000", "pinocchio calls panda", 2.0, "max"),
-    ("single-configuration cartesian_stiffness (CCT, body), panda [µs]",
-     "cartesian_stiffness panda", None, 30.0, "abs"),
-    ("single-configuration cartesian_stiffness (CCT, body), ur5 [µs]",
-     "cartesian_stiffness ur5", None, 30.0, "abs"),
+     "batch cct panda N=100000", "pinocchio calls panda", 1.5, "max"),
+    ("batched CCT per configuration / bare Pinocchio calls, ur5, N=1e4",
+     "batch cct ur5 N=10000", "pinocchio calls ur5", 1.5, "max"),
+    ("batched CCT per configuration / bare Pinocchio calls, ur5, N=1e5",
+     "batch cct ur5 N=100000", "pinocchio calls ur5", 1.5, "max"),
     ("batched CCT / bare Pinocchio calls, panda, same rows, interleaved rounds (N=1e4)",
-     "ratio batch/bare panda N=10000", None, 2.0, "ratio"),
+     "ratio batch/bare panda N=10000", None, 1.5, "ratio"),
+    ("stiffness-pin --help / python -c 'import numpy', interleaved",
+     "ratio help/import numpy", None, 1.5, "ratio"),
+    ("stiffness-pin analyze ur5 / import pinocchio, numpy, scipy.linalg, interleaved",
+     "ratio analyze ur5/import deps", None, 1.5, "ratio"),
+    ("map ur5 peak memory, N=1e6 / N=1e5",
+     "ratio map memory 1e6/1e5", None, 1.3, "ratio"),
+    ("map panda N=1e6, 2 workers / (1 worker / 2 + start-up)",
+     "ratio map 2 workers/ideal", None, 1.1, "ratio"),
     ("K_g finite differences / K_g kinematic Hessian, panda",
      "kg fd panda", "kg hessian panda", 10.0, "min"),
     ("K_g finite differences / K_g kinematic Hessian, ur5",
@@ -163,11 +176,15 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
     if not RESULTS:
         return
     tr = terminalreporter
-    tr.section("stiffness-pin: medians and ratios against the targets of issue 8")
+    tr.section("stiffness-pin: medians and ratios against the targets of issues 8 and 14")
     tr.write_line(_machine())
     for key in sorted(RESULTS):
         if key.startswith("ratio "):
             tr.write_line(f"  {key:<42} {RESULTS[key]:12.2f} x")
+        elif key.startswith(("startup ", "seconds ")):
+            tr.write_line(f"  {key:<42} {RESULTS[key]:12.3f} s")
+        elif key.startswith("MB "):
+            tr.write_line(f"  {key:<42} {RESULTS[key]:12.1f} MB")
         else:
             tr.write_line(f"  {key:<42} {RESULTS[key] * 1e6:12.2f} µs")
     tr.write_line("")

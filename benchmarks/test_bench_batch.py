@@ -1,8 +1,8 @@
-"""Group 3 of issue 8: batched CCT (body frame, one tip wrench) per configuration, Panda.
+"""Group 3 of issue 8: batched CCT (body frame, one tip wrench) per configuration, Panda and UR5.
 
 The median of one batch is divided by N, to be set against the bare Pinocchio calls of
-test_bench_core.py (target: at most 2x). ``singular="mask"``: a random sample of a 7-dof arm
-holds a few ill-conditioned rows, which a workspace map counts rather than dies on.
+test_bench_core.py (target of issue 14: at most 1.5x). ``singular="mask"``: a random sample of
+a 7-dof arm holds a few ill-conditioned rows, which a workspace map counts rather than dies on.
 """
 
 from __future__ import annotations
@@ -20,15 +20,16 @@ from stiffness_pin.batch import cartesian_stiffness_batch
 ROUNDS = {10_000: 7, 100_000: 5}
 
 
+@pytest.mark.parametrize("name", ("panda", "ur5"))
 @pytest.mark.parametrize("N", sorted(ROUNDS))
-def test_batch_cct_panda(benchmark, record, robots, tools, N):
-    robot = robots["panda"]
+def test_batch_cct(benchmark, record, robots, tools, N, name):
+    robot = robots[name]
     Q = tools.configurations(robot, N, seed=1)
     k = tools.joint_stiffness_of(robot)
     res = benchmark.pedantic(cartesian_stiffness_batch, args=(robot, Q, k, tools.WRENCH),
                              kwargs=dict(mapping="cct", frame="body", singular="mask"),
                              rounds=ROUNDS[N], iterations=1, warmup_rounds=0)
-    record(f"batch cct panda N={N}", per=N)
+    record(f"batch cct {name} N={N}", per=N)
     assert res.K.shape == (N, 6, 6)
     # the masked rows are the rare ill-conditioned ones; every other row is finite
     assert res.singular.mean() < 0.05

@@ -20,6 +20,7 @@ Moore–Penrose pseudo-inverses (singular values below ``1/max_condition`` of th
 
 from __future__ import annotations
 
+import os
 from typing import Literal, NamedTuple
 
 import numpy as np
@@ -160,10 +161,67 @@ def congruence_stiffness(J: np.ndarray, A: np.ndarray, *, max_condition: float,
     ``C = J A⁻¹ Jᵀ`` (``A`` screened, except rows ``certified``), then ``K_C = C⁻¹`` (``C``
     screened) for ``n > m``, and ``K = None`` for ``n < m``. With ``singular="raise"`` the error
     names the first row that fails either screening.
+
+    Stacks of at least :data:`KERNEL_MIN_ROWS` rows with ``m ≤ n`` run the compiled kernel of
+    :mod:`stiffness_pin.kernels` when numba is installed (same formulas and screening; the rows
+    that fail it are redone here, which owns the ``singular`` policies and the messages).
     """
     B, m, n = J.shape
     if A.shape != (B, n, n):
         A = np.broadcast_to(A, (B, n, n))
+    kernels = _kernels() if m <= n and B >= KERNEL_MIN_ROWS else None
+    if kernels is not None:
+        K, C, bad = kernels.congruence_rows(J, A, certified, max_condition)
+        if bad.any():
+            _redo_rows(J, A, K, C, bad, max_condition=max_condition, singular=singular,
+                       hint=hint, row_offset=row_offset)
+        return Congruence(K, C, bad)
+    return _congruence_numpy(J, A, max_condition=max_condition, singular=singular,
+                             certified=certified, hint=hint, row_offset=row_offset)
+
+
+#: stacks from this many rows take the compiled kernel (when numba is there)
+KERNEL_MIN_ROWS = 16
+#: ``STIFFNESS_PIN_NUMBA=0`` (or ``False`` here) forces the numpy path; CI runs both
+USE_KERNEL = os.environ.get("STIFFNESS_PIN_NUMBA", "1") != "0"
+
+
+def _kernels():
+    """:mod:`stiffness_pin.kernels`, or ``None`` (numba missing, or the numpy path forced);
+    imported on first use, for start-up time (numba takes 0.4 s to import)."""
+    global USE_KERNEL
+    if not USE_KERNEL:
+        return None
+    try:
+        from . import kernels
+    except ImportError:  # numba is optional
+        USE_KERNEL = False
+        return None
+    return kernels
+
+
+def _redo_rows(J, A, K, C, bad, *, max_condition, singular, hint, row_offset) -> None:
+    """Recompute the rows ``bad`` of a kernel's result with the numpy path, in place: the
+    ``singular`` policy, and with ``"raise"`` the error naming the first failing row."""
+    idx = np.flatnonzero(bad)
+    sub = _congruence_numpy(J[idx], A[idx], max_condition=max_condition,
+                            singular="mask" if singular == "raise" else singular, hint=hint,
+                            row_offset=None)
+    if singular == "raise" and sub.bad.any():
+        i = int(idx[np.argmax(sub.bad)])
+        _congruence_numpy(J[i:i + 1], A[i:i + 1], max_condition=max_condition, singular="raise",
+                          hint=hint, row_offset=_row(row_offset, i))
+    K[idx] = sub.K
+    if C is not None:
+        C[idx] = sub.C
+    bad[idx] = sub.bad
+
+
+def _congruence_numpy(J: np.ndarray, A: np.ndarray, *, max_condition: float,
+                      singular: SingularPolicy = "raise", certified: np.ndarray | None = None,
+                      hint: str = "", row_offset: int | None = 0) -> Congruence:
+    """:func:`congruence_stiffness` with numpy (and LAPACK for a stack of one)."""
+    B, m, n = J.shape
     if m == n:
         return _square(J, A, max_condition, singular, hint, row_offset)
     inner = "mask" if singular == "raise" else singular
