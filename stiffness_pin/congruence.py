@@ -79,6 +79,11 @@ def ect_stiffness(K: np.ndarray, c: np.ndarray, F: np.ndarray) -> np.ndarray:
     return K - c[:, None] * F[..., None, :]
 
 
+def _any(flags: np.ndarray) -> bool:
+    """``flags.any()``, a tenth of its cost on a stack of one (the single-configuration API)."""
+    return bool(flags[0]) if flags.shape[0] == 1 else bool(flags.any())
+
+
 def _row(row_offset: int | None, i: int) -> int | None:
     return None if row_offset is None else row_offset + i
 
@@ -95,7 +100,7 @@ def invert_screened(M: np.ndarray, *, what: str, max_condition: float,
     Errors name row ``row_offset + i`` of the batch (no row for ``row_offset=None``: one matrix).
     """
     X, bad = screened_solve(M, None, max_condition)
-    if bad.any():
+    if _any(bad):
         i = int(np.argmax(bad))
         if singular == "raise":
             raise singular_error(what, M[i], max_condition, row=_row(row_offset, i), hint=hint)
@@ -122,7 +127,7 @@ def compliance_from(J: np.ndarray, A: np.ndarray, *, max_condition: float,
             with np.errstate(invalid="ignore"):
                 bad[~certified] = ~(kappa1(A[~certified]) <= max_condition)
     C = J @ X
-    if bad.any():
+    if _any(bad):
         i = int(np.argmax(bad))
         if singular == "raise":
             raise singular_error(WHAT_A, A[i], max_condition, row=_row(row_offset, i), hint=hint)
@@ -136,10 +141,10 @@ def _square(J: np.ndarray, A: np.ndarray, max_condition: float, singular: Singul
     """``K_C = J⁻ᵀ A J⁻¹``: ``X = J⁻ᵀ A`` (``Jᵀ`` screened), then ``K_Cᵀ = J⁻ᵀ Xᵀ``."""
     JT = np.swapaxes(J, -1, -2)
     X, bad = screened_solve(JT, A, max_condition)
-    if bad.any() and singular == "raise":
+    if _any(bad) and singular == "raise":
         i = int(np.argmax(bad))
         raise singular_error(WHAT_J, JT[i], max_condition, row=_row(row_offset, i), hint=hint)
-    if not bad.any():
+    if not _any(bad):
         return Congruence(np.swapaxes(solve_rows(JT, np.swapaxes(X, -1, -2)), -1, -2), None, bad)
     ok = ~bad
     K = np.empty(J.shape[:1] + J.shape[-2:-1] * 2)
@@ -172,7 +177,7 @@ def congruence_stiffness(J: np.ndarray, A: np.ndarray, *, max_condition: float,
     kernels = _kernels() if m <= n and B >= KERNEL_MIN_ROWS else None
     if kernels is not None:
         K, C, bad = kernels.congruence_rows(J, A, certified, max_condition)
-        if bad.any():
+        if _any(bad):
             _redo_rows(J, A, K, C, bad, max_condition=max_condition, singular=singular,
                        hint=hint, row_offset=row_offset)
         return Congruence(K, C, bad)
@@ -207,7 +212,7 @@ def _redo_rows(J, A, K, C, bad, *, max_condition, singular, hint, row_offset) ->
     sub = _congruence_numpy(J[idx], A[idx], max_condition=max_condition,
                             singular="mask" if singular == "raise" else singular, hint=hint,
                             row_offset=None)
-    if singular == "raise" and sub.bad.any():
+    if singular == "raise" and sub._any(bad):
         i = int(idx[np.argmax(sub.bad)])
         _congruence_numpy(J[i:i + 1], A[i:i + 1], max_condition=max_condition, singular="raise",
                           hint=hint, row_offset=_row(row_offset, i))
@@ -228,15 +233,15 @@ def _congruence_numpy(J: np.ndarray, A: np.ndarray, *, max_condition: float,
     C, bad_A = compliance_from(J, A, max_condition=max_condition, singular=inner,
                                certified=certified)
     if n < m:
-        if bad_A.any() and singular == "raise":
+        if _any(bad_A) and singular == "raise":
             i = int(np.argmax(bad_A))
             raise singular_error(WHAT_A, A[i], max_condition, row=_row(row_offset, i), hint=hint)
         return Congruence(None, C, bad_A)
-    K, bad_C = invert_screened(np.where(bad_A[:, None, None], np.eye(m), C) if bad_A.any()
+    K, bad_C = invert_screened(np.where(bad_A[:, None, None], np.eye(m), C) if _any(bad_A)
                                else C, what=WHAT_C,
                                max_condition=max_condition, singular=inner)
     bad = bad_A | bad_C
-    if bad.any():
+    if _any(bad):
         i = int(np.argmax(bad))
         if singular == "raise":
             what, M = (WHAT_A, A[i]) if bad_A[i] else (WHAT_C, C[i])

@@ -41,9 +41,10 @@ def identity(n: int) -> np.ndarray:
     return eye
 
 
-def _solve_one(M: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """``solve(M, B)`` for one matrix by dgesv (which copies both): NaN when exactly singular."""
-    _, _, X, info = dgesv(M, B)
+def _solve_one(M: np.ndarray, B: np.ndarray, overwrite: bool = False) -> np.ndarray:
+    """``solve(M, B)`` for one matrix by dgesv (which copies ``M``, and ``B`` unless
+    ``overwrite``): NaN when exactly singular."""
+    _, _, X, info = dgesv(M, B, overwrite_b=overwrite)
     if info != 0:
         return np.full(B.shape, np.nan)
     return X
@@ -104,7 +105,7 @@ def _screened_solve_one(M: np.ndarray, B: np.ndarray | None,
         rhs = np.empty((n, k + n), order="F")
         rhs[:, :k] = B
         rhs[:, k:] = identity(n)
-    Y = _solve_one(M, rhs)
+    Y = _solve_one(M, rhs, overwrite=k > 0)  # our own F-ordered rhs: no copy
     inverse = Y[:, k:] if k else Y
     bad = not (dlange("1", M) * dlange("1", inverse) <= max_condition)
     return (Y[:, :k] if k else Y), bad
