@@ -212,7 +212,7 @@ def _redo_rows(J, A, K, C, bad, *, max_condition, singular, hint, row_offset) ->
     sub = _congruence_numpy(J[idx], A[idx], max_condition=max_condition,
                             singular="mask" if singular == "raise" else singular, hint=hint,
                             row_offset=None)
-    if singular == "raise" and sub._any(bad):
+    if singular == "raise" and _any(sub.bad):
         i = int(idx[np.argmax(sub.bad)])
         _congruence_numpy(J[i:i + 1], A[i:i + 1], max_condition=max_condition, singular="raise",
                           hint=hint, row_offset=_row(row_offset, i))
