@@ -51,11 +51,12 @@ def _stop(proc: subprocess.Popen) -> None:
 
 
 @pytest.fixture(scope="module")
-def scheduler():
+def scheduler(tmp_path_factory):
     """``dask scheduler`` and ``dask worker --nworkers 2 --nthreads 1`` on a free loopback port:
-    the README's cluster recipe."""
+    the README's cluster recipe (run from an empty folder: they import only what is installed)."""
     address = f"tcp://{HOST}:{_free_port()}"
-    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL,
+             "cwd": tmp_path_factory.mktemp("dask")}
     dask = [sys.executable, "-m", "dask"]
     sched = subprocess.Popen([*dask, "scheduler", "--host", HOST, "--port",
                               address.rsplit(":", 1)[1], "--no-dashboard",
