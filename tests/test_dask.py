@@ -204,6 +204,17 @@ def test_an_unreachable_scheduler_is_one_line_and_no_file(tmp_path, capfd):
         pass
 
 
+def test_a_scheduler_without_workers_is_one_line_and_no_file(tmp_path, capfd):
+    with distributed.LocalCluster(n_workers=0, host=HOST, dashboard_address=f"{HOST}:0",
+                                  silence_logs=50) as empty:
+        code = main([*MAP, "-o", str(tmp_path / "m.csv"), "--dask", empty.scheduler_address,
+                     "--dask-timeout", "1"])
+    err = capfd.readouterr().err
+    assert code == 1
+    assert err.count("\n") == 1 and "has no worker after 1 s: start some with 'dask worker" in err
+    assert list(tmp_path.iterdir()) == []
+
+
 @pytest.mark.parametrize("where", ["local", "scheduler"])
 def test_sigint_cancels_the_futures_and_leaves_no_file(tmp_path, scheduler, where):
     address = "local" if where == "local" else scheduler

@@ -208,8 +208,8 @@ def dask_client(address: str, *, workers: int = 1,
                 timeout: float = CONNECT_TIMEOUT) -> Iterator:
     """A ``distributed.Client`` for ``map``: ``address="local"`` starts a ``LocalCluster`` of
     ``workers`` processes with one thread each on 127.0.0.1 (closed on exit); any other address
-    (``tcp://HOST:PORT``) is a running scheduler, reached within ``timeout`` seconds or
-    :class:`ClusterError`."""
+    (``tcp://HOST:PORT``) is a running scheduler, reached (and with at least one worker) within
+    ``timeout`` seconds, else :class:`ClusterError`."""
     distributed = _distributed()
     cluster = None
     try:
@@ -226,8 +226,19 @@ def dask_client(address: str, *, workers: int = 1,
             else f"reach the Dask scheduler {address} within {timeout:g} s"
         raise ClusterError(f"cannot {where}: {_one_line(exc)}") from exc
     try:
+        _wait_for_a_worker(client, address if cluster is None else "local", timeout)
         yield client
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def _wait_for_a_worker(client, address: str, timeout: float) -> None:
+    distributed = _distributed()
+    try:
+        client.wait_for_workers(1, timeout=timeout)
+    except (TimeoutError, distributed.TimeoutError, OSError):
+        raise ClusterError(
+            f"the Dask scheduler {address} has no worker after {timeout:g} s: start some with "
+            f"'dask worker {address} --nworkers N --nthreads 1'") from None
