@@ -47,11 +47,12 @@ def bare_calls_loop(robot, Q: np.ndarray) -> None:
         pin.getFrameKinematicHessian(model, data, tip, rf)
 
 
-def test_batch_over_bare_calls_interleaved(benchmark, record, robots, tools):
+@pytest.mark.parametrize("name", ("panda", "ur5"))
+def test_batch_over_bare_calls_interleaved(benchmark, record, robots, tools, name):
     """The target ratio measured robustly: each round times the bare calls over the same rows,
     then the batch, back to back, so that both see the same machine speed; the recorded figure
     is the median of the per-round ratios (batch / bare calls)."""
-    robot, N = robots["panda"], 10_000
+    robot, N = robots[name], 10_000
     Q = tools.configurations(robot, N, seed=1)
     k = tools.joint_stiffness_of(robot)
     ratios = []
@@ -66,6 +67,6 @@ def test_batch_over_bare_calls_interleaved(benchmark, record, robots, tools):
 
     benchmark.pedantic(pair, rounds=5, iterations=1, warmup_rounds=0)
     if not benchmark.disabled:
-        tools.results["ratio batch/bare panda N=10000"] = float(np.median(ratios))
+        tools.results[f"ratio batch/bare {name} N=10000"] = float(np.median(ratios))
         benchmark.extra_info["median ratio batch/bare"] = float(np.median(ratios))
     assert ratios and all(r > 0 for r in ratios)
