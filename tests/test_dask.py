@@ -222,7 +222,7 @@ def test_sigint_cancels_the_futures_and_leaves_no_file(tmp_path, scheduler, wher
            "2", "--dask", address, "-o", "m.csv", "--npz", "m.npz"]
     env = {**os.environ, "STIFFNESS_PIN_PROGRESS": "1"}  # progress on the pipe, to wait for
     proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            env=env)
+                            env=env, start_new_session=True)
     try:
         seen = b""
         while b"map panda: " not in seen:  # the first chunk is back: the run is under way
@@ -230,12 +230,13 @@ def test_sigint_cancels_the_futures_and_leaves_no_file(tmp_path, scheduler, wher
             assert byte, f"the command ended before its first chunk: {seen!r}"
             seen += byte
         children = psutil.Process(proc.pid).children(recursive=True)
-        proc.send_signal(signal.SIGINT)
+        os.killpg(proc.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole process group
         rest = proc.communicate(timeout=60)[1]
     finally:
         _stop(proc)
     assert proc.returncode == 130, rest
-    assert b"stiffness-pin: interrupted" in rest
+    lines = [ln for ln in rest.split(b"\n") if ln.strip() and b"map panda: " not in ln]
+    assert lines == [b"stiffness-pin: interrupted"], rest  # no worker's traceback
     assert list(tmp_path.iterdir()) == []
     if where == "local":  # the LocalCluster's processes are gone with it
         gone, alive = psutil.wait_procs(children, timeout=20)

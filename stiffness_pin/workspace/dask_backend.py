@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import logging
+import signal
 import threading
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
@@ -216,7 +217,8 @@ def dask_client(address: str, *, workers: int = 1,
         if address == "local":
             cluster = distributed.LocalCluster(
                 n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
+                dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
+                preload=[__name__])  # dask_setup below, in every worker process
             address = cluster
         client = distributed.Client(address, timeout=timeout, set_as_default=False)
     except (OSError, TimeoutError, ValueError, RuntimeError) as exc:
@@ -242,3 +244,13 @@ def _wait_for_a_worker(client, address: str, timeout: float) -> None:
         raise ClusterError(
             f"the Dask scheduler {address} has no worker after {timeout:g} s: start some with "
             f"'dask worker {address} --nworkers N --nthreads 1'") from None
+
+
+def dask_setup(worker) -> None:
+    """Dask's preload hook, run in each worker process of :func:`dask_client`'s
+    ``LocalCluster``: ignore SIGINT, which a terminal's Ctrl-C sends to the whole process group
+    (the command's process handles it: it cancels the futures and closes the cluster)."""
+    try:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    except ValueError:  # not the main thread: leave the signals alone
+        pass
