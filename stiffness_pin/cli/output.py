@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import json
 import os
-import secrets
 import stat
 import sys
 from collections.abc import Callable
@@ -71,6 +70,8 @@ def atomic_write(path: str | os.PathLike, write: Callable[[Path], None]) -> Path
         return _write_directly(target, info, write)
     real = Path(os.path.realpath(target))  # through symlinks: the link itself stays
     mode = stat.S_IMODE(info.st_mode) if info is not None else 0o666 & ~_umask()
+    import secrets  # here, not at the top: 7 ms (hashlib, random) of every start-up
+
     # the name is chosen first and the file created inside the try: a signal that lands at any
     # point after the file exists is inside it, so the temporary is always removed
     tmp_path = real.parent / f".{real.name[:100]}.{secrets.token_hex(6)}.tmp"
