@@ -3,8 +3,9 @@
 ``stiffness_map(panda, N configurations, 50 N load, csv=True)`` — the work of ``map -o FILE``
 without the file — by the process pool (``workers`` 1 and 2) and by a ``LocalCluster`` of 1 and
 2 worker processes (one thread each, on 127.0.0.1, started once per module and excluded from
-the times, as is each worker's one-off robot build). The per-task overhead of Dask is measured
-with one-configuration chunks (``chunk_size=1``) against the same rows in this process::
+the times, as is each worker's one-off robot build). Dask's overhead per chunk is also measured
+with one-configuration chunks (``chunk_size=1``, up to 8 a task) against the same rows in this
+process::
 
     STIFFNESS_PIN_BENCH_DASK_N=100000 pytest benchmarks/test_bench_dask.py --benchmark-only
 
@@ -80,10 +81,11 @@ def test_bench_map_dask(benchmark, record, panda, client):
 
 @pytest.mark.parametrize("where", ["process", "dask"])
 def test_bench_map_one_row_chunks(benchmark, record, panda, client, where):
-    """``TINY`` chunks of one configuration: the difference per chunk is Dask's overhead."""
+    """``TINY`` chunks of one configuration: the difference per chunk is Dask's overhead (with
+    the grouping of :func:`~stiffness_pin.workspace.dask_backend.map_chunks`)."""
     workers, c = client
     if workers != 1:
-        pytest.skip("the per-task overhead is measured on one worker")
+        pytest.skip("the overhead per chunk is measured on one worker")
     robot, angles = panda
     extra = {"client": c} if where == "dask" else {}
     benchmark.pedantic(stiffness_map, args=(robot, angles[:TINY], robot.nominal_stiffness, LOAD),

@@ -1,7 +1,8 @@
 """Workspace stiffness maps: the CCT stiffness (32) over many configurations.
 
 :mod:`.sampling` makes the configuration sets, :mod:`.sweep` evaluates them in chunks (in worker
-processes), :mod:`.table` turns the results into CSV rows.
+processes, or on a Dask cluster with :mod:`.dask_backend`), :mod:`.table` turns the results into
+CSV rows.
 """
 
 from ..frames import change_wrench_frame
