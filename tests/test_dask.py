@@ -19,10 +19,11 @@ from pathlib import Path
 
 import distributed
 import numpy as np
+import pinocchio as pin
 import psutil
 import pytest
 
-from stiffness_pin import ClusterError, InvalidInputError, load_robot
+from stiffness_pin import ClusterError, InvalidInputError, RobotModelError, load_robot
 from stiffness_pin.cli.app import main
 from stiffness_pin.workspace import CHUNK_SIZE, sample_angles, stiffness_map
 from stiffness_pin.workspace.dask_backend import dask_client, map_chunks
@@ -144,6 +145,16 @@ def test_api_client_checks_its_arguments(scheduler, kinova):
     with distributed.Client(scheduler, timeout=30, set_as_default=False) as client, \
             pytest.raises(InvalidInputError, match="load_robot or build_robot"):
         stiffness_map(robot, sample_angles(robot, 3, 0), 1e4, client=client)
+
+
+def test_a_model_changed_after_loading_is_refused_by_the_workers(scheduler):
+    """The workers rebuild the robot from its URDF text: a model edited in memory (here its
+    gravity) would give other numbers, so the fingerprint check refuses it."""
+    robot = load_robot("kinova")
+    robot.model.gravity = pin.Motion(np.array([0.0, 0.0, -1.62, 0.0, 0.0, 0.0]))
+    with distributed.Client(scheduler, timeout=30, set_as_default=False) as client, \
+            pytest.raises(RobotModelError, match="differs from the client's"):
+        stiffness_map(robot, sample_angles(robot, 10, 0), robot.nominal_stiffness, client=client)
 
 
 def _evaluate_elsewhere(robot, job, angles, start):  # pragma: no cover - never runs
