@@ -34,9 +34,16 @@ COMMANDS = {
 }
 
 
+#: the processes may write their bytecode (``__pycache__``), as an installed package has it:
+#: with PYTHONDONTWRITEBYTECODE set, every run would compile our modules from source (about
+#: 30 ms of ``--help``) while numpy's are precompiled; the warm-up round writes them
+ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+
 def _seconds(argv: list[str]) -> float:
     t0 = time.perf_counter()
-    subprocess.run(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
+    subprocess.run(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True,
+                   env=ENV)
     return time.perf_counter() - t0
 
 
