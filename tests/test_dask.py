@@ -2,7 +2,7 @@
 
 Every cluster here listens on 127.0.0.1 only and is stopped by the test that starts it. The maps
 are small (a few chunks of 2048 configurations): what is checked is the identity of the bytes, the
-retry, the errors and the clean-up, not the speed (that is in the README, measured by hand).
+retry, the errors and the clean-up, not the speed (benchmarks/test_bench_dask.py, the README).
 """
 
 from __future__ import annotations
