@@ -1,11 +1,11 @@
 """Reading and checking URDF files before Pinocchio sees them.
 
-Neither Pinocchio's parser nor yourdfpy's ``validate()`` rejects every broken file: both accept
-some files that describe no kinematic tree, and yourdfpy's ``validate()`` also rejects files the
-URDF specification allows (a ``<limit>`` without ``lower``/``upper``). :func:`check_urdf` is the
-gate: it checks the structure itself (names, references, tree shape, joint axes, numbers,
-masses and inertias) and raises :class:`RobotModelError` saying what is wrong and where; Pinocchio
-then builds the model from the same text.
+Pinocchio's parser accepts some files that describe no kinematic tree (and yourdfpy's
+``validate()``, which the project no longer uses, rejects files the URDF specification allows, such
+as a ``<limit>`` without ``lower``/``upper``). :func:`check_urdf` is the gate: it checks the
+structure itself (names, references, tree shape, joint axes, numbers, masses and inertias) and
+raises :class:`RobotModelError` saying what is wrong and where; Pinocchio then builds the model
+from the same text.
 
 Resource bounds, so that a tiny or hostile input cannot exhaust the machine: :func:`read_urdf`
 reads regular files only (a FIFO, a device or a folder is refused before it is opened for
@@ -18,19 +18,17 @@ environment variable ``STIFFNESS_PIN_MAX_JOINTS`` or ``load_robot(..., max_joint
 
 from __future__ import annotations
 
-import io
 import math
 import numbers
 import os
 import re
-import stat
 import tempfile
 import xml.etree.ElementTree as ET
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from pathlib import Path
 
 from .errors import InvalidInputError, RobotModelError
+from .files import read_bounded
 
 #: the largest URDF file read, in bytes (env ``STIFFNESS_PIN_MAX_URDF_BYTES`` raises it)
 MAX_URDF_BYTES = 32 * 1024 * 1024
@@ -378,71 +376,10 @@ def _env_bound(variable: str, default: int) -> int:
 
 def read_urdf(path: str | os.PathLike) -> str:
     """Read a URDF file's text: a regular file (symlinks followed) of at most
-    :func:`max_urdf_bytes` bytes, UTF-8; clear errors for anything else.
-
-    A FIFO, a device, a socket or a folder is refused from ``stat`` before it is opened for
-    reading (opening a FIFO would block; ``/dev/zero`` never ends).
-    """
-    p = Path(path)
-    shown = _cut(str(p), 200)[1:-1]
-    try:
-        info = os.stat(p)
-    except FileNotFoundError:
-        raise RobotModelError(f"{shown}: no such file") from None
-    except OSError as exc:
-        raise RobotModelError(f"{shown}: cannot be read ({exc.strerror})") from None
-    if stat.S_ISDIR(info.st_mode):
-        raise RobotModelError(f"{shown}: is a directory, expected a URDF file")
-    if not stat.S_ISREG(info.st_mode):
-        raise RobotModelError(f"{shown}: is a {_file_kind(info.st_mode)}, not a regular file; "
-                              "expected a URDF file")
-    limit = max_urdf_bytes()
-    if info.st_size > limit:
-        raise RobotModelError(f"{shown}: {info.st_size} bytes, larger than the {limit} a URDF "
-                              "may have (set STIFFNESS_PIN_MAX_URDF_BYTES to raise it)")
-    try:
-        # O_NONBLOCK: if the path was swapped for a FIFO since the stat, open does not block
-        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-        with os.fdopen(fd, "rb") as fh:
-            if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):
-                raise RobotModelError(f"{shown}: not a regular file; expected a URDF file")
-            data = fh.read(limit + 1)
-    except OSError as exc:
-        raise RobotModelError(f"{shown}: cannot be read ({exc.strerror})") from None
-    if len(data) > limit:
-        raise RobotModelError(f"{shown}: larger than the {limit} bytes a URDF may have "
-                              "(set STIFFNESS_PIN_MAX_URDF_BYTES to raise it)")
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError:
-        raise RobotModelError(f"{shown}: not a text file (not UTF-8), expected a URDF") from None
-
-
-def _file_kind(mode: int) -> str:
-    for test, kind in ((stat.S_ISFIFO, "FIFO (named pipe)"), (stat.S_ISCHR, "character device"),
-                       (stat.S_ISBLK, "block device"), (stat.S_ISSOCK, "socket")):
-        if test(mode):
-            return kind
-    return "special file"
-
-
-def parse_with_yourdfpy(text: str, source: str) -> None:
-    """Let yourdfpy parse and validate the text (meshes are not loaded): an optional
-    cross-check, not part of loading (:func:`check_urdf` is the gate; yourdfpy's ``validate()``
-    rejects files the URDF specification allows, such as a ``<limit>`` without ``lower``)."""
-    import yourdfpy
-
-    try:
-        with _quiet_stderr():
-            urdf = yourdfpy.URDF.load(
-                io.BytesIO(text.encode("utf-8")), build_scene_graph=False,
-                build_collision_scene_graph=False, load_meshes=False, load_collision_meshes=False,
-            )
-            valid = urdf.validate()
-    except Exception as exc:  # yourdfpy raises many kinds; report them as one
-        raise RobotModelError(f"{source}: yourdfpy cannot parse the URDF ({exc})") from None
-    if not valid:
-        raise RobotModelError(f"{source}: yourdfpy rejects the URDF (validate() failed)")
+    :func:`max_urdf_bytes` bytes, UTF-8 (:func:`stiffness_pin.files.read_bounded`)."""
+    return read_bounded(path, max_bytes=max_urdf_bytes(), error=RobotModelError,
+                        label=_cut(str(path), 200)[1:-1], expected="a URDF file",
+                        limit_hint=" (set STIFFNESS_PIN_MAX_URDF_BYTES to raise it)")
 
 
 @contextmanager

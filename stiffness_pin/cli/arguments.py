@@ -18,8 +18,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
-import stat
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -27,6 +25,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import InvalidInputError, UsageError
+from ..files import read_bounded
 from ..validation import as_stiffness_matrix, check_max_condition, is_positive_definite, quoted
 
 # The numerical modules are imported inside the functions that use them, for start-up
@@ -233,34 +232,12 @@ def _seed(text: str) -> int | None:
 def read_input_file(path: Path, option: str, binary: bool = False):
     """The content of a regular file of at most :data:`MAX_FILE_BYTES` (text: UTF-8).
 
-    A FIFO, device or folder is refused before it is opened for reading; errors are usage
-    errors naming ``option`` and the path (cut), never the file's content.
+    A FIFO, device or folder is refused before it is opened for reading
+    (:func:`stiffness_pin.files.read_bounded`); errors are usage errors naming ``option`` and the
+    path (cut), never the file's content.
     """
-    name = shown(path, 120)
-    try:
-        info = os.stat(path)
-    except FileNotFoundError:
-        raise UsageError(f"{option}: no such file {name}") from None
-    except OSError as exc:
-        raise UsageError(f"{option}: cannot read {name} ({exc.strerror})") from None
-    if not stat.S_ISREG(info.st_mode):
-        raise UsageError(f"{option}: {name} is not a regular file")
-    if info.st_size > MAX_FILE_BYTES:
-        raise UsageError(f"{option}: {name} is larger than {MAX_FILE_BYTES} bytes")
-    try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-        with os.fdopen(fd, "rb") as fh:
-            data = fh.read(MAX_FILE_BYTES + 1)
-    except OSError as exc:
-        raise UsageError(f"{option}: cannot read {name} ({exc.strerror})") from None
-    if len(data) > MAX_FILE_BYTES:
-        raise UsageError(f"{option}: {name} is larger than {MAX_FILE_BYTES} bytes")
-    if binary:
-        return data
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError:
-        raise UsageError(f"{option}: {name} is not UTF-8 text") from None
+    return read_bounded(path, max_bytes=MAX_FILE_BYTES, error=UsageError,
+                        label=f"{option}: {shown(path, 120)}", binary=binary)
 
 
 def _load_matrix_file(path: Path, option: str = "--joint-stiffness") -> np.ndarray:
