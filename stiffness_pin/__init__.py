@@ -28,9 +28,11 @@ from .errors import (
 _CORE = {
     "batch": ("BatchStiffnessResult", "cartesian_stiffness_batch"),
     "frames": ("change_wrench_frame",),
+    "kernels": (),  # the optional numba kernel (needs numba)
     "kinematics": ("gravity_stiffness", "jacobian", "jacobian_derivative", "task_jacobian"),
     "mappings": ("StiffnessResult", "cartesian_stiffness", "deflection", "geometric_stiffness",
                  "joint_stiffness"),
+    "options": (),
     "properties": ("FieldReport", "check_field", "cross_matrix", "from_paper_order", "is_exact",
                    "is_symmetric", "reorder", "skew_identity", "skew_residual", "to_paper_order",
                    "wrench_from_skew"),
