@@ -219,7 +219,10 @@ def dask_client(address: str, *, workers: int = 1,
         if address == "local":
             cluster = distributed.LocalCluster(
                 n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
+                # the cluster is private to the command: a failure reaches it as an exception
+                # of its futures, and the workers' own log lines (a heartbeat to the closing
+                # scheduler after Ctrl-C) would only break the one-line contract
+                dashboard_address="127.0.0.1:0", silence_logs=logging.CRITICAL,
                 preload=[__name__])  # dask_setup below, in every worker process
             address = cluster
         client = distributed.Client(address, timeout=timeout, set_as_default=False)
@@ -229,6 +232,7 @@ def dask_client(address: str, *, workers: int = 1,
         where = "start a local Dask cluster" if cluster is not None or address == "local" \
             else f"reach the Dask scheduler {address} within {timeout:g} s"
         raise ClusterError(f"cannot {where}: {_one_line(exc)}") from exc
+    previous = _quiet_on_interrupt()
     try:
         _wait_for_a_worker(client, address if cluster is None else "local", timeout)
         yield client
@@ -236,6 +240,22 @@ def dask_client(address: str, *, workers: int = 1,
         client.close()
         if cluster is not None:
             cluster.close()
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
+
+
+def _quiet_on_interrupt():
+    """Ctrl-C during a run: silence distributed's loggers before the KeyboardInterrupt unwinds,
+    so the transfers it cancels log nothing and the command's one line is all the user sees.
+    Returns the previous SIGINT handler (``None`` outside the main thread)."""
+    def interrupted(signum, frame):
+        logging.getLogger("distributed").setLevel(logging.CRITICAL + 1)
+        raise KeyboardInterrupt
+
+    try:
+        return signal.signal(signal.SIGINT, interrupted)
+    except ValueError:  # not the main thread: leave the signals alone
+        return None
 
 
 def _wait_for_a_worker(client, address: str, timeout: float) -> None:
