@@ -571,26 +571,44 @@ def test_600_joint_chain_under_a_memory_limit(inputs):
     assert "600 movable joints" in line and "STIFFNESS_PIN_MAX_JOINTS" in line
 
 
-def test_sigterm_mid_write_of_a_parallel_map(tmp_path):
-    """SIGTERM while the CSV's temporary file is being written: exit 143, one line, no worker
-    traceback, no temporary and no output file left."""
+def _map_terminated_while_writing(folder):
+    """Run a 2-worker map, SIGTERM it once its temporary CSV exists; ``None`` when the command
+    had already finished (the write can outrun a test process that a loaded machine
+    deschedules), else ``(returncode, stdout, stderr)``."""
     p = subprocess.Popen([sys.executable, "-m", "stiffness_pin", "map", "ur5", "-n", "150000",
-                          "--workers", "2", "-o", "out.csv"], cwd=tmp_path,
+                          "--workers", "2", "-o", "out.csv"], cwd=folder,
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         t0 = time.monotonic()
-        while not list(tmp_path.glob(".out.csv.*.tmp")) and p.poll() is None:
+        while not list(folder.glob(".out.csv.*.tmp")) and p.poll() is None:
             assert time.monotonic() - t0 < 120
             time.sleep(0.005)
+        if p.poll() is not None:
+            p.communicate()
+            return None
         p.send_signal(signal.SIGTERM)
         out, err = p.communicate(timeout=60)
     finally:
         if p.poll() is None:
             p.kill()
             p.wait()
-    assert p.returncode == 143, err
+    return None if p.returncode == 0 else (p.returncode, out, err)
+
+
+def test_sigterm_mid_write_of_a_parallel_map(tmp_path):
+    """SIGTERM while the CSV's temporary file is being written: exit 143, one line, no worker
+    traceback, no temporary and no output file left."""
+    for attempt in range(3):  # a run that finished before the signal is not the case tested
+        folder = tmp_path / f"run{attempt}"
+        folder.mkdir()
+        outcome = _map_terminated_while_writing(folder)
+        if outcome is not None:
+            break
+    assert outcome is not None, "the map finished before SIGTERM in three attempts"
+    code, out, err = outcome
+    assert code == 143, err
     assert err.strip() == "stiffness-pin: terminated" and out == ""
-    assert list(tmp_path.iterdir()) == []
+    assert list(folder.iterdir()) == []
 
 
 def test_closed_stdout_is_a_usage_error():
