@@ -260,3 +260,41 @@ def test_tip_translation_is_the_same_physical_motion_in_every_frame():
     np.testing.assert_allclose(tip_translation(d, p, "spatial", "se3"), at_tip, rtol=0,
                                atol=4 * np.finfo(float).eps * np.abs(d).max()
                                * (1 + np.abs(p).max()))
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+@pytest.mark.parametrize("space", ["se3", "translation"])
+def test_streamed_map_is_the_collected_map_byte_for_byte(workers, space):
+    """The ``map`` command's stream (CSV rows chunk by chunk, the summary from per-row scalars)
+    gives the CSV text and the summary of the whole map held in memory, exactly."""
+    from stiffness_pin.cli.output import json_text
+    from stiffness_pin.workspace import MapSummary, iter_stiffness_map
+
+    r = robot("ur5")
+    A = sample_angles(r, 300, seed=3)
+    A[::7, r.joint_names.index("wrist_2_joint")] = 0.0  # singular rows in every chunk
+    A[200:] = A[100:200]  # equal rows in other chunks: the worst row is the first of its ties
+    kw = dict(chunk_size=64, workers=workers, csv=True, space=space,
+              wrench=LOAD if space == "se3" else LOAD[:3], wrench_frame="world_aligned")
+    whole = stiffness_map(r, A, r.nominal_stiffness, **kw)
+    stream = iter_stiffness_map(r, A, r.nominal_stiffness, **kw)
+    summary, text = MapSummary(stream), []
+    for i, part in enumerate(stream):
+        if i == 0:
+            text.append(stream.csv_header(part))
+        text.append(part.pop("csv"))
+        summary.add(part)
+    assert "".join(text) == whole.csv_text()
+    assert json_text(summary.summary()) == json_text(whole.summary())
+    assert whole.summary()["worst_k_min"]["sample"] < 200
+    assert whole.summary()["singular"] > 0 or space != "se3"
+    # collect() is stiffness_map; the arguments are checked before any chunk runs
+    again = iter_stiffness_map(r, A, r.nominal_stiffness, **kw).collect()
+    assert again.csv_text() == whole.csv_text()
+    np.testing.assert_array_equal(again.K, whole.K)
+    with pytest.raises(sp.InvalidInputError, match="angles must be an"):
+        iter_stiffness_map(r, A[:, :5], 1e4)
+    early = iter(iter_stiffness_map(r, A, r.nominal_stiffness, **kw))
+    first = next(early)
+    early.close()  # a consumer that stops early ends the pool
+    np.testing.assert_array_equal(first["K"], whole.K[:64])

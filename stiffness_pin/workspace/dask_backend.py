@@ -122,14 +122,27 @@ def map_chunks(client, robot: Robot, evaluate: Callable, job,
                progress: Callable[[int], None] | None = None, *,
                chunks_per_task: int | None = None) -> list[dict]:
     """``[evaluate(robot, job, angles, start) for start, angles in chunks]`` on the cluster of
-    ``client``, in chunk order (without the ``"angles"`` entries).
+    ``client``, in chunk order (without the ``"angles"`` entries): :func:`iter_chunks` collected.
+    """
+    return list(iter_chunks(client, robot, evaluate, job, chunks, progress,
+                            chunks_per_task=chunks_per_task))
+
+
+def iter_chunks(client, robot: Robot, evaluate: Callable, job,
+                chunks: Sequence[tuple[int, np.ndarray]],
+                progress: Callable[[int], None] | None = None, *,
+                chunks_per_task: int | None = None) -> Iterator[dict]:
+    """``evaluate(robot, job, angles, start)`` for each of ``chunks`` on the cluster of ``client``,
+    yielded in chunk order (without the ``"angles"`` entries) as soon as the next one is back.
 
     A task evaluates ``chunks_per_task`` consecutive chunks one by one (default: enough tasks
     for 8 per thread of the cluster, at most 8 chunks a task), which divides Dask's per-task
-    cost without changing a byte. At most ``max(8, 4 × threads)`` tasks are in flight (the
-    threads looked up again every 16 tasks); ``progress(done)`` is called with the number of
+    cost without changing a byte. At most ``max(8, 4 × threads)`` tasks are in flight or held
+    back waiting for an earlier one (the threads looked up again every 16 tasks), so memory
+    does not grow with the number of chunks; ``progress(done)`` is called with the number of
     configurations done as each future completes. On any exception (including
-    ``KeyboardInterrupt``) the outstanding futures are cancelled before it propagates.
+    ``KeyboardInterrupt``, or the consumer closing the generator) the outstanding futures are
+    cancelled before it propagates.
     """
     distributed = _distributed()
     check_client(client)
@@ -140,7 +153,7 @@ def map_chunks(client, robot: Robot, evaluate: Callable, job,
     window = max(8, 4 * threads)
     todo = iter(enumerate(groups))
     inflight: dict = {}  # future key -> (group index, future)
-    results: list = [None] * len(groups)
+    held: dict = {}      # group index -> its parts, back before an earlier group
     running = distributed.as_completed(loop=client.loop)
 
     def submit_next() -> bool:
@@ -151,24 +164,26 @@ def map_chunks(client, robot: Robot, evaluate: Callable, job,
             return True
         return False
 
-    done = 0
+    done = next_group = 0
     try:
         for _ in range(window):
             submit_next()
         for n_back, fut in enumerate(running, 1):
             i, _ = inflight.pop(fut.key)
-            results[i] = parts = _result(client, fut)
-            if n_back % 16 == 0:  # workers may have joined (or left) the cluster
-                window = max(8, 4 * sum(client.nthreads().values()))
-            while len(inflight) < window and submit_next():
-                pass
+            held[i] = parts = _result(client, fut)
             done += sum(part["q"].shape[0] for part in parts)
             if progress:
                 progress(done)
+            while next_group in held:
+                yield from held.pop(next_group)
+                next_group += 1
+            if n_back % 16 == 0:  # workers may have joined (or left) the cluster
+                window = max(8, 4 * sum(client.nthreads().values()))
+            while len(inflight) + len(held) < window and submit_next():
+                pass
     except BaseException:
         _cancel(client, [f for _, f in inflight.values()])
         raise
-    return [part for parts in results for part in parts]
 
 
 def _result(client, fut):

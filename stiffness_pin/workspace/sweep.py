@@ -32,7 +32,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import signal
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -51,7 +51,7 @@ from ..validation import (
     check_max_condition,
     check_option,
 )
-from .dask_backend import check_client, map_chunks
+from .dask_backend import check_client, iter_chunks
 from .sampling import configurations_from_angles
 from .table import COLUMN_SOURCES, format_csv_rows, map_columns
 
@@ -118,27 +118,12 @@ class WorkspaceMap:
 
     def summary(self) -> dict:
         """Min, median, max of the main quantities over the regular samples, and the worst ones."""
-        ok = ~self.singular
-        out: dict = {"samples": self.n, "singular": int(self.singular.sum()),
-                     "singular_jacobian": int(self.singular_jacobian.sum()),
-                     "not_positive_definite": int(np.sum(ok & (self.k_min <= 0)))}
-        stats = {"k_min": self.k_min, "k_max": self.k_max, "deflection_mm": self.deflection_mm,
-                 "condition_number": self.condition_number}
+        scalars = {"singular": self.singular, "singular_jacobian": self.singular_jacobian,
+                   "k_min": self.k_min, "k_max": self.k_max, "deflection_mm": self.deflection_mm,
+                   "condition_number": self.condition_number}
         if self.rotation_mrad is not None:
-            stats["rotation_mrad"] = self.rotation_mrad
-        for key, v in stats.items():
-            vals = v[ok]
-            out[key] = ({"min": float(vals.min()), "median": float(np.median(vals)),
-                         "max": float(vals.max())} if vals.size else None)
-        if ok.any():
-            idx = np.flatnonzero(ok)
-            soft = int(idx[np.argmin(self.k_min[ok])])
-            big = int(idx[np.argmax(self.deflection_mm[ok])])
-            out["worst_k_min"] = self._row(soft)
-            out["worst_deflection"] = self._row(big)
-        else:
-            out["worst_k_min"] = out["worst_deflection"] = None
-        return out
+            scalars["rotation_mrad"] = self.rotation_mrad
+        return _summary(scalars, self._row)
 
     def _row(self, i: int) -> dict:
         return {"sample": i, "angles": self.angles[i], "tip_position": self.tip_position[i],
@@ -168,6 +153,114 @@ class WorkspaceMap:
             yield from self.extras["csv"]
         else:
             yield format_csv_rows(self.columns()[1])
+
+
+@dataclass(frozen=True)
+class MapStream:
+    """A map being computed (:func:`iter_stiffness_map`): the run's settings (as in
+    :class:`WorkspaceMap`) and, on iteration, each chunk's arrays in chunk order (once)."""
+
+    robot: str
+    tip: str
+    joint_names: list[str]
+    frame: str
+    space: str
+    mapping: str
+    wrench_given: np.ndarray
+    wrench_frame: str
+    k_theta: np.ndarray
+    max_condition: float
+    angles: np.ndarray  # (N, nv) all the joint coordinates (the chunks' rows, in order)
+    csv: bool
+    parts: Iterator[dict] = field(repr=False)
+
+    def __iter__(self) -> Iterator[dict]:
+        return self.parts
+
+    def csv_header(self, part: dict) -> str:
+        """The CSV's header row (as :meth:`WorkspaceMap.csv_text`), from any chunk ``part``."""
+        one = {k: part[k][:1] for k in COLUMN_SOURCES if k != "angles"}
+        one["angles"] = self.angles[:1]
+        return ",".join(map_columns(one, self.joint_names, self.space, self.frame, 0)[0]) + "\n"
+
+    def collect(self) -> WorkspaceMap:
+        """Every chunk joined: the :class:`WorkspaceMap` of :func:`stiffness_map`."""
+        parts = list(self.parts)
+        csv_parts = [p.pop("csv") for p in parts] if self.csv else None
+        cat = {k: np.concatenate([p[k] for p in parts]) for k in parts[0] if k != "angles"}
+        return WorkspaceMap(robot=self.robot, tip=self.tip, joint_names=self.joint_names,
+                            frame=self.frame, space=self.space, mapping=self.mapping,
+                            wrench_given=self.wrench_given, wrench_frame=self.wrench_frame,
+                            k_theta=self.k_theta, max_condition=self.max_condition,
+                            angles=self.angles.copy(),
+                            extras={"csv": csv_parts} if self.csv else {}, **cat)
+
+
+class MapSummary:
+    """:meth:`WorkspaceMap.summary` built chunk by chunk (:meth:`add` each part of a
+    :class:`MapStream` in order), keeping only the per-row scalars it needs (about 42 bytes a
+    row) and the details of each chunk's softest and most deflected rows."""
+
+    def __init__(self, stream: MapStream):
+        self._stream = stream
+        self._scalars: dict[str, list[np.ndarray]] = {}
+        self._rows: dict[int, dict] = {}
+        self._start = 0
+
+    def add(self, part: dict) -> None:
+        st = self._stream
+        sing, k_min = part["singular"], part["k_min"]
+        d_mm = 1e3 * np.linalg.norm(tip_translation(part["deflection"], part["tip_position"],
+                                                    st.frame, st.space), axis=1)
+        scalars = {"singular": sing, "singular_jacobian": part["singular_jacobian"],
+                   "k_min": k_min, "k_max": part["k_max"], "deflection_mm": d_mm,
+                   "condition_number": part["condition_number"]}
+        if st.space == "se3":
+            scalars["rotation_mrad"] = 1e3 * np.linalg.norm(part["deflection"][:, 3:], axis=1)
+        for key, v in scalars.items():
+            self._scalars.setdefault(key, []).append(np.array(v))
+        ok = ~sing
+        if ok.any():  # the summary's worst rows are the first of their chunk: keep those
+            idx = np.flatnonzero(ok)
+            for i in (int(idx[np.argmin(k_min[ok])]), int(idx[np.argmax(d_mm[ok])])):
+                g = self._start + i
+                self._rows[g] = {
+                    "sample": g, "angles": st.angles[g],
+                    "tip_position": np.array(part["tip_position"][i]),  # copies: views would
+                    "k_min": float(k_min[i]),                           # keep the chunk alive
+                    "k_min_direction": np.array(part["k_min_direction"][i]),
+                    "deflection_mm": float(d_mm[i]),
+                    "condition_number": float(part["condition_number"][i])}
+        self._start += sing.shape[0]
+
+    def summary(self) -> dict:
+        """The summary of the rows added so far (of :meth:`WorkspaceMap.summary`)."""
+        scalars = {k: np.concatenate(v) for k, v in self._scalars.items()}
+        return _summary(scalars, self._rows.__getitem__)
+
+
+def _summary(scalars: dict[str, np.ndarray], row: Callable[[int], dict]) -> dict:
+    """:meth:`WorkspaceMap.summary` from the per-row scalars (``singular``, ``singular_jacobian``,
+    ``k_min``, ``k_max``, ``deflection_mm``, ``condition_number``, optional ``rotation_mrad``);
+    ``row(i)`` gives the details of row ``i`` (the softest and the most deflected)."""
+    singular, k_min = scalars["singular"], scalars["k_min"]
+    ok = ~singular
+    out: dict = {"samples": int(singular.shape[0]), "singular": int(singular.sum()),
+                 "singular_jacobian": int(scalars["singular_jacobian"].sum()),
+                 "not_positive_definite": int(np.sum(ok & (k_min <= 0)))}
+    for key in ("k_min", "k_max", "deflection_mm", "condition_number", "rotation_mrad"):
+        if key not in scalars:
+            continue
+        vals = scalars[key][ok]
+        out[key] = ({"min": float(vals.min()), "median": float(np.median(vals)),
+                     "max": float(vals.max())} if vals.size else None)
+    if ok.any():
+        idx = np.flatnonzero(ok)
+        out["worst_k_min"] = row(int(idx[np.argmin(k_min[ok])]))
+        out["worst_deflection"] = row(int(idx[np.argmax(scalars["deflection_mm"][ok])]))
+    else:
+        out["worst_k_min"] = out["worst_deflection"] = None
+    return out
 
 
 @dataclass(frozen=True)
@@ -258,27 +351,27 @@ def _pool_context():
     return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
 
 
-def _run_locally(robot: Robot, job: _Job, chunks: list, workers: int,
-                 progress: Callable[[int], None] | None) -> list[dict[str, np.ndarray]]:
-    """The chunks in this process (``workers=1``) or a process pool, in chunk order."""
-    parts: list[dict[str, np.ndarray]] = []
+def _iter_locally(robot: Robot, job: _Job, chunks: list, workers: int,
+                  progress: Callable[[int], None] | None) -> Iterator[dict[str, np.ndarray]]:
+    """The chunks in this process (``workers=1``) or a process pool, yielded in chunk order as
+    each is done (the pool is terminated if the consumer stops early)."""
     done = 0
     workers = min(int(workers), len(chunks), os.cpu_count() or 1) if len(chunks) > 1 else 1
     if workers == 1:
         for start, ch in chunks:
-            parts.append(_evaluate_chunk(robot, job, ch, start))
+            part = _evaluate_chunk(robot, job, ch, start)
             done += ch.shape[0]
             if progress:
                 progress(done)
-        return parts
+            yield part
+        return
     with _pool_context().Pool(workers, initializer=_init_worker,
                               initargs=(robot, job)) as pool:
         for part in pool.imap(_run_chunk, chunks):  # imap keeps the order of the chunks
-            parts.append(part)
             done += part["q"].shape[0]
             if progress:
                 progress(done)
-    return parts
+            yield part
 
 
 def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
@@ -327,6 +420,27 @@ def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
         and Dask), e.g. ``functools.partial(stiffness_pin.flexible.vjm_stiffness_batch,
         links=…, passive=…)`` for flexible links (Table III).
     """
+    return iter_stiffness_map(robot, angles, k_theta, wrench, wrench_frame=wrench_frame,
+                              frame=frame, space=space, mapping=mapping,
+                              max_condition=max_condition, workers=workers,
+                              chunk_size=chunk_size, progress=progress, csv=csv, client=client,
+                              gravity=gravity, evaluator=evaluator).collect()
+
+
+def iter_stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
+                       wrench_frame: Frame | None = None, frame: Frame = "body",
+                       space: Space | None = None, mapping: WorkspaceMapping = "cct",
+                       max_condition: float = MAX_CONDITION, workers: int = 1,
+                       chunk_size: int = CHUNK_SIZE,
+                       progress: Callable[[int], None] | None = None,
+                       csv: bool = False, client=None, gravity: bool = False,
+                       evaluator: Callable | None = None) -> MapStream:
+    """:func:`stiffness_map` as a stream: the same arguments (checked here, before any work),
+    and a :class:`MapStream` whose iteration yields each chunk's arrays (a dict with the keys
+    of :class:`WorkspaceMap`'s per-row arrays, the chunk's ``"csv"`` rows with ``csv=True``) in
+    chunk order, as soon as the next chunk is done. Memory then does not grow with N beyond the
+    angles; :meth:`MapStream.collect` gives the :class:`WorkspaceMap` of :func:`stiffness_map`.
+    """
     space = robot.default_space if space is None else space
     tf = task_frame(frame, space)
     wrench_frame = tf if wrench_frame is None else check_option("wrench_frame", wrench_frame,
@@ -360,12 +474,10 @@ def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
                tuple(robot.joint_names), bool(gravity), evaluator)
     chunks = [(i, Q[i:i + chunk_size]) for i in range(0, Q.shape[0], chunk_size)]
     if client is not None:
-        parts = map_chunks(check_client(client), robot, _evaluate_chunk, job, chunks, progress)
+        parts = iter_chunks(check_client(client), robot, _evaluate_chunk, job, chunks, progress)
     else:
-        parts = _run_locally(robot, job, chunks, workers, progress)
-    csv_parts = [p.pop("csv") for p in parts] if csv else None
-    cat = {k: np.concatenate([p[k] for p in parts]) for k in parts[0] if k != "angles"}
-    return WorkspaceMap(robot=robot.name, tip=robot.tip, joint_names=robot.joint_names,
-                        frame=tf, space=space, mapping=mapping, wrench_given=F,
-                        wrench_frame=wrench_frame, k_theta=Kt, max_condition=float(max_condition),
-                        angles=Q.copy(), extras={"csv": csv_parts} if csv else {}, **cat)
+        parts = _iter_locally(robot, job, chunks, workers, progress)
+    return MapStream(robot=robot.name, tip=robot.tip, joint_names=robot.joint_names,
+                     frame=tf, space=space, mapping=mapping, wrench_given=F,
+                     wrench_frame=wrench_frame, k_theta=Kt, max_condition=float(max_condition),
+                     angles=Q, csv=bool(csv), parts=parts)

@@ -102,7 +102,9 @@ def register(subparsers) -> None:
     p.add_argument("-o", "--output", metavar="FILE.csv", default=None,
                    help="CSV file to write (default: none, the summary only; '-' is the same)")
     p.add_argument("--npz", metavar="FILE.npz", help="also write all arrays (including K_C) "
-                   "to this NumPy archive")
+                   "to this NumPy archive (holds the whole map in memory, about 1-2 kB a "
+                   "sample; the CSV and the summary alone are streamed, in memory independent "
+                   "of N)")
     p.add_argument("--workers", type=int, default=1, metavar="N",
                    help="worker processes (default 1); results are identical for any N")
     p.add_argument("--dask", metavar="ADDRESS", default=None,
@@ -114,7 +116,8 @@ def register(subparsers) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.add_argument("--plot", metavar="FILE.png",
                    help="draw the tip positions coloured by --color, the softest samples marked; "
-                   "a heat map over the grid for --grid over two joints (needs matplotlib)")
+                   "a heat map over the grid for --grid over two joints (needs matplotlib; holds "
+                   "the whole map in memory like --npz)")
     p.add_argument("--color", choices=("k_min", "deflection"), default="k_min",
                    help="what --plot colours by: k_min (N/m, default) or the deflection (mm)")
     add_stiffness_check_argument(p)
@@ -137,7 +140,7 @@ def _angles(args: argparse.Namespace, robot) -> tuple[np.ndarray, dict]:
         total = math.prod(a.count for a in axes) if axes else 0  # Python ints: no overflow
         if total > MAX_GRID:
             raise UsageError(f"--grid: {total} configurations is too many (limit {MAX_GRID})")
-        check_map_size(robot, total, "--grid")
+        check_map_size(robot, total, "--grid", keep_all=_keeps_all(args))
         try:
             angles = grid_angles(robot, axes, base)
         except InvalidInputError as exc:
@@ -150,13 +153,13 @@ def _angles(args: argparse.Namespace, robot) -> tuple[np.ndarray, dict]:
                          f"{shown(n)}")
     if not 0 <= args.seed < 2**63:
         raise UsageError(f"--seed must be an integer in [0, 2**63), got {shown(args.seed)}")
-    check_map_size(robot, n, "-n/--samples")
+    check_map_size(robot, n, "-n/--samples", keep_all=_keeps_all(args))
     return sample_angles(robot, n, args.seed), {"kind": "uniform", "samples": n,
                                                  "seed": args.seed}
 
 
 def run(args: argparse.Namespace) -> int:
-    from ...workspace import stiffness_map
+    from ...workspace import iter_stiffness_map
     from ...workspace.dask_backend import dask_client
     if args.workers < 1:
         raise UsageError(f"--workers must be a positive integer, got {args.workers}")
@@ -183,16 +186,62 @@ def run(args: argparse.Namespace) -> int:
     progress = Progress(angles.shape[0], f"map {robot.name}", quiet=args.quiet, min_total=5000)
     cluster = (dask_client(args.dask, workers=args.workers, timeout=args.dask_timeout)
                if args.dask else contextlib.nullcontext())
+    keep_all = npz_path is not None or plot_path is not None  # these need every row in memory
     try:
         with cluster as client:
             # explicit: the API's default is the frame of J, the command's is --wrench-frame's
-            wmap = stiffness_map(robot, angles, Kt, wrench, wrench_frame=args.wrench_frame,
-                                 frame=args.frame, space=space, mapping=args.mapping,
-                                 max_condition=args.max_condition, workers=args.workers,
-                                 progress=progress.update, csv=csv_path is not None,
-                                 client=client, gravity=gravity, evaluator=evaluator)
+            stream = iter_stiffness_map(
+                robot, angles, Kt, wrench, wrench_frame=args.wrench_frame, frame=args.frame,
+                space=space, mapping=args.mapping, max_condition=args.max_condition,
+                workers=args.workers, progress=progress.update, csv=csv_path is not None,
+                client=client, gravity=gravity, evaluator=evaluator)
+            wmap = stream.collect() if keep_all else None
+            summary = _write_streamed(stream, csv_path) if wmap is None else wmap.summary()
     finally:
         progress.close()
+    if wmap is not None:
+        _write_in_memory(wmap, (csv_path, npz_path, plot_path), robot, sampling, args.color)
+    report = _meta(stream, robot, sampling)
+    report["gravity"], report["flexible"] = gravity, flexible
+    report.update(joint_stiffness_source=k_label,
+                  joint_stiffness_positive_definite=is_positive_definite(Kt),
+                  summary=summary,
+                  csv=None if csv_path is None else str(csv_path),
+                  npz=None if npz_path is None else str(npz_path),
+                  plot=None if plot_path is None else str(plot_path))
+    if args.format == "json":
+        sys.stdout.write(json_text(report))
+    else:
+        _print_summary(report, coordinate_units(robot))
+    return 0
+
+
+def _write_streamed(stream, csv_path: Path | None) -> dict:
+    """Consume the map's chunks as they arrive: their CSV rows go to the atomic temporary file of
+    ``csv_path`` (when given), and only what the summary needs is kept (memory independent of
+    N); returns the summary (that of ``WorkspaceMap.summary``)."""
+    from ...workspace import MapSummary
+
+    summary = MapSummary(stream)
+    if csv_path is None:
+        for part in stream:
+            summary.add(part)
+        return summary.summary()
+
+    def write_csv(p: Path) -> None:
+        with open(p, "w", encoding="utf-8", newline="") as fh:
+            for i, part in enumerate(stream):
+                if i == 0:
+                    fh.write(stream.csv_header(part))
+                fh.write(part.pop("csv"))
+                summary.add(part)
+    atomic_write(csv_path, write_csv)
+    return summary.summary()
+
+
+def _write_in_memory(wmap, paths: tuple, robot, sampling: dict, color: str) -> None:
+    """``--npz`` / ``--plot`` (and the CSV with them) from the whole map held in memory."""
+    csv_path, npz_path, plot_path = paths
     if csv_path is not None:
         def write_csv(p: Path) -> None:
             with open(p, "w", encoding="utf-8", newline="") as fh:
@@ -201,20 +250,7 @@ def run(args: argparse.Namespace) -> int:
     if npz_path is not None:
         atomic_write(npz_path, lambda p: _write_npz(p, wmap, robot, sampling))
     if plot_path is not None:
-        atomic_write(plot_path, lambda p: _plot(p, wmap, robot, sampling, args.color))
-    report = _meta(wmap, robot, sampling)
-    report["gravity"], report["flexible"] = gravity, flexible
-    report.update(joint_stiffness_source=k_label,
-                  joint_stiffness_positive_definite=is_positive_definite(Kt),
-                  summary=wmap.summary(),
-                  csv=None if csv_path is None else str(csv_path),
-                  npz=None if npz_path is None else str(npz_path),
-                  plot=None if plot_path is None else str(plot_path))
-    if args.format == "json":
-        sys.stdout.write(json_text(report))
-    else:
-        _print_summary(report, wmap, coordinate_units(robot))
-    return 0
+        atomic_write(plot_path, lambda p: _plot(p, wmap, robot, sampling, color))
 
 
 def _plot(path: Path, wmap, robot, sampling: dict, color: str) -> None:
@@ -262,7 +298,7 @@ def _meta(wmap, robot, sampling: dict) -> dict:
                       "k_max": "N/m", "wrench": "N, N·m"}}
 
 
-def _print_summary(r: dict, wmap, units: str = "rad") -> None:
+def _print_summary(r: dict, units: str = "rad") -> None:
     s = r["summary"]
     how = (f"{s['samples']} uniform samples (seed {r['sampling']['seed']})"
            if r["sampling"]["kind"] == "uniform" else f"grid of {s['samples']} configurations")
@@ -301,13 +337,21 @@ def _print_summary(r: dict, wmap, units: str = "rad") -> None:
         print("no file written (-o FILE.csv writes the CSV, --npz FILE.npz the arrays)")
 
 
-def check_map_size(robot, n: int, option: str) -> None:
+def _keeps_all(args: argparse.Namespace) -> bool:
+    """``--npz`` and ``--plot`` need every row in memory; the CSV and the summary stream."""
+    return args.npz is not None or args.plot is not None
+
+
+def check_map_size(robot, n: int, option: str, *, keep_all: bool = True) -> None:
     """Refuse a map whose arrays would not fit in the available memory, before allocating.
 
-    The estimate counts the per-sample arrays the map keeps (K_C, angles, q, tip, deflection,
-    the summary columns and the CSV text): about ``8 (m² + nq + 2 nv + 40) + 400`` bytes.
+    With ``keep_all`` (``--npz``, ``--plot``) the estimate counts the per-sample arrays the map
+    keeps (K_C, angles, q, tip, deflection, the summary columns and the CSV text): about
+    ``8 (m² + nq + 2 nv + 40) + 400`` bytes. Streamed (the CSV written chunk by chunk), only the
+    angles and the summary's per-row scalars stay: about ``8 nv + 48`` bytes.
     """
-    per_sample = 8 * (36 + robot.nq + 2 * robot.nv + 40) + 400
+    per_sample = (8 * (36 + robot.nq + 2 * robot.nv + 40) + 400 if keep_all
+                  else 8 * robot.nv + 48)
     need = per_sample * n
     available = _available_memory()
     if available is not None and need > available:
