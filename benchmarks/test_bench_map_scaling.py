@@ -1,6 +1,10 @@
 """``map`` as a whole command: peak memory against N, and time against the worker count (issue 14).
 
-- memory: the peak resident set of ``map ur5 -n 10N`` over that of ``-n N`` (target ≤ 1.3×);
+- memory: the peak resident set of ``map ur5 -n 10N`` over that of ``-n N`` (target ≤ 1.3×;
+  the CSV and the summary are streamed chunk by chunk). Measured at N = 10⁵ / 10⁶: 257 / 355 MB
+  = 1.38× with 1 worker, 199 / 240 MB = 1.21× with 2 (before streaming: 452 / 1786 MB = 3.95×
+  and 267 / 1589 MB = 5.96×); the N-proportional rest is the angles drawn up front and the
+  summary's per-row scalars (README, "Performance");
 - workers: ``map panda -n N --workers 2`` over the ideal ``s + (t₁ − s) / 2``, with ``t₁`` the
   one-worker time and ``s`` the start-up (the same command with ``-n 1``) (target ≤ 1.1×).
 

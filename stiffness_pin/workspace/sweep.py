@@ -203,7 +203,7 @@ class MapSummary:
 
     def __init__(self, stream: MapStream):
         self._stream = stream
-        self._scalars: dict[str, list[np.ndarray]] = {}
+        self._scalars: dict[str, np.ndarray] = {}  # (N,) each, filled chunk by chunk
         self._rows: dict[int, dict] = {}
         self._start = 0
 
@@ -217,8 +217,11 @@ class MapSummary:
                    "condition_number": part["condition_number"]}
         if st.space == "se3":
             scalars["rotation_mrad"] = 1e3 * np.linalg.norm(part["deflection"][:, 3:], axis=1)
-        for key, v in scalars.items():
-            self._scalars.setdefault(key, []).append(np.array(v))
+        n, end = st.angles.shape[0], self._start + sing.shape[0]
+        for key, v in scalars.items():  # preallocated: no joining (and doubling) at the end
+            if key not in self._scalars:
+                self._scalars[key] = np.empty(n, dtype=np.asarray(v).dtype)
+            self._scalars[key][self._start:end] = v
         ok = ~sing
         if ok.any():  # the summary's worst rows are the first of their chunk: keep those
             idx = np.flatnonzero(ok)
@@ -235,7 +238,7 @@ class MapSummary:
 
     def summary(self) -> dict:
         """The summary of the rows added so far (of :meth:`WorkspaceMap.summary`)."""
-        scalars = {k: np.concatenate(v) for k, v in self._scalars.items()}
+        scalars = {k: v[:self._start] for k, v in self._scalars.items()}
         return _summary(scalars, self._rows.__getitem__)
 
 
@@ -251,8 +254,9 @@ def _summary(scalars: dict[str, np.ndarray], row: Callable[[int], dict]) -> dict
     for key in ("k_min", "k_max", "deflection_mm", "condition_number", "rotation_mrad"):
         if key not in scalars:
             continue
-        vals = scalars[key][ok]
-        out[key] = ({"min": float(vals.min()), "median": float(np.median(vals)),
+        vals = scalars[key][ok]  # a copy (boolean index): the median may partition it in place
+        out[key] = ({"min": float(vals.min()),
+                     "median": float(np.median(vals, overwrite_input=True)),
                      "max": float(vals.max())} if vals.size else None)
     if ok.any():
         idx = np.flatnonzero(ok)
