@@ -32,8 +32,10 @@ from __future__ import annotations
 import multiprocessing
 import os
 import signal
+from collections import deque
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
+from itertools import islice
 from typing import Literal
 
 import numpy as np
@@ -63,12 +65,9 @@ CHUNK_SIZE = 2048
 # -- the map ---------------------------------------------------------------------------------
 
 @dataclass(frozen=True)
-class WorkspaceMap:
-    """Per-configuration results of :func:`stiffness_map` (N configurations, task dimension m).
-
-    Arrays are NaN on ``singular`` rows (except ``angles``, ``q``, ``tip_position`` and
-    ``condition_number``). Units: SI (m, rad, N, N·m); ``deflection_mm``/``rotation_mrad`` as named.
-    """
+class MapSettings:
+    """What a map was run with: the robot and tip, the frame, space and mapping, the load as given
+    and the frame it was given in, ``K_θ`` and ``max_condition``."""
 
     robot: str
     tip: str
@@ -80,6 +79,16 @@ class WorkspaceMap:
     wrench_frame: str
     k_theta: np.ndarray
     max_condition: float
+
+
+@dataclass(frozen=True)
+class WorkspaceMap(MapSettings):
+    """Per-configuration results of :func:`stiffness_map` (N configurations, task dimension m).
+
+    Arrays are NaN on ``singular`` rows (except ``angles``, ``q``, ``tip_position`` and
+    ``condition_number``). Units: SI (m, rad, N, N·m); ``deflection_mm``/``rotation_mrad`` as named.
+    """
+
     angles: np.ndarray            # (N, nv) joint coordinates
     q: np.ndarray                 # (N, nq) Pinocchio configurations
     tip_position: np.ndarray      # (N, 3) world
@@ -156,20 +165,10 @@ class WorkspaceMap:
 
 
 @dataclass(frozen=True)
-class MapStream:
-    """A map being computed (:func:`iter_stiffness_map`): the run's settings (as in
-    :class:`WorkspaceMap`) and, on iteration, each chunk's arrays in chunk order (once)."""
+class MapStream(MapSettings):
+    """A map being computed (:func:`iter_stiffness_map`): the run's settings and, on iteration,
+    each chunk's arrays in chunk order (once)."""
 
-    robot: str
-    tip: str
-    joint_names: list[str]
-    frame: str
-    space: str
-    mapping: str
-    wrench_given: np.ndarray
-    wrench_frame: str
-    k_theta: np.ndarray
-    max_condition: float
     angles: np.ndarray  # (N, nv) all the joint coordinates (the chunks' rows, in order)
     csv: bool
     parts: Iterator[dict] = field(repr=False)
@@ -188,11 +187,8 @@ class MapStream:
         parts = list(self.parts)
         csv_parts = [p.pop("csv") for p in parts] if self.csv else None
         cat = {k: np.concatenate([p[k] for p in parts]) for k in parts[0] if k != "angles"}
-        return WorkspaceMap(robot=self.robot, tip=self.tip, joint_names=self.joint_names,
-                            frame=self.frame, space=self.space, mapping=self.mapping,
-                            wrench_given=self.wrench_given, wrench_frame=self.wrench_frame,
-                            k_theta=self.k_theta, max_condition=self.max_condition,
-                            angles=self.angles.copy(),
+        settings = {f.name: getattr(self, f.name) for f in fields(MapSettings)}
+        return WorkspaceMap(**settings, angles=self.angles.copy(),
                             extras={"csv": csv_parts} if self.csv else {}, **cat)
 
 
@@ -336,17 +332,18 @@ def _evaluate_chunk(robot: Robot, job: _Job, angles: np.ndarray,
 _WORKER: dict = {}
 
 
-def _init_worker(robot: Robot, job: _Job) -> None:
+def _init_worker(robot: Robot, job: _Job, angles: np.ndarray) -> None:
     # Ctrl-C reaches the whole process group: the parent stops the pool, the workers stay
     # quiet; SIGTERM (the pool's terminate, or a kill) ends a worker without a traceback
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    _WORKER["robot"], _WORKER["job"] = robot, job
+    _WORKER["robot"], _WORKER["job"], _WORKER["angles"] = robot, job, angles
 
 
-def _run_chunk(task: tuple[int, np.ndarray]) -> dict[str, np.ndarray]:
-    start, angles = task
-    return _evaluate_chunk(_WORKER["robot"], _WORKER["job"], angles, start)
+def _run_chunk(task: tuple[int, int]) -> dict[str, np.ndarray]:
+    start, stop = task
+    return _evaluate_chunk(_WORKER["robot"], _WORKER["job"], _WORKER["angles"][start:stop],
+                           start)
 
 
 def _pool_context():
@@ -355,7 +352,7 @@ def _pool_context():
     return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
 
 
-def _iter_locally(robot: Robot, job: _Job, chunks: list, workers: int,
+def _iter_locally(robot: Robot, job: _Job, angles: np.ndarray, chunks: list, workers: int,
                   progress: Callable[[int], None] | None) -> Iterator[dict[str, np.ndarray]]:
     """The chunks in this process (``workers=1``) or a process pool, yielded in chunk order as
     each is done (the pool is terminated if the consumer stops early)."""
@@ -369,9 +366,18 @@ def _iter_locally(robot: Robot, job: _Job, chunks: list, workers: int,
                 progress(done)
             yield part
         return
+    # The workers get the angles once (inherited under fork) and each task is two row indices,
+    # at most 2 per worker in flight: the pool's task pipe never fills, so terminating the pool
+    # (a consumer that stops early, Ctrl-C, SIGTERM) cannot block on a half-sent task, as it
+    # could with imap's eager queue of whole chunks.
+    bounds = iter([(start, start + ch.shape[0]) for start, ch in chunks])
     with _pool_context().Pool(workers, initializer=_init_worker,
-                              initargs=(robot, job)) as pool:
-        for part in pool.imap(_run_chunk, chunks):  # imap keeps the order of the chunks
+                              initargs=(robot, job, angles)) as pool:
+        pending = deque(pool.apply_async(_run_chunk, (b,)) for b in islice(bounds, 2 * workers))
+        while pending:
+            part = pending.popleft().get()
+            for b in islice(bounds, 1):
+                pending.append(pool.apply_async(_run_chunk, (b,)))
             done += part["q"].shape[0]
             if progress:
                 progress(done)
@@ -480,7 +486,7 @@ def iter_stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
     if client is not None:
         parts = iter_chunks(check_client(client), robot, _evaluate_chunk, job, chunks, progress)
     else:
-        parts = _iter_locally(robot, job, chunks, workers, progress)
+        parts = _iter_locally(robot, job, Q, chunks, workers, progress)
     return MapStream(robot=robot.name, tip=robot.tip, joint_names=robot.joint_names,
                      frame=tf, space=space, mapping=mapping, wrench_given=F,
                      wrench_frame=wrench_frame, k_theta=Kt, max_condition=float(max_condition),
