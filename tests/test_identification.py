@@ -522,7 +522,9 @@ def test_exact_se3_response_is_the_equilibrium_tangent(frame):
     for t in (1e-2, 5e-3, 1e-4):
         s = idf.simulate_deflections(r, q, pre[None], (t * d)[None], k, space="se3", frame=frame)
         errs.append(np.linalg.norm(s.deflection[0] - C @ (t * d)) / np.linalg.norm(C @ (t * d)))
-    assert 1.75 < errs[0] / errs[1] < 2.25
+    # the remainder is second order in the load: its relative size halves with the load, so the
+    # ratio at t = 1e-2 and 5e-3 is 2 (measured 2.000); ±0.25 leaves room for third-order terms
+    assert abs(errs[0] / errs[1] - 2.0) < 0.25
     assert errs[2] < 1e-7
 
 
