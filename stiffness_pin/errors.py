@@ -35,18 +35,42 @@ class SingularConfigurationError(StiffnessPinError, ArithmeticError):
     condition_number:
         The 2-norm condition number that triggered the error (``inf`` when exactly singular).
     limit:
-        The largest condition number accepted (``max_condition`` of the call).
+        The largest condition number accepted (``max_condition`` of the call; ``inf`` when none).
     """
 
-    def __init__(self, message: str, condition_number: float, limit: float | None = None):
+    def __init__(self, message: str, condition_number: float, limit: float):
         super().__init__(message)
         self.condition_number = float(condition_number)
-        self.limit = None if limit is None else float(limit)
+        self.limit = float(limit)
 
 
-class EquilibriumError(StiffnessPinError, ArithmeticError):
-    """The loaded static equilibrium cannot be found: Newton's method did not converge, or it
-    converged to an unstable (buckled) state whose tangent stiffness is not positive definite."""
+class ConvergenceError(StiffnessPinError, ArithmeticError):
+    """An iterative solve did not converge: the loaded equilibrium (Newton), inverse kinematics,
+    the Stewart–Gough forward kinematics, the ODE integrator of the control simulation, the CT
+    estimate of identification.
+
+    Attributes
+    ----------
+    iterations:
+        The iterations (or function evaluations) spent, ``None`` when not counted.
+    residual:
+        The last residual norm reached, ``None`` when the solver reports none.
+    """
+
+    def __init__(self, message: str, *, iterations: int | None = None,
+                 residual: float | None = None):
+        super().__init__(message)
+        self.iterations = iterations
+        self.residual = None if residual is None else float(residual)
+
+
+class UnstableEquilibriumError(StiffnessPinError, ArithmeticError):
+    """The loaded equilibrium was found but is not stable: its tangent stiffness is not positive
+    definite (a buckled state). Attribute ``smallest_eigenvalue``."""
+
+    def __init__(self, message: str, smallest_eigenvalue: float):
+        super().__init__(message)
+        self.smallest_eigenvalue = float(smallest_eigenvalue)
 
 
 # -- the command line (stiffness_pin.cli): exit code 2 for UsageError, 1 for AnalysisError ------

@@ -7,6 +7,8 @@ re-export them, so this is their one home.
 
 from __future__ import annotations
 
+from typing import Literal
+
 #: the frames of a Jacobian: ``pin.LOCAL``, ``pin.WORLD``, ``pin.LOCAL_WORLD_ALIGNED``
 #: (:data:`stiffness_pin.kinematics.REFERENCE_FRAMES`, in this order)
 FRAMES = ("body", "spatial", "world_aligned")
@@ -19,8 +21,31 @@ SPACE_DIM = {"se3": 6, "translation": 3, "planar": 2, "planar_xz": 2, "planar_yz
 TASK_AXES = {"se3": "xyz", "translation": "xyz", "planar": "xy", "planar_xz": "xz",
              "planar_yz": "yz"}
 
+Frame = Literal["body", "spatial", "world_aligned"]
+Space = Literal["se3", "translation", "planar", "planar_xz", "planar_yz"]
+Mapping = Literal["ct", "cct", "ect", "symmetric"]
+Singular = Literal["raise", "pinv", "mask"]
+
+#: the mappings of Table II of [G]
+MAPPINGS = ("ct", "cct", "ect", "symmetric")
+#: what a solve does with a singular or too ill-conditioned matrix (docs: conventions)
+SINGULAR = ("raise", "pinv", "mask")
+
+#: the frame of a wrench given to any function or command: the tip point, world axes (a weight,
+#: a tool force; a dead load in the nonlinear equilibrium)
+WRENCH_FRAME = "world_aligned"
+#: the frame results are expressed in
+FRAME = "body"
+#: default of ``singular=``
+SINGULAR_DEFAULT = "raise"
+#: default mapping
+MAPPING = "cct"
+
 #: default largest accepted condition number of J (and of K_θ − K_g when it is inverted)
 MAX_CONDITION = 1e8
+
+#: the one symmetry tolerance: ``max|K − Kᵀ| ≤ SYMMETRY_RTOL · max|K|``
+SYMMETRY_RTOL = 1e-9
 
 # -- defaults of the families' command-line options (the families re-export them) -------------
 

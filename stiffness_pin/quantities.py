@@ -25,6 +25,7 @@ import numpy as np
 
 from .congruence import invert_screened
 from .errors import InvalidInputError
+from .options import SYMMETRY_RTOL
 
 
 def symmetric_part(K: np.ndarray) -> np.ndarray:
@@ -35,6 +36,28 @@ def symmetric_part(K: np.ndarray) -> np.ndarray:
 def skew_part(K: np.ndarray) -> np.ndarray:
     """``½ (K − Kᵀ)`` of each matrix: for CCT on SE(3) fixed by the wrench, (44)–(47)."""
     return 0.5 * (K - np.swapaxes(K, -1, -2))
+
+
+def is_symmetric_matrix(K: np.ndarray, rtol: float = SYMMETRY_RTOL) -> bool:
+    """``‖K − Kᵀ‖_F ≤ rtol ‖K‖_F`` for a finite square ``K``: the one symmetry test (docs:
+    conventions, tolerances)."""
+    return bool(np.linalg.norm(K - K.T) <= rtol * np.linalg.norm(K))
+
+
+def is_positive_definite(K, rtol: float = SYMMETRY_RTOL) -> bool:
+    """Whether the square matrix ``K`` is symmetric (:func:`is_symmetric_matrix`) and positive
+    definite (a Cholesky factorisation of its symmetric part exists): the one positive-definiteness
+    test. ``False`` for a non-finite, non-square or zero ``K``."""
+    K = np.asarray(K, dtype=float)
+    if K.ndim != 2 or K.shape[0] != K.shape[1] or K.size == 0 or not np.all(np.isfinite(K)):
+        return False
+    if not np.any(K) or not is_symmetric_matrix(K, rtol):
+        return False
+    try:
+        np.linalg.cholesky(symmetric_part(K))
+    except np.linalg.LinAlgError:
+        return False
+    return True
 
 
 def principal_axes(B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from .errors import InvalidInputError
+from .options import FRAMES, SINGULAR
 
 
 def check_option(name: str, value: Any, allowed: Iterable[str]) -> str:
@@ -98,20 +99,25 @@ def check_max_condition(value: Any) -> float:
     return value
 
 
-def is_positive_definite(K: np.ndarray, rtol: float = 1e-10) -> bool:
-    """Whether the square matrix ``K`` is symmetric (to ``rtol`` of its largest entry) and
-    positive definite (a Cholesky factorization of it exists). ``False`` for non-finite ``K``."""
-    K = np.asarray(K, dtype=float)
-    if K.ndim != 2 or K.shape[0] != K.shape[1] or not np.all(np.isfinite(K)):
-        return False
-    scale = float(np.abs(K).max()) if K.size else 0.0
-    if scale == 0.0 or not np.allclose(K, K.T, rtol=0.0, atol=rtol * scale):
-        return False
-    try:
-        np.linalg.cholesky(0.5 * (K + K.T))
-    except np.linalg.LinAlgError:
-        return False
-    return True
+def check_bool(name: str, value: Any) -> bool:
+    """``value`` if it is ``True`` or ``False`` (numpy booleans too); refuses "no", 0, 1."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise InvalidInputError(f"{name} must be True or False; got {value!r}")
+    return bool(value)
+
+
+def check_singular(value: Any) -> str:
+    """``singular``: one of :data:`~stiffness_pin.options.SINGULAR` (docs: conventions)."""
+    if value not in SINGULAR or not isinstance(value, str):
+        check_option("singular", value, SINGULAR)
+    return value
+
+
+def check_frame(name: str, value: Any) -> str:
+    """A frame option (``frame``, ``wrench_frame``): one of ``options.FRAMES``."""
+    if value not in FRAMES or not isinstance(value, str):
+        check_option(name, value, FRAMES)
+    return value
 
 
 def quoted(value: Any, limit: int = 60) -> str:

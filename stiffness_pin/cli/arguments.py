@@ -26,7 +26,8 @@ import numpy as np
 
 from ..errors import InvalidInputError, UsageError
 from ..files import read_bounded
-from ..validation import as_stiffness_matrix, check_max_condition, is_positive_definite, quoted
+from ..quantities import is_positive_definite
+from ..validation import as_stiffness_matrix, check_max_condition, quoted
 
 # The numerical modules are imported inside the functions that use them, for start-up
 # time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.

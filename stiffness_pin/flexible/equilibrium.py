@@ -27,7 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..congruence import geometric_stiffness_from
-from ..errors import EquilibriumError, SingularConfigurationError
+from ..errors import ConvergenceError, SingularConfigurationError, UnstableConvergenceError
 from ..kinematics import (
     SPACE_DIM,
     SPACE_ROWS,
@@ -131,20 +131,22 @@ def _newton(arm: FlexibleArm, K, q_ref, d, F, tf, rows, gravity, tol, max_iter, 
         r, T = _residual_and_tangent(arm, K, qa, d, F, tf, rows, gravity)
         scale = max(1.0, float(np.linalg.norm(K @ d)), float(np.linalg.norm(r - K @ d)))
         if np.linalg.norm(r) <= tol * scale:
-            if np.linalg.eigvalsh(0.5 * (T + T.T))[0] <= 0:
-                raise EquilibriumError(
+            lowest = np.linalg.eigvalsh(0.5 * (T + T.T))[0]
+            if lowest <= 0:
+                raise UnstableConvergenceError(
                     "the loaded equilibrium is unstable (K − K_g + ∂g/∂q is not positive "
                     "definite): the arm buckles, the load is too large for its stiffness"
-                    + _passive_clause(arm))
+                    + _passive_clause(arm), lowest)
             return qa, d, it, float(np.linalg.norm(r))
         try:
             d = d - solve_screened(T, r, _what(arm), max_condition)
         except SingularConfigurationError as exc:
-            raise EquilibriumError(f"static equilibrium: {exc}") from None
+            raise ConvergenceError(f"static equilibrium: {exc}", iterations=it) from None
         if not np.all(np.isfinite(d)):
             break
-    raise EquilibriumError(f"static equilibrium did not converge in {max_iter} Newton steps "
-                           "(the load is too large for the stiffness, or the arm buckles)")
+    raise ConvergenceError(f"static equilibrium did not converge in {max_iter} Newton steps "
+                           "(the load is too large for the stiffness, or the arm buckles)",
+                           iterations=max_iter)
 
 
 def static_equilibrium(robot: Robot, q_cmd, k_theta, wrench=None, *, links=None, passive=(),
@@ -158,7 +160,7 @@ def static_equilibrium(robot: Robot, q_cmd, k_theta, wrench=None, *, links=None,
     ``links`` / ``passive`` as for :func:`~stiffness_pin.flexible.vjm.vjm_stiffness`,
     ``gravity`` the link weights. ``space`` defaults to the robot's ``default_space``;
     ``q_start`` (a configuration of the robot) starts Newton elsewhere than ``q_cmd``.
-    Raises :class:`~stiffness_pin.errors.EquilibriumError` when Newton does not converge or the
+    Raises :class:`~stiffness_pin.errors.ConvergenceError` when Newton does not converge or the
     equilibrium it finds is unstable (buckled).
     """
     space = check_option("space", robot.default_space if space is None else space, SPACES)

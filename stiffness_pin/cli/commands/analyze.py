@@ -23,7 +23,7 @@ from ...errors import AnalysisError, InvalidInputError, SingularConfigurationErr
 # The numerical modules are imported inside the functions that use them, for start-up
 # time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
 from ...options import FRAMES, MAX_CONDITION, SPACE_DIM
-from ...validation import is_positive_definite
+from ...quantities import is_positive_definite
 from ..arguments import (
     WRENCH_FRAME,
     add_format_argument,

@@ -23,7 +23,7 @@ from ...errors import InvalidInputError, UsageError
 # time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
 from ...options import DASK_CONNECT_TIMEOUT as CONNECT_TIMEOUT
 from ...options import FRAMES, MAX_CONDITION, SPACE_DIM
-from ...validation import is_positive_definite
+from ...quantities import is_positive_definite
 from ..arguments import (
     WRENCH_FRAME,
     add_format_argument,
