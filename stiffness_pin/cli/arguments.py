@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -26,6 +27,7 @@ import numpy as np
 
 from ..errors import InvalidInputError, UsageError
 from ..files import read_bounded
+from ..options import FRAME, FRAMES, MAPPINGS, MAX_CONDITION, SINGULAR, SPACES, WRENCH_FRAME
 from ..quantities import is_positive_definite
 from ..validation import as_stiffness_matrix, check_max_condition, quoted
 
@@ -44,9 +46,10 @@ QUOTE_LENGTH = 60
 #: the most points on one grid axis (the product over the axes is checked by the command)
 MAX_GRID_COUNT = 10_000_000
 
-#: the documented default of ``--wrench-frame`` (analyze, map): world axes at the tip point, as a
-#: weight is given; the Python API takes the wrench in the frame of J, so the commands pass it
-WRENCH_FRAME = "world_aligned"
+#: the one grammar of a number on the command line: ASCII digits, an optional sign, decimal
+#: point and exponent; no inner spaces, no underscores, no non-ASCII digits (``float()`` would
+#: read ``"1_0"`` as 10 and full-width digits as digits)
+NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?", re.ASCII)
 
 #: file suffixes that ``--joint-stiffness`` and ``--S`` read as a matrix file
 MATRIX_SUFFIXES = (".npy", ".csv", ".json", ".txt")
@@ -58,13 +61,28 @@ def shown(text, limit: int = QUOTE_LENGTH) -> str:
     return quoted(text, limit)
 
 
+def parse_number(text: str, name: str) -> float:
+    """One number of the :data:`NUMBER` grammar (spaces around it allowed), else a usage error
+    naming ``name``. ``inf``/``nan`` are refused here; options that accept ``inf`` say so."""
+    item = text.strip()
+    if not NUMBER.fullmatch(item):
+        raise UsageError(f"{name}: expected a number, got {shown(text)}")
+    return float(item)
+
+
+def number_list(text: str, name: str) -> list[float]:
+    """Comma-separated numbers of the :data:`NUMBER` grammar (spaces around each allowed, empty
+    items skipped): ``"0, 0,-50"``; ``"0,0,-5 0"`` is refused (an inner space)."""
+    items = [x for x in text.split(",") if x.strip() != ""]
+    if not items or not all(NUMBER.fullmatch(x.strip()) for x in items):
+        raise UsageError(f"{name}: expected comma-separated numbers, got {shown(text)}")
+    return [float(x) for x in items]
+
+
 def parse_floats(text: str, name: str, size: int | None = None) -> np.ndarray:
     """A comma-separated list of finite numbers with ``|x| <=`` :data:`MAX_VALUE`
     (``--wrench 0,0,-50,0,0,0``)."""
-    try:
-        values = np.array([float(x) for x in text.replace(" ", "").split(",") if x != ""])
-    except ValueError:
-        raise UsageError(f"{name}: expected comma-separated numbers, got {shown(text)}") from None
+    values = np.array(number_list(text, name))
     if values.size == 0:
         raise UsageError(f"{name}: expected comma-separated numbers, got {shown(text)}")
     if not np.all(np.isfinite(values)):
@@ -122,6 +140,66 @@ def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
                         "tip becomes a frame TIP_tcp there, without editing the URDF")
 
 
+def add_configuration_arguments(parser: argparse.ArgumentParser, option: str = "--q") -> None:
+    """``--q`` (or ``--q0``, the start of a loop or a controller's rest pose) and ``--degrees``."""
+    parser.add_argument(option, default="q0", metavar="Q",
+                        help="configuration: 'q0' (default, the robot's default configuration), "
+                        "'random[:SEED]', or one joint coordinate per velocity coordinate in "
+                        "joint order, comma-separated (rad/m; continuous joints take an angle)")
+    parser.add_argument("--degrees", action="store_true",
+                        help=f"{option} angles (and the printed angles) in degrees")
+
+
+def add_joint_stiffness_argument(parser: argparse.ArgumentParser) -> None:
+    """``--joint-stiffness K``."""
+    parser.add_argument("--joint-stiffness", metavar="K",
+                        help="K_θ: a scalar, nv comma-separated values (diagonal), or a .npy/.csv/"
+                        ".json file with a scalar, a vector or an (nv, nv) matrix (N·m/rad, N/m); "
+                        "default: the robot's nominal stiffness")
+
+
+def add_wrench_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--wrench F`` and ``--wrench-frame`` (default world_aligned: the one load rule)."""
+    parser.add_argument("--wrench", metavar="F",
+                        help="tip wrench fx,fy,fz,mx,my,mz in N and N·m (se3), or the task force "
+                        "fx,fy,fz (translation) / fx,fy (planar) in world axes; default: no load")
+    parser.add_argument("--wrench-frame", choices=FRAMES, default=WRENCH_FRAME,
+                        help=f"frame in which --wrench is given (default {WRENCH_FRAME}: world "
+                        "axes at the tip point, a weight or a tool force, a dead load); body: a "
+                        "follower load; spatial: world axes, moment about the world origin")
+
+
+def add_frame_argument(parser: argparse.ArgumentParser) -> None:
+    """``--frame``: the frame of the results (default body)."""
+    parser.add_argument("--frame", choices=FRAMES, default=FRAME,
+                        help=f"frame of J, K_C and the deflection (default {FRAME})")
+
+
+def add_space_argument(parser: argparse.ArgumentParser, choices: Sequence[str] = SPACES) -> None:
+    """``--space`` (default: the robot's default space)."""
+    parser.add_argument("--space", choices=tuple(choices), default=None,
+                        help="task space (default: the robot's default, se3 for most): se3, "
+                        "translation, or a plane of world axes: planar (x, y), planar_xz, "
+                        "planar_yz")
+
+
+def add_mapping_argument(parser: argparse.ArgumentParser,
+                         choices: Sequence[str] = MAPPINGS, extra: Sequence[str] = ()) -> None:
+    """``--mapping`` (default cct)."""
+    parser.add_argument("--mapping", choices=(*choices, *extra), default="cct",
+                        help="stiffness mapping of Table II of [G] (default cct)")
+
+
+def add_solve_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--max-condition`` and ``--singular``: the one vocabulary of singular solves."""
+    parser.add_argument("--max-condition", type=float, default=MAX_CONDITION, metavar="X",
+                        help=f"largest accepted condition number (default {MAX_CONDITION:g}; "
+                        "inf: no limit)")
+    parser.add_argument("--singular", choices=SINGULAR, default="raise",
+                        help="at a singular configuration: raise (default: fail with the "
+                        "condition number), pinv (pseudo-inverses), mask (NaN, counted)")
+
+
 def add_stiffness_check_argument(parser: argparse.ArgumentParser) -> None:
     """``--allow-indefinite``: accept a K_θ that is not symmetric positive definite."""
     parser.add_argument("--allow-indefinite", action="store_true",
@@ -151,11 +229,9 @@ def parse_lock(specs: Sequence[str]) -> dict[str, float | None]:
 
 
 def _lock_value(name: str, value: str) -> float:
-    try:
-        val = float(value)
-    except ValueError:
-        raise UsageError(f"--lock: value of {shown(name)} is not a number: {shown(value)}") \
-            from None
+    if not NUMBER.fullmatch(value.strip()):
+        raise UsageError(f"--lock: value of {shown(name)} is not a number: {shown(value)}")
+    val = float(value)
     if not np.isfinite(val) or abs(val) > 1e6:
         raise UsageError(f"--lock: value of {shown(name)} must be finite, at most 1e6 in "
                          f"magnitude, got {shown(value)}")
@@ -200,8 +276,8 @@ def parse_configuration(robot, text: str, degrees: bool = False):
         label = f"random (seed {seed})" if seed is not None else "random (unseeded)"
         return q, robot.angles_from_configuration(q), label
     try:
-        values = np.array([float(x) for x in text.replace(" ", "").split(",") if x != ""])
-    except ValueError:
+        values = np.array(number_list(text, "--q"))
+    except UsageError:
         raise UsageError(f"--q: expected q0, random[:SEED] or {robot.nv} comma-separated joint "
                          f"coordinates, got {shown(text)}") from None
     if values.size != robot.nv:

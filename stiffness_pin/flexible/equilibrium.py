@@ -27,7 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..congruence import geometric_stiffness_from
-from ..errors import ConvergenceError, SingularConfigurationError, UnstableConvergenceError
+from ..errors import ConvergenceError, SingularConfigurationError, UnstableEquilibriumError
 from ..kinematics import (
     SPACE_DIM,
     SPACE_ROWS,
@@ -133,7 +133,7 @@ def _newton(arm: FlexibleArm, K, q_ref, d, F, tf, rows, gravity, tol, max_iter, 
         if np.linalg.norm(r) <= tol * scale:
             lowest = np.linalg.eigvalsh(0.5 * (T + T.T))[0]
             if lowest <= 0:
-                raise UnstableConvergenceError(
+                raise UnstableEquilibriumError(
                     "the loaded equilibrium is unstable (K − K_g + ∂g/∂q is not positive "
                     "definite): the arm buckles, the load is too large for its stiffness"
                     + _passive_clause(arm), lowest)
