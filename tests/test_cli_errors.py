@@ -19,9 +19,17 @@ import pytest
 
 import stiffness_pin as sp
 from stiffness_pin.cli.app import EXIT_ANALYSIS, EXIT_USAGE, exit_code, main
-from stiffness_pin.cli.arguments import parse_floats, parse_grid_axes, parse_max_condition
+from stiffness_pin.cli.arguments import (
+    integer_type,
+    number_type,
+    parse_floats,
+    parse_grid_axes,
+    parse_integer,
+    parse_max_condition,
+)
+from stiffness_pin.cli.errors import UsageError
 from stiffness_pin.cli.output import atomic_write
-from stiffness_pin.errors import AnalysisError, UsageError
+from stiffness_pin.errors import AnalysisError
 
 BAD = Path(__file__).resolve().parent / "data" / "bad_urdf"
 RRP = Path(__file__).resolve().parent / "data" / "rrp_arm.urdf"
@@ -178,13 +186,13 @@ def test_atomic_write_gives_the_usual_file_mode(tmp_path):
 def test_exit_codes_by_exception_class():
     """2 for a usage error, 1 for an analysis error; UsageError is no InvalidInputError, so the
     API's own handlers of bad input never catch a command-line mistake."""
-    assert sp.UsageError is UsageError and sp.AnalysisError is AnalysisError
+    assert not hasattr(sp, "UsageError") and sp.AnalysisError is AnalysisError
     assert issubclass(UsageError, sp.StiffnessPinError)
     assert not issubclass(UsageError, sp.InvalidInputError)
     assert (EXIT_USAGE, EXIT_ANALYSIS) == (2, 1)  # the README's exit codes
     cases = [(UsageError("--q: bad"), 2), (sp.InvalidInputError("k_theta: bad"), 2),
              (sp.RobotModelError("no such file"), 1), (AnalysisError("--plot needs matplotlib"), 1),
-             (sp.SingularConfigurationError("singular", float("inf")), 1)]
+             (sp.SingularConfigurationError("singular", float("inf"), 1e8), 1)]
     for exc, code in cases:
         assert exit_code(exc) == code, exc
 
@@ -205,6 +213,31 @@ def test_parse_grid_axes():
 def test_parse_max_condition_validates_as_the_api():
     for ok in (1, 1e8, float("inf")):
         assert parse_max_condition(ok) == ok
-    for bad in (0.5, -1.0, float("nan")):
+    for bad in (0.5, -1.0, float("nan"), "0.5", "nan", "1_0", "abc", "-inf"):
         with pytest.raises(UsageError, match="^--max-condition must be a number >= 1, got"):
             parse_max_condition(bad)
+    for text, value in (("inf", float("inf")), ("1e8", 1e8), (" 10 ", 10.0), ("+Infinity",
+                                                                            float("inf"))):
+        assert parse_max_condition(text) == value
+
+
+def test_one_number_grammar_for_integers_and_types():
+    assert parse_integer(" 7 ", "--steps", 1) == 7
+    for bad in ("7.0", "1_0", "７", "", "nan"):
+        with pytest.raises(UsageError, match="^--steps: expected an integer"):
+            parse_integer(bad, "--steps", 1)
+    with pytest.raises(UsageError, match=r"^--steps: expected an integer >= 1, got '0'"):
+        parse_integer("0", "--steps", 1)
+    assert number_type("--l1", lo=0)("0.29") == 0.29
+    with pytest.raises(UsageError, match="^--l1: values must be finite"):
+        number_type("--l1")("nan")
+    with pytest.raises(UsageError, match="^--l1: expected a number in"):
+        number_type("--l1", lo=0)("-1")
+    assert integer_type("--seed", 0)("3") == 3
+
+
+def test_one_wording_for_non_finite_values():
+    for call in (lambda: parse_floats("0,nan", "--wrench"), lambda: parse_floats("inf", "--c"),
+                 lambda: parse_grid_axes(["elbow=0:inf:3"])):
+        with pytest.raises(UsageError, match=r"^--\w+: values must be finite \(no NaN or inf\)"):
+            call()

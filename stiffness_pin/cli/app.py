@@ -34,8 +34,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from .. import __version__
-from ..errors import InvalidInputError, RobotModelError, StiffnessPinError, UsageError
+from ..errors import InvalidInputError, RobotModelError, StiffnessPinError
 from . import commands
+from .errors import UsageError
 
 EXIT_OK = 0
 EXIT_ANALYSIS = 1

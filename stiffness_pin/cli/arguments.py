@@ -25,11 +25,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import InvalidInputError, UsageError
+from ..errors import InvalidInputError
 from ..files import read_bounded
 from ..options import FRAME, FRAMES, MAPPINGS, MAX_CONDITION, SINGULAR, SPACES, WRENCH_FRAME
-from ..quantities import is_positive_definite
+from ..quantities import is_positive_definite, symmetric_part
 from ..validation import as_stiffness_matrix, check_max_condition, quoted
+from .errors import UsageError
+from .output import not_finite, too_large
 
 # The numerical modules are imported inside the functions that use them, for start-up
 # time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
@@ -63,17 +65,61 @@ def shown(text, limit: int = QUOTE_LENGTH) -> str:
 
 def parse_number(text: str, name: str) -> float:
     """One number of the :data:`NUMBER` grammar (spaces around it allowed), else a usage error
-    naming ``name``. ``inf``/``nan`` are refused here; options that accept ``inf`` say so."""
+    naming ``name``. ``inf``/``nan`` are refused here; options that accept ``inf`` say so
+    (:func:`parse_max_condition`, :data:`INFINITY`)."""
     item = text.strip()
+    if NON_FINITE.fullmatch(item):
+        raise not_finite(name, text)
     if not NUMBER.fullmatch(item):
         raise UsageError(f"{name}: expected a number, got {shown(text)}")
     return float(item)
+
+
+#: the grammar of a whole number (a seed, a count): ASCII digits with an optional sign
+INTEGER = re.compile(r"[+-]?[0-9]+", re.ASCII)
+#: a non-finite number as users type it (refused with :func:`.output.not_finite`)
+NON_FINITE = re.compile(r"[+-]?(?:inf(?:inity)?|nan)", re.ASCII | re.IGNORECASE)
+#: ``inf`` where an option accepts it (``--max-condition inf``: no limit)
+INFINITY = re.compile(r"\+?inf(?:inity)?", re.ASCII | re.IGNORECASE)
+
+
+def parse_integer(text: str, name: str, lo: int | None = None, hi: int | None = None) -> int:
+    """One whole number of the :data:`INTEGER` grammar in ``[lo, hi)``, else a usage error
+    naming ``name``."""
+    item = text.strip()
+    if not INTEGER.fullmatch(item):
+        raise UsageError(f"{name}: expected an integer, got {shown(text)}")
+    value = int(item)
+    if (lo is not None and value < lo) or (hi is not None and value >= hi):
+        bounds = f">= {lo}" if hi is None else f"< {hi}" if lo is None else f"in [{lo}, {hi})"
+        raise UsageError(f"{name}: expected an integer {bounds}, got {shown(text)}")
+    return value
+
+
+def number_type(name: str, lo: float | None = None, hi: float | None = None):
+    """A ``type=`` for ``add_argument``: one finite number of the grammar in ``[lo, hi]``
+    (``p.add_argument("--l1", type=number_type("--l1", lo=0))``), instead of ``type=float``,
+    which reads ``"1_0"`` as 10 and ``"nan"`` as a number."""
+    def parse(text: str) -> float:
+        value = parse_number(text, name)
+        if (lo is not None and value < lo) or (hi is not None and value > hi):
+            raise UsageError(f"{name}: expected a number in [{lo}, {hi}], got {shown(text)}")
+        return value
+
+    return parse
+
+
+def integer_type(name: str, lo: int | None = None, hi: int | None = None):
+    """A ``type=`` for ``add_argument``: one integer of the grammar in ``[lo, hi)``."""
+    return lambda text: parse_integer(text, name, lo, hi)
 
 
 def number_list(text: str, name: str) -> list[float]:
     """Comma-separated numbers of the :data:`NUMBER` grammar (spaces around each allowed, empty
     items skipped): ``"0, 0,-50"``; ``"0,0,-5 0"`` is refused (an inner space)."""
     items = [x for x in text.split(",") if x.strip() != ""]
+    if any(NON_FINITE.fullmatch(x.strip()) for x in items):
+        raise not_finite(name, text)
     if not items or not all(NUMBER.fullmatch(x.strip()) for x in items):
         raise UsageError(f"{name}: expected comma-separated numbers, got {shown(text)}")
     return [float(x) for x in items]
@@ -86,7 +132,7 @@ def parse_floats(text: str, name: str, size: int | None = None) -> np.ndarray:
     if values.size == 0:
         raise UsageError(f"{name}: expected comma-separated numbers, got {shown(text)}")
     if not np.all(np.isfinite(values)):
-        raise UsageError(f"{name}: values must be finite, got {shown(text)}")
+        raise not_finite(name, text)
     check_magnitude(values, name, text)
     if size is not None and values.size != size:
         raise UsageError(f"{name}: expected {size} values, got {values.size} ({shown(text)})")
@@ -96,8 +142,7 @@ def parse_floats(text: str, name: str, size: int | None = None) -> np.ndarray:
 def check_magnitude(values: np.ndarray, name: str, text) -> np.ndarray:
     """Refuse ``|x| >`` :data:`MAX_VALUE` (usage error naming ``name``)."""
     if values.size and float(np.max(np.abs(values))) > MAX_VALUE:
-        raise UsageError(f"{name}: |values| must be at most {MAX_VALUE:g} (SI units), got "
-                         f"{shown(text)}")
+        raise too_large(name, text, MAX_VALUE, "SI units")
     return values
 
 
@@ -110,17 +155,25 @@ def parse_tcp(text: str | None) -> np.ndarray | None:
         raise UsageError(f"--tcp: expected x,y,z or x,y,z,roll,pitch,yaw (m, rad), got "
                          f"{values.size} values ({shown(text)})")
     if np.abs(values).max() > 1e6:
-        raise UsageError(f"--tcp: |values| must be at most 1e6 (m, rad), got {shown(text)}")
+        raise too_large("--tcp", text, 1e6, "m, rad")
     return values
 
 
-def parse_max_condition(value: float) -> float:
-    """``--max-condition``, validated as the API validates ``max_condition``
-    (:func:`stiffness_pin.validation.check_max_condition`: a number ``>= 1``, ``inf`` allowed)."""
+def parse_max_condition(value: float | str) -> float:
+    """``--max-condition``: a number of the grammar or ``inf`` (no limit), validated as the API
+    validates ``max_condition`` (:func:`stiffness_pin.validation.check_max_condition`: ``>= 1``).
+    Also the ``type=`` of the option, so a bad value fails while the arguments are parsed."""
+    if isinstance(value, str):
+        item = value.strip()
+        shown_value = shown(value)
+        number = float("inf") if INFINITY.fullmatch(item) else float(item) \
+            if NUMBER.fullmatch(item) else float("nan")
+    else:
+        number, shown_value = value, f"{value:g}"
     try:
-        return check_max_condition(value)
+        return check_max_condition(number)
     except InvalidInputError:
-        raise UsageError(f"--max-condition must be a number >= 1, got {value:g}") from None
+        raise UsageError(f"--max-condition must be a number >= 1, got {shown_value}") from None
 
 
 # -- robot, configuration and stiffness arguments (shared by analyze, info, map) ---------------
@@ -192,7 +245,8 @@ def add_mapping_argument(parser: argparse.ArgumentParser,
 
 def add_solve_arguments(parser: argparse.ArgumentParser) -> None:
     """``--max-condition`` and ``--singular``: the one vocabulary of singular solves."""
-    parser.add_argument("--max-condition", type=float, default=MAX_CONDITION, metavar="X",
+    parser.add_argument("--max-condition", type=parse_max_condition, default=MAX_CONDITION,
+                        metavar="X",
                         help=f"largest accepted condition number (default {MAX_CONDITION:g}; "
                         "inf: no limit)")
     parser.add_argument("--singular", choices=SINGULAR, default="raise",
@@ -229,12 +283,9 @@ def parse_lock(specs: Sequence[str]) -> dict[str, float | None]:
 
 
 def _lock_value(name: str, value: str) -> float:
-    if not NUMBER.fullmatch(value.strip()):
-        raise UsageError(f"--lock: value of {shown(name)} is not a number: {shown(value)}")
-    val = float(value)
-    if not np.isfinite(val) or abs(val) > 1e6:
-        raise UsageError(f"--lock: value of {shown(name)} must be finite, at most 1e6 in "
-                         f"magnitude, got {shown(value)}")
+    val = parse_number(value, f"--lock: value of {shown(name)}")
+    if abs(val) > 1e6:
+        raise too_large(f"--lock: value of {shown(name)}", value, 1e6, "rad, m")
     return val
 
 
@@ -275,6 +326,8 @@ def parse_configuration(robot, text: str, degrees: bool = False):
         q = robot.random_configuration(np.random.default_rng(seed))
         label = f"random (seed {seed})" if seed is not None else "random (unseeded)"
         return q, robot.angles_from_configuration(q), label
+    if any(NON_FINITE.fullmatch(x.strip()) for x in text.split(",")):
+        raise not_finite("--q", text)
     try:
         values = np.array(number_list(text, "--q"))
     except UsageError:
@@ -283,11 +336,8 @@ def parse_configuration(robot, text: str, degrees: bool = False):
     if values.size != robot.nv:
         raise UsageError(f"--q: expected {robot.nv} joint coordinates for {robot.name} "
                          f"({', '.join(robot.joint_names)}), got {values.size} ({shown(text)})")
-    if not np.all(np.isfinite(values)):
-        raise UsageError(f"--q: joint coordinates must be finite numbers, got {shown(text)}")
     if np.abs(values).max() > 1e6:
-        raise UsageError(f"--q: |joint coordinates| must be at most 1e6 (rad, m), got "
-                         f"{shown(text)}")
+        raise too_large("--q", text, 1e6, "rad, m")
     if degrees:
         values = np.where(angular_coordinates(robot), np.deg2rad(values), values)
     return robot.configuration_from_angles(values), values, "given"
@@ -296,14 +346,12 @@ def parse_configuration(robot, text: str, degrees: bool = False):
 def _seed(text: str) -> int | None:
     """The seed of ``--q random[:SEED]`` (``None``: unseeded)."""
     seed_text = text.partition(":")[2]
-    try:
-        seed = int(seed_text) if seed_text else None
-    except ValueError:
+    if not seed_text:
+        return None
+    if not INTEGER.fullmatch(seed_text.strip()):
         raise UsageError(f"--q: expected random or random:SEED with an integer seed, "
-                         f"got {shown(text)}") from None
-    if seed is not None and not 0 <= seed < 2**63:
-        raise UsageError(f"--q: the seed must be an integer in [0, 2**63), got {shown(seed)}")
-    return seed
+                         f"got {shown(text)}")
+    return parse_integer(seed_text, "--q: the seed", 0, 2**63)
 
 
 def read_input_file(path: Path, option: str, binary: bool = False):
@@ -335,7 +383,7 @@ def _load_matrix_file(path: Path, option: str = "--joint-stiffness") -> np.ndarr
         elif suffix == ".json":
             arr = _json_matrix(read_input_file(path, option))
         else:
-            arr = _text_matrix(read_input_file(path, option))
+            arr = _text_matrix(read_input_file(path, option), option)
     except (ValueError, TypeError, OverflowError, RecursionError, EOFError) as exc:
         msg = " ".join(str(exc).split())[:120] or type(exc).__name__
         if isinstance(exc, RecursionError):
@@ -343,7 +391,7 @@ def _load_matrix_file(path: Path, option: str = "--joint-stiffness") -> np.ndarr
         raise UsageError(f"{option}: cannot read a numeric matrix from {shown(path, 120)} "
                          f"({msg})") from None
     if not np.all(np.isfinite(arr)):
-        raise UsageError(f"{option}: {shown(path, 120)} holds non-finite numbers")
+        raise not_finite(option, path)
     return check_magnitude(arr, option, path)
 
 
@@ -368,11 +416,11 @@ def _json_matrix(text: str) -> np.ndarray:
     return np.asarray(data, dtype=float)
 
 
-def _text_matrix(text: str) -> np.ndarray:
+def _text_matrix(text: str, option: str) -> np.ndarray:
     rows = [r for r in (line.split("#")[0].strip() for line in text.splitlines()) if r]
     if not rows:
         raise ValueError("the file is empty")
-    data = [[float(x) for x in r.replace(";", ",").split(",") if x.strip() != ""] for r in rows]
+    data = [number_list(r.replace(";", ","), option) for r in rows]
     if len({len(r) for r in data}) != 1:
         raise ValueError("rows have different lengths")
     arr = np.asarray(data, dtype=float)
@@ -419,7 +467,7 @@ def parse_joint_stiffness(robot, text: str | None, *,
 
 
 def _smallest_eigenvalue(K: np.ndarray) -> float:
-    return float(np.linalg.eigvalsh(0.5 * (K + K.T))[0])
+    return float(np.linalg.eigvalsh(symmetric_part(K))[0])
 
 
 def joint_stiffness_units(robot, K: np.ndarray, label: str) -> str:
@@ -455,15 +503,16 @@ def parse_grid_axes(specs: Iterable[str]) -> list[GridAxis]:
         parts = rng.split(":")
         if not eq or not name or len(parts) != 3:
             raise UsageError(f"--grid: grid axis must be JOINT=LO:HI:COUNT; got {shown(spec)}")
-        try:
-            lo, hi = float(parts[0]), float(parts[1])
-            count = int(parts[2])
-        except ValueError:
+        if any(NON_FINITE.fullmatch(x.strip()) for x in parts[:2]):
+            raise not_finite("--grid", spec)
+        if not (NUMBER.fullmatch(parts[0].strip()) and NUMBER.fullmatch(parts[1].strip())
+                and INTEGER.fullmatch(parts[2].strip())):
             raise UsageError(f"--grid: grid axis must be JOINT=LO:HI:COUNT with numbers; got "
-                             f"{shown(spec)}") from None
-        if not (math.isfinite(lo) and math.isfinite(hi)) or max(abs(lo), abs(hi)) > 1e6:
-            raise UsageError(f"--grid: bounds must be finite, at most 1e6 in magnitude; got "
                              f"{shown(spec)}")
+        lo, hi = parse_number(parts[0], "--grid"), parse_number(parts[1], "--grid")
+        count = parse_integer(parts[2], "--grid")
+        if max(abs(lo), abs(hi)) > 1e6:
+            raise too_large("--grid", spec, 1e6, "rad, m")
         if not 1 <= count <= MAX_GRID_COUNT:
             raise UsageError(f"--grid: COUNT must be between 1 and {MAX_GRID_COUNT}; got "
                              f"{shown(spec)}")

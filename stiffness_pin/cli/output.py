@@ -23,10 +23,24 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import UsageError
+from ..validation import quoted
+from .errors import UsageError
 
 #: the order of twists and wrenches in every JSON object: ``[v; ω]`` and ``[f; m]``
 JSON_ORDER = "linear-angular"
+
+
+# -- the one wording of each kind of bad value on the command line ------------------------------
+
+def not_finite(option: str, text) -> UsageError:
+    """``OPTION: values must be finite (no NaN or inf), got '…'``."""
+    return UsageError(f"{option}: values must be finite (no NaN or inf), got {quoted(text)}")
+
+
+def too_large(option: str, text, bound: float, units: str) -> UsageError:
+    """``OPTION: |values| must be at most BOUND (UNITS), got '…'``."""
+    return UsageError(f"{option}: |values| must be at most {bound:g} ({units}), got "
+                      f"{quoted(text)}")
 
 
 def to_jsonable(obj):

@@ -13,13 +13,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ...errors import UsageError
 from ..arguments import (
     add_format_argument,
     add_robot_arguments,
     angular_coordinates,
     robot_from_args,
 )
+from ..errors import UsageError
 from ..output import format_vector, print_json
 
 # The numerical modules are imported inside the functions that use them, for start-up
