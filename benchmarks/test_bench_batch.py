@@ -1,5 +1,8 @@
 """Group 3 of issue 8: batched CCT (body frame, one tip wrench) per configuration, Panda and UR5.
 
+The wrench is given in the body frame (``wrench_frame="body"``, the frame of J), so that the
+figure is the mapping itself, comparable with the bare calls (as before the one load rule).
+
 The median of one batch is divided by N, to be set against the bare Pinocchio calls of
 test_bench_core.py (target of issue 14: at most 1.5x). ``singular="mask"``: a random sample of
 a 7-dof arm holds a few ill-conditioned rows, which a workspace map counts rather than dies on.
@@ -27,7 +30,8 @@ def test_batch_cct(benchmark, record, robots, tools, N, name):
     Q = tools.configurations(robot, N, seed=1)
     k = tools.joint_stiffness_of(robot)
     res = benchmark.pedantic(cartesian_stiffness_batch, args=(robot, Q, k, tools.WRENCH),
-                             kwargs=dict(mapping="cct", frame="body", singular="mask"),
+                             kwargs=dict(wrench_frame="body", frame="body", mapping="cct",
+                                         singular="mask"),
                              rounds=ROUNDS[N], iterations=1, warmup_rounds=0)
     record(f"batch cct {name} N={N}", per=N)
     assert res.K.shape == (N, 6, 6)
@@ -61,7 +65,7 @@ def test_batch_over_bare_calls_interleaved(benchmark, record, robots, tools, nam
         t0 = time.perf_counter()
         bare_calls_loop(robot, Q)
         t1 = time.perf_counter()
-        cartesian_stiffness_batch(robot, Q, k, tools.WRENCH, singular="mask")
+        cartesian_stiffness_batch(robot, Q, k, tools.WRENCH, wrench_frame="body", singular="mask")
         t2 = time.perf_counter()
         ratios.append((t2 - t1) / (t1 - t0))
 

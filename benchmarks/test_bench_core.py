@@ -3,8 +3,10 @@
 Group 1 is the floor any CCT pays: the Pinocchio calls one CCT needs at one configuration
 (``computeJointJacobians``, ``updateFramePlacements``, ``getFrameJacobian``,
 ``computeJointKinematicHessians``, ``getFrameKinematicHessian``). Group 2 is the public
-``cartesian_stiffness`` (CCT, body frame, loaded tip). Group 4 compares K_g of (32) from the
-kinematic Hessian with K_g from central differences of the Jacobian (``2 nv`` evaluations).
+``cartesian_stiffness`` (CCT, body frame, loaded tip; the wrench given in the body frame, the
+frame of J, so that the figure is the mapping itself, as before the one load rule). Group 4
+compares K_g of [G] (32) from the kinematic Hessian with K_g from central differences of the
+Jacobian (``2 nv`` evaluations).
 """
 
 from __future__ import annotations
@@ -47,7 +49,8 @@ def test_cartesian_stiffness(benchmark, record, robots, tools, name):
     """Group 2: single-configuration CCT in the body frame under a tip wrench."""
     robot = robots[name]
     q, k = _q(tools, robot), tools.joint_stiffness_of(robot)
-    res = benchmark(cartesian_stiffness, robot, q, k, tools.WRENCH, mapping="cct", frame="body")
+    res = benchmark(cartesian_stiffness, robot, q, k, tools.WRENCH, wrench_frame="body",
+                    frame="body", mapping="cct")
     record(f"cartesian_stiffness {name}")
     assert res.K.shape == (6, 6) and np.isfinite(res.K).all()
 
@@ -87,5 +90,6 @@ def test_kg_finite_differences_match_hessian(robots, tools, name, frame):
         scale = np.abs(Kh).max()
         assert scale > 1e-3  # a loaded arm: K_g is not trivially zero
         np.testing.assert_allclose(Kfd, Kh, rtol=0, atol=1e-6 * scale)
-        np.testing.assert_allclose(geometric_stiffness(robot, q, tools.WRENCH, frame), Kh,
+        np.testing.assert_allclose(geometric_stiffness(robot, q, tools.WRENCH, wrench_frame=frame,
+                                                       frame=frame), Kh,
                                    rtol=0, atol=1e-12 * scale)

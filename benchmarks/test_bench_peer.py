@@ -48,7 +48,7 @@ def test_rtb_cct_matches_ours(robots, tools, rtb_panda):
     robot = robots["panda"]
     k = tools.joint_stiffness_of(robot)
     for q in tools.configurations(robot, 5, seed=7):
-        np.testing.assert_allclose(rtb_panda.jacob0(q), jacobian(robot, q, "world_aligned"),
+        np.testing.assert_allclose(rtb_panda.jacob0(q), jacobian(robot, q, frame="world_aligned"),
                                    atol=1e-12)
         ours = cartesian_stiffness(robot, q, k, tools.WRENCH, frame="world_aligned").K
         peer = rtb_cct(rtb_panda, q, k, tools.WRENCH)

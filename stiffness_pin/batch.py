@@ -40,14 +40,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Literal
 
 import numpy as np
 
 from .congruence import (
-    MAPPINGS,
     WHAT_K,
-    Mapping,
     compliance_from,
     congruence_stiffness,
     ect_stiffness,
@@ -56,11 +53,8 @@ from .congruence import (
     joint_matrix,
 )
 from .errors import InvalidInputError
+from .frames import check_wrench_frame, wrench_in_frame
 from .kinematics import (
-    SPACE_DIM,
-    SPACE_ROWS,
-    Frame,
-    Space,
     as_configurations,
     gravity_stiffness_into,
     hessian_tensors,
@@ -68,7 +62,19 @@ from .kinematics import (
     kinematics_into,
     task_frame,
 )
-from .mappings import MAX_CONDITION, check_gravity_mapping, mapping_parameters
+from .mappings import check_gravity_mapping, mapping_parameters, resolve_space
+from .options import (
+    FRAME,
+    MAPPINGS,
+    MAX_CONDITION,
+    SPACE_DIM,
+    SPACE_ROWS,
+    WRENCH_FRAME,
+    Frame,
+    Mapping,
+    Singular,
+    Space,
+)
 from .quantities import StiffnessQuantities
 from .robot import Robot
 from .screening import certified_perturbation, condition_numbers, kappa1, norm1, solve_rows
@@ -78,36 +84,36 @@ from .validation import (
     check_finite,
     check_max_condition,
     check_option,
+    check_singular,
 )
 
 __all__ = ["BatchStiffnessResult", "cartesian_stiffness_batch", "kinematics_batch"]
-
-BatchSingular = Literal["raise", "pinv", "mask"]
-SINGULAR_POLICIES = ("raise", "pinv", "mask")
 
 #: rows per chunk of the linear algebra: small enough for the temporaries to stay in cache
 CHUNK = 1024
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class BatchStiffnessResult(StiffnessQuantities):
-    """Stacked outcome of :func:`cartesian_stiffness_batch` for ``N`` configurations.
+    """Stacked outcome of :func:`cartesian_stiffness_batch` for ``N`` configurations (frozen).
 
     Row ``i`` of every array is what :func:`~stiffness_pin.mappings.cartesian_stiffness` gives
     for ``Q[i]``. ``singular[i]`` is true where the row needed pseudo-inverses (``"pinv"``) or was
-    masked with NaN (``"mask"``); it is all false with ``"raise"``.
+    masked with NaN (``"mask"``); it is all false with ``"raise"``. ``wrench`` (N, m) is each
+    row's wrench in ``frame``.
     """
 
     K: np.ndarray | None  # (N, m, m); NaN rows where masked; None when nv < m
     J: np.ndarray  # (N, m, nv) task Jacobians
     k_g: np.ndarray  # (N, nv, nv) geometric stiffness (32)
-    wrenches: np.ndarray  # (N, m)
+    wrench: np.ndarray  # (N, m), in frame
     singular: np.ndarray  # (N,) bool
     mapping: str
     frame: str
     space: str
     k_theta: np.ndarray  # (nv, nv)
-    policy: str = "raise"
+    #: the ``singular=`` option of the call: ``"raise"``, ``"pinv"`` or ``"mask"``
+    policy: str = "mask"
     c: np.ndarray | None = None
     S: np.ndarray | None = None
     max_condition: float = MAX_CONDITION
@@ -115,6 +121,8 @@ class BatchStiffnessResult(StiffnessQuantities):
     _compliance: np.ndarray | None = field(default=None, repr=False)
     #: (N, nv, nv) ``∂g/∂q`` of the link weights when ``gravity=True`` (else ``None``)
     k_gravity: np.ndarray | None = None
+    #: (N, nq) the configurations
+    Q: np.ndarray | None = field(default=None, repr=False)
 
     def __len__(self) -> int:
         return self.J.shape[0]
@@ -152,52 +160,86 @@ class BatchStiffnessResult(StiffnessQuantities):
         :func:`~stiffness_pin.screening.condition_numbers`."""
         return condition_numbers(self.J)
 
-def _validated(robot: Robot, Q, k_theta, wrenches, mapping, frame, space, c, S,
+    def summary(self) -> dict:
+        """Plain numbers and strings: the rows, how many needed ``singular=``, mapping, frame,
+        space and the median and largest condition number of ``J``."""
+        cond = self.condition_number
+        finite = cond[np.isfinite(cond)]
+        return {"rows": len(self), "singular": int(np.count_nonzero(self.singular)),
+                "mapping": self.mapping, "frame": self.frame, "space": self.space,
+                "policy": self.policy, "max_condition": float(self.max_condition),
+                "finite": self.finite, "note": self.note,
+                "condition_number_median": float(np.median(finite)) if finite.size else None,
+                "condition_number_max": float(cond.max())}
+
+
+def _validated(robot: Robot, Q, k_theta, wrench, wrench_frame, mapping, frame, space, c, S,
                max_condition, singular):
     check_option("mapping", mapping, MAPPINGS)
-    check_option("singular", singular, SINGULAR_POLICIES)
+    singular = check_singular(singular)
     tf = task_frame(frame, space)
+    check_wrench_frame(wrench_frame, space)
     max_condition = check_max_condition(max_condition)
     Q = as_configurations(robot, Q)
     n, m = robot.nv, SPACE_DIM[space]
     Kt = as_stiffness_matrix("k_theta", k_theta, n)
-    F = _as_wrenches(wrenches, Q.shape[0], m)
+    F = as_wrenches(wrench, Q.shape[0], m)
     cv, Sm = mapping_parameters(mapping, c, S, n, m)
     return tf, max_condition, Q, Kt, F, cv, Sm
 
 
-def cartesian_stiffness_batch(robot: Robot, Q, k_theta, wrenches=None, *,
-                              mapping: Mapping = "cct", frame: Frame = "body",
-                              space: Space = "se3", c=None, S=None,
+def cartesian_stiffness_batch(robot: Robot, Q, k_theta, wrench=None, *,
+                              wrench_frame: Frame = WRENCH_FRAME, frame: Frame = FRAME,
+                              space: Space | None = None, mapping: Mapping = "cct", c=None,
+                              S=None, gravity: bool = False,
                               max_condition: float = MAX_CONDITION,
-                              singular: BatchSingular = "raise",
-                              gravity: bool = False) -> BatchStiffnessResult:
+                              singular: Singular = "mask") -> BatchStiffnessResult:
     """:func:`~stiffness_pin.mappings.cartesian_stiffness` at every row of ``Q``, stacked.
 
     Parameters
     ----------
-    Q:
-        (N, nq) configurations, one per row.
+    robot, Q:
+        The robot and (N, nq) configurations, one per row.
     k_theta:
         ``K_θ`` shared by all rows: a scalar, a length-nv vector (diagonal) or (nv, nv) matrix.
-    wrenches:
+    wrench:
         ``None`` (no load), one wrench ``(m,)`` for every row, or ``(N, m)`` one per row:
-        ``F = [f; m]`` in ``frame`` on se3, the task force (world axes) on translation/planar.
-    mapping, frame, space, c, S, max_condition:
-        As for :func:`~stiffness_pin.mappings.cartesian_stiffness` (``c`` and ``S`` shared).
-    singular:
-        ``"raise"`` | ``"pinv"`` | ``"mask"``: what to do with rows whose inverted matrix has a
-        condition number above ``max_condition`` (see the module docstring).
+        ``F = [f; m]`` on se3, the task force (world axes) on translation/planar.
+    wrench_frame:
+        The frame of ``wrench`` (default ``"world_aligned"``), carried into ``frame`` at each
+        row's tip placement; ``result.wrench`` is the wrench in ``frame``.
+    frame, space, mapping, c, S, max_condition:
+        As for :func:`~stiffness_pin.mappings.cartesian_stiffness` (``c`` and ``S`` shared;
+        ``space=None``: the robot's ``default_space``).
     gravity:
         Count the link weights: ``K = J⁻ᵀ (K_θ − K_g + ∂g/∂q) J⁻¹`` for CCT and ECT, as
         :func:`~stiffness_pin.mappings.cartesian_stiffness` (``∂g/∂q`` per row from
         ``pin.computeGeneralizedGravityDerivatives``, in ``k_gravity``).
+    singular:
+        ``"mask"`` (default) | ``"pinv"`` | ``"raise"``: what to do with rows whose inverted
+        matrix has a condition number above ``max_condition`` (see the module docstring).
+
+    Returns
+    -------
+    BatchStiffnessResult
+
+    Raises
+    ------
+    InvalidInputError
+        A wrong shape, a non-finite entry, a non-boolean ``gravity`` or an unknown option.
+    SingularConfigurationError
+        With ``singular="raise"``, naming the first failing row.
     """
-    check_gravity_mapping(gravity, mapping)
-    tf, max_condition, Q, Kt, F, cv, Sm = _validated(robot, Q, k_theta, wrenches, mapping, frame,
-                                                     space, c, S, max_condition, singular)
+    gravity = check_gravity_mapping(gravity, mapping)
+    space = resolve_space(robot, space)
+    tf, max_condition, Q, Kt, F, cv, Sm = _validated(robot, Q, k_theta, wrench, wrench_frame,
+                                                     mapping, frame, space, c, S, max_condition,
+                                                     singular)
     N, n, m = Q.shape[0], robot.nv, SPACE_DIM[space]
-    need_hessian = mapping in ("cct", "ect") and bool(F.any())
+    loaded = bool(F.any())
+    need_hessian = mapping in ("cct", "ect") and loaded
+    # the tip placements, where the wrench changes frame
+    move = loaded and space == "se3" and wrench_frame != tf
     A_const = None if need_hessian or gravity else joint_matrix(mapping, Kt, None, Sm)
     certify = _certifier(Kt, A_const, m, n, max_condition)
     J_out = np.empty((N, m, n))
@@ -209,13 +251,17 @@ def cartesian_stiffness_batch(robot: Robot, Q, k_theta, wrenches=None, *,
     size = min(CHUNK, N)
     J6 = np.empty((size, 6, n))
     H = np.empty((size, 6, n, n)) if need_hessian else None
+    T = np.empty((size, 4, 4)) if move else None
     for start in range(0, N, CHUNK):
         stop = min(start + CHUNK, N)
         b = stop - start
         J = J_out[start:stop]
-        kinematics_into(robot, Q[start:stop], tf, J if m == 6 else J6, H)
+        kinematics_into(robot, Q[start:stop], tf, J if m == 6 else J6, H, T)
         if m != 6:
             J[:] = J6[:b, SPACE_ROWS[space]]
+        if move:
+            F[start:stop] = wrench_in_frame(F[start:stop], T[:b, :3, :3], T[:b, :3, 3],
+                                            wrench_frame, tf, space)
         Kg, A, E = Kg_out[start:stop], A_const, Kg_out[start:stop]
         if need_hessian:
             Kg[:] = geometric_stiffness_from(hessian_tensors(H[:b])[:, SPACE_ROWS[space]],
@@ -242,9 +288,9 @@ def cartesian_stiffness_batch(robot: Robot, Q, k_theta, wrenches=None, *,
                 "finite Cartesian stiffness in every direction; only the compliance is defined "
                 "(choose a smaller space, e.g. 'translation' or 'planar')")
     return BatchStiffnessResult(
-        K=K_out, J=J_out, k_g=Kg_out, wrenches=F, singular=sing, mapping=mapping, frame=tf,
+        K=K_out, J=J_out, k_g=Kg_out, wrench=F, singular=sing, mapping=mapping, frame=tf,
         space=space, k_theta=Kt, policy=singular, c=cv, S=Sm, max_condition=max_condition,
-        note=note, _compliance=C_out, k_gravity=G_out)
+        note=note, _compliance=C_out, k_gravity=G_out, Q=Q)
 
 
 _HINT = "pass singular='pinv' or 'mask'"
@@ -270,14 +316,16 @@ def _certifier(Kt: np.ndarray, A_const: np.ndarray | None, m: int, n: int,
     return lambda Kg, b: certified_perturbation(Kg, kt_norm, kt_inv_norm, max_condition)
 
 
-def _as_wrenches(wrenches, N: int, m: int) -> np.ndarray:
-    if wrenches is None:
+def as_wrenches(wrench, N: int, m: int) -> np.ndarray:
+    """``wrench`` for ``N`` rows as a fresh (N, m) array: ``None`` (zeros), one wrench ``(m,)``
+    for every row or ``(N, m)``; :class:`InvalidInputError` naming ``wrench`` otherwise."""
+    if wrench is None:
         return np.zeros((N, m))
-    arr = as_float_array("wrenches", wrenches)
+    arr = as_float_array("wrench", wrench)
     if arr.shape == (m,):
-        return np.broadcast_to(check_finite("wrenches", arr), (N, m)).copy()
+        return np.broadcast_to(check_finite("wrench", arr), (N, m)).copy()
     if arr.shape != (N, m):
         raise InvalidInputError(
-            f"wrenches must be one wrench of length {m} or an (N={N}, {m}) array; got shape "
+            f"wrench must be a vector of length {m} or an (N={N}, {m}) array; got shape "
             f"{arr.shape}")
-    return check_finite("wrenches", arr).copy()
+    return check_finite("wrench", arr).copy()

@@ -18,26 +18,35 @@ of these rows, :data:`TASK_AXES` of their axis names.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
 from .errors import InvalidInputError
-from .options import FRAMES, SPACE_DIM, SPACE_ROWS, SPACES, TASK_AXES  # noqa: F401 (re-exported)
-from .robot import Robot
-from .validation import as_float_array, check_finite, check_option
+from .options import (  # noqa: F401 (re-exported)
+    FRAMES,
+    SPACE_DIM,
+    SPACE_ROWS,
+    SPACES,
+    TASK_AXES,
+    Frame,
+    Space,
+)
+from .validation import as_float_array, check_bool, check_finite, check_frame, check_option
 
-Frame = Literal["body", "spatial", "world_aligned"]
-Space = Literal["se3", "translation", "planar", "planar_xz", "planar_yz"]
+if TYPE_CHECKING:  # robot.py calls into this module: no import of robot at run time
+    from .robot import Robot
 
 REFERENCE_FRAMES: dict[str, pin.ReferenceFrame] = dict(
     zip(FRAMES, (pin.LOCAL, pin.WORLD, pin.LOCAL_WORLD_ALIGNED), strict=True))
 # the spaces' names, rows and axes live in .options (importable without Pinocchio)
 
 
-def check_frame(frame: str) -> pin.ReferenceFrame:
-    return REFERENCE_FRAMES[check_option("frame", frame, REFERENCE_FRAMES)]
+def reference_frame(frame: str) -> pin.ReferenceFrame:
+    """The Pinocchio reference frame of a frame name (:class:`InvalidInputError` naming
+    ``frame`` for an unknown one)."""
+    return REFERENCE_FRAMES[check_frame("frame", frame)]
 
 
 def task_frame(frame: str, space: str) -> str:
@@ -45,7 +54,7 @@ def task_frame(frame: str, space: str) -> str:
     if space not in SPACE_DIM:
         check_option("space", space, SPACES)
     if frame not in REFERENCE_FRAMES:
-        check_frame(frame)
+        check_frame("frame", frame)
     return frame if space == "se3" else "world_aligned"
 
 
@@ -77,32 +86,35 @@ def compute_kinematics(robot: Robot, q: np.ndarray, frame: str, hessian: bool):
     return J, hessian_tensor(H, model.nv)
 
 
-def jacobian(robot: Robot, q, frame: Frame = "body") -> np.ndarray:
+def jacobian(robot: Robot, q, *, frame: Frame = "body") -> np.ndarray:
     """The tip frame Jacobian ``J`` (6, nv), rows ``[v; ω]``, in ``frame``.
 
     ``J`` maps joint velocities to the tip twist, ``V = J ξ̇``, and by virtual work a tip
     wrench to joint torques, ``τ = Jᵀ F`` (the kinematic Jacobian of Table I).
     """
-    check_frame(frame)
+    reference_frame(frame)
     q = robot.check_configuration(q)
     return compute_kinematics(robot, q, frame, hessian=False)[0].copy()
 
 
-def jacobian_derivative(robot: Robot, q, frame: Frame = "body") -> np.ndarray:
+def jacobian_derivative(robot: Robot, q, *, frame: Frame = "body") -> np.ndarray:
     """``dJ`` (6, nv, nv), ``dJ[:, j, k] = ∂J[:, j] / ∂ξ^k``, from Pinocchio's kinematic Hessian.
 
     This is the derivative that enters ``K_g`` of (32) and the Christoffel symbols (36).
     For continuous joints ``∂/∂ξ^k`` is the derivative along ``pin.integrate(q, t e_k)``.
     """
-    check_frame(frame)
+    reference_frame(frame)
     q = robot.check_configuration(q)
     return compute_kinematics(robot, q, frame, hessian=True)[1].copy()
 
 
-def task_jacobian(robot: Robot, q, frame: Frame = "body", space: Space = "se3") -> np.ndarray:
-    """The rows of :func:`jacobian` that make the task ``space`` (see module docstring)."""
+def task_jacobian(robot: Robot, q, *, frame: Frame = "body",
+                  space: Space | None = None) -> np.ndarray:
+    """The rows of :func:`jacobian` that make the task ``space`` (see module docstring;
+    ``None``: the robot's ``default_space``)."""
+    space = robot.default_space if space is None else space
     tf = task_frame(frame, space)
-    return jacobian(robot, q, tf)[SPACE_ROWS[space]]
+    return jacobian(robot, q, frame=tf)[SPACE_ROWS[space]]
 
 
 # -- batched -----------------------------------------------------------------------------------
@@ -118,29 +130,34 @@ def as_configurations(robot: Robot, Q) -> np.ndarray:
 
 
 def kinematics_into(robot: Robot, Q: np.ndarray, frame: str, J6: np.ndarray,
-                     H: np.ndarray | None) -> None:
-    """Fill ``J6`` (B, 6, nv) and, if given, ``H`` (B, 6, nv, nv) raw Hessian buffers."""
+                    H: np.ndarray | None, T: np.ndarray | None = None) -> None:
+    """Fill ``J6`` (B, 6, nv), if given ``H`` (B, 6, nv, nv) raw Hessian buffers, and if given
+    ``T`` (B, 4, 4) the tip placements in the world (homogeneous)."""
     model, data, tip = robot.model, robot.data, robot.tip_id
     rf = REFERENCE_FRAMES[frame]
     get_J = pin.getFrameJacobian
     b = Q.shape[0]
     nv = J6.shape[-1]
     # list comprehensions, then one concatenate into the buffer: cheaper than b item
-    # assignments or np.stack
-    if H is None:
-        jacobians = pin.computeJointJacobians
+    # assignments or np.stack. computeJointKinematicHessians(q) runs computeJointJacobians
+    # itself; the frame getters compose the frame placement from the joint's, so no
+    # updateFramePlacements is needed (bit-identical to compute_kinematics, tested);
+    # updateFramePlacement(tip) composes the one tip placement when T is asked for.
+    jacobians = pin.computeJointJacobians if H is None else pin.computeJointKinematicHessians
+    if H is None and T is None:
         np.concatenate([(jacobians(model, data, q), get_J(model, data, tip, rf))[1] for q in Q],
                        out=J6[:b].reshape(b * 6, nv))
         return
-    # computeJointKinematicHessians(q) runs computeJointJacobians itself; the frame getters
-    # compose the frame placement from the joint's, so no updateFramePlacements is needed
-    # (bit-identical to compute_kinematics, tested).
-    hessians = pin.computeJointKinematicHessians
     get_H = pin.getFrameKinematicHessian
-    out = [(hessians(model, data, q), get_J(model, data, tip, rf), get_H(model, data, tip, rf))
-           for q in Q]
+    place = pin.updateFramePlacement
+    out = [(jacobians(model, data, q), get_J(model, data, tip, rf),
+            None if H is None else get_H(model, data, tip, rf),
+            None if T is None else place(model, data, tip).homogeneous) for q in Q]
     np.concatenate([o[1] for o in out], out=J6[:b].reshape(b * 6, nv))
-    np.concatenate([o[2] for o in out], out=H[:b].reshape(b * 6, nv, nv))
+    if H is not None:
+        np.concatenate([o[2] for o in out], out=H[:b].reshape(b * 6, nv, nv))
+    if T is not None:
+        np.concatenate([o[3] for o in out], out=T[:b].reshape(b * 4, 4))
 
 
 def hessian_tensors(H: np.ndarray) -> np.ndarray:
@@ -154,14 +171,15 @@ def hessian_tensors(H: np.ndarray) -> np.ndarray:
     return H.reshape(B, nv, nv, 6).transpose(0, 3, 2, 1)
 
 
-def kinematics_batch(robot: Robot, Q, frame: Frame = "body",
+def kinematics_batch(robot: Robot, Q, *, frame: Frame = "body",
                      hessian: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
     """Jacobians (N, 6, nv) and, if asked, their derivatives (N, 6, nv, nv) at each row of ``Q``.
 
     Row by row the same arrays as :func:`stiffness_pin.kinematics.jacobian` and
     :func:`~stiffness_pin.kinematics.jacobian_derivative` (``dJ[i, :, j, k] = ∂J[:, j]/∂ξ^k``).
     """
-    check_option("frame", frame, REFERENCE_FRAMES)
+    check_frame("frame", frame)
+    hessian = check_bool("hessian", hessian)
     Q = as_configurations(robot, Q)
     N, nv = Q.shape[0], robot.nv
     J6 = np.empty((N, 6, nv))

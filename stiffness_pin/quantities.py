@@ -60,17 +60,36 @@ def is_positive_definite(K, rtol: float = SYMMETRY_RTOL) -> bool:
     return True
 
 
+def direction_signs(d: np.ndarray) -> np.ndarray:
+    """``±1`` per vector of ``d`` (its last axis) that makes the vector's largest-magnitude
+    component positive: the one sign convention of directions (eigenvectors, screw axes), which
+    are defined up to sign. ``+1`` for a zero vector; NaN where the vector is not finite."""
+    d = np.asarray(d, dtype=float)
+    idx = np.argmax(np.abs(d), axis=-1)
+    s = np.sign(np.take_along_axis(d, idx[..., None], axis=-1)[..., 0])
+    return np.where(s == 0, 1.0, s)
+
+
+def orient_directions(d: np.ndarray, axis: int = -1) -> np.ndarray:
+    """``d`` with each vector along ``axis`` multiplied by its :func:`direction_signs`."""
+    moved = np.moveaxis(np.asarray(d, dtype=float), axis, -1)
+    return np.moveaxis(moved * direction_signs(moved)[..., None], -1, axis)
+
+
 def principal_axes(B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Ascending eigenvalues and unit eigenvectors (columns) of the symmetric part of ``B``;
-    matrices of a stack that are not finite (masked rows) give NaN."""
+    """Ascending eigenvalues and unit eigenvectors (columns, oriented by
+    :func:`direction_signs`) of the symmetric part of ``B``; matrices of a stack that are not
+    finite (masked rows) give NaN."""
     S = symmetric_part(B)
     if S.ndim == 2:
-        return np.linalg.eigh(S)
+        w, V = np.linalg.eigh(S)
+        return w, orient_directions(V, axis=-2)
     w = np.full(S.shape[:-1], np.nan)
     V = np.full(S.shape, np.nan)
     ok = np.isfinite(S).all(axis=(-2, -1))
     if ok.any():
         w[ok], V[ok] = np.linalg.eigh(S[ok])
+        V[ok] = orient_directions(V[ok], axis=-2)
     return w, V
 
 

@@ -2,7 +2,7 @@
 
 Twists ``t = [v; ω]`` (the velocity ``v`` of the reference point, the angular velocity ``ω``)
 and wrenches ``w = [f; m]`` (the moment ``m`` about the reference point), linear first as
-everywhere in the package; ``w = K t``. The geometric paper names this analysis in Sec. VIII
+everywhere in the package; ``w = K t``. [G] names this analysis in Sec. VIII
 (item 3); the formulation is Patterson & Lipkin's (eigenscrews with respect to the Klein form),
 Loncaric's and Huang & Schimmels' normal forms, and Angeles' centre of stiffness.
 
@@ -23,7 +23,7 @@ Loncaric's and Huang & Schimmels' normal forms, and Angeles' centre of stiffness
   definite ``K_tt``.
 
 A non-symmetric ``K`` (CCT under load) is decomposed through its symmetric part; its skew part is
-returned beside (for CCT on SE(3) it is fixed by the wrench, (44)–(47)).
+returned beside (for CCT on SE(3) it is fixed by the wrench, [G] (44)–(47)).
 """
 
 from __future__ import annotations
@@ -31,17 +31,22 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from .errors import InvalidInputError
-from .properties import cross_matrix
-from .quantities import skew_part, symmetric_part
+from .properties import ORDER_PERMUTATION
+from .quantities import (
+    direction_signs,
+    is_positive_definite,
+    is_symmetric_matrix,
+    skew_part,
+    symmetric_part,
+)
 from .validation import as_square_matrix, as_vector
 
-#: the Klein form in the ``[v; ω]`` / ``[f; m]`` order
-KLEIN_FORM = np.block([[np.zeros((3, 3)), np.eye(3)], [np.eye(3), np.zeros((3, 3))]])
-
-#: ‖skew(K)‖_F / ‖K‖_F at or below which K counts as symmetric
-SYMMETRY_TOLERANCE = 1e-12
+#: the Klein form ``Γ = [[0, I], [I, 0]]`` in the ``[v; ω]`` / ``[f; m]`` order: as a matrix it
+#: is the order permutation of :func:`stiffness_pin.properties.reorder` (one home)
+KLEIN_FORM = ORDER_PERMUTATION
 
 
 def _spatial_stiffness(K, name: str = "K") -> tuple[np.ndarray, np.ndarray, str]:
@@ -54,27 +59,21 @@ def _spatial_stiffness(K, name: str = "K") -> tuple[np.ndarray, np.ndarray, str]
     Km = as_square_matrix(name, arr, 6)
     S, W = symmetric_part(Km), skew_part(Km)
     ratio = float(np.linalg.norm(W) / max(np.linalg.norm(Km), np.finfo(float).tiny))
-    note = "" if ratio <= SYMMETRY_TOLERANCE else (
+    note = "" if is_symmetric_matrix(Km) else (
         f"{name} is not symmetric (‖skew‖/‖{name}‖ = {ratio:.3g}): decomposed is its symmetric "
         "part ½(K + Kᵀ); the skew part ½(K − Kᵀ) is reported separately (for CCT on SE(3) it is "
-        "fixed by the wrench, (44)–(47))")
+        "fixed by the wrench, [G] (44)–(47))")
     return S, W, note
 
 
-def _cholesky(S: np.ndarray, name: str) -> np.ndarray:
-    try:
-        return np.linalg.cholesky(S)
-    except np.linalg.LinAlgError:
+def _require_positive_definite(S: np.ndarray, name: str) -> None:
+    """:class:`InvalidInputError` unless the symmetric ``S`` passes the package's one
+    positive-definiteness test (:func:`stiffness_pin.quantities.is_positive_definite`)."""
+    if not is_positive_definite(S):
         w = np.linalg.eigvalsh(S)
         raise InvalidInputError(
             f"the symmetric part of {name} is not positive definite (eigenvalues from "
-            f"{w[0]:.4g} to {w[-1]:.4g}): no eigenscrew decomposition") from None
-
-
-def _unit_sign(d: np.ndarray) -> np.ndarray:
-    """+1 or −1 per row so that the largest component of each row of ``d`` is positive."""
-    s = np.sign(d[np.arange(d.shape[0]), np.argmax(np.abs(d), axis=1)])
-    return np.where(s == 0, 1.0, s)
+            f"{w[0]:.4g} to {w[-1]:.4g}): no eigenscrew decomposition")
 
 
 @dataclass(frozen=True)
@@ -108,13 +107,14 @@ def eigenscrews(K) -> Eigenscrews:
     symmetric part (``note`` says so, ``skew`` holds the rest); a symmetric part that is not
     positive definite raises :class:`~stiffness_pin.errors.InvalidInputError`."""
     S, W, note = _spatial_stiffness(K)
-    L = _cholesky(S, "K")
+    _require_positive_definite(S, "K")
+    L = np.linalg.cholesky(S)  # the factor itself: the change of variables y = Lᵀ t
     lam, Y = np.linalg.eigh(L.T @ KLEIN_FORM @ L)
     T = KLEIN_FORM @ L @ Y / lam  # K t = L y = λ Γ t
     v, w = T[:3].T, T[3:].T
     scale = np.linalg.norm(w, axis=1)
     v, w = v / scale[:, None], w / scale[:, None]
-    sign = _unit_sign(w)
+    sign = direction_signs(w)  # each ω with its largest component positive
     v, w = v * sign[:, None], w * sign[:, None]
     pitch = np.einsum("ij,ij->i", w, v)
     point = np.cross(w, v)
@@ -132,7 +132,7 @@ def change_reference_point(K, r) -> np.ndarray:
         raise InvalidInputError(f"K must be a (6, 6) spatial stiffness; got shape {arr.shape}")
     Km = as_square_matrix("K", arr, 6)
     X_inv = np.eye(6)
-    X_inv[:3, 3:] = cross_matrix(as_vector("r", r, 3))
+    X_inv[:3, 3:] = pin.skew(as_vector("r", r, 3))
     return X_inv.T @ Km @ X_inv
 
 
@@ -160,9 +160,9 @@ def center_of_stiffness(K) -> CenterOfStiffness:
     Needs a positive-definite symmetric part (else
     :class:`~stiffness_pin.errors.InvalidInputError`)."""
     S, W, note = _spatial_stiffness(K)
-    _cholesky(S, "K")
+    _require_positive_definite(S, "K")
     A, B = S[:3, :3], S[:3, 3:]
-    b = np.array([B[2, 1] - B[1, 2], B[0, 2] - B[2, 0], B[1, 0] - B[0, 1]])  # 2 vec(skew B)
+    b = 2.0 * pin.unSkew(B)  # 2 vec(skew B)
     r = np.linalg.solve(np.trace(A) * np.eye(3) - A, -b)
     Kc, Wc = change_reference_point(S, r), change_reference_point(W, r)
     kt, Ut = np.linalg.eigh(Kc[:3, :3])

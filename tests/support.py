@@ -1,5 +1,10 @@
 """Helpers shared by the test modules (imported as ``support``; conftest names clash with
-``benchmarks/conftest.py`` when both folders are collected in one run)."""
+``benchmarks/conftest.py`` when both folders are collected in one run).
+
+Equations are cited as in docs/conventions.md: [G] "A Geometric Framework for Stiffness Mappings
+of Compliant Robotic Systems on the Special Euclidean Group", [P] "Primer Regulated and Oriented
+Modeling and Parameter Tuning for Stiffness Modeling in Robotics".
+"""
 
 from __future__ import annotations
 
@@ -23,7 +28,7 @@ def well_conditioned_configuration(r: sp.Robot, rng: np.random.Generator, space:
     frame = "body" if space == "se3" else "world_aligned"
     for _ in range(200):
         q = r.random_configuration(rng)
-        if np.linalg.cond(sp.task_jacobian(r, q, frame, space)) < limit:
+        if np.linalg.cond(sp.task_jacobian(r, q, frame=frame, space=space)) < limit:
             return q
     raise RuntimeError(f"no well-conditioned configuration found for {r.name}")
 
@@ -34,7 +39,7 @@ def well_conditioned_configuration(r: sp.Robot, rng: np.random.Generator, space:
 
 _PIN_FRAMES = {"body": pin.LOCAL, "spatial": pin.WORLD, "world_aligned": pin.LOCAL_WORLD_ALIGNED}
 
-#: link lengths of the two-link arm of Sec. VI-A of the geometric paper (m)
+#: link lengths of the two-link arm of [G] Sec. VI-A (m)
 L1, L2 = 0.29, 0.23
 
 
@@ -65,14 +70,14 @@ def pin_jacobian_derivative(r: sp.Robot, q: np.ndarray, frame: str = "body") -> 
 
 def pin_geometric_stiffness(r: sp.Robot, q: np.ndarray, F: np.ndarray, frame: str = "body",
                             rows: slice = slice(0, 6)) -> np.ndarray:
-    """``K_g[:, k] = (∂J/∂ξ^k)ᵀ F`` (32) from :func:`pin_jacobian_derivative`."""
+    """``K_g[:, k] = (∂J/∂ξ^k)ᵀ F`` [G] (32) from :func:`pin_jacobian_derivative`."""
     dJ = pin_jacobian_derivative(r, q, frame)[rows]
     return np.column_stack([dJ[:, :, k].T @ F for k in range(r.nv)])
 
 
 def fd_geometric_stiffness(r: sp.Robot, q: np.ndarray, F: np.ndarray, frame: str = "body",
                            h: float = 1e-6, rows: slice = slice(0, 6)) -> np.ndarray:
-    """``K_g = ∂(Jᵀ F)/∂ξ`` at fixed ``F`` (32) by central differences of Pinocchio's Jacobian
+    """``K_g = ∂(Jᵀ F)/∂ξ`` at fixed ``F`` [G] (32) by central differences of Pinocchio's Jacobian
     along ``pin.integrate`` (truncation ~h²|∂³J||F|, rounding ~ε|J||F|/h)."""
     cols = []
     for k in range(r.nv):
@@ -86,10 +91,10 @@ def fd_geometric_stiffness(r: sp.Robot, q: np.ndarray, F: np.ndarray, frame: str
 
 def ect_reference(r: sp.Robot, q: np.ndarray, k_theta, F: np.ndarray, c: np.ndarray,
                   frame: str = "body") -> np.ndarray:
-    """ECT from Pinocchio's J and ∂J with explicit inverses: the joint-space form (57)
+    """ECT from Pinocchio's J and ∂J with explicit inverses: the joint-space form [G] (57)
     ``J⁻ᵀ (K_θ − K_g − Jᵀ c τᵀ) J⁻¹``, ``τ = Jᵀ F``, for square J (the package computes the
-    virtual-work form (58)); for n > m, where (58) is the definition, ``C⁻¹ − c Fᵀ`` with the
-    compliance form ``C = J (K_θ − K_g)⁻¹ Jᵀ`` of Table II."""
+    virtual-work form [G] (58)); for n > m, where [G] (58) is the definition,
+    ``C⁻¹ − c Fᵀ`` with the compliance form ``C = J (K_θ − K_g)⁻¹ Jᵀ`` of [G] Table II."""
     Kt = np.diag(k_theta) if np.ndim(k_theta) == 1 else np.asarray(k_theta, dtype=float)
     J = pin_jacobian(r, q, frame)
     Kg = pin_geometric_stiffness(r, q, F, frame)
@@ -117,7 +122,7 @@ def _deflection(r, q_rest, Kt, F, frame, rows, start):
 def equilibrium_compliance(r: sp.Robot, q: np.ndarray, k_theta, F: np.ndarray,
                            frame: str = "body", rows: slice = slice(0, 6)) -> np.ndarray:
     """The tangent compliance ``dx/dF`` of the loaded elastostatic equilibrium, by central
-    differences: the physics that CCT (32) linearises, computed without the mapping.
+    differences: the physics that CCT [G] (32) linearises, computed without the mapping.
 
     ``q`` is made the equilibrium under ``F``: the rest configuration is
     ``q_rest = q ⊖ K_θ⁻¹ J(q)ᵀ F``. Each wrench component is moved by ``±eps``, the equilibrium
@@ -144,14 +149,14 @@ def equilibrium_compliance(r: sp.Robot, q: np.ndarray, k_theta, F: np.ndarray,
 
 
 def two_link_closed_form(xi, k_theta, f=(0.0, 0.0), c=None):
-    """The planar two-link arm of Sec. VI-A in closed form: ``(J, K_g, C, K_C)`` of CCT.
+    """The planar two-link arm of [G] Sec. VI-A in closed form: ``(J, K_g, C, K_C)`` of CCT.
 
     ``p = [l1 c1 + l2 c12, l1 s1 + l2 s12]``, ``J = ∂p/∂ξ``; for the world-axes force
-    ``f``, ``K_g = −[[p·f, b], [b, b]]`` with ``b = l2 (c12 f_x + s12 f_y)`` (32);
+    ``f``, ``K_g = −[[p·f, b], [b, b]]`` with ``b = l2 (c12 f_x + s12 f_y)`` [G] (32);
     ``A = K_θ − K_g`` (``k_theta`` the diagonal or the 2×2 matrix), ``C = J adj(A) Jᵀ / det A``
     and ``K_C = adj(J)ᵀ A adj(J) / det(J)²`` with ``det J = l1 l2 sin ξ²``. With ``c``,
-    ``K_C`` is ECT in the joint-space form (57): ``A − Jᵀ c τᵀ`` with ``τ = Jᵀ f`` replaces ``A``
-    (``C`` stays that of CCT).
+    ``K_C`` is ECT in the joint-space form [G] (57): ``A − Jᵀ c τᵀ`` with ``τ = Jᵀ f`` replaces
+    ``A`` (``C`` stays that of CCT).
     """
     x1, x2 = xi
     Kt = np.diag(k_theta) if np.ndim(k_theta) == 1 else np.asarray(k_theta, dtype=float)

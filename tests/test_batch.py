@@ -21,15 +21,15 @@ from stiffness_pin import (
     SingularConfigurationError,
     cartesian_stiffness,
     jacobian,
-    jacobian_derivative,
     load_robot,
-    skew_identity,
 )
 from stiffness_pin.batch import (
     BatchStiffnessResult,
     cartesian_stiffness_batch,
     kinematics_batch,
 )
+from stiffness_pin.kinematics import jacobian_derivative
+from stiffness_pin.properties import skew_identity
 
 SPACE_DIM = {"se3": 6, "translation": 3, "planar": 2}
 
@@ -63,7 +63,11 @@ def _compare(robot, Q, k, W, **kw):
         np.testing.assert_array_equal(b.J[i], s.J)  # same Pinocchio calls: bit-identical
         _close(b.k_g[i] + np.eye(robot.nv), s.k_g + np.eye(robot.nv))  # k_g may be all zero
         assert b.condition_number[i] == pytest.approx(s.condition_number, rel=1e-12)
-        assert bool(b.singular[i]) == bool(s.pseudo_inverse)
+        assert bool(b.singular[i]) == bool(s.singular)
+        # the wrench in the result frame: the batch's vectorised change of frame and the single
+        # path's pin.SE3.act on a pin.Force agree to rounding of |F|
+        np.testing.assert_allclose(b.wrench[i], s.wrench, rtol=0,
+                                   atol=1e-14 * max(1.0, np.abs(s.wrench).max()))
         # force only, (C_tt)⁻¹: from the compliance, which agrees to 1e-15 κ(K) (above)
         np.testing.assert_allclose(b.principal_stiffnesses[i], s.principal_stiffnesses,
                                    rtol=max(1e-12, 1e-15 * kappa),
@@ -154,7 +158,8 @@ def test_skew_part_fixed_by_the_wrench(arms, name, frame):
     robot = arms[name]
     Q = _configs(robot, 8, seed=13)
     W = np.random.default_rng(13).normal(scale=[30, 30, 30, 3, 3, 3], size=(8, 6))
-    b = cartesian_stiffness_batch(robot, Q, robot.nominal_stiffness, W, frame=frame)
+    b = cartesian_stiffness_batch(robot, Q, robot.nominal_stiffness, W, wrench_frame=frame,
+                                  frame=frame)
     for i in range(len(Q)):
         expected = skew_identity(W[i], frame)
         assert np.abs(expected).max() > 1.0
@@ -179,11 +184,11 @@ def test_kinematics_batch_equals_single(arms):
     robot = arms["panda"]
     Q = _configs(robot, 3, seed=6)
     for frame in ("body", "spatial", "world_aligned"):
-        J, dJ = kinematics_batch(robot, Q, frame, hessian=True)
+        J, dJ = kinematics_batch(robot, Q, frame=frame, hessian=True)
         for i, q in enumerate(Q):
-            np.testing.assert_array_equal(J[i], jacobian(robot, q, frame))
-            np.testing.assert_array_equal(dJ[i], jacobian_derivative(robot, q, frame))
-        assert kinematics_batch(robot, Q, frame)[1] is None
+            np.testing.assert_array_equal(J[i], jacobian(robot, q, frame=frame))
+            np.testing.assert_array_equal(dJ[i], jacobian_derivative(robot, q, frame=frame))
+        assert kinematics_batch(robot, Q, frame=frame)[1] is None
 
 
 def test_batch_k_g_matches_finite_differences(arms):
@@ -195,7 +200,7 @@ def test_batch_k_g_matches_finite_differences(arms):
     robot = arms["ur5"]
     Q = _configs(robot, 3, seed=7)
     F = np.array([12.0, -7.0, 30.0, 1.0, -2.0, 0.5])  # any wrench, tens of N
-    b = cartesian_stiffness_batch(robot, Q, 1e4, F, frame="spatial")
+    b = cartesian_stiffness_batch(robot, Q, 1e4, F, wrench_frame="spatial", frame="spatial")
     for i, q in enumerate(Q):
         Kg = fd_geometric_stiffness(robot, q, F, "spatial", h=1e-6)
         np.testing.assert_allclose(b.k_g[i], Kg, rtol=0, atol=1e-8 * np.abs(Kg).max())
@@ -216,7 +221,7 @@ def test_singular_raise_names_the_row(arms, name):
     Q = _with_singular_row(robot)
     F = np.array([1.0, 2.0, 3.0, 0.1, 0.2, 0.3])
     with pytest.raises(SingularConfigurationError, match=r"row 1 of Q") as info:
-        cartesian_stiffness_batch(robot, Q, 1e4, F)
+        cartesian_stiffness_batch(robot, Q, 1e4, F, singular="raise")
     assert info.value.row == 1
     # 1e8: the default max_condition
     assert info.value.condition_number > 1e8 and info.value.limit == 1e8
@@ -253,7 +258,7 @@ def test_singular_pinv_equals_single(arms, name):
     b = cartesian_stiffness_batch(robot, Q, 1e4, F, singular="pinv")
     assert b.singular.tolist() == [False, True, False]
     s = cartesian_stiffness(robot, Q[1], 1e4, F, singular="pinv")
-    assert s.pseudo_inverse
+    assert s.singular
     # pseudo-inverses of the same matrices by the same LAPACK SVD: equal to rounding
     np.testing.assert_allclose(b.K[1], s.K, rtol=0, atol=1e-9 * np.abs(s.K).max())
     np.testing.assert_allclose(b.compliance[1], s.compliance, rtol=0,
@@ -268,7 +273,7 @@ def test_singular_joint_stiffness_in_compliance_form(arms):
     b = cartesian_stiffness_batch(robot, Q, k, None, mapping="ct", singular="mask")
     assert b.singular.all() and np.isnan(b.K).all()
     with pytest.raises(SingularConfigurationError, match=r"row 0 of Q: K_θ − K_g"):
-        cartesian_stiffness_batch(robot, Q, k, None, mapping="ct")
+        cartesian_stiffness_batch(robot, Q, k, None, mapping="ct", singular="raise")
 
 
 # -- input validation ---------------------------------------------------------------------------
@@ -288,12 +293,20 @@ def test_bad_configurations(arms, Q, msg):
 def test_bad_wrenches_and_options(arms):
     robot = arms["ur5"]
     Q = _configs(robot, 3, seed=10)
-    with pytest.raises(InvalidInputError, match=r"wrenches must be one wrench of length 6"):
+    with pytest.raises(InvalidInputError, match=r"wrench must be a vector of length 6 or an "
+                       r"\(N=3, 6\) array"):
         cartesian_stiffness_batch(robot, Q, 1e4, np.zeros((2, 6)))
-    with pytest.raises(InvalidInputError, match=r"wrenches must be one wrench of length 3"):
+    with pytest.raises(InvalidInputError, match=r"wrench must be a vector of length 3"):
         cartesian_stiffness_batch(robot, Q, 1e4, np.zeros(6), space="translation")
-    with pytest.raises(InvalidInputError, match=r"wrenches must contain only finite"):
+    with pytest.raises(InvalidInputError, match=r"wrench must contain only finite"):
         cartesian_stiffness_batch(robot, Q, 1e4, [np.inf, 0, 0, 0, 0, 0])
+    with pytest.raises(InvalidInputError, match=r"wrench_frame must be 'world_aligned' on space"):
+        cartesian_stiffness_batch(robot, Q, 1e4, np.ones(3), wrench_frame="body",
+                                  space="translation")
+    with pytest.raises(InvalidInputError, match=r"wrench_frame must be one of"):
+        cartesian_stiffness_batch(robot, Q, 1e4, np.ones(6), wrench_frame="tool")
+    with pytest.raises(InvalidInputError, match=r"gravity must be True or False"):
+        cartesian_stiffness_batch(robot, Q, 1e4, gravity="no")
     with pytest.raises(InvalidInputError, match=r"singular must be one of"):
         cartesian_stiffness_batch(robot, Q, 1e4, singular="ignore")
     with pytest.raises(InvalidInputError, match=r"mapping must be one of"):
@@ -313,10 +326,10 @@ def test_fewer_joints_than_task_rows_gives_the_compliance_alone(arms):
     robot = arms["two-link"]
     Q = _configs(robot, 2, seed=11)
     F = np.array([1.0, -2.0, 0.0, 0.0, 0.0, 0.5])
-    b = cartesian_stiffness_batch(robot, Q, 1e3, F)
+    b = cartesian_stiffness_batch(robot, Q, 1e3, F, wrench_frame="body", space="se3")
     assert b.K is None and not b.finite and "2 joints for 6 task coordinates" in b.note
     for i in range(2):
-        s = cartesian_stiffness(robot, Q[i], 1e3, F)
+        s = cartesian_stiffness(robot, Q[i], 1e3, F, wrench_frame="body", space="se3")
         assert s.K is None
         # independent reference: the joint-space compliance mapped by J, with J and K_g from
         # Pinocchio directly (computeFrameJacobian, the Jacobian time variation)

@@ -12,7 +12,7 @@ from support import rel, robot, well_conditioned_configuration
 import stiffness_pin as sp
 from stiffness_pin.batch import cartesian_stiffness_batch
 from stiffness_pin.errors import InvalidInputError
-from stiffness_pin.kinematics import gravity_stiffness_into
+from stiffness_pin.kinematics import gravity_stiffness, gravity_stiffness_into
 
 
 @pytest.mark.parametrize("name", ["ur5", "panda", "kinova"])
@@ -21,7 +21,7 @@ def test_gravity_stiffness_is_the_derivative_of_the_generalized_gravity(name):
     # joints of the kinova included); truncation O(h²) ~ 1e-12 relative, rounding ε/h ~ 1e-10
     r = robot(name)
     q = r.random_configuration(11)
-    G = sp.gravity_stiffness(r, q)
+    G = gravity_stiffness(r, q)
     h = 1e-6
     data = r.model.createData()
     fd = np.empty((r.nv, r.nv))
@@ -46,10 +46,10 @@ def test_cct_with_weights_is_the_joint_matrix_with_the_gravity_term():
     res = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, gravity=True)
     J = sp.jacobian(r, q)
     A = (np.diag(r.nominal_stiffness) - sp.geometric_stiffness(r, q, F)
-         + sp.gravity_stiffness(r, q))
+         + gravity_stiffness(r, q))
     expected = np.linalg.solve(J.T, np.linalg.solve(J.T, A.T).T)
     assert rel(res.K, expected) < 1e-12
-    assert rel(res.k_gravity, sp.gravity_stiffness(r, q)) == 0.0
+    assert rel(res.k_gravity, gravity_stiffness(r, q)) == 0.0
     assert rel(res.compliance, J @ np.linalg.solve(A, J.T)) < 1e-12
 
 
@@ -72,7 +72,7 @@ def test_cct_with_weights_is_the_tangent_of_the_weighted_equilibrium(name):
     for j in range(6):
         d = np.zeros(6)
         d[j] = 0.5 if j < 3 else 0.05
-        xs = [sp.flexible.tip_displacement(
+        xs = [sp.equilibrium.tip_displacement(
             r, eq.q, sp.static_equilibrium(r, q_cmd, k, F + s * d,
                                            gravity=True, frame="world_aligned").q,
             frame="world_aligned") for s in (1, -1)]
@@ -89,7 +89,7 @@ def test_a_hanging_link_is_stiffened_and_an_inverted_one_softened():
     r = robot("ur5")
     up = r.configuration_from_angles([0, -np.pi / 2, 0, -np.pi / 2, 0, 0])   # arm vertical, up
     down = r.configuration_from_angles([0, np.pi / 2, 0, -np.pi / 2, 0, 0])  # arm hanging down
-    assert sp.gravity_stiffness(r, up)[1, 1] < 0 < sp.gravity_stiffness(r, down)[1, 1]
+    assert gravity_stiffness(r, up)[1, 1] < 0 < gravity_stiffness(r, down)[1, 1]
 
 
 @pytest.mark.parametrize("name", ["ur5", "panda"])

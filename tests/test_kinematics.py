@@ -46,7 +46,7 @@ def test_jacobian_matches_finite_differences(name, frame, rng):
     r = robot(name)
     for _ in range(3):
         q = r.random_configuration(rng)
-        J = sp.jacobian(r, q, frame)
+        J = sp.jacobian(r, q, frame=frame)
         assert J.shape == (6, r.nv)
         fd = np.column_stack([_twist_fd(r, q, k, frame) for k in range(r.nv)])
         assert np.abs(J - fd).max() <= RTOL * max(1.0, np.abs(J).max())
@@ -58,7 +58,7 @@ def test_jacobian_derivative_matches_finite_differences(name, frame, rng):
     r = robot(name)
     for _ in range(3):
         q = r.random_configuration(rng)
-        dJ = sp.jacobian_derivative(r, q, frame)
+        dJ = sp.kinematics.jacobian_derivative(r, q, frame=frame)
         assert dJ.shape == (6, r.nv, r.nv)
         fd = np.empty_like(dJ)
         for k in range(r.nv):
@@ -73,7 +73,7 @@ def test_jacobian_derivative_matches_time_variation(name, frame, rng):
     """``dJ[:, :, k]`` is ``getFrameJacobianTimeVariation`` with ``v = e_k``."""
     r = robot(name)
     q = r.random_configuration(rng)
-    dJ = sp.jacobian_derivative(r, q, frame)
+    dJ = sp.kinematics.jacobian_derivative(r, q, frame=frame)
     model, data = r.model, r.model.createData()
     for k in range(r.nv):
         v = np.zeros(r.nv)
@@ -104,16 +104,21 @@ def test_two_link_jacobian_is_the_closed_form_of_sec_vi_a(rng):
 def test_task_jacobian_rows(rng):
     r = robot("ur5")
     q = r.random_configuration(rng)
-    Jw = sp.jacobian(r, q, "world_aligned")
-    assert np.array_equal(sp.task_jacobian(r, q, "body", "translation"), Jw[:3])
-    assert np.array_equal(sp.task_jacobian(r, q, "body", "planar"), Jw[:2])
-    assert np.array_equal(sp.task_jacobian(r, q, "spatial", "se3"), sp.jacobian(r, q, "spatial"))
+    Jw = sp.jacobian(r, q, frame="world_aligned")
+    assert np.array_equal(sp.task_jacobian(r, q, frame="body", space="translation"), Jw[:3])
+    assert np.array_equal(sp.task_jacobian(r, q, frame="body", space="planar"), Jw[:2])
+    assert np.array_equal(sp.task_jacobian(r, q, frame="spatial", space="se3"),
+                          sp.jacobian(r, q, frame="spatial"))
+    # space=None: the robot's default space (se3 for the UR5, planar for the two-link arm)
+    assert np.array_equal(sp.task_jacobian(r, q), sp.jacobian(r, q))
+    two = robot("two-link")
+    assert sp.task_jacobian(two, two.q0).shape == (2, 2)
 
 
 def test_configuration_is_not_modified(rng):
     r = robot("kinova")
     q = r.random_configuration(rng)
     before = q.copy()
-    sp.jacobian_derivative(r, q)
+    sp.kinematics.jacobian_derivative(r, q)
     sp.cartesian_stiffness(r, q, 1e4, np.ones(6))  # any stiffness and load
     assert np.array_equal(q, before)

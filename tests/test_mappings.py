@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from support import (
     ect_reference,
@@ -35,7 +36,7 @@ def test_geometric_stiffness_is_the_derivative_of_joint_torque(name, frame, rng)
     r = robot(name)
     q = r.random_configuration(rng)
     F = rng.normal(size=6) * 20
-    Kg = sp.geometric_stiffness(r, q, F, frame)
+    Kg = sp.geometric_stiffness(r, q, F, wrench_frame=frame, frame=frame)
     fd = fd_geometric_stiffness(r, q, F, frame, h=1e-6)
     # truncation h²|∂³J||F| ~ 1e-11, rounding ε|J||F|/h ~ 1e-9 on |K_g| ~ 10–100:
     # ~1e-10 relative (measured ≤ 4e-10); 1e-8 leaves a factor 25
@@ -64,8 +65,8 @@ def test_ct_and_cct_match_the_explicit_inverse(name, frame, rng):
     J = pin_jacobian(r, q, frame)
     Ji = np.linalg.inv(J)
     Kg = pin_geometric_stiffness(r, q, F, frame)
-    ct = sp.cartesian_stiffness(r, q, Kt, F, mapping="ct", frame=frame)
-    cct = sp.cartesian_stiffness(r, q, Kt, F, mapping="cct", frame=frame)
+    ct = sp.cartesian_stiffness(r, q, Kt, F, wrench_frame=frame, frame=frame, mapping="ct")
+    cct = sp.cartesian_stiffness(r, q, Kt, F, wrench_frame=frame, frame=frame, mapping="cct")
     # cond(J) < 200 and cond(K_θ) ≲ 10: the explicit inverse loses at most ~1e-12 relative
     assert rel(ct.K, Ji.T @ Kt @ Ji) < 1e-10
     assert rel(cct.K, Ji.T @ (Kt - Kg) @ Ji) < 1e-10
@@ -83,7 +84,8 @@ def test_ect_is_cct_minus_c_f_transpose(name, rng):
     q = well_conditioned_configuration(r, rng)
     F = rng.normal(size=6) * 30
     c = rng.normal(size=6)
-    ect = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, mapping="ect", c=c)
+    ect = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, wrench_frame="body", mapping="ect",
+                                 c=c)
     # cond(J) < 200, κ(K_θ) ≤ 7: explicit inverses and LU agree to ~1e-14 (measured ≤ 2e-13)
     assert rel(ect.K, ect_reference(r, q, r.nominal_stiffness, F, c)) < 1e-12
 
@@ -97,7 +99,7 @@ def test_symmetric_mapping_51(rng):
     J = pin_jacobian(r, q)
     Ji = np.linalg.inv(J)
     assert rel(res.K, Ji.T @ (np.diag(r.nominal_stiffness) + S) @ Ji) < 1e-10
-    assert sp.is_symmetric(res.K, rtol=1e-10)
+    assert sp.properties.is_symmetric(res.K, rtol=1e-10)
     with pytest.raises(sp.InvalidInputError, match="S must be symmetric"):
         sp.cartesian_stiffness(r, q, 1e4, mapping="symmetric", S=S + np.triu(np.ones((6, 6)), 1))
 
@@ -111,10 +113,13 @@ def test_inverse_mapping_round_trip(name, mapping, frame, rng):
     Kt = _random_spd(rng, r.nv, 5e3)
     F = rng.normal(size=6) * 40
     c = rng.normal(size=6) if mapping == "ect" else None
-    res = sp.cartesian_stiffness(r, q, Kt, F, mapping=mapping, frame=frame, c=c)
-    back = sp.joint_stiffness(r, q, res.K, F, mapping=mapping, frame=frame, c=c)
+    res = sp.cartesian_stiffness(r, q, Kt, F, wrench_frame=frame, frame=frame, mapping=mapping,
+                                 c=c)
+    back = sp.joint_stiffness(r, q, res.K, F, wrench_frame=frame, frame=frame, mapping=mapping,
+                              c=c)
     assert rel(back, Kt) < 1e-9
-    again = sp.cartesian_stiffness(r, q, back, F, mapping=mapping, frame=frame, c=c)
+    again = sp.cartesian_stiffness(r, q, back, F, wrench_frame=frame, frame=frame,
+                                   mapping=mapping, c=c)
     assert rel(again.K, res.K) < 1e-9
 
 
@@ -126,12 +131,12 @@ def test_compliance_form_for_a_redundant_arm(rng):
     q = well_conditioned_configuration(r, rng)
     F = np.array([5.0, -3.0, -40.0, 0.5, 1.0, -0.2])  # any load; ~40 N, a few N·m
     Kt = np.diag(r.nominal_stiffness)
-    res = sp.cartesian_stiffness(r, q, Kt, F)
+    res = sp.cartesian_stiffness(r, q, Kt, F, wrench_frame="body")
     # finite differences: ~(ε|F|/k)^⅔ ≈ 1e-13 relative (support.equilibrium_compliance)
     C = equilibrium_compliance(r, q, Kt, F)
     assert rel(res.compliance, C) < 1e-10
     assert rel(res.K, np.linalg.inv(C)) < 1e-9
-    twist = sp.deflection(res, F)
+    twist = sp.deflection(res, F, wrench_frame="body")
     assert np.allclose(twist, C @ F, rtol=1e-10, atol=0)
 
 
@@ -185,8 +190,8 @@ def test_deflection_under_a_load(rng):
     r = robot("ur5")
     q = well_conditioned_configuration(r, rng)
     F = np.array([0.0, 0.0, -50.0, 0.0, 0.0, 0.0])
-    res = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F)
-    dx = sp.deflection(res, F)
+    res = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, wrench_frame="body")
+    dx = sp.deflection(res, F, wrench_frame="body")
     # K C = I to ~κ(K) ε ≲ 1e-11 with cond(J) < 200: 1e-9 of |F| = 50 N
     assert np.allclose(res.K @ dx, F, rtol=0, atol=1e-9 * 50)
 
@@ -200,7 +205,7 @@ def test_singular_configuration_raises_with_the_condition_number():
         sp.cartesian_stiffness(r, q, r.nominal_stiffness)
     assert info.value.condition_number > 1e8  # the default max_condition
     res = sp.cartesian_stiffness(r, q, r.nominal_stiffness, singular="pinv")
-    assert res.pseudo_inverse and np.all(np.isfinite(res.K))
+    assert res.singular and np.all(np.isfinite(res.K))
     # a loose limit accepts a merely ill-conditioned pose
     q_near = q.copy()
     q_near[2] = 1e-3
@@ -251,11 +256,136 @@ def test_square_compliance_near_a_singularity_is_the_loaded_equilibrium():
     cond(J): nothing is inverted but K_θ), which C = K⁻¹ (≈ 4e-9 off) would miss."""
     r = robot("ur5")
     q = np.array([0.0, -1.2, 2e-4, -1.9, -1.5708, 0.3])  # the catalog q0, elbow_joint = 2e-4
-    F = np.array([0.0, 0.0, -50.0, 0.0, 0.0, 0.0])  # a 50 N weight, body axes
-    res = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, max_condition=1e12)
+    F = np.array([0.0, 0.0, -50.0, 0.0, 0.0, 0.0])  # a 50 N force, body axes
+    res = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, wrench_frame="body",
+                                 max_condition=1e12)
     assert res.condition_number > 1e4
     C = equilibrium_compliance(r, q, r.nominal_stiffness, F)
     assert rel(res.compliance, C) < 1e-12
     assert rel(np.linalg.inv(res.K), C) > 1e-10
     d = C @ F
-    assert np.allclose(sp.deflection(res, F), d, rtol=0, atol=1e-12 * np.abs(d).max())
+    assert np.allclose(sp.deflection(res, F, wrench_frame="body"), d, rtol=0,
+                       atol=1e-12 * np.abs(d).max())
+
+
+# -- the one load rule, space and singular vocabulary (issue 20) ------------------------------
+
+def _body_wrench_of_world_aligned(r, q, F):
+    """A world_aligned wrench re-expressed in the tip frame from Pinocchio directly: the same
+    point, so ``[Rᵀ f; Rᵀ m]`` with ``R`` of ``framesForwardKinematics`` on fresh data."""
+    data = r.model.createData()
+    pin.framesForwardKinematics(r.model, data, q)
+    R = data.oMf[r.tip_id].rotation
+    return np.concatenate([R.T @ F[:3], R.T @ F[3:]])
+
+
+def test_default_wrench_frame_is_world_aligned():
+    """``cartesian_stiffness(robot, q, k, F)`` reads ``F`` at the tip point in world axes: the
+    same K as the re-expressed body wrench given with ``wrench_frame="body"`` (docs:
+    conventions, "Loads: one rule"); ``result.wrench`` is that body wrench."""
+    r = robot("ur5")
+    F = np.array([0.0, 0.0, -200.0, 0.0, 0.0, 0.0])
+    Fb = _body_wrench_of_world_aligned(r, r.q0, F)
+    default = sp.cartesian_stiffness(r, r.q0, r.nominal_stiffness, F)
+    body = sp.cartesian_stiffness(r, r.q0, r.nominal_stiffness, Fb, wrench_frame="body")
+    # the two re-expressions (Pinocchio's SE3 action and R.T @ f here) differ by rounding of
+    # |F| = 200 N; K_g is linear in F, so K agrees to ~ε κ(K) relative (cond(J) ≈ 9 at q0)
+    assert rel(default.wrench, Fb) < 1e-14
+    assert rel(default.K, body.K) < 1e-12
+    assert default.frame == "body"
+    # and a body wrench read as world_aligned is another load: the default is not body
+    other = sp.cartesian_stiffness(r, r.q0, r.nominal_stiffness, F, wrench_frame="body")
+    assert rel(other.K, default.K) > 1e-6
+    # deflection reads its wrench by the same rule
+    assert np.allclose(sp.deflection(default, F),
+                       sp.deflection(default, Fb, wrench_frame="body"), rtol=1e-13, atol=0)
+    # geometric_stiffness and joint_stiffness too
+    Kg = sp.geometric_stiffness(r, r.q0, F)
+    assert rel(Kg, pin_geometric_stiffness(r, r.q0, Fb)) < 1e-12
+    back = sp.joint_stiffness(r, r.q0, default.K, F)
+    assert rel(back, np.diag(r.nominal_stiffness)) < 1e-9
+
+
+def test_api_and_cli_analyze_give_the_same_k(capsys):
+    """Issue 20 item 1: ``sp.cartesian_stiffness(robot, q, k, F)`` and ``stiffness-pin analyze
+    ROBOT --wrench F --format json`` give the same K for the same F by default (UR5 at q0,
+    F = 200 N down in world axes). JSON carries doubles exactly: equal to the last bit."""
+    import json
+
+    from stiffness_pin.cli.app import main
+
+    r = robot("ur5")
+    F = [0.0, 0.0, -200.0, 0.0, 0.0, 0.0]
+    assert main(["analyze", "ur5", "--wrench", "0,0,-200,0,0,0", "--format", "json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    K_cli = np.array(out["results"]["cct"]["K"])
+    res = sp.cartesian_stiffness(r, r.q0, r.nominal_stiffness, F)
+    assert out["wrench_frame"] == "world_aligned" and out["frame"] == "body"
+    np.testing.assert_array_equal(K_cli, res.K)
+
+
+@pytest.mark.parametrize("frame", FRAMES)
+def test_wrench_frames_agree(frame, rng):
+    """A wrench given in any frame gives the K of its re-expression in the frame of J."""
+    r = robot("panda")
+    q = well_conditioned_configuration(r, rng)
+    F = rng.normal(size=6) * 30
+    data = r.model.createData()
+    pin.framesForwardKinematics(r.model, data, q)
+    M = data.oMf[r.tip_id]
+    # the spatial wrench of a body wrench: M acting on the force (Pinocchio directly)
+    Fs = M.act(pin.Force(F)).vector
+    a = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, wrench_frame="body", frame=frame)
+    b = sp.cartesian_stiffness(r, q, r.nominal_stiffness, Fs, wrench_frame="spatial",
+                               frame=frame)
+    # |Fs| ~ |F| (1 + |p|): rounding of the re-expression, amplified by κ(K) ≲ 1e4
+    assert rel(a.K, b.K) < 1e-10
+
+
+def test_space_defaults_to_the_robot_default_space():
+    """``space=None``: the robot's ``default_space`` (the two-link arm of [G] Sec. VI-A is
+    planar), so K exists without naming the space."""
+    r = robot("two-link")
+    assert r.default_space == "planar"
+    res = sp.cartesian_stiffness(r, r.q0, [10.0, 20.0], [3.0, -5.0])
+    assert res.space == "planar" and res.K.shape == (2, 2) and res.frame == "world_aligned"
+    ref = sp.cartesian_stiffness(r, r.q0, [10.0, 20.0], [3.0, -5.0], space="planar")
+    np.testing.assert_array_equal(res.K, ref.K)
+    assert sp.geometric_stiffness(r, r.q0, [3.0, -5.0]).shape == (2, 2)
+    with pytest.raises(sp.InvalidInputError, match=r"wrench_frame must be 'world_aligned' on "
+                       r"space 'planar'"):
+        sp.cartesian_stiffness(r, r.q0, [10.0, 20.0], [3.0, -5.0], wrench_frame="body")
+
+
+def test_singular_mask_on_one_configuration():
+    """``singular="mask"``: a NaN K and compliance with ``singular=True`` (the UR5 with the
+    elbow straight); ``"raise"`` and ``"pinv"`` as documented; the same vocabulary in
+    :func:`joint_stiffness`."""
+    r = robot("ur5")
+    q = np.array([0.0, -1.2, 0.0, -1.9, -1.5708, 0.3])
+    res = sp.cartesian_stiffness(r, q, r.nominal_stiffness, singular="mask")
+    assert res.singular and res.policy == "mask"
+    assert np.isnan(res.K).all() and np.isnan(res.compliance).all()
+    ok = sp.cartesian_stiffness(r, r.q0, r.nominal_stiffness)
+    assert not ok.singular and ok.policy == "raise"
+    with pytest.raises(sp.SingularConfigurationError, match="the Jacobian is singular") as info:
+        sp.joint_stiffness(r, q, ok.K)
+    assert info.value.limit == 1e8 and info.value.condition_number > 1e8
+    assert np.isnan(sp.joint_stiffness(r, q, ok.K, singular="mask")).all()
+    J = pin_jacobian(r, q)
+    # pinv: the formula all the same, Jᵀ K_C J (CT), a few roundings of O(|K|) numbers
+    assert rel(sp.joint_stiffness(r, q, ok.K, mapping="ct", singular="pinv"),
+               J.T @ ok.K @ J) < 1e-13
+    with pytest.raises(sp.InvalidInputError, match="singular must be one of"):
+        sp.cartesian_stiffness(r, q, r.nominal_stiffness, singular="ignore")
+
+
+def test_results_are_frozen(rng):
+    r = robot("ur5")
+    res = sp.cartesian_stiffness(r, r.q0, r.nominal_stiffness, [0, 0, -10, 0, 0, 0])
+    with pytest.raises(AttributeError):
+        res.K = None
+    assert res.compliance is res.compliance  # cached on first access all the same
+    summary = res.summary()
+    assert isinstance(summary, dict) and summary["mapping"] == "cct"
+    assert all(isinstance(v, (str, bool, float, int, list, type(None))) for v in summary.values())

@@ -59,8 +59,7 @@ def test_the_backend_is_headless_and_the_module_is_lazy():
 
 
 def test_stiffness_figure_draws_the_computed_ellipsoid_and_screws(ur5, tmp_path):
-    F = sp.change_wrench_frame(ur5, ur5.q0, WEIGHT, "world_aligned", "body")
-    res = sp.cartesian_stiffness(ur5, ur5.q0, ur5.nominal_stiffness, F)
+    res = sp.cartesian_stiffness(ur5, ur5.q0, ur5.nominal_stiffness, WEIGHT)  # world_aligned
     e = sp.eigenscrews(res.K)
     png = tmp_path / "ur5.png"
     fig = plot_stiffness(ur5, ur5.q0, "body", res.principal_stiffnesses,
@@ -133,8 +132,8 @@ def test_workspace_heat_map_over_a_two_joint_grid(ur5):
 
 
 def test_loop_figure_plots_the_integrated_force_and_work(tmp_path):
-    runs = {"CCT K1": sp.two_link_loop("K1", "cct", steps=360),
-            "CT K1": sp.two_link_loop("K1", "ct", steps=360)}
+    runs = {"CCT K1": sp.studies.two_link_loop("K1", mapping="cct", steps=360),
+            "CT K1": sp.studies.two_link_loop("K1", mapping="ct", steps=360)}
     png = tmp_path / "loop.png"
     fig = plot_loops(runs, 0, "fx", png, load="τ0 = [10, 20]")
     assert_png(png)

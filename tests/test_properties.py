@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -21,13 +22,14 @@ def test_cct_skew_part_is_fixed_by_the_wrench(name, frame, rng):
     for _ in range(4):
         q = well_conditioned_configuration(r, rng)
         F = rng.normal(size=6) * rng.choice([1.0, 30.0, 300.0])  # light to heavy loads (N, N·m)
-        K = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, frame=frame).K
+        K = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, wrench_frame=frame,
+                                   frame=frame).K
         # round-off of two LU solves with cond(J) < 200: ~1e-13 relative to ‖K‖ (measured 1e-15)
         assert sp.skew_residual(K, F, frame) <= 1e-9
         # the other frame's identity (opposite sign, other axes) misses by ≈ 2× its norm
         other = "spatial" if frame == "body" else "body"
         assert sp.skew_residual(K, F, other, relative=False) > 0.5 * np.linalg.norm(
-            sp.skew_identity(F, other))
+            sp.properties.skew_identity(F, other))
         F_back = sp.wrench_from_skew(K, frame)
         assert np.abs(F_back - F).max() <= 1e-9 * np.linalg.norm(K)
 
@@ -40,18 +42,18 @@ def test_world_aligned_frame_has_no_skew_identity(rng):
     for frame in ("body", "spatial"):
         # neither identity holds: the mismatch is of the order of the identity (measured ≥ 0.99×)
         mismatch = sp.skew_residual(K, F, frame, relative=False)
-        assert mismatch > 0.1 * np.linalg.norm(sp.skew_identity(F, frame))
+        assert mismatch > 0.1 * np.linalg.norm(sp.properties.skew_identity(F, frame))
     with pytest.raises(sp.InvalidInputError, match="world_aligned"):
-        sp.skew_identity(F, "world_aligned")
+        sp.properties.skew_identity(F, "world_aligned")
 
 
 def test_skew_identity_is_45_after_reordering():
     """In the paper's [m; f] order the body identity reads ½ [[[m], [f]], [[f], 0]] (45)."""
     f = np.array([1.0, 2.0, 3.0])  # any force and moment: dyadic values, so the
     m = np.array([-0.5, 0.25, 4.0])  # comparisons below are exact (array_equal)
-    ours = sp.skew_identity(np.concatenate([f, m]), "body")
-    paper = 0.5 * np.block([[sp.cross_matrix(m), sp.cross_matrix(f)],
-                            [sp.cross_matrix(f), np.zeros((3, 3))]])
+    ours = sp.properties.skew_identity(np.concatenate([f, m]), "body")
+    paper = 0.5 * np.block([[pin.skew(m), pin.skew(f)],
+                            [pin.skew(f), np.zeros((3, 3))]])
     assert np.array_equal(sp.reorder(ours), paper)
     # (44): [K_skew]_ij = −½ C_ij^k F_k with the structure constants (6) in the paper's order:
     # the C_ij^k = 1 entries as printed in (6), the −1 ones by antisymmetry in i, j
@@ -68,11 +70,11 @@ def test_skew_identity_is_45_after_reordering():
 def test_reorder_is_an_involution(rng):
     K = rng.normal(size=(6, 6))
     P = np.block([[np.zeros((3, 3)), np.eye(3)], [np.eye(3), np.zeros((3, 3))]])
-    assert np.array_equal(sp.to_paper_order(K), P @ K @ P)
-    assert np.array_equal(sp.from_paper_order(sp.to_paper_order(K)), K)
+    assert np.array_equal(sp.reorder(K), P @ K @ P)
+    assert np.array_equal(sp.reorder(sp.reorder(K)), K)
     v = np.arange(6.0)
     assert np.array_equal(sp.reorder(v), [3, 4, 5, 0, 1, 2])
-    with pytest.raises(sp.InvalidInputError, match="6-vector or a 6×6"):
+    with pytest.raises(sp.InvalidInputError, match=r"6-vector or a \(6, 6\) matrix"):
         sp.reorder(np.ones(5))
 
 
@@ -100,7 +102,7 @@ def test_two_link_fields_symmetry_and_exactness(field, symmetric, exact, rng):
             assert rep.exactness_residual == pytest.approx(expected, rel=1e-6)
             assert rep.exact is bool(expected <= rep.exactness_tolerance)
         assert rep.conservative is (rep.symmetric and rep.exact)
-        assert sp.is_exact(field, x) is rep.exact
+        assert sp.properties.is_exact(field, x) is rep.exact
 
 
 def test_cartesian_field_exactness_on_t3(rng):
@@ -133,13 +135,13 @@ def test_field_checks_reject_bad_fields():
 
 
 def test_is_symmetric():
-    assert sp.is_symmetric(np.eye(3))
-    assert not sp.is_symmetric(np.array([[1.0, 2.0], [0.0, 1.0]]))
+    assert sp.properties.is_symmetric(np.eye(3))
+    assert not sp.properties.is_symmetric(np.array([[1.0, 2.0], [0.0, 1.0]]))
     # ‖K − Kᵀ‖_F = √2·1e-12 against ‖K‖_F ≈ √2: 1e-12 relative, inside rtol = 1e-9, not 1e-13
-    assert sp.is_symmetric(np.array([[1.0, 1e-12], [0.0, 1.0]]), rtol=1e-9)
-    assert not sp.is_symmetric(np.array([[1.0, 1e-12], [0.0, 1.0]]), rtol=1e-13)
+    assert sp.properties.is_symmetric(np.array([[1.0, 1e-12], [0.0, 1.0]]), rtol=1e-9)
+    assert not sp.properties.is_symmetric(np.array([[1.0, 1e-12], [0.0, 1.0]]), rtol=1e-13)
     with pytest.raises(sp.InvalidInputError, match="square"):
-        sp.is_symmetric(np.ones((2, 3)))
+        sp.properties.is_symmetric(np.ones((2, 3)))
 
 
 _wrenches = st.lists(st.floats(-200, 200, allow_nan=False), min_size=6, max_size=6)
@@ -154,10 +156,11 @@ def test_property_skew_identity_and_ect(seed, wrench, name, frame):
     r = robot(name)
     q = well_conditioned_configuration(r, np.random.default_rng(seed))
     F = np.asarray(wrench)
-    cct = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, frame=frame)
+    cct = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, wrench_frame=frame, frame=frame)
     assert sp.skew_residual(cct.K, F, frame) <= 1e-9
     c = np.linspace(-1.0, 1.0, 6)  # any c of length 6 (57)
-    ect = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, frame=frame, mapping="ect", c=c)
+    ect = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, wrench_frame=frame, frame=frame,
+                                 mapping="ect", c=c)
     ref = ect_reference(r, q, r.nominal_stiffness, F, c, frame)
     # rounding of K ≲ 1e-15 κ(K) with κ(K) ≲ cond(J)² κ(K_θ) < 4e4 · 7 (measured ≤ 1e-13)
     assert np.allclose(ect.K, ref, rtol=0, atol=1e-9 * np.abs(cct.K).max())

@@ -59,7 +59,7 @@ def random_spd(rng, scale=(1e5, 1e3)):
 def ur5_cct():
     r = sp.load_robot("ur5")
     F = np.array([0.431277, 1.39482, 49.9787, 0.0, 0.0, 0.0])  # 50 N weight, body frame at q0
-    return r, sp.cartesian_stiffness(r, r.q0, r.nominal_stiffness, F)
+    return r, sp.cartesian_stiffness(r, r.q0, r.nominal_stiffness, F, wrench_frame="body")
 
 
 def test_eigenscrews_of_a_stiffness_built_from_known_screws():
@@ -107,7 +107,7 @@ def test_change_reference_point_is_the_rigid_transformation():
     rng = np.random.default_rng(7)
     K = random_spd(rng) + 10.0 * rng.normal(size=(6, 6))  # any 6×6, here not symmetric
     r = rng.normal(size=3)
-    Kp = sp.change_reference_point(K, r)
+    Kp = sp.screws.change_reference_point(K, r)
     for _ in range(3):
         t = rng.normal(size=6)
         v, w = t[:3], t[3:]
@@ -116,7 +116,7 @@ def test_change_reference_point_is_the_rigid_transformation():
         wrench_new = np.concatenate([f, m - np.cross(r, f)])  # the moment about it
         np.testing.assert_allclose(Kp @ t_new, wrench_new, rtol=1e-12,
                                    atol=1e-12 * np.abs(K).max())
-    np.testing.assert_allclose(sp.change_reference_point(Kp, -r), K, rtol=0,
+    np.testing.assert_allclose(sp.screws.change_reference_point(Kp, -r), K, rtol=0,
                                atol=1e-12 * np.abs(K).max())
 
 
@@ -126,7 +126,7 @@ def test_screws_are_invariant_under_a_change_of_reference_point(which, ur5_cct):
     K = random_spd(rng) if which == "generic" else ur5_cct[1].K
     e = sp.eigenscrews(K)
     for r in (rng.normal(size=3), np.array([0.3, -0.2, 0.5])):
-        e2 = sp.eigenscrews(sp.change_reference_point(K, r))
+        e2 = sp.eigenscrews(sp.screws.change_reference_point(K, r))
         np.testing.assert_allclose(e2.stiffness, e.stiffness, rtol=1e-10)
         np.testing.assert_allclose(e2.pitch, e.pitch, rtol=1e-9)
         np.testing.assert_allclose(e2.direction, e.direction, atol=1e-10)
@@ -140,12 +140,12 @@ def test_center_of_stiffness_makes_the_coupling_block_symmetric(ur5_cct):
     K = ur5_cct[1].K
     c = sp.center_of_stiffness(K)
     S = 0.5 * (K + K.T)
-    Kc = sp.change_reference_point(S, c.point)
+    Kc = sp.screws.change_reference_point(S, c.point)
     B = Kc[:3, 3:]
     assert np.abs(B - B.T).max() < 1e-12 * np.abs(K).max()
     np.testing.assert_allclose(c.K, Kc, rtol=0, atol=1e-12 * np.abs(K).max())
     # at any other point the coupling block is not symmetric
-    B2 = sp.change_reference_point(S, c.point + 0.01)[:3, 3:]
+    B2 = sp.screws.change_reference_point(S, c.point + 0.01)[:3, 3:]
     assert np.abs(B2 - B2.T).max() > 1e-6 * np.abs(K).max()
     # principal axes there: eigen-decompositions of the blocks at the centre
     np.testing.assert_allclose(c.translational_stiffnesses, np.linalg.eigvalsh(S[:3, :3]),
@@ -175,7 +175,7 @@ def test_refusals():
     with pytest.raises(sp.InvalidInputError, match=r"K must be a \(6, 6\) spatial stiffness"):
         sp.eigenscrews(np.eye(3))
     with pytest.raises(sp.InvalidInputError, match="r must be a vector of length 3"):
-        sp.change_reference_point(np.eye(6), [1.0, 2.0])
+        sp.screws.change_reference_point(np.eye(6), [1.0, 2.0])
     with pytest.raises(sp.InvalidInputError, match="K .*finite|finite"):
         sp.eigenscrews(np.full((6, 6), np.nan))
 

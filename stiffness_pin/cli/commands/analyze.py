@@ -18,7 +18,7 @@ from contextlib import redirect_stdout
 
 import numpy as np
 
-from ...errors import AnalysisError, InvalidInputError, SingularConfigurationError, UsageError
+from ...errors import AnalysisError, InvalidInputError, SingularConfigurationError
 
 # The numerical modules are imported inside the functions that use them, for start-up
 # time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
@@ -39,6 +39,7 @@ from ..arguments import (
     parse_max_condition,
     robot_from_args,
 )
+from ..errors import UsageError
 from ..links import add_flexible_arguments, flexible_options, flexible_report, print_flexible
 from ..output import (
     JSON_ORDER,
@@ -168,7 +169,8 @@ def analyze(robot, q, k_theta, wrench_given=None, *, wrench_frame: str = WRENCH_
         if name == "symmetric" and S is None:
             skipped[name] = "needs --S (the symmetric matrix S of (51))"
             continue
-        res = cartesian_stiffness(robot, q, k_theta, F, mapping=name, frame=tf, space=space,
+        res = cartesian_stiffness(robot, q, k_theta, F, wrench_frame=tf, frame=tf, space=space,
+                                  mapping=name,
                                   c=c if name == "ect" else None,
                                   S=S if name == "symmetric" else None,
                                   max_condition=max_condition, singular=singular)
@@ -202,7 +204,7 @@ def _result(res, F: np.ndarray, frame: str, space: str, tip_position: np.ndarray
         "deflection_norm_mm": 1e3 * float(np.linalg.norm(dp)),
         "rotation_mrad": 1e3 * defl[3:] if space == "se3" else None,
         "rotation_norm_mrad": 1e3 * float(np.linalg.norm(defl[3:])) if space == "se3" else None,
-        "condition_number": res.condition_number, "pseudo_inverse": res.pseudo_inverse,
+        "condition_number": res.condition_number, "pseudo_inverse": res.singular,
         "c": res.c, "S": res.S,
     }
     try:  # force only, (C_tt)⁻¹: needs the compliance only (also for n < m, where C_tt is full)
