@@ -4,6 +4,8 @@ Pinocchio's generalized gravity and of re-solved equilibria."""
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -106,14 +108,54 @@ def test_batched_gravity_equals_the_single_configuration_path(name, mapping):
     for i in np.flatnonzero(~b.singular):
         s = sp.cartesian_stiffness(r, Q[i], r.nominal_stiffness, F, gravity=True,
                                    mapping=mapping, c=c)
-        assert rel(b.K[i], s.K) < 1e-12
-        assert rel(b.compliance[i], s.compliance) < 1e-12
+        tol_K, tol_C = _round_off_bounds(s, mapping)
+        assert rel(b.K[i], s.K) <= tol_K
+        assert rel(b.compliance[i], s.compliance) <= tol_C
         checked += 1
     assert checked >= 35
     unloaded = cartesian_stiffness_batch(r, Q[:5], r.nominal_stiffness, gravity=True)
     for i in range(5):
         s = sp.cartesian_stiffness(r, Q[i], r.nominal_stiffness, gravity=True)
-        assert rel(unloaded.K[i], s.K) < 1e-12
+        assert rel(unloaded.K[i], s.K) <= _round_off_bounds(s, "cct")[0]
+
+
+def _round_off_bounds(s, mapping: str) -> tuple[float, float]:
+    """Bounds on ``rel`` (max-abs, relative) between two round-off-level evaluations of one row's
+    ``K`` and compliance, computed from the row's matrices.
+
+    The batch and the single path compute the same row from the same ``J`` (bit-identical, see
+    test_batch) and a joint matrix ``A = K_θ − K_g + ∂g/∂q`` that differs by the summation order
+    of ``K_g`` and the solver (LAPACK on one matrix, the numba kernel or numpy's stacked solve on
+    the batch). Each is backward stable: its result is exact for data perturbed by at most
+    ``u = n ε`` relative (n joints; ``A``'s LU, ``K_g``'s sums, the final solves). Hence, in
+    2-norms, with ``κ`` the 2-norm condition numbers of the row:
+
+    - compliance ``C = J A⁻¹ Jᵀ`` (CCT): ``X = A⁻¹ Jᵀ`` is off by ``u κ(A) ‖X‖``, and
+      ``C = J X`` by ``u (1 + κ(A)) ‖J‖ ‖X‖``, i.e. ``ρ_C = u (1 + κ(A)) β`` relative with
+      ``β = ‖J‖ ‖A⁻¹ Jᵀ‖ / ‖C‖``;
+    - ``K = C⁻¹`` (also for square ``J``, where ``J⁻ᵀ A J⁻¹`` is the same matrix): a relative
+      perturbation ``ρ`` of ``C`` moves ``K`` by ``κ(K) ρ`` to first order, plus the inversion's
+      own ``u κ(K)``: ``ρ_K = κ(K) (ρ_C + u)``;
+    - ECT's compliance is ``K⁻¹`` of the ECT ``K`` (no joint-space form): ``ρ_C = κ(K) (ρ_K + u)``.
+
+    Two independent evaluations double each bound, and the max-abs ``rel`` of an m×m matrix is at
+    most ``m`` times the 2-norm ratio. (The panda's worst row, κ(K) ≈ 8e4 and κ(A) ≈ 3, measured
+    5.9e-13 against a bound of ~1e-8; the old fixed 1e-12 failed at 1.0157e-12 on one machine.)
+    """
+    eps = np.finfo(float).eps
+    m, n = s.J.shape
+    u = n * eps
+    norm = functools.partial(np.linalg.norm, ord=2)
+    A = s.k_theta - s.k_g + s.k_gravity
+    X = np.linalg.solve(A, s.J.T)
+    C = s.J @ X
+    beta = norm(s.J) * norm(X) / norm(C)
+    kappa_A, kappa_K = np.linalg.cond(A), np.linalg.cond(s.K)
+    rho_C = u * (1 + kappa_A) * beta
+    rho_K = kappa_K * (rho_C + u)
+    if mapping == "ect":
+        rho_C = kappa_K * (rho_K + u)
+    return 2 * m * rho_K, 2 * m * rho_C
 
 
 def test_gravity_needs_a_load_mapping_and_a_boolean():
