@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- The planar two-link arm of Sec. VI-A of the geometric paper: l1 = 0.29 m, l2 = 0.23 m,
+<!-- The planar two-link arm of [G] Sec. VI-A (the geometric paper): l1 = 0.29 m, l2 = 0.23 m,
      revolute joints about z, the tip frame at the end of link 2. Each link carries 1 kg at its
      middle (a slender rod) so that dynamics are defined; the stiffness studies do not use mass. -->
 <robot name="two_link">

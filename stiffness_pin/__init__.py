@@ -1,187 +1,147 @@
 """stiffness-pin: joint ↔ Cartesian stiffness mappings of URDF robots, on Pinocchio.
 
-Conventions: twists ``[v; ω]`` and wrenches ``[f; m]`` (linear first, as in Pinocchio; the
-geometric paper orders angular first, see :func:`reorder`); frames ``"body"`` (``pin.LOCAL``),
+The top level holds the robot, the mappings, their results, the errors and the main entry point
+of each family; the families are subpackages (``sp.flexible``, ``sp.workspace``,
+``sp.identification``, ``sp.control``, ``sp.studies``, ``sp.plots``) and every module of the
+core is reachable by its name (``sp.kinematics``, ``sp.screws``, ...).
+
+Conventions (docs/conventions.md): twists ``[v; ω]`` and wrenches ``[f; m]`` (linear first, as in
+Pinocchio; [G] orders angular first, see :func:`reorder`); frames ``"body"`` (``pin.LOCAL``),
 ``"spatial"`` (``pin.WORLD``) and ``"world_aligned"`` (``pin.LOCAL_WORLD_ALIGNED``); SI units.
+The source papers: [G] "A Geometric Framework for Stiffness Mappings of Compliant Robotic Systems
+on the Special Euclidean Group"; [P] "Primer Regulated and Oriented Modeling and Parameter Tuning
+for Stiffness Modeling in Robotics".
+
+Everything but the core's exceptions loads on first use (PEP 562), for start-up time: the command
+line registers its parsers without Pinocchio or scipy (``stiffness-pin --help`` costs about an
+``import numpy``), and ``import stiffness_pin`` does not wait for them either. The stub
+``__init__.pyi`` declares the same names for IDEs and type checkers (``tests/test_robot.py``
+checks that it lists exactly ``__all__``, each name where it is defined).
 """
 
 from .errors import (
     AnalysisError,
-    ClusterError,
     ConvergenceError,
     DataError,
-    DegenerateInputError,
-    EqualStiffnessError,
     InvalidInputError,
     RobotModelError,
     SingularConfigurationError,
     StiffnessPinError,
     UnstableEquilibriumError,
-    UntunableError,
-    UsageError,
-    ZeroAdapterDenominatorError,
-    ZeroCoefficientError,
 )
 
-# Everything but the exceptions loads on first use (PEP 562), for start-up time: the command
-# line registers its parsers without Pinocchio or scipy (``stiffness-pin --help`` costs about an
-# ``import numpy``), and ``import stiffness_pin`` does not wait for them either.
-_CORE = {
-    "batch": ("BatchStiffnessResult", "cartesian_stiffness_batch"),
-    "frames": ("change_wrench_frame",),
-    "kernels": (),  # the optional numba kernel (needs numba)
-    "kinematics": ("gravity_stiffness", "jacobian", "jacobian_derivative", "task_jacobian"),
+__version__ = "0.1.0"
+
+#: module (relative to this package) -> the names of the top level it defines, loaded on first use
+_LAZY = {
+    # the robot
+    "robot": ("Robot", "load_robot", "load_tree"),
+    "robot_catalog": ("catalog", "erd_robots"),
+    # the mappings of [G] Table II and their results
     "mappings": ("StiffnessResult", "cartesian_stiffness", "deflection", "geometric_stiffness",
                  "joint_stiffness"),
-    "options": (),
-    "properties": ("FieldReport", "check_field", "cross_matrix", "from_paper_order", "is_exact",
-                   "is_symmetric", "reorder", "skew_identity", "skew_residual", "to_paper_order",
-                   "wrench_from_skew"),
-    "robot": ("Robot", "RobotTree", "load_robot", "load_tree"),
-    "robot_catalog": ("CatalogEntry", "ErdRobot", "catalog", "erd_robots"),
-    "screws": ("CenterOfStiffness", "Eigenscrews", "center_of_stiffness",
-               "change_reference_point", "eigenscrews"),
+    "batch": ("BatchStiffnessResult", "cartesian_stiffness_batch"),
+    "kinematics": ("jacobian", "task_jacobian"),
+    "properties": ("FieldReport", "check_field", "reorder", "skew_residual", "wrench_from_skew"),
+    "screws": ("CenterOfStiffness", "Eigenscrews", "center_of_stiffness", "eigenscrews"),
+    "equilibrium": ("Equilibrium", "static_equilibrium"),
+    # the families' entry points, results and errors
+    "flexible": ("VJMResult", "vjm_stiffness", "vjm_stiffness_batch"),
+    "workspace": ("ClusterError", "WorkspaceMap", "stiffness_map"),
+    "identification": ("CartesianIdentification", "JointIdentification",
+                       "identify_joint_stiffness", "identify_rotational_stiffness",
+                       "identify_se3_stiffness"),
+    "studies.loops": ("LoopResult", "integrate_closed_path"),
+    "studies.prompt": ("prompt_procedure",),
+    "studies.errors": ("DegenerateInputError", "EqualStiffnessError", "UntunableError",
+                       "ZeroAdapterDenominatorError", "ZeroCoefficientError"),
+    "control": ("VariableStiffnessController",),
 }
-
-# The studies and applications load on first use (PEP 562): they pull in scipy.integrate and
-# scipy.optimize, which a user of the core mappings should not wait for at import.
-_LAZY = {
-    "control": ("VariableStiffnessController", "check_control_stiffness"),
-    "flexible": ("Beam", "Equilibrium", "Section", "VJMResult", "flexible_arm",
-                 "hollow_circular_section", "rectangular_section", "solid_circular_section",
-                 "static_equilibrium", "vjm_stiffness"),
-    "identification": ("identify_joint_stiffness", "identify_rotational_stiffness",
-                       "identify_se3_stiffness", "orientation_error", "predict_orientation"),
-    "paths": ("LoopResult", "circle_path", "convergence", "integrate_closed_path"),
-    "studies.prompt": ("compare_prompt", "link_stiffness", "primer_value", "prompt_procedure"),
-    "studies.stewart": ("StewartGough", "stewart_platform"),
-    "studies": ("fig5_study", "fig7_study", "stewart_loop", "two_link_loop"),
-    "workspace": ("WorkspaceMap", "grid_angles", "sample_angles",
-                  "stiffness_map"),
-    "plots": (),
-}
-_LAZY_NAMES = {name: module for module, names in (*_CORE.items(), *_LAZY.items())
-               for name in names}
-
-
-#: the studies' modules, also reachable by their old top-level names (``sp.prompt``)
-_MODULE_ALIASES = {"prompt": "studies.prompt", "stewart": "studies.stewart"}
+#: the families, reached as subpackages
+_FAMILIES = ("control", "flexible", "identification", "plots", "studies", "workspace")
+_LAZY_NAMES = {name: module for module, names in _LAZY.items() for name in names}
 
 
 def __getattr__(name: str):
     import importlib
 
-    if name in _CORE or name in _LAZY or name in _MODULE_ALIASES:
-        return importlib.import_module(f".{_MODULE_ALIASES.get(name, name)}", __name__)
-    if name in _LAZY_NAMES:
-        value = getattr(importlib.import_module(f".{_LAZY_NAMES[name]}", __name__), name)
+    module = _LAZY_NAMES.get(name)
+    if module is not None:
+        value = getattr(importlib.import_module(f".{module}", __name__), name)
         globals()[name] = value
         return value
+    if not name.startswith("_"):  # a module of the package: sp.flexible, sp.kinematics, ...
+        import importlib.util
+
+        if importlib.util.find_spec(f"{__name__}.{name}") is not None:
+            return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def __dir__():
-    return sorted(set(globals()) | set(_CORE) | {k for k in _LAZY if "." not in k}
-                  | set(_MODULE_ALIASES)
-                  | set(_LAZY_NAMES))
+    return sorted(set(globals()) | set(__all__))
 
-
-__version__ = "0.1.0"
 
 __all__ = [
-    "AnalysisError",
-    "BatchStiffnessResult",
-    "Beam",
-    "CatalogEntry",
-    "CenterOfStiffness",
-    "ClusterError",
-    "DataError",
-    "DegenerateInputError",
-    "Eigenscrews",
-    "EqualStiffnessError",
-    "Equilibrium",
-    "ConvergenceError",
-    "UnstableEquilibriumError",
-    "ErdRobot",
-    "FieldReport",
-    "InvalidInputError",
-    "LoopResult",
+    # the robot
     "Robot",
-    "RobotModelError",
-    "Section",
-    "RobotTree",
-    "SingularConfigurationError",
-    "StewartGough",
-    "StiffnessPinError",
-    "StiffnessResult",
-    "UntunableError",
-    "UsageError",
-    "VJMResult",
-    "VariableStiffnessController",
-    "WorkspaceMap",
-    "ZeroAdapterDenominatorError",
-    "ZeroCoefficientError",
-    "batch",
+    "catalog",
+    "erd_robots",
+    "load_robot",
+    "load_tree",
+    # the mappings and the core analyses
     "cartesian_stiffness",
     "cartesian_stiffness_batch",
-    "catalog",
-    "center_of_stiffness",
-    "change_reference_point",
-    "change_wrench_frame",
-    "check_control_stiffness",
-    "check_field",
-    "circle_path",
-    "compare_prompt",
-    "control",
-    "convergence",
-    "cross_matrix",
     "deflection",
-    "eigenscrews",
-    "erd_robots",
-    "fig5_study",
-    "fig7_study",
-    "flexible",
-    "flexible_arm",
-    "from_paper_order",
     "geometric_stiffness",
-    "gravity_stiffness",
-    "grid_angles",
-    "hollow_circular_section",
-    "identification",
+    "jacobian",
+    "joint_stiffness",
+    "static_equilibrium",
+    "task_jacobian",
+    # the properties of a stiffness ([G] Secs. IV-V): paper order, skew part, exactness, screws
+    "center_of_stiffness",
+    "check_field",
+    "eigenscrews",
+    "reorder",
+    "skew_residual",
+    "wrench_from_skew",
+    # the families' entry points
     "identify_joint_stiffness",
     "identify_rotational_stiffness",
     "identify_se3_stiffness",
     "integrate_closed_path",
-    "is_exact",
-    "is_symmetric",
-    "jacobian",
-    "jacobian_derivative",
-    "joint_stiffness",
-    "link_stiffness",
-    "load_robot",
-    "load_tree",
-    "orientation_error",
-    "paths",
-    "predict_orientation",
-    "primer_value",
-    "prompt",
     "prompt_procedure",
-    "rectangular_section",
-    "reorder",
-    "sample_angles",
-    "skew_identity",
-    "skew_residual",
-    "solid_circular_section",
-    "static_equilibrium",
-    "stewart",
-    "stewart_loop",
-    "stewart_platform",
     "stiffness_map",
-    "studies",
-    "task_jacobian",
-    "to_paper_order",
-    "two_link_loop",
     "vjm_stiffness",
-    "workspace",
-    "wrench_from_skew",
+    "vjm_stiffness_batch",
+    "VariableStiffnessController",
+    # the results
+    "BatchStiffnessResult",
+    "CartesianIdentification",
+    "CenterOfStiffness",
+    "Eigenscrews",
+    "Equilibrium",
+    "FieldReport",
+    "JointIdentification",
+    "LoopResult",
+    "StiffnessResult",
+    "VJMResult",
+    "WorkspaceMap",
+    # the errors
+    "AnalysisError",
+    "ClusterError",
+    "ConvergenceError",
+    "DataError",
+    "DegenerateInputError",
+    "EqualStiffnessError",
+    "InvalidInputError",
+    "RobotModelError",
+    "SingularConfigurationError",
+    "StiffnessPinError",
+    "UnstableEquilibriumError",
+    "UntunableError",
+    "ZeroAdapterDenominatorError",
+    "ZeroCoefficientError",
+    # the families
+    *_FAMILIES,
 ]

@@ -3,6 +3,14 @@
 Every error a user can cause by bad input derives from :class:`InvalidInputError`, itself a
 ``ValueError``, so callers can catch either. Analysis failures that are not the user's fault in
 the usual sense (a singular configuration) have their own classes carrying the figures.
+
+The families' own exceptions live in their families: ``stiffness_pin.workspace.errors``
+(``ClusterError``) and ``stiffness_pin.studies.errors`` (the PROMPT procedure's, [P]); the command
+line's ``UsageError`` in ``stiffness_pin.cli.errors``. All derive from
+:class:`StiffnessPinError`.
+
+[P]: "Primer Regulated and Oriented Modeling and Parameter Tuning for Stiffness Modeling in
+Robotics" (docs/conventions.md).
 """
 
 from __future__ import annotations
@@ -73,66 +81,10 @@ class UnstableEquilibriumError(StiffnessPinError, ArithmeticError):
         self.smallest_eigenvalue = float(smallest_eigenvalue)
 
 
-# -- the command line (stiffness_pin.cli): exit code 2 for UsageError, 1 for AnalysisError ------
-
-class UsageError(StiffnessPinError):
-    """A bad command-line flag or value (exit code 2), raised by the argument parsing of the CLI.
-
-    Deliberately not an :class:`InvalidInputError`: the CLI maps that family by kind (a bad
-    value reaching the API is a usage error, a bad robot file an analysis one).
-    """
-
+# -- a failure no other class describes (the command line exits 1 with it) --------------------
+# (the command line's own UsageError, exit code 2, lives in stiffness_pin.cli.errors)
 
 class AnalysisError(StiffnessPinError):
-    """A failure of a CLI run that no other class describes, such as a missing optional
-    dependency or a singular configuration reported with its command-line context (exit 1)."""
-
-
-class ClusterError(StiffnessPinError, ConnectionError):
-    """A Dask scheduler that cannot be reached within the timeout, or a cluster that cannot be
-    started (``stiffness_map(..., client=...)``, ``map --dask``; exit 1)."""
-
-
-# -- the PROMPT procedure (stiffness_pin.studies.prompt) ----------------------------------------
-
-class DegenerateInputError(InvalidInputError):
-    """An input for which Hegde's primer value theorem or the PROMPT procedure is not defined."""
-
-
-class ZeroCoefficientError(DegenerateInputError):
-    """A pivotal coefficient ``a_i`` (i ≥ 2) that the primer value theorem divides by is zero.
-
-    Attributes: ``index`` (0-based) and ``value``.
-    """
-
-    def __init__(self, message: str, index: int, value: float):
-        super().__init__(message)
-        self.index = index
-        self.value = float(value)
-
-
-class ZeroAdapterDenominatorError(DegenerateInputError):
-    """The denominator of the primer adapter ``h`` vanishes: the constraint cannot fix ``h``.
-
-    Attribute ``denominator``.
-    """
-
-    def __init__(self, message: str, denominator: float):
-        super().__init__(message)
-        self.denominator = float(denominator)
-
-
-class EqualStiffnessError(ZeroAdapterDenominatorError):
-    """``K11 = K22`` in P(7): the primer adapter ``h = F_y / (K11 − K22)`` is undefined."""
-
-
-class UntunableError(DegenerateInputError):
-    """A joint rotation ``Δθ_i`` is zero, so the tuner ``λ_i`` of Sec. 4 of the PROMPT paper is
-    undefined.
-
-    Attribute ``index`` (0-based).
-    """
-
-    def __init__(self, message: str, index: int):
-        super().__init__(message)
-        self.index = index
+    """A failure that no other class describes: a missing optional dependency (matplotlib for
+    the plots, Dask distributed for a cluster map), or in the command line a singular
+    configuration reported with its command-line context (exit 1)."""

@@ -2,7 +2,9 @@
 
 The command line registers its parsers from these (``stiffness-pin --help`` must not wait for
 the numerical libraries); :mod:`stiffness_pin.kinematics` and :mod:`stiffness_pin.mappings`
-re-export them, so this is their one home.
+re-export them, so this is their one home. The families' own defaults live in their families
+(``stiffness_pin.control.options``, ``stiffness_pin.studies.options``,
+``stiffness_pin.workspace.options``), importable as cheaply.
 """
 
 from __future__ import annotations
@@ -44,24 +46,6 @@ MAPPING = "cct"
 #: default largest accepted condition number of J (and of K_θ − K_g when it is inverted)
 MAX_CONDITION = 1e8
 
-#: the one symmetry tolerance: ``max|K − Kᵀ| ≤ SYMMETRY_RTOL · max|K|``
+#: the one symmetry tolerance: ``‖K − Kᵀ‖_F ≤ SYMMETRY_RTOL ‖K‖_F``
+#: (:func:`stiffness_pin.quantities.is_symmetric_matrix`)
 SYMMETRY_RTOL = 1e-9
-
-# -- defaults of the families' command-line options (the families re-export them) -------------
-
-#: control: relative tolerance of solve_ivp (``control.simulation.DEFAULT_RTOL``)
-CONTROL_RTOL = 1e-10
-#: control: the language of K_ctrl expressions (``control.expressions.EXPRESSION_HELP``)
-EXPRESSION_HELP = (
-    "EXPR: a matrix expression in xi1..xin (joint coordinates, rad) and d1..dn (= xi_i − xi0_i); "
-    "numbers, pi, + - * / ** @, sin cos tan exp log sqrt tanh sinh cosh abs atan, diag(a1, ..., "
-    "an), eye(), nested lists [[..], [..]]. A scalar s means s·I, a list [a1, ..., an] means "
-    "diag(a1, ..., an). Example: 'diag(30 + 10*sin(xi2), 20 + 20*cos(xi1))'.")
-#: prompt: link lengths of the two-link arm (Sec. VI-A of the geometric paper, m) and the
-#: default payload F_y (N) (``studies.prompt.L1``, ``L2``, ``DEFAULT_FY``)
-PROMPT_L1 = 0.29
-PROMPT_L2 = 0.23
-PROMPT_FY = -50.0
-#: map --dask: seconds to wait for a scheduler or a local cluster
-#: (``workspace.dask_backend.CONNECT_TIMEOUT``)
-DASK_CONNECT_TIMEOUT = 10.0

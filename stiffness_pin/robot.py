@@ -1,3 +1,4 @@
+# long: the Robot and its loading (URDF file, catalog, example-robot-data) are one piece
 """The :class:`Robot` wrapper: a Pinocchio model and data, a tip frame and a default configuration.
 
 ``load_robot`` accepts a built-in name (see :mod:`stiffness_pin.robot_catalog`), the short name
@@ -25,6 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import InvalidInputError, RobotModelError
+from .options import SPACE_ROWS, SPACES
 from .robot_catalog import ERD_PREFIX, CatalogEntry, catalog_entry, erd_robot
 from .urdf import (
     JOINT_TYPES,
@@ -34,7 +36,7 @@ from .urdf import (
     check_urdf,
     read_urdf,
 )
-from .validation import as_float_array, as_vector, check_finite, quoted
+from .validation import as_float_array, as_vector, check_finite, check_option, quoted
 
 #: cond(J) up to which the middle of the joint limits is the default configuration of a URDF
 Q0_MAX_CONDITION = 100.0
@@ -64,38 +66,174 @@ _FRAME_PREFERENCE = (pin.FrameType.BODY, pin.FrameType.OP_FRAME, pin.FrameType.F
 
 
 class Robot:
-    """A serial robot: Pinocchio ``model``/``data``, the ``tip`` frame and ``q0``.
+    """A serial robot: Pinocchio ``model``/``data``, the ``tip`` frame and ``q0``, immutable.
 
     Configurations are Pinocchio configurations (length ``nq``); velocities, Jacobian columns and
     joint stiffness matrices are in velocity coordinates (length ``nv``). The two differ for
     continuous joints (``nq = nv + 1`` per joint: cos/sin).
+
+    A robot is complete when it is built: assigning an attribute raises ``AttributeError``, the
+    arrays ``q0`` and ``nominal_stiffness`` are read-only, and :meth:`with_tcp` and
+    :meth:`with_q0` return new robots. ``data`` is Pinocchio's workspace (written by every
+    computation, as Pinocchio's algorithms do); ``model`` is the description, not to be edited.
+
+    Parameters
+    ----------
+    name:
+        The robot's name (messages, reports).
+    model:
+        The Pinocchio model of the analysed chain (already reduced: no locked joint left).
+    tip:
+        The frame whose stiffness is studied (a link, preferred over a joint frame of that name).
+    q0:
+        The default configuration (``nq``); ``None``: Pinocchio's neutral configuration.
+    source:
+        Where the description came from (a path), for messages.
+    locked:
+        The joints locked when the chain was reduced, ``name -> value``.
+    nominal_stiffness:
+        Demonstration joint stiffness, one value per velocity coordinate, or ``None``.
+    default_space:
+        The task space this robot serves (``space=None`` of every function), one of
+        :data:`stiffness_pin.options.SPACES`.
+    tcp:
+        A tool offset from ``tip`` (see :func:`tcp_placement`): the robot's tip becomes a new
+        frame ``<tip>_tcp`` of a copy of ``model`` at that offset. ``None``: no tool offset.
+    q0_source:
+        How ``q0`` was chosen (printed by the command line); default ``"neutral"`` or
+        ``"given"``.
+    build_recipe:
+        The :func:`build_robot` arguments that rebuild this model (URDF text, name, source, tip,
+        lock, ...), so that processes on other machines build it instead of receiving a pickled
+        one; ``None`` for a model assembled in Python.
+
+    Raises
+    ------
+    RobotModelError
+        An unknown tip frame.
+    InvalidInputError
+        A ``q0``, ``tcp``, ``nominal_stiffness`` or ``default_space`` that does not fit.
     """
 
     def __init__(self, name: str, model: pin.Model, tip: str, q0: np.ndarray | None = None,
                  *, source: str = "", locked: Mapping[str, float] | None = None,
-                 nominal_stiffness: np.ndarray | None = None, default_space: str = "se3"):
-        self.name = name
-        self.model = model
-        self.data = model.createData()
-        self.source = source
-        self.locked = dict(locked or {})
-        self.default_space = default_space
-        self.tip = tip
-        self.tip_id = _frame_id(model, tip)
-        if self.tip_id is None:
+                 nominal_stiffness: np.ndarray | None = None, default_space: str = "se3",
+                 tcp=None, q0_source: str | None = None, build_recipe: dict | None = None):
+        set_ = self._set
+        check_option("default_space", default_space, SPACES)
+        if _frame_id(model, tip) is None:
             raise RobotModelError(f"{name}: unknown tip frame {quoted(tip)}")
-        self.joints: list[Joint] = _movable_joints(model)
-        self.q0 = self.neutral() if q0 is None else self.check_configuration(q0, "q0")
-        #: how q0 was chosen (printed by the command line)
-        self.q0_source = "neutral" if q0 is None else "given"
-        #: the tool offset ``tcp=`` of :func:`load_robot` from the URDF tip (``None``: none)
-        self.tcp: pin.SE3 | None = None
-        self.nominal_stiffness = (
-            None if nominal_stiffness is None else np.asarray(nominal_stiffness, dtype=float)
-        )
-        #: the :func:`build_robot` arguments that rebuild this model (URDF text, name, source, tip,
-        #: lock), so that processes on other machines build it instead of receiving a pickled one
-        self.build_recipe: dict | None = None
+        offset = None if tcp is None else tcp_placement(tcp)
+        #: the model and frame the tool offset is measured from (``with_tcp`` starts again there)
+        set_("_link_model", model)
+        set_("_link_tip", tip)
+        if offset is not None:
+            model = model.copy()
+            tip = _add_tool_frame(model, tip, offset)
+        set_("name", str(name))
+        set_("model", model)
+        set_("data", model.createData())
+        set_("source", str(source))
+        set_("_locked", {str(k): float(v) for k, v in (locked or {}).items()})
+        set_("default_space", default_space)
+        set_("tip", tip)
+        set_("tip_id", _frame_id(model, tip))
+        set_("joints", tuple(_movable_joints(model)))
+        set_("_tcp", offset)
+        set_("_build_recipe", None if build_recipe is None else dict(build_recipe))
+        set_("q0", _frozen(self.neutral() if q0 is None else self.check_configuration(q0, "q0")))
+        set_("q0_source", ("neutral" if q0 is None else "given") if q0_source is None
+             else str(q0_source))
+        set_("nominal_stiffness", None if nominal_stiffness is None else _frozen(
+            check_finite("nominal_stiffness", as_float_array("nominal_stiffness",
+                                                             nominal_stiffness))))
+
+    # -- immutability ----------------------------------------------------------------------
+    def _set(self, name: str, value) -> None:
+        object.__setattr__(self, name, value)
+
+    def __setattr__(self, name: str, value) -> None:
+        raise AttributeError(
+            f"a Robot is immutable: cannot set {name!r} (robot.with_tcp(...) and "
+            "robot.with_q0(...) return new robots)")
+
+    def __delattr__(self, name: str) -> None:
+        raise AttributeError(f"a Robot is immutable: cannot delete {name!r}")
+
+    def __setstate__(self, state: dict) -> None:  # unpickling: the arrays stay read-only
+        self.__dict__.update(state)
+        for key in ("q0", "nominal_stiffness"):
+            if state.get(key) is not None:
+                self.__dict__[key] = _frozen(state[key])
+
+    def _evolve(self, **changes) -> Robot:
+        """A copy with some of the description's attributes changed and its own ``data``."""
+        new = object.__new__(Robot)
+        state = dict(self.__dict__)
+        state.update(changes)
+        state["data"] = state["model"].createData()
+        for key in ("q0", "nominal_stiffness"):
+            if state[key] is not None:
+                state[key] = _frozen(state[key])
+        new.__dict__.update(state)
+        return new
+
+    @property
+    def tcp(self) -> pin.SE3 | None:
+        """The tool offset from the URDF tip (``tcp=`` of :func:`load_robot`), ``None``: none."""
+        return None if self._tcp is None else self._tcp.copy()
+
+    @property
+    def locked(self) -> dict[str, float]:
+        """The joints locked when the chain was reduced, ``name -> value`` (a copy)."""
+        return dict(self._locked)
+
+    @property
+    def build_recipe(self) -> dict | None:
+        """The :func:`build_robot` arguments that rebuild this model, or ``None`` (a copy)."""
+        return None if self._build_recipe is None else dict(self._build_recipe)
+
+    def with_tcp(self, tcp) -> Robot:
+        """The same robot with the tool offset ``tcp`` from the URDF tip (``None``: no tool).
+
+        The offset replaces any offset this robot has (it is measured from the tip link, not
+        from the present tool frame): ``tcp`` is ``(x, y, z)`` or ``(x, y, z, roll, pitch,
+        yaw)`` in m and rad in the tip frame (URDF rpy), or a ``pin.SE3``. ``q0`` and the other
+        attributes are kept.
+
+        Returns
+        -------
+        Robot
+            A new robot; this one is unchanged.
+
+        Raises
+        ------
+        InvalidInputError
+            A ``tcp`` that is not 3 or 6 finite numbers nor a ``pin.SE3``.
+        """
+        offset = None if tcp is None else tcp_placement(tcp)
+        recipe = self.build_recipe
+        if recipe is not None:
+            recipe["tcp"] = offset
+        return Robot(self.name, self._link_model, self._link_tip, self.q0, source=self.source,
+                     locked=self._locked, nominal_stiffness=self.nominal_stiffness,
+                     default_space=self.default_space, tcp=offset, q0_source=self.q0_source,
+                     build_recipe=recipe)
+
+    def with_q0(self, q0) -> Robot:
+        """The same robot with the default configuration ``q0`` (``nq`` entries).
+
+        Returns
+        -------
+        Robot
+            A new robot whose ``q0_source`` is ``"given"``; this one is unchanged.
+
+        Raises
+        ------
+        InvalidInputError
+            A ``q0`` of the wrong length or not finite.
+        """
+        return self._evolve(q0=self.check_configuration(q0, "q0"), q0_source="given")
 
     # -- sizes and names -------------------------------------------------------------------
     @property
@@ -135,18 +273,23 @@ class Robot:
             )
         return check_finite(name, arr.copy())
 
-    def configuration_from_angles(self, angles) -> np.ndarray:
-        """Map joint coordinates (one per velocity coordinate) to a configuration ``q``.
+    def configuration_from_angles(self, theta) -> np.ndarray:
+        """Map joint coordinates ``theta`` (one per velocity coordinate) to a configuration ``q``.
 
-        ``q = integrate(neutral, angles)``: the identity for revolute and prismatic joints,
+        ``q = integrate(neutral, theta)``: the identity for revolute and prismatic joints,
         ``[cos θ, sin θ]`` for continuous ones.
+
+        Raises
+        ------
+        InvalidInputError
+            ``theta`` not a finite vector of length ``nv``.
         """
-        arr = as_float_array("angles", angles)
+        arr = as_float_array("theta", theta)
         if arr.ndim != 1 or arr.shape[0] != self.nv:
             raise InvalidInputError(
-                f"angles must be a vector of length nv={self.nv}; got shape {arr.shape}"
+                f"theta must be a vector of length nv={self.nv}; got shape {arr.shape}"
             )
-        check_finite("angles", arr)
+        check_finite("theta", arr)
         return pin.integrate(self.model, pin.neutral(self.model), arr)
 
     def angles_from_configuration(self, q) -> np.ndarray:
@@ -180,6 +323,13 @@ class Robot:
 
     def tip_position(self, q) -> np.ndarray:
         return self.tip_placement(q).translation.copy()
+
+
+def _frozen(arr: np.ndarray) -> np.ndarray:
+    """A read-only float copy of ``arr`` (a robot's arrays are part of its description)."""
+    out = np.array(arr, dtype=float)
+    out.flags.writeable = False
+    return out
 
 
 def _frame_id(model: pin.Model, name: str) -> int | None:
@@ -251,12 +401,12 @@ def _default_tip(tree: UrdfTree, source: str) -> str:
 
 
 def build_robot(text: str, *, name: str, source: str, tip: str | None = None,
-                lock: Iterable[str] | Mapping[str, float] = (), angles0=None,
+                lock: Iterable[str] | Mapping[str, float] = (), theta0=None,
                 nominal_stiffness=None, default_space: str = "se3", tcp=None,
                 max_joints: int | None = None) -> Robot:
     """Build a :class:`Robot` from URDF ``text`` (checked by :func:`check_urdf`, then Pinocchio).
 
-    ``angles0`` (joint coordinates, one per velocity coordinate; ``robot.q0`` is the configuration
+    ``theta0`` (joint coordinates, one per velocity coordinate; ``robot.q0`` is the configuration
     they give) defaults to :func:`default_configuration`; ``source`` names the text in error
     messages. The model is reduced to the chain ending at ``tip``; ``tcp`` (see
     :func:`load_robot`) adds a tool frame there; ``max_joints`` bounds the movable joints of the
@@ -308,19 +458,16 @@ def build_robot(text: str, *, name: str, source: str, tip: str | None = None,
         locked[jn] = float(q_ref[jm.idx_q]) if jm.nq == 1 else 0.0
     model = _reduced_model(full, [movable[n] for n in lock_values], q_ref)
     offset = None if tcp is None else tcp_placement(tcp)
-    frame_name = tip if offset is None else _add_tool_frame(model, tip, offset)
-    robot = Robot(name, model, frame_name, None, source=source, locked=locked,
-                  nominal_stiffness=nominal_stiffness, default_space=default_space)
-    robot.tcp = offset
-    robot.build_recipe = {"text": text, "name": name, "source": source, "tip": tip,
-                          "lock": dict(lock_values), "default_space": default_space,
-                          "tcp": offset, "max_joints": max_joints}
-    if angles0 is not None:
-        robot.q0 = robot.configuration_from_angles(angles0)
-        robot.q0_source = "given"
-    else:
-        robot.q0, robot.q0_source = default_configuration(robot)
-    return robot
+    recipe = {"text": text, "name": name, "source": source, "tip": tip,
+              "lock": dict(lock_values), "default_space": default_space, "tcp": offset,
+              "max_joints": max_joints}
+    robot = Robot(name, model, tip, None, source=source, locked=locked,
+                  nominal_stiffness=nominal_stiffness, default_space=default_space, tcp=offset,
+                  build_recipe=recipe)
+    if theta0 is not None:
+        return robot.with_q0(robot.configuration_from_angles(theta0))
+    q0, how = default_configuration(robot)
+    return robot._evolve(q0=q0, q0_source=how)
 
 
 def _reduced_model(full: pin.Model, joint_ids: list[int], q_ref: np.ndarray) -> pin.Model:
@@ -404,13 +551,13 @@ def default_configuration(robot: Robot) -> tuple[np.ndarray, str]:
 
 def _task_condition(robot: Robot, q: np.ndarray) -> float:
     """cond(J) (2-norm) of the task rows of the default space in the body frame."""
-    from .kinematics import REFERENCE_FRAMES, SPACE_ROWS, task_frame  # kinematics imports robot
+    from .screening import condition_number  # scipy: only where a q0 is chosen
 
-    frame = task_frame("body", robot.default_space)
-    J = pin.computeFrameJacobian(robot.model, robot.data, q, robot.tip_id,
-                                 REFERENCE_FRAMES[frame]).reshape(6, robot.nv)
-    s = np.linalg.svd(J[SPACE_ROWS[robot.default_space]], compute_uv=False)
-    return float(s[0] / s[-1]) if s[-1] > 0 else math.inf
+    # the task frame of kinematics.task_frame("body", space): body on se3, world_aligned off it
+    # (robot.py does not import kinematics, which imports robot)
+    rf = pin.LOCAL if robot.default_space == "se3" else pin.LOCAL_WORLD_ALIGNED
+    J = pin.computeFrameJacobian(robot.model, robot.data, q, robot.tip_id, rf).reshape(6, robot.nv)
+    return condition_number(J[SPACE_ROWS[robot.default_space]])
 
 
 def _from_entry(entry: CatalogEntry, tip: str | None, lock, *, tcp=None,
@@ -419,21 +566,20 @@ def _from_entry(entry: CatalogEntry, tip: str | None, lock, *, tcp=None,
     text = read_urdf(path)
     lock_all = dict.fromkeys(entry.lock)
     lock_all.update(lock if isinstance(lock, Mapping) else dict.fromkeys(lock))
-    as_listed = tip is None and not lock  # the catalog's chain: its angles0 fit
+    as_listed = tip is None and not lock  # the catalog's chain: its theta0 fit
     robot = build_robot(text, name=entry.name, source=str(path),
                         tip=entry.tip if tip is None else tip, lock=lock_all,
-                        angles0=entry.angles0 if as_listed else None,
+                        theta0=entry.theta0 if as_listed else None,
                         default_space=entry.space, tcp=tcp, max_joints=max_joints)
     if robot.nv == entry.dof:
-        robot.q0 = robot.configuration_from_angles(entry.angles0)
-        robot.nominal_stiffness = np.asarray(entry.nominal_stiffness, dtype=float)
-        robot.q0_source = "q0"
-    else:  # extra joints locked or another tip: keep the catalog values of the remaining joints
-        keep = [i for i, n in enumerate(_catalog_joint_names(entry)) if n in robot.joint_names]
-        if len(keep) == robot.nv:
-            robot.q0 = robot.configuration_from_angles(np.asarray(entry.angles0)[keep])
-            robot.nominal_stiffness = np.asarray(entry.nominal_stiffness)[keep]
-            robot.q0_source = "q0"
+        return robot._evolve(q0=robot.configuration_from_angles(entry.theta0),
+                             nominal_stiffness=entry.nominal_stiffness, q0_source="q0")
+    # extra joints locked or another tip: keep the catalog values of the remaining joints
+    keep = [i for i, n in enumerate(_catalog_joint_names(entry)) if n in robot.joint_names]
+    if len(keep) == robot.nv:
+        return robot._evolve(
+            q0=robot.configuration_from_angles(np.asarray(entry.theta0)[keep]),
+            nominal_stiffness=np.asarray(entry.nominal_stiffness)[keep], q0_source="q0")
     return robot
 
 

@@ -2,7 +2,8 @@
 
 example-robot-data 6.x ships URDF files only, under its distribution's
 ``cmeel.prefix/share/example-robot-data/robots/``; the project's files ship inside the package
-as ``stiffness_pin.robots`` (the top-level ``robots/`` folder of the repository).
+as ``stiffness_pin.robots`` (the top-level ``robots/`` folder of the repository, found by
+:func:`project_robots_dir`).
 
 Besides the curated :data:`CATALOG`, every URDF that example-robot-data ships has a short name
 (:func:`erd_robots`): ``erd:<package>/<file stem>``, where ``<package>`` is the top folder with
@@ -10,11 +11,15 @@ its ``_description`` or ``_data`` suffix removed, e.g. ``erd:talos/talos_left_ar
 ``talos_data/robots/talos_left_arm.urdf`` or ``erd:ur/ur5_robot``. The folder path itself
 (``erd:talos_data/robots/talos_left_arm.urdf``) is accepted too.
 
-Each entry names its tip frame, the joints it locks, default joint coordinates ``angles0``
+Each entry names its tip frame, the joints it locks, default joint coordinates ``theta0``
 (one per velocity coordinate; chosen away from singularities and checked by the tests)
 and a *nominal* joint stiffness. The nominal stiffnesses are round, order-of-magnitude values for
 harmonic-drive arms of each size class, for demonstrations only: they are not identified values
-of any real robot. The two-link arm uses ``K1 = diag(10, 20)`` of Sec. VI-A, (61).
+of any real robot. The two-link arm uses ``K1 = diag(10, 20)`` of [G] Sec. VI-A, (61).
+
+[G]: "A Geometric Framework for Stiffness Mappings of Compliant Robotic Systems on the Special
+Euclidean Group"; [P]: "Primer Regulated and Oriented Modeling and Parameter Tuning for Stiffness
+Modeling in Robotics" (docs/conventions.md).
 """
 
 from __future__ import annotations
@@ -38,7 +43,7 @@ class CatalogEntry:
     source: str
     tip: str
     description: str
-    angles0: tuple[float, ...]
+    theta0: tuple[float, ...]
     #: nominal joint stiffness (N·m/rad or N/m), one value per velocity coordinate
     nominal_stiffness: tuple[float, ...]
     lock: tuple[str, ...] = ()
@@ -47,7 +52,7 @@ class CatalogEntry:
 
     @property
     def dof(self) -> int:
-        return len(self.angles0)
+        return len(self.theta0)
 
     def path(self) -> Path:
         kind, _, rel = self.source.partition(":")
@@ -68,15 +73,27 @@ def example_robot_data_dir() -> Path:
 
 
 def project_robots_dir() -> Path:
-    """The project's ``robots/`` folder, installed as the package ``stiffness_pin.robots``.
+    """The project's ``robots/`` folder: the resources of the package ``stiffness_pin.robots``.
 
-    Falls back to the repository's ``robots/`` when the package runs from a source checkout
-    that was not installed.
+    The one way to find the project's robot files. ``pyproject.toml`` maps the package
+    ``stiffness_pin.robots`` to the repository's top-level ``robots/`` folder (the layout
+    of README, "Layout"), so the same lookup finds the checkout's folder in a development install
+    (``pip install -e .``) and the copy inside an installed wheel
+    (``tests/test_robot.py::test_an_installed_wheel_finds_its_robot_files`` builds and installs
+    one).
+
+    Raises
+    ------
+    RobotModelError
+        ``stiffness_pin.robots`` is not importable: the package runs from a source tree that was
+        not installed.
     """
     try:
         return Path(str(importlib.resources.files("stiffness_pin.robots")))
     except ModuleNotFoundError:
-        return Path(__file__).resolve().parent.parent / "robots"
+        raise RobotModelError(
+            "the project's robot files (package stiffness_pin.robots) are not installed: install "
+            "stiffness-pin (pip install -e . in a source checkout)") from None
 
 
 _UR_Q0 = (0.0, -1.2, 1.5, -1.9, -1.5708, 0.3)
@@ -121,11 +138,11 @@ CATALOG: dict[str, CatalogEntry] = {
                      "ASR TwoDofs planar arm, 2-dof (planar space by default)",
                      (0.6, 1.1), (10.0, 20.0), space="planar"),
         CatalogEntry("two-link", "project:two_link.urdf", "tip",
-                     "planar two-link arm of Sec. VI-A (l1 = 0.29 m, l2 = 0.23 m), "
+                     "planar two-link arm of [G] Sec. VI-A (l1 = 0.29 m, l2 = 0.23 m), "
                      "K1 = diag(10, 20)",
                      (1.21, -1.09), (10.0, 20.0), space="planar"),
         CatalogEntry("two-link-wrist", "project:two_link_wrist.urdf", "tip",
-                     "the two-link arm with a wrist joint at the tip (PROMPT paper, Appendix I)",
+                     "the two-link arm with a wrist joint at the tip ([P] Appendix I)",
                      (1.21, -1.09, 0.3), (10.0, 20.0, 5.0), space="planar"),
     ]
 }

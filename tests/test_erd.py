@@ -144,7 +144,7 @@ def test_branched_tree_without_tip_names_the_candidates_in_one_line():
     assert msg.endswith("FL_FOOT (3), FR_FOOT (3), HL_FOOT (3), HR_FOOT (3))")
     for argv in (["analyze", "erd:solo/solo12", "--joint-stiffness", "100"],
                  ["map", "erd:solo/solo12", "-n", "3", "--joint-stiffness", "100"],
-                 ["loop", "erd:solo/solo12", "--k", "100"]):
+                 ["loop", "erd:solo/solo12", "--joint-stiffness", "100"]):
         code, out, err = run(*argv)
         assert code == 1 and out == "", argv
         assert err.count("\n") == 1 and "--tip NAME" in err and "tip=" not in err, err

@@ -2,6 +2,14 @@
 
 from __future__ import annotations
 
+import ast
+import importlib
+import inspect
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -10,7 +18,8 @@ from support import robot
 import stiffness_pin as sp
 from stiffness_pin.robot_catalog import CATALOG, project_robots_dir
 
-# built-in robots the README lists (its "What it computes" section), the two-link arm of Sec. VI-A
+# built-in robots the README lists (its "What it computes" section), the two-link arm of
+# [G] Sec. VI-A
 REQUIRED = {"ur3", "ur5", "ur10", "panda", "kinova", "xarm7", "z1", "twodofs", "two-link"}
 
 
@@ -20,7 +29,7 @@ def test_catalog_lists_the_required_arms():
     assert len([n for n in names if n != "two-link"]) >= 8
     for e in sp.catalog():
         assert e.path().is_file(), e.name
-        assert e.dof == len(e.angles0) == len(e.nominal_stiffness)
+        assert e.dof == len(e.theta0) == len(e.nominal_stiffness)
 
 
 @pytest.mark.parametrize("name", list(CATALOG))
@@ -32,7 +41,7 @@ def test_every_catalog_robot_loads_with_a_non_singular_q0(name):
     assert r.nv == entry.dof and len(r.joint_names) == r.nv
     assert r.q0.shape == (r.nq,)
     frame = "body" if entry.space == "se3" else "world_aligned"
-    J = sp.task_jacobian(r, r.q0, frame, entry.space)
+    J = sp.task_jacobian(r, r.q0, frame=frame, space=entry.space)
     s = np.linalg.svd(J, compute_uv=False)
     # full rank min(m, n) with a comfortable margin: q0 is far from singularities
     assert s[-1] / s[0] > 1e-2, f"{name}: cond(J(q0)) = {s[0] / s[-1]:.3g}"
@@ -78,7 +87,7 @@ def test_load_from_path_and_default_tip():
     path = project_robots_dir() / "two_link.urdf"
     r = sp.load_robot(path)
     assert r.tip == "tip" and r.nv == 2 and r.name == "two_link"
-    # stretched along x: l1 + l2 = 0.29 + 0.23 m (Sec. VI-A)
+    # stretched along x: l1 + l2 = 0.29 + 0.23 m ([G] Sec. VI-A)
     assert np.allclose(r.tip_position(np.zeros(2)), [0.52, 0.0, 0.0], rtol=0, atol=1e-15)
 
 
@@ -201,3 +210,185 @@ def test_branch_off_the_chain_is_locked_automatically():
     r = sp.load_robot("panda")
     full = pin.buildModelFromUrdf(str(CATALOG["panda"].path()))
     assert full.nv == 9 and r.nv == 7  # 7 arm joints + 2 finger joints
+
+
+# --- a Robot is complete when built ------------------------------------------------------------
+
+def test_a_robot_is_immutable():
+    r = sp.load_robot("ur5")
+    for name, value in [("q0", np.zeros(6)), ("tcp", None), ("build_recipe", None),
+                        ("name", "x"), ("tip", "x"), ("q0_source", "x"), ("model", None),
+                        ("data", None), ("nominal_stiffness", None), ("default_space", "planar")]:
+        with pytest.raises(AttributeError, match="immutable"):
+            setattr(r, name, value)
+    with pytest.raises(AttributeError, match="immutable"):
+        del r.q0
+    with pytest.raises(ValueError, match="read-only"):
+        r.q0[0] = 1.0
+    with pytest.raises(ValueError, match="read-only"):
+        r.nominal_stiffness[0] = 1.0
+    # the mutable-looking attributes hand out copies
+    r.locked["x"] = 1.0
+    r.build_recipe["tip"] = "x"
+    assert r.locked == {} and r.build_recipe["tip"] == "tool0"
+    # a pickled robot (process pools) stays read-only
+    import pickle
+
+    back = pickle.loads(pickle.dumps(r))
+    assert np.array_equal(back.q0, r.q0) and not back.q0.flags.writeable
+
+
+def test_with_tcp_gives_the_robot_load_robot_builds():
+    r = sp.load_robot("ur5")
+    offset = [0.01, -0.02, 0.15, 0.1, -0.2, 0.3]  # any offset and rpy
+    tool = r.with_tcp(offset)
+    loaded = sp.load_robot("ur5", tcp=offset)
+    assert r.tcp is None and r.tip == "tool0"  # the original is unchanged
+    assert tool.tip == loaded.tip == "tool0_tcp"
+    assert tool.tcp.isApprox(loaded.tcp, 0.0)
+    assert np.array_equal(tool.q0, r.q0) and tool.q0_source == r.q0_source
+    q = r.q0
+    # the same model built the same way: the same placements bit for bit
+    assert np.array_equal(tool.tip_placement(q).homogeneous, loaded.tip_placement(q).homogeneous)
+    assert tool.build_recipe["tcp"].isApprox(loaded.build_recipe["tcp"], 0.0)
+    assert [f.name for f in tool.model.frames] == [f.name for f in loaded.model.frames]
+    # a new offset replaces the old one (measured from the tip link), None removes it
+    again = tool.with_tcp([0.0, 0.0, 0.3])
+    assert again.model.nframes == tool.model.nframes
+    M = r.tip_placement(q) * pin.SE3(np.eye(3), np.array([0.0, 0.0, 0.3]))
+    assert np.allclose(again.tip_placement(q).homogeneous, M.homogeneous, rtol=0, atol=1e-15)
+    plain = tool.with_tcp(None)
+    assert plain.tip == "tool0" and plain.tcp is None and plain.build_recipe["tcp"] is None
+    with pytest.raises(sp.InvalidInputError, match="tcp"):
+        r.with_tcp([0.0, 1.0])
+
+
+def test_with_q0_gives_a_new_robot():
+    r = sp.load_robot("ur5")
+    q = np.linspace(-0.5, 0.5, 6)  # any configuration
+    moved = r.with_q0(q)
+    assert np.array_equal(moved.q0, q) and moved.q0_source == "given"
+    assert r.q0_source == "q0" and not np.array_equal(r.q0, q)
+    assert moved.model is r.model and moved.data is not r.data  # its own workspace
+    with pytest.raises(sp.InvalidInputError, match="q0 must be a configuration vector"):
+        r.with_q0(np.zeros(5))
+    with pytest.raises(sp.InvalidInputError, match="q0"):
+        r.with_q0([np.nan] * 6)
+
+
+def test_a_robot_built_in_python_has_no_recipe():
+    r = sp.load_robot("two-link")
+    bare = sp.Robot("arm", r.model, "tip")
+    assert bare.build_recipe is None and bare.q0_source == "neutral"
+    assert np.array_equal(bare.q0, pin.neutral(r.model))
+    with pytest.raises(sp.RobotModelError, match="unknown tip frame 'hand'"):
+        sp.Robot("arm", r.model, "hand")
+    with pytest.raises(sp.InvalidInputError, match="default_space"):
+        sp.Robot("arm", r.model, "tip", default_space="plane")
+
+
+# --- the project's robot files: one way to find them -------------------------------------------
+
+ROOT = Path(__file__).resolve().parent.parent
+ROBOT_FILES = sorted(p.name for p in (ROOT / "robots").glob("*.urdf"))
+
+
+def test_the_robot_files_are_found_where_the_package_runs_from():
+    found = project_robots_dir()
+    assert ROBOT_FILES and sorted(p.name for p in found.glob("*.urdf")) == ROBOT_FILES
+    if Path(sp.__file__).resolve().parent == ROOT / "stiffness_pin":  # a development install
+        assert found.resolve() == (ROOT / "robots").resolve()
+
+
+def _build_wheel(tmp: Path) -> Path:
+    """The wheel of a copy of the source tree (the checkout is left untouched), built offline
+    with the installed setuptools (>= 70.1, the test extra)."""
+    src = tmp / "src"
+    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(
+        ".git", "build", "dist", "*.egg-info", "__pycache__", "*.nbi", "*.nbc", ".ruff_cache",
+        "benchmarks", "tests", "docs", ".ci"))
+    out = tmp / "wheel"
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation",
+                    "--no-index", "-q", str(src), "-w", str(out)], check=True, timeout=120,
+                   capture_output=True)
+    (wheel,) = out.glob("stiffness_pin-*.whl")
+    return wheel
+
+
+@pytest.mark.process
+def test_an_installed_wheel_finds_its_robot_files(tmp_path):
+    """Build the wheel, check it ships the robot files, the stub and py.typed, install it into a
+    folder and find the files from there: in a bare interpreter (``-S``: no site-packages, so
+    neither this checkout nor its development install is visible), then by loading the two-link
+    arm through Pinocchio."""
+    import zipfile
+
+    wheel = _build_wheel(tmp_path)
+    names = set(zipfile.ZipFile(wheel).namelist())
+    assert {f"stiffness_pin/robots/{n}" for n in ROBOT_FILES} <= names
+    assert {"stiffness_pin/__init__.pyi", "stiffness_pin/py.typed"} <= names
+    target = tmp_path / "site"
+    subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "--no-index", "-q",
+                    "--target", str(target), str(wheel)], check=True, timeout=120,
+                   capture_output=True)
+    probe = ("import sys; sys.path.insert(0, {t!r}); import stiffness_pin; "
+             "from stiffness_pin.robot_catalog import project_robots_dir; "
+             "print(stiffness_pin.__file__); print(project_robots_dir()); {extra}")
+    bare = subprocess.run([sys.executable, "-S", "-c", probe.format(t=str(target), extra="")],
+                          capture_output=True, text=True, timeout=60, cwd=tmp_path, check=True)
+    module, folder = bare.stdout.split("\n")[:2]
+    assert Path(module).is_relative_to(target) and Path(folder) == target / "stiffness_pin/robots"
+    assert sorted(p.name for p in Path(folder).glob("*.urdf")) == ROBOT_FILES
+    extra = "print(stiffness_pin.load_robot('two-link').source)"
+    full = subprocess.run([sys.executable, "-c", probe.format(t=str(target), extra=extra)],
+                          capture_output=True, text=True, timeout=60, cwd=tmp_path, check=True)
+    assert Path(full.stdout.split("\n")[2]) == target / "stiffness_pin/robots/two_link.urdf"
+
+
+# --- the top level -------------------------------------------------------------------------------
+
+def _stub_names() -> dict[str, str]:
+    """name -> the module the stub ``__init__.pyi`` imports it from (``""``: a subpackage)."""
+    tree = ast.parse((Path(sp.__file__).parent / "__init__.pyi").read_text(encoding="utf-8"))
+    out = {}
+    for node in tree.body:
+        if isinstance(node, ast.ImportFrom):
+            assert node.level == 1, ast.unparse(node)
+            for a in node.names:
+                assert a.asname == a.name, f"the stub re-exports {a.name} as {a.asname}"
+                out[a.name] = node.module or ""
+        elif isinstance(node, ast.Assign) and node.targets[0].id == "__all__":
+            stub_all = ast.literal_eval(node.value)
+    assert stub_all == list(sp.__all__), "the stub's __all__ differs from the package's"
+    return out
+
+
+def test_the_top_level_and_its_stub_list_the_same_names():
+    assert len(sp.__all__) == len(set(sp.__all__)) <= 70
+    stub = _stub_names()
+    assert set(stub) == set(sp.__all__)
+    for name, module in stub.items():
+        value = getattr(sp, name)
+        if module == "":
+            assert inspect.ismodule(value) and value.__name__ == f"stiffness_pin.{name}"
+        else:  # the stub names the module the value comes from
+            assert getattr(importlib.import_module(f"stiffness_pin.{module}"), name) is value
+    assert set(sp.__all__) <= set(dir(sp))
+
+
+def test_no_old_names_at_the_top_level():
+    for old in ("prompt", "stewart", "to_paper_order", "from_paper_order", "cross_matrix",
+                "two_link_loop", "fig5_study", "fig7_study", "stewart_loop", "UsageError",
+                "Beam", "sample_angles"):
+        assert not hasattr(sp, old), old
+    # the families and the core modules are reached as modules
+    assert sp.flexible.Beam and sp.studies.prompt and sp.kinematics.jacobian is sp.jacobian
+
+
+@pytest.mark.process
+def test_importing_the_package_loads_neither_pinocchio_nor_scipy():
+    code = ("import sys, stiffness_pin; "
+            "print(sorted(m for m in ('pinocchio', 'scipy', 'numpy') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=60, check=True)
+    assert out.stdout.strip() == "[]"
