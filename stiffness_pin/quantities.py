@@ -23,7 +23,8 @@ from functools import cached_property
 
 import numpy as np
 
-from .congruence import invert_screened
+# The one symmetry and positive-definiteness tests are imported by the command line's parsers:
+# this module imports no Pinocchio or scipy at import time (``stiffness-pin --help``).
 from .errors import InvalidInputError
 from .options import SYMMETRY_RTOL
 
@@ -112,6 +113,8 @@ def force_only_stiffness(C: np.ndarray, space: str, *, max_condition: float,
     :class:`~stiffness_pin.errors.SingularConfigurationError`, ``"mask"`` gives NaN, ``"pinv"``
     the pseudo-inverse. Matrices of a stack that are not finite (masked rows) give NaN.
     """
+    from .congruence import invert_screened  # scipy's LAPACK: not at import (CLI start-up)
+
     t = translational_rows(space)
     Ctt = C[..., :t, :t]
     single = Ctt.ndim == 2
@@ -175,8 +178,11 @@ class StiffnessQuantities:
                                     singular=self._block_policy())
 
     def _block_policy(self) -> str:
-        if getattr(self, "pseudo_inverse", False) or getattr(self, "policy", "") == "pinv":
-            return "pinv"
+        """The ``singular=`` policy of the call for ``C_tt`` (``pinv``/``mask`` as asked; else
+        ``raise`` on one configuration, ``mask`` on stacks)."""
+        policy = getattr(self, "policy", "raise")
+        if policy in ("pinv", "mask"):
+            return policy
         return "raise" if self.compliance.ndim == 2 else "mask"
 
     @cached_property

@@ -389,3 +389,26 @@ def test_results_are_frozen(rng):
     summary = res.summary()
     assert isinstance(summary, dict) and summary["mapping"] == "cct"
     assert all(isinstance(v, (str, bool, float, int, list, type(None))) for v in summary.values())
+
+
+def test_analysis_report_is_the_mapping():
+    """The library's report (stiffness_pin.analysis.analyze, what ``analyze`` prints) holds the
+    K of cartesian_stiffness for the same inputs, the wrench as given and in the result frame,
+    and the deflection C F."""
+    from stiffness_pin.analysis import analyze
+
+    r = robot("ur5")
+    F = np.array([5.0, 0.0, -200.0, 0.0, 1.0, 0.0])
+    report = analyze(r, r.q0, r.nominal_stiffness, F, mappings=("ct", "cct"))
+    for name in ("ct", "cct"):
+        res = sp.cartesian_stiffness(r, r.q0, r.nominal_stiffness, F, mapping=name)
+        np.testing.assert_array_equal(report["results"][name]["K"], res.K)
+        np.testing.assert_array_equal(report["results"][name]["deflection"],
+                                      res.compliance @ res.wrench)
+        assert report["results"][name]["singular"] is False
+    assert report["wrench_frame"] == "world_aligned" and report["frame"] == "body"
+    np.testing.assert_array_equal(report["wrench_given"], F)
+    assert rel(report["wrench"], _body_wrench_of_world_aligned(r, r.q0, F)) < 1e-14
+    assert report["skipped"] == {}
+    with pytest.raises(sp.InvalidInputError, match="mappings must be one of"):
+        analyze(r, r.q0, r.nominal_stiffness, F, mappings=("vjm",))

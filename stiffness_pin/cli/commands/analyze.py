@@ -1,12 +1,11 @@
 """``stiffness-pin analyze ROBOT``: the Cartesian stiffness at one configuration under a wrench.
 
-For each requested mapping (CT, CCT (32), ECT (57)/(58), symmetric (51)) it reports ``K_C``, its
-symmetric and skew parts, the skew residual against the SE(3) identity (44)–(47) in the body and
-spatial frames, the principal translational stiffnesses (force only, ``(C_tt)⁻¹``, and with the
-rotations held, ``K_C[:3, :3]``), the eigenscrews and the centre of stiffness (se3), the tip
-deflection ``δx = C F`` and the condition number of ``J``. The wrench may be given in another
-frame than the analysis frame (``--wrench-frame``, default world_aligned); it is re-expressed with
-the tip placement.
+The report is computed by the library (:func:`stiffness_pin.analysis.analyze`: K_C of CT, CCT
+[G] (32), ECT [G] (57)/(58) or the symmetric mapping [G] (51), its parts, the skew residual
+against [G] (44)–(47), the principal stiffnesses, the eigenscrews, the centre of stiffness, the
+deflection, the condition number of J); this command parses the options and formats the report
+as a table or JSON. The wrench is given in ``--wrench-frame`` (default world_aligned: the one
+load rule), the results are in ``--frame`` (default body).
 """
 
 from __future__ import annotations
@@ -18,17 +17,23 @@ from contextlib import redirect_stdout
 
 import numpy as np
 
-from ...errors import AnalysisError, InvalidInputError, SingularConfigurationError
+from ...errors import AnalysisError, SingularConfigurationError
 
 # The numerical modules are imported inside the functions that use them, for start-up
 # time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
-from ...options import FRAMES, MAX_CONDITION, SPACE_DIM
-from ...quantities import is_positive_definite
+from ...options import MAPPINGS, SPACE_DIM
+from ...quantities import is_positive_definite, is_symmetric_matrix
 from ..arguments import (
-    WRENCH_FRAME,
+    add_configuration_arguments,
     add_format_argument,
+    add_frame_argument,
+    add_joint_stiffness_argument,
+    add_mapping_argument,
     add_robot_arguments,
+    add_solve_arguments,
+    add_space_argument,
     add_stiffness_check_argument,
+    add_wrench_arguments,
     angular_coordinates,
     coordinate_units,
     joint_stiffness_units,
@@ -36,13 +41,11 @@ from ..arguments import (
     parse_floats,
     parse_joint_stiffness,
     parse_matrix_option,
-    parse_max_condition,
     robot_from_args,
 )
 from ..errors import UsageError
-from ..links import add_flexible_arguments, flexible_options, flexible_report, print_flexible
+from ..links import add_flexible_arguments, flexible_options, print_flexible
 from ..output import (
-    JSON_ORDER,
     atomic_write,
     check_output_path,
     check_plot_path,
@@ -51,72 +54,39 @@ from ..output import (
     json_text,
 )
 
-SPACES = tuple(SPACE_DIM)
-ALL_MAPPINGS = ("ct", "cct", "ect", "symmetric")
+#: the section titles of the table (equation numbers of [G])
 TITLES = {"ct": "CT, conventional K_C = J^-T K_θ J^-1",
           "cct": "CCT (32), K_C = J^-T (K_θ - K_g) J^-1",
           "ect": "ECT (57)/(58), K_C = CCT - c F^T",
           "symmetric": "symmetric (51), K_C = J^-T (K_θ + S) J^-1",
           "vjm": "virtual joints, Table III (145)/(142)/(147): flexible links, passive joints, "
                  "link weights"}
-UNITS = {
-    "K_se3": "blocks [[N/m, N/rad], [N·m/m, N·m/rad]] in linear-angular order",
-    "K_task": "N/m",
-    "wrench": "[N, N, N, N·m, N·m, N·m] (se3) or N (translation, planar)",
-    "deflection": "[m, m, m, rad, rad, rad] (se3) or m",
-    "deflection_mm": "mm", "rotation_mrad": "mrad",
-    "joint_stiffness": "N·m/rad (revolute), N/m (prismatic)",
-    "angles": "rad (revolute), m (prismatic)", "position": "m",
-    "principal_stiffnesses": "N/m (force only, (C_tt)^-1; rotations_held: K_C[:3, :3])",
-    "eigenscrews": "stiffness N/rad, pitch m/rad, point m (in frame, from its origin), "
-                   "rotational_stiffness N·m/rad, translational_stiffness N/m",
-}
 
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "analyze", help="Cartesian stiffness of a robot at one configuration under a wrench",
         description="Map the joint stiffness of ROBOT (a built-in name or a URDF path) to the "
-        "Cartesian stiffness K_C at the tip under a tip wrench: CT, CCT (32), ECT (57)/(58) or "
-        "the symmetric mapping (51). Prints K_C, its symmetric and skew parts, the skew residual "
-        "against the SE(3) identity (44)-(47) (body and spatial frames), the principal "
-        "translational stiffnesses (force only, (C_tt)^-1, and rotations held, K_C[:3, :3]), the "
-        "eigenscrews and the centre of stiffness (se3), the deflection under the wrench (mm, "
-        "mrad) and the condition number of J. Order: linear-angular, [v; ω] and [f; m]. SI units.",
+        "Cartesian stiffness K_C at the tip under a tip wrench: CT, CCT [G] (32), ECT [G] "
+        "(57)/(58) or the symmetric mapping [G] (51). Prints K_C, its symmetric and skew parts, "
+        "the skew residual against the SE(3) identity [G] (44)-(47) (body and spatial frames), "
+        "the principal translational stiffnesses (force only, (C_tt)^-1, and rotations held, "
+        "K_C[:3, :3]), the eigenscrews and the centre of stiffness (se3), the deflection under "
+        "the wrench (mm, mrad) and the condition number of J. Order: linear-angular, [v; ω] "
+        "and [f; m]. SI units. [G]: A Geometric Framework for Stiffness Mappings of Compliant "
+        "Robotic Systems on the Special Euclidean Group.",
         epilog="Example: stiffness-pin analyze ur5 --wrench 0,0,-50,0,0,0")
     add_robot_arguments(p)
-    p.add_argument("--q", default="q0", metavar="Q",
-                   help="configuration: 'q0' (default), 'random[:SEED]', or one joint "
-                   "coordinate per velocity coordinate in joint order, comma-separated "
-                   "(rad/m; continuous joints take an angle)")
-    p.add_argument("--degrees", action="store_true",
-                   help="--q angles (and the printed angles) in degrees")
-    p.add_argument("--joint-stiffness", metavar="K",
-                   help="K_θ: a scalar, nv comma-separated values (diagonal), or a .npy/.csv/"
-                   ".json file with a scalar, a vector or an (nv, nv) matrix (N·m/rad, N/m); "
-                   "default: the robot's nominal stiffness")
-    p.add_argument("--wrench", metavar="F",
-                   help="tip wrench fx,fy,fz,mx,my,mz in N and N·m (se3), or the task force "
-                   "fx,fy,fz (translation) / fx,fy (planar) in world axes; default: no load")
-    p.add_argument("--wrench-frame", choices=FRAMES, default=WRENCH_FRAME,
-                   help="frame in which --wrench is given (default world_aligned: world axes at "
-                   "the tip point, e.g. a weight); re-expressed in --frame with the tip "
-                   "placement. The spatial frame refers the moment to the world origin")
-    p.add_argument("--mapping", choices=ALL_MAPPINGS + ("all",), default="cct",
-                   help="stiffness mapping (default cct); 'all' runs ct, cct, and ect / "
-                   "symmetric when --c / --S are given")
+    add_configuration_arguments(p, "--q")
+    add_joint_stiffness_argument(p)
+    add_wrench_arguments(p)
+    add_frame_argument(p)
+    add_space_argument(p)
+    add_mapping_argument(p, extra=("all",))
     p.add_argument("--c", metavar="C", help="ECT vector c (m comma-separated values)")
     p.add_argument("--S", metavar="S", dest="S",
                    help="symmetric mapping's S: a scalar, nv values or an (nv, nv) matrix file")
-    p.add_argument("--frame", choices=FRAMES, default="body",
-                   help="frame of J, K_C and the deflection (default body)")
-    p.add_argument("--space", choices=SPACES, default=None,
-                   help="task space (default: the robot's default, se3 for most): se3, "
-                   "translation, or a plane of world axes: planar (x, y), planar_xz, planar_yz")
-    p.add_argument("--max-condition", type=float, default=MAX_CONDITION, metavar="X",
-                   help=f"largest accepted condition number (default {MAX_CONDITION:g})")
-    p.add_argument("--pinv", action="store_true",
-                   help="at a singular configuration use pseudo-inverses instead of failing")
+    add_solve_arguments(p)
     p.add_argument("-o", "--output", metavar="FILE",
                    help="also write the output (table or JSON) to FILE, atomically")
     p.add_argument("--plot", metavar="FILE.png",
@@ -129,130 +99,13 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def _wrench_in_frame(robot, q, given: np.ndarray, given_frame: str, frame: str,
-                     space: str) -> np.ndarray:
-    from ...frames import change_wrench_frame_arrays
-    if space != "se3":
-        return given.copy()
-    M = robot.tip_placement(q)
-    return change_wrench_frame_arrays(given, M.rotation, M.translation, given_frame, frame)
-
-
-def analyze(robot, q, k_theta, wrench_given=None, *, wrench_frame: str = WRENCH_FRAME,
-            frame: str = "body", space: str | None = None, mappings=("cct",), c=None, S=None,
-            max_condition: float = MAX_CONDITION, singular: str = "raise",
-            flexible=None) -> dict:
-    """The ``analyze`` JSON object (before :func:`to_jsonable`) for one configuration ``q``;
-    with ``flexible`` (:class:`~stiffness_pin.cli.links.FlexibleOptions`) the one result is the
-    virtual-joint stiffness ``"vjm"``."""
-    from ...mappings import cartesian_stiffness
-    space = robot.default_space if space is None else space
-    m = SPACE_DIM[space]
-    tf = frame if space == "se3" else "world_aligned"
-    given = np.zeros(m) if wrench_given is None else np.asarray(wrench_given, dtype=float)
-    F = _wrench_in_frame(robot, q, given, wrench_frame, tf, space)
-    M = robot.tip_placement(q)
-    results, skipped = {}, {}
-    if flexible is not None:  # --links / --passive / --gravity: Table III on the augmented model
-        from ...flexible import vjm_stiffness  # only here: scipy.optimize, for start-up time
-        res = vjm_stiffness(robot, q, k_theta, F, links=flexible.links, passive=flexible.passive,
-                            gravity=flexible.gravity, frame=tf, space=space,
-                            max_condition=max_condition)
-        free = res.zero_stiffness_directions.shape[1] > 0
-        results["vjm"] = flexible_report(
-            res, None if free else _result(res, F, tf, space, M.translation))
-        mappings = ()
-    for name in mappings:
-        if name == "ect" and c is None:
-            skipped[name] = "needs --c (the ECT vector c of (57))"
-            continue
-        if name == "symmetric" and S is None:
-            skipped[name] = "needs --S (the symmetric matrix S of (51))"
-            continue
-        res = cartesian_stiffness(robot, q, k_theta, F, wrench_frame=tf, frame=tf, space=space,
-                                  mapping=name,
-                                  c=c if name == "ect" else None,
-                                  S=S if name == "symmetric" else None,
-                                  max_condition=max_condition, singular=singular)
-        results[name] = _result(res, F, tf, space, M.translation)
-    return {
-        "command": "analyze", "robot": robot.name, "source": robot.source, "tip": robot.tip,
-        "nq": robot.nq, "nv": robot.nv, "joint_names": robot.joint_names,
-        "locked": robot.locked, "q": q, "angles": robot.angles_from_configuration(q),
-        "joint_stiffness": k_theta, "wrench_given": given, "wrench_frame": wrench_frame,
-        "wrench": F, "frame": tf, "space": space, "order": JSON_ORDER,
-        "max_condition": max_condition, "tip_position": M.translation,
-        "tip_rotation": M.rotation, "mappings": list(results), "results": results,
-        "skipped": skipped, "units": UNITS,
-    }
-
-
-def _result(res, F: np.ndarray, frame: str, space: str, tip_position: np.ndarray) -> dict:
-    from ...frames import tip_translation
-    from ...properties import skew_identity, skew_residual
-    C = res.compliance
-    defl = C @ F
-    dp = tip_translation(defl, tip_position, frame, space)  # the tip point, also for spatial
-    out = {
-        "mapping": res.mapping, "finite": res.finite, "note": res.note,
-        "K": res.K, "symmetric": None, "skew": None, "skew_identity": None,
-        "skew_residual": None, "skew_residual_abs": None, "compliance": C, "k_g": res.k_g,
-        "principal_stiffnesses": None, "principal_directions": None,
-        "principal_stiffnesses_rotations_held": None, "principal_directions_rotations_held": None,
-        "eigenscrews": None, "center_of_stiffness": None, "screw_note": "",
-        "deflection": defl, "deflection_mm": 1e3 * dp,
-        "deflection_norm_mm": 1e3 * float(np.linalg.norm(dp)),
-        "rotation_mrad": 1e3 * defl[3:] if space == "se3" else None,
-        "rotation_norm_mrad": 1e3 * float(np.linalg.norm(defl[3:])) if space == "se3" else None,
-        "condition_number": res.condition_number, "pseudo_inverse": res.singular,
-        "c": res.c, "S": res.S,
-    }
-    try:  # force only, (C_tt)⁻¹: needs the compliance only (also for n < m, where C_tt is full)
-        out.update(principal_stiffnesses=res.principal_stiffnesses,
-                   principal_directions=res.principal_directions)
-    except SingularConfigurationError:
-        pass
-    if res.finite:
-        out.update(symmetric=res.symmetric, skew=res.skew,
-                   principal_stiffnesses_rotations_held=res.principal_stiffnesses_rotations_held,
-                   principal_directions_rotations_held=res.principal_directions_rotations_held)
-        if space == "se3":
-            out.update(_screws(res.K))
-        if space == "se3" and frame in ("body", "spatial"):
-            out.update(skew_identity=skew_identity(F, frame),
-                       skew_residual=skew_residual(res.K, F, frame),
-                       skew_residual_abs=skew_residual(res.K, F, frame, relative=False))
-    return out
-
-
-def _screws(K: np.ndarray) -> dict:
-    """The ``eigenscrews`` and ``center_of_stiffness`` JSON blocks of a 6×6 ``K`` (of its
-    symmetric part), or ``None`` with the reason in ``screw_note``."""
-    from ...screws import center_of_stiffness, eigenscrews
-    try:
-        e, c = eigenscrews(K), center_of_stiffness(K)
-    except InvalidInputError as exc:
-        return {"screw_note": str(exc)}
-    return {"screw_note": e.note,
-            "eigenscrews": {"stiffness": e.stiffness, "pitch": e.pitch, "direction": e.direction,
-                            "point": e.point, "rotational_stiffness": e.rotational_stiffness,
-                            "translational_stiffness": e.translational_stiffness},
-            "center_of_stiffness": {
-                "point": c.point, "translational_stiffnesses": c.translational_stiffnesses,
-                "translational_axes": c.translational_axes,
-                "rotational_stiffnesses": c.rotational_stiffnesses,
-                "rotational_axes": c.rotational_axes, "coupling": c.coupling,
-                "coupling_axes": c.coupling_axes}}
-
-
 # -- argument handling ------------------------------------------------------------------------
 
 def _inputs(args: argparse.Namespace):
-    parse_max_condition(args.max_condition)
     robot = robot_from_args(args)
     space = args.space or robot.default_space
     m = SPACE_DIM[space]
-    if space != "se3" and args.wrench_frame not in ("world_aligned",):
+    if space != "se3" and args.wrench_frame != "world_aligned":
         raise UsageError(f"--wrench-frame {args.wrench_frame}: on space {space!r} the wrench is a "
                          "force in world axes (world_aligned)")
     if space != "se3" and args.frame != "body":
@@ -268,19 +121,21 @@ def _inputs(args: argparse.Namespace):
     Kt, k_label = parse_joint_stiffness(robot, args.joint_stiffness,
                                         allow_indefinite=args.allow_indefinite)
     wrench = None if args.wrench is None else parse_floats(args.wrench, "--wrench", m)
-    mappings = ALL_MAPPINGS if args.mapping == "all" else (args.mapping,)
+    mappings = MAPPINGS if args.mapping == "all" else (args.mapping,)
     c = None if args.c is None else parse_floats(args.c, "--c", m)
     S = None if args.S is None else parse_matrix_option(robot, args.S, "--S")
-    if S is not None and not np.allclose(S, S.T, rtol=1e-10, atol=1e-12 * max(1.0, abs(S).max())):
-        raise UsageError("--S must be a symmetric matrix (51)")
+    if S is not None and not is_symmetric_matrix(S):
+        raise UsageError("--S must be a symmetric matrix ([G] (51))")
     if args.mapping == "ect" and c is None:
-        raise UsageError(f"--mapping ect needs --c (the ECT vector c of (57), {m} values)")
+        raise UsageError(f"--mapping ect needs --c (the ECT vector c of [G] (57), {m} values)")
     if args.mapping == "symmetric" and S is None:
         raise UsageError("--mapping symmetric needs --S (a symmetric matrix, scalar or vector)")
     return robot, space, q, q_label, Kt, k_label, wrench, mappings, c, S
 
 
 def run(args: argparse.Namespace) -> int:
+    from ...analysis import analyze
+
     if args.output is not None:  # "" is an error, not "no file"
         check_output_path(args.output, "--output")
     if args.plot is not None:
@@ -289,19 +144,23 @@ def run(args: argparse.Namespace) -> int:
     flexible = flexible_options(args, robot)
     if flexible is not None and args.mapping != "cct":
         raise UsageError("--links, --passive and --gravity give the virtual-joint stiffness "
-                         "(Table III), a load mapping: use them with --mapping cct (default)")
+                         "([G] Table III), a load mapping: use them with --mapping cct (default)")
     if args.plot is not None and space.startswith("planar"):
         raise UsageError("--plot draws in 3-D: use --space se3 or translation")
+    options = {} if flexible is None else {"links": flexible.links, "passive": flexible.passive,
+                                           "gravity": flexible.gravity}
     try:
         report = analyze(robot, q, Kt, wrench, wrench_frame=args.wrench_frame, frame=args.frame,
-                         space=space, mappings=mappings, c=c, S=S,
-                         max_condition=args.max_condition,
-                         singular="pinv" if args.pinv else "raise", flexible=flexible)
+                         space=space, mappings=mappings, c=c, S=S, **options,
+                         max_condition=args.max_condition, singular=args.singular)
     except SingularConfigurationError as exc:
         raise AnalysisError(f"{robot.name} at q = {format_vector(q, '.4g')} ({q_label}): {exc} "
                             "(choose another configuration, e.g. --q random:SEED or --q with "
-                            "joint coordinates, or use --pinv)") from None
+                            "joint coordinates, or use --singular pinv)") from None
     check_finite_report(report)
+    report["skipped"] = {name: why.replace("needs c ", "needs --c ").replace("needs S ",
+                                                                            "needs --S ")
+                         for name, why in report["skipped"].items()}
     report["flexible"] = None if flexible is None else flexible.describe()
     report["q_source"] = q_label
     report["joint_stiffness_source"] = k_label
@@ -345,6 +204,9 @@ def check_finite_report(report: dict) -> None:
     """Non-finite numbers in a finite result (an overflow of huge inputs) are an error, never
     printed as ``nan`` with exit 0."""
     for name, res in report["results"].items():
+        if res.get("singular") and not np.all(np.isfinite(res["K"] if res["K"] is not None
+                                                          else res["compliance"])):
+            continue  # masked (--singular mask): NaN by request, reported as singular
         for key in ("K", "compliance", "deflection", "k_g"):
             value = res.get(key)
             if value is not None and not np.all(np.isfinite(value)):
@@ -396,8 +258,10 @@ def _print_inputs(r: dict, robot, degrees: bool) -> None:
 
 def _print_result(name: str, res: dict, r: dict) -> None:
     se3 = r["space"] == "se3"
-    if res["pseudo_inverse"]:
-        print("(singular configuration: pseudo-inverses used)")
+    if res["singular"]:
+        print("(singular configuration: "
+              + ("pseudo-inverses used)" if np.all(np.isfinite(res["compliance"]))
+                 else "masked, NaN)"))
     if not res["finite"]:
         print(res["note"])
         print("compliance C (m/N):")
