@@ -1,4 +1,4 @@
-"""The virtual-joint family (Table III rows 2, 4–6): beam links, the augmented model, (145),
+"""The virtual-joint family ([G] Table III rows 2, 4–6): beam links, the augmented model, (145),
 (142), (147), passive joints, the static equilibrium and its tangent, (128) on the Stewart–Gough
 platform. Every reference is computed independently: closed-form beam theory, finite
 differences of Pinocchio quantities or of the package's own solutions, the rigid CCT."""
@@ -11,15 +11,27 @@ import pytest
 from support import rel, robot, well_conditioned_configuration
 
 import stiffness_pin as sp
-from stiffness_pin.errors import EquilibriumError, InvalidInputError, SingularConfigurationError
-from stiffness_pin.flexible import flexible_arm
+from stiffness_pin import flexible as fx
+from stiffness_pin.equilibrium import VIRTUAL_AXES, chain_links, flexible_arm, tip_displacement
+from stiffness_pin.errors import (
+    ConvergenceError,
+    InvalidInputError,
+    SingularConfigurationError,
+    UnstableEquilibriumError,
+)
+from stiffness_pin.flexible import (
+    Beam,
+    hollow_circular_section,
+    rectangular_section,
+    solid_circular_section,
+)
 from stiffness_pin.robot import build_robot
 
 UR5_LINKS = ("shoulder_link", "upper_arm_link", "forearm_link", "wrist_1_link", "wrist_2_link",
              "wrist_3_link")
 PANDA_LINKS = ("panda_link0", "panda_link2", "panda_link3", "panda_link4", "panda_link6",
                "panda_link7")
-TUBE = sp.hollow_circular_section(0.06, 0.05)
+TUBE = hollow_circular_section(0.06, 0.05)
 F_TEST = np.array([10.0, -5.0, -20.0, 0.5, 1.0, -0.3])
 
 #: a straight arm along x: joints at x = 0, 0.4, 0.7 (z, y, z axes), tip at x = 0.95
@@ -74,9 +86,9 @@ def cantilever_compliance(segments, beams, L: float) -> np.ndarray:
 
 
 def straight_beams():
-    return (sp.Beam(sp.hollow_circular_section(0.05, 0.04), "aluminium"),
-            sp.Beam(sp.rectangular_section(0.04, 0.02), E=200e9, G=79.3e9, height_axis=[0, 1, 0]),
-            sp.Beam(sp.solid_circular_section(0.02), "titanium"))
+    return (Beam(hollow_circular_section(0.05, 0.04), "aluminium"),
+            Beam(rectangular_section(0.04, 0.02), E=200e9, G=79.3e9, height_axis=[0, 1, 0]),
+            Beam(solid_circular_section(0.02), "titanium"))
 
 
 @pytest.mark.parametrize("k_joint", [1e20, 3e4])
@@ -101,10 +113,10 @@ def test_rectangular_orientation_follows_height_axis():
     # swaps the two bending compliances of that segment
     r = straight_arm()
     q = r.neutral()
-    rect = sp.rectangular_section(0.04, 0.02)
-    along_y = sp.vjm_stiffness(r, q, 1e20, links={"l3": sp.Beam(rect, "steel",
+    rect = rectangular_section(0.04, 0.02)
+    along_y = sp.vjm_stiffness(r, q, 1e20, links={"l3": Beam(rect, "steel",
                                                                     height_axis=[0, 1, 0])})
-    along_z = sp.vjm_stiffness(r, q, 1e20, links={"l3": sp.Beam(rect, "steel",
+    along_z = sp.vjm_stiffness(r, q, 1e20, links={"l3": Beam(rect, "steel",
                                                                     height_axis=[0, 0, 1])})
     Cy, Cz = along_y.compliance, along_z.compliance
     assert Cy[1, 1] == pytest.approx(Cz[2, 2], rel=1e-9)
@@ -114,15 +126,15 @@ def test_rectangular_orientation_follows_height_axis():
 
 def test_sections_torsion_constants():
     D, d = 0.06, 0.05
-    assert sp.solid_circular_section(D).torsion_constant == pytest.approx(np.pi * D**4 / 32,
+    assert solid_circular_section(D).torsion_constant == pytest.approx(np.pi * D**4 / 32,
                                                                           rel=1e-15)
-    assert sp.hollow_circular_section(D, d).torsion_constant == pytest.approx(
+    assert hollow_circular_section(D, d).torsion_constant == pytest.approx(
         np.pi * (D**4 - d**4) / 32, rel=1e-15)
     # square: Saint-Venant's exact 0.1406 a⁴; the approximation is within 0.5 %
-    assert sp.rectangular_section(0.02, 0.02).torsion_constant == pytest.approx(
+    assert rectangular_section(0.02, 0.02).torsion_constant == pytest.approx(
         0.1406 * 0.02**4, rel=5e-3)
     # thin strip: J → a b³ / 3 (1 − 0.63 b/a)
-    assert sp.rectangular_section(0.1, 0.002).torsion_constant == pytest.approx(
+    assert rectangular_section(0.1, 0.002).torsion_constant == pytest.approx(
         0.1 * 0.002**3 / 3 * (1 - 0.63 * 0.02), rel=1e-6)
 
 
@@ -155,7 +167,7 @@ def test_rigid_links_reproduce_the_cct_in_other_frames_and_spaces(name, frame, s
     r = robot(name)
     q = well_conditioned_configuration(r, np.random.default_rng(7), space)
     arm_links = {}
-    for link, joint in sp.flexible.chain_links(r).items():
+    for link, joint in chain_links(r).items():
         if joint not in arm_links.values():
             arm_links[link] = joint
     rigid = {lk: 1e16 * np.eye(6) for lk in arm_links}
@@ -176,7 +188,7 @@ def _fd_load_term(aug, qa, F, frame, gravity, h=1e-6):
         vals = []
         for s in (1, -1):
             qk = pin.integrate(aug.model, qa, s * e)
-            val = sp.jacobian(aug, qk, frame).T @ F
+            val = sp.jacobian(aug, qk, frame=frame).T @ F
             if gravity:
                 val = val - pin.computeGeneralizedGravity(aug.model, aug.model.createData(), qk)
             vals.append(val)
@@ -192,18 +204,19 @@ def test_load_blocks_are_finite_differences_of_jt_f(frame, gravity):
     # at a configuration with deflected springs; truncation O(h²) ~ 1e-12, rounding ~ε/h ~ 1e-10
     r = robot("ur5")
     q = well_conditioned_configuration(r, np.random.default_rng(5))
-    beam = sp.Beam(TUBE, "aluminium")
+    beam = Beam(TUBE, "aluminium")
     links = {lk: beam for lk in UR5_LINKS[:3]}
     arm = flexible_arm(r, links, ("wrist_2_joint",))
     rng = np.random.default_rng(6)
     qa = arm.augmented_configuration(
         q, {lk: 1e-3 * rng.standard_normal(6) for lk in UR5_LINKS[:3]})
     F = 20 * rng.standard_normal(6)
-    res = sp.flexible.vjm.vjm_at(arm, qa, np.diag(r.nominal_stiffness), F, gravity=gravity,
+    res = fx.vjm_at(arm, qa, np.diag(r.nominal_stiffness), F, gravity=gravity,
                                  frame=frame, space="se3", max_condition=1e8)
     fd = _fd_load_term(arm.augmented, qa, F, frame, gravity)
-    assert np.abs(res.h - fd).max() < 1e-7 * np.abs(fd).max()
-    assert set(res.coordinates) >= {f"{UR5_LINKS[0]}_{a}" for a in sp.flexible.VIRTUAL_AXES}
+    H = res.k_g - res.k_gravity if gravity else res.k_g
+    assert np.abs(H - fd).max() < 1e-7 * np.abs(fd).max()
+    assert set(res.coordinates) >= {f"{UR5_LINKS[0]}_{a}" for a in VIRTUAL_AXES}
 
 
 def test_augmented_model_is_the_robot_at_zero_deflection():
@@ -211,7 +224,7 @@ def test_augmented_model_is_the_robot_at_zero_deflection():
     # robot's joints, the same gravity torques; the spring columns at the distal joint origin
     r = robot("panda")
     q = r.random_configuration(2)
-    arm = flexible_arm(r, {lk: sp.Beam(TUBE, "aluminium") for lk in PANDA_LINKS})
+    arm = flexible_arm(r, {lk: Beam(TUBE, "aluminium") for lk in PANDA_LINKS})
     aug, qa = arm.augmented, arm.augmented_configuration(q)
     assert np.allclose(aug.tip_placement(qa).homogeneous, r.tip_placement(q).homogeneous,
                        atol=1e-14)
@@ -231,7 +244,7 @@ def test_passive_joints_leave_their_twists_free():
     q = well_conditioned_configuration(r, np.random.default_rng(8))
     passive = ("elbow_joint", "wrist_2_joint")
     res = sp.vjm_stiffness(r, q, r.nominal_stiffness, passive=passive,
-                           links={lk: sp.Beam(TUBE, "aluminium") for lk in UR5_LINKS})
+                           links={lk: Beam(TUBE, "aluminium") for lk in UR5_LINKS})
     Jq = sp.jacobian(r, q)[:, [2, 4]]
     assert np.abs(res.K @ Jq).max() < 1e-10 * np.abs(res.K).max() * np.abs(Jq).max()
     Z = res.zero_stiffness_directions
@@ -248,7 +261,7 @@ def test_gravity_follows_the_robot_model():
     # robot.model.gravity is settable: the augmented model (cached) follows it; no gravity
     # makes (147) the (145) of the same arm
     r = sp.load_robot("ur5")  # a private copy: its gravity is changed below
-    links = {lk: sp.Beam(TUBE, "aluminium") for lk in UR5_LINKS}
+    links = {lk: Beam(TUBE, "aluminium") for lk in UR5_LINKS}
     weighted = sp.vjm_stiffness(r, r.q0, r.nominal_stiffness, links=links, gravity=True)
     r.model.gravity = pin.Motion.Zero()
     weightless = sp.vjm_stiffness(r, r.q0, r.nominal_stiffness, links=links, gravity=True)
@@ -278,17 +291,18 @@ def test_equilibrium_tangent_is_the_derivative_of_re_solved_equilibria():
     # derivative: measured 2.1e-9 at ±4 N, 1.3e-10 at ±1 N (ε²), 3e-11 at ±0.25 N
     r = robot("ur5")
     q = r.q0
-    links = {lk: sp.Beam(TUBE, "aluminium") for lk in UR5_LINKS}
+    links = {lk: Beam(TUBE, "aluminium") for lk in UR5_LINKS}
     F = np.array([0.0, 0.0, -200.0, 0.0, 0.0, 0.0])
     eq = sp.static_equilibrium(r, q, r.nominal_stiffness, F, links=links, gravity=True,
                                frame="world_aligned", space="se3")
-    C = eq.stiffness.compliance
+    assert (eq.load, eq.wrench_frame, eq.equation) == ("dead", "world_aligned", "(147)")
+    C = eq.compliance
     eps = 1.0
     fd = np.empty((6, 6))
     for k in range(6):
         d = np.zeros(6)
         d[k] = eps if k < 3 else eps / 10
-        xs = [sp.flexible.tip_displacement(
+        xs = [tip_displacement(
             eq.arm.augmented, eq.q_augmented,
             sp.static_equilibrium(r, q, r.nominal_stiffness, F + s * d, links=links,
                                   gravity=True, frame="world_aligned").q_augmented,
@@ -300,7 +314,7 @@ def test_equilibrium_tangent_is_the_derivative_of_re_solved_equilibria():
     Kd = arm.stiffness(np.diag(r.nominal_stiffness)) @ np.concatenate(
         [pin.difference(arm.augmented.model, arm.augmented_configuration(q), eq.q_augmented)])
     g = pin.computeGeneralizedGravity(arm.augmented.model, arm.augmented.data, eq.q_augmented)
-    JtF = sp.jacobian(arm.augmented, eq.q_augmented, "world_aligned").T @ F
+    JtF = sp.jacobian(arm.augmented, eq.q_augmented, frame="world_aligned").T @ F
     assert np.abs(Kd + g - JtF).max() < 1e-9 * np.abs(JtF).max()
     assert eq.tip_translation[2] < 0 and np.linalg.norm(eq.tip_translation) > 1e-4
     assert eq.joint_torques.shape == (6,)
@@ -310,7 +324,7 @@ def test_equilibrium_tangent_is_the_derivative_of_re_solved_equilibria():
 def test_equilibrium_linear_limit_is_the_vjm_deflection():
     # a small load: the equilibrium displacement is C F of the unloaded (145) to O(|F|²)
     r = robot("ur5")
-    links = {lk: sp.Beam(TUBE, "aluminium") for lk in UR5_LINKS}
+    links = {lk: Beam(TUBE, "aluminium") for lk in UR5_LINKS}
     F = np.array([0.0, 0.0, -0.01, 0.0, 0.0, 0.0])
     eq = sp.static_equilibrium(r, r.q0, r.nominal_stiffness, F, links=links,
                                frame="world_aligned", space="se3")
@@ -322,22 +336,73 @@ def test_equilibrium_linear_limit_is_the_vjm_deflection():
 def test_equilibrium_errors():
     r = robot("two-link")
     up = r.configuration_from_angles([np.pi / 2, 0.0])
-    with pytest.raises(EquilibriumError, match="unstable"):
+    with pytest.raises(UnstableEquilibriumError, match="unstable") as info:
         sp.static_equilibrium(r, up, [10.0, 20.0], [0.0, -200.0], space="planar")
-    with pytest.raises(EquilibriumError, match="did not converge"):
+    assert info.value.smallest_eigenvalue < 0
+    with pytest.raises(ConvergenceError, match="did not converge in 1 Newton steps") as info:
         sp.static_equilibrium(r, r.q0, [10.0, 20.0], [0.0, -200.0], space="planar",
                               max_iter=1)
-    # a passive joint with no load holding it: no equilibrium tangent
-    with pytest.raises(EquilibriumError, match="passive joints joint1"):
+    assert info.value.iterations == 1 and info.value.residual > 0
+    # a passive joint with no load holding it: no stable equilibrium
+    with pytest.raises(UnstableEquilibriumError, match="passive joints joint1"):
         sp.static_equilibrium(r, r.q0, [10.0, 20.0], [0.0, 0.0], space="planar",
                               passive=["joint1"])
+    # one validation of booleans and load frames everywhere
+    with pytest.raises(InvalidInputError, match="gravity must be True or False"):
+        sp.static_equilibrium(r, r.q0, [10.0, 20.0], [0.0, -1.0], gravity="no")
+    with pytest.raises(InvalidInputError, match="wrench_frame must be 'world_aligned'"):
+        sp.static_equilibrium(r, r.q0, [10.0, 20.0], [0.0, -1.0], wrench_frame="body")
+
+
+def test_dead_and_follower_loads():
+    # UR5 at q0 under 200 N along −z: a dead load (world_aligned, the default) pushes the tip
+    # down; the same components held in the tip frame (a follower load, body) push it along the
+    # tip's −z axis, which at q0 points up in the world: the tip rises (the issue's 1.763 mm)
+    r = robot("ur5")
+    F = [0.0, 0.0, -200.0, 0.0, 0.0, 0.0]
+    dead = sp.static_equilibrium(r, r.q0, r.nominal_stiffness, F)
+    follower = sp.static_equilibrium(r, r.q0, r.nominal_stiffness, F, wrench_frame="body")
+    assert (dead.load, follower.load) == ("dead", "follower")
+    assert dead.tip_translation[2] < -1.7e-3 and follower.tip_translation[2] > 1.7e-3
+    # the follower load is the dead load whose world direction is the tip's −z at q0
+    R0 = r.tip_placement(r.q0).rotation
+    f_world = R0 @ np.array(F[:3])
+    first = sp.static_equilibrium(r, r.q0, r.nominal_stiffness, np.r_[f_world, 0, 0, 0])
+    assert np.abs(first.tip_translation - follower.tip_translation).max() < 0.05 * np.abs(
+        follower.tip_translation).max()
+    # equilibria: K_θ Δq = J(q)ᵀ F with J in the load's frame, F held there (independent check)
+    for eq, frame in ((dead, "world_aligned"), (follower, "body")):
+        dq = pin.difference(r.model, r.q0, eq.q)
+        JtF = sp.jacobian(r, eq.q, frame=frame).T @ np.array(F)
+        assert np.abs(r.nominal_stiffness * dq - JtF).max() < 1e-9 * np.abs(JtF).max()
+    # a fixed wrench in space: its moment about the tip changes as the tip moves
+    fixed = sp.static_equilibrium(r, r.q0, r.nominal_stiffness, F, wrench_frame="spatial")
+    assert fixed.load == "fixed in space"
+    dq = pin.difference(r.model, r.q0, fixed.q)
+    JtF = sp.jacobian(r, fixed.q, frame="spatial").T @ np.array(F)
+    assert np.abs(r.nominal_stiffness * dq - JtF).max() < 1e-9 * np.abs(JtF).max()
+
+
+@pytest.mark.parametrize("frame", ["body", "world_aligned", "spatial"])
+def test_rigid_equilibrium_tangent_is_the_cct_at_the_deformed_configuration(frame):
+    # rigid links: the tangent K of the equilibrium in `frame` is cartesian_stiffness at the
+    # deformed q with the same wrench and wrench_frame (the one load rule), weights included
+    r = robot("ur5")
+    F = np.array([10.0, -5.0, -200.0, 1.0, 0.5, -0.3])
+    eq = sp.static_equilibrium(r, r.q0, r.nominal_stiffness, F, frame=frame, gravity=True)
+    ref = sp.cartesian_stiffness(r, eq.q, r.nominal_stiffness, F, frame=frame, gravity=True)
+    assert rel(eq.K, ref.K) < 1e-9 and rel(eq.compliance, ref.compliance) < 1e-9
+    assert rel(eq.wrench, ref.wrench) < 1e-12 and eq.frame == frame
+    assert eq.equation == "(32)" and isinstance(eq.summary(), dict)
+    with pytest.raises(AttributeError):
+        eq.q = r.q0  # frozen
 
 
 def test_bad_inputs_name_the_link_or_joint():
     r = robot("ur5")
     q = r.q0
     k = r.nominal_stiffness
-    beam = sp.Beam(TUBE, "aluminium")
+    beam = Beam(TUBE, "aluminium")
     cases = [
         ({"links": {"elbow": beam}}, "'elbow' is not a link of the robot"),
         ({"links": {"ee_link": beam}}, "'ee_link' is not on the chain from the root to the tip"),
@@ -358,17 +423,21 @@ def test_bad_inputs_name_the_link_or_joint():
         sp.vjm_stiffness(robot("panda"), robot("panda").q0, robot("panda").nominal_stiffness,
                          links={"panda_link1": beam})
     with pytest.raises(InvalidInputError, match="height_axis"):
-        sp.vjm_stiffness(r, q, k, links={"forearm_link": sp.Beam(sp.rectangular_section(
+        sp.vjm_stiffness(r, q, k, links={"forearm_link": Beam(rectangular_section(
             0.04, 0.02), "steel")})
     with pytest.raises(InvalidInputError, match="parallel"):
-        sp.vjm_stiffness(r, q, k, links={"forearm_link": sp.Beam(sp.rectangular_section(
+        sp.vjm_stiffness(r, q, k, links={"forearm_link": Beam(rectangular_section(
             0.04, 0.02), "steel", height_axis=[0, 0, 1])})
     with pytest.raises(InvalidInputError, match="G .*required"):
-        sp.Beam(TUBE, E=70e9)
+        Beam(TUBE, E=70e9)
     with pytest.raises(InvalidInputError, match="E .*required"):
-        sp.Beam(TUBE)
+        Beam(TUBE)
     with pytest.raises(InvalidInputError, match="gravity must be True or False"):
         sp.vjm_stiffness(r, q, k, gravity="yes")
+    with pytest.raises(InvalidInputError, match="wrench must contain only finite"):
+        fx.vjm_stiffness_batch(r, np.array([q, q]), k, [np.nan, 0, 0, 0, 0, 0])
+    with pytest.raises(InvalidInputError, match="wrench must be a vector of length 6"):
+        fx.vjm_stiffness_batch(r, np.array([q, q]), k, np.zeros((3, 6)))
 
 
 def test_passive_joints_that_form_a_mechanism_are_refused():
@@ -382,12 +451,12 @@ def test_passive_joints_that_form_a_mechanism_are_refused():
 
 
 def test_batched_vjm_rows_are_the_single_configuration_results():
-    from stiffness_pin.flexible import vjm_stiffness_batch
+    vjm_stiffness_batch = fx.vjm_stiffness_batch
 
     r = robot("ur5")
     rng = np.random.default_rng(9)
     Q = np.array([r.random_configuration(rng) for _ in range(8)])
-    links = {lk: sp.Beam(TUBE, "aluminium") for lk in UR5_LINKS}
+    links = {lk: Beam(TUBE, "aluminium") for lk in UR5_LINKS}
     b = vjm_stiffness_batch(r, Q, r.nominal_stiffness, F_TEST, links=links, gravity=True)
     for i, q in enumerate(Q):
         s = sp.vjm_stiffness(r, q, r.nominal_stiffness, F_TEST, links=links, gravity=True)
@@ -408,9 +477,9 @@ def test_stewart_passive_joint_stiffness_is_the_hessian_of_the_potential():
     platform = st.stewart_platform()
     R, p = st.platform_poses("se3", np.array([0.0, 1.0]))
     K_lambda = np.diag(np.linspace(50.0, 250.0, 24))
-    lam_ref = st.passive_joint_coordinates(platform, R[:1], p[:1])[0]
+    lam_ref = fx.passive_joint_coordinates(platform, R[:1], p[:1])[0]
     pose = pin.SE3(R[1], p[1])
-    K_I, G, tau = st.passive_joint_stiffness(platform, R[1], p[1], K_lambda, lam_ref)
+    K_I, G, tau = fx.passive_joint_stiffness(platform, R[1], p[1], K_lambda, lam_ref)
     lengths0 = platform.leg_lengths(R[1:], p[1:])[0]
 
     K_legs = np.diag([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
@@ -419,7 +488,7 @@ def test_stewart_passive_joint_stiffness_is_the_hessian_of_the_potential():
     def potential(lengths):
         """The total elastic potential: the leg springs and the passive joints' springs."""
         g = platform.forward_kinematics(lengths, pose, tol=1e-14)
-        lam = st.passive_joint_coordinates(platform, g.rotation[None], g.translation[None])[0]
+        lam = fx.passive_joint_coordinates(platform, g.rotation[None], g.translation[None])[0]
         d, e = lam - lam_ref, lengths - rest
         return 0.5 * d @ K_lambda @ d + 0.5 * e @ K_legs @ e
 
@@ -440,7 +509,7 @@ def test_stewart_passive_joint_stiffness_is_the_hessian_of_the_potential():
     assert rel(K_I, K_I.T) < 1e-10
     # (128): K_C = J⁻ᵀ (K_θ + K_I − K_g) J⁻¹
     F = np.array([5.0, -3.0, 2.0, 1.0, 0.5, -0.2])
-    K_C = st.elastic_passive_stiffness(platform, R[1], p[1], np.diag([1.0, 2, 3, 4, 5, 6]),
+    K_C = fx.elastic_passive_stiffness(platform, R[1], p[1], np.diag([1.0, 2, 3, 4, 5, 6]),
                                        K_lambda, F, lam_ref)
     J = platform.jacobian(R[1:], p[1:])[0]
     dJ = platform.jacobian_derivative(R[1:], p[1:])[0]

@@ -19,12 +19,14 @@ from support import L1, equilibrium_compliance, robot, well_conditioned_configur
 import stiffness_pin as sp
 import stiffness_pin.identification as idf
 from stiffness_pin.errors import (
+    ConvergenceError,
     DataError,
     InvalidInputError,
     SingularConfigurationError,
-    StiffnessPinError,
+    UnstableEquilibriumError,
 )
 from stiffness_pin.identification import DeflectionSamples
+from stiffness_pin.properties import skew_identity
 from stiffness_pin.studies import tables
 
 DATA = Path(__file__).parent / "data"
@@ -50,7 +52,7 @@ def test_table_iv_skew_part_is_half_cross_m0():
     err = np.abs(0.5 * diff - idf.rotational_skew(M0)).max()
     assert err <= 7.5e-5
     # in fact the printed digits agree exactly: K_ij − K_ji = [m0]_ij to the last digit
-    np.testing.assert_allclose(diff, sp.cross_matrix(M0), atol=1e-12)
+    np.testing.assert_allclose(diff, pin.skew(M0), atol=1e-12)
     # and the symmetric part is positive definite (eigenvalues 11.889, 15.109, 32.688: eigvalsh
     # of the printed K_C*'s symmetric part, computed once; also quoted in the README)
     np.testing.assert_allclose(np.linalg.eigvalsh(K_STAR_PD), [11.8886, 15.1090, 32.6882],
@@ -60,8 +62,8 @@ def test_table_iv_skew_part_is_half_cross_m0():
 def test_rotational_skew_is_the_angular_block_of_the_body_identity():
     m0 = np.array([0.3, -1.2, 2.0])
     S = idf.rotational_skew(m0)
-    np.testing.assert_array_equal(S, 0.5 * sp.cross_matrix(m0))
-    np.testing.assert_array_equal(S, sp.skew_identity(np.r_[0, 0, 0, m0], "body")[3:, 3:])
+    np.testing.assert_array_equal(S, 0.5 * pin.skew(m0))
+    np.testing.assert_array_equal(S, skew_identity(np.r_[0, 0, 0, m0], "body")[3:, 3:])
 
 
 def test_noise_free_recovery_of_table_iv():
@@ -138,7 +140,7 @@ def test_every_output_is_spd_with_skew_exactly_half_m0(seed, n, noise, weak):
     assert np.all(np.linalg.eigvalsh(res.K_pd) > 0)
     np.testing.assert_array_equal(res.K_pd, res.K_pd.T)
     skew = 0.5 * (res.K - res.K.T)
-    assert np.abs(skew - 0.5 * sp.cross_matrix(m0)).max() <= 1e-14 * max(1, np.abs(res.K).max())
+    assert np.abs(skew - 0.5 * pin.skew(m0)).max() <= 1e-14 * max(1, np.abs(res.K).max())
     # optimality: no worse than the projected symmetric start
     clipped = idf.nearest_positive_definite(res.K_start)
     A = dm.T - idf.rotational_skew(m0) @ dw.T
@@ -248,7 +250,7 @@ def test_se3_identification_and_pose_prediction():
     Q = np.linalg.qr(rng.standard_normal((6, 6)))[0]
     K_pd = Q @ np.diag([300.0, 400.0, 500.0, 2e4, 3e4, 4e4]) @ Q.T
     w0 = np.array([20.0, -10.0, 40.0, 2.0, -1.5, 3.0])
-    K = K_pd + sp.skew_identity(w0, "body")
+    K = K_pd + skew_identity(w0, "body")
     dF = np.hstack([50 * rng.standard_normal((30, 3)), 2 * rng.standard_normal((30, 3))])
     dX = np.linalg.solve(K, dF.T).T
     res = idf.identify_se3_stiffness(dF, dX, w0)
@@ -329,7 +331,7 @@ def test_two_link_cct_recovery_within_noise(noise, method):
     s = idf.simulate_deflections(r, q, _directions(rng, 20, 4.0),
                                  scale * rng.standard_normal((20, 2)), TWO_K, space="planar",
                                  noise=noise, rng=rng)
-    res = idf.identify_joint_stiffness(r, s, model="cct", method=method)
+    res = idf.identify_joint_stiffness(r, s, mapping="cct", method=method)
     assert res.success
     # the estimate is within 4.5 se, and se ∝ noise / |ΔF| (measured 13–114 × noise k / scale)
     assert np.all(np.abs(res.k_theta - TWO_K) < 4.5 * res.std_err), (res.k_theta, res.std_err)
@@ -351,11 +353,11 @@ def test_ur5_recovery_within_noise_se3(noise):
     inc = np.hstack([6 * rng.standard_normal((n, 3)), 0.6 * rng.standard_normal((n, 3))])
     s = idf.simulate_deflections(r, q, pre, inc, k, space="se3", noise=noise, rng=rng)
     for method in ("lm", "trf"):
-        res = idf.identify_joint_stiffness(r, s, model="cct", method=method)
+        res = idf.identify_joint_stiffness(r, s, mapping="cct", method=method)
         assert np.all(np.abs(res.k_theta - k) < 4.5 * res.std_err)
     # CT ignores the 3000 N preload: its residual is far above the noise at 1e-7
-    ct = idf.identify_joint_stiffness(r, s, model="ct")
-    cct = idf.identify_joint_stiffness(r, s, model="cct")
+    ct = idf.identify_joint_stiffness(r, s, mapping="ct")
+    cct = idf.identify_joint_stiffness(r, s, mapping="cct")
     assert cct.residual_rms < 1.3 * noise
     if noise == 1e-7:
         assert ct.residual_rms > 3 * cct.residual_rms
@@ -368,8 +370,8 @@ def test_ct_equals_cct_without_preload():
     # no preload: K_g = 0, the CCT model is the CT model, whatever the data (exact here)
     s = idf.simulate_deflections(r, q, np.zeros((10, 2)), 5e-3 * rng.standard_normal((10, 2)),
                                  TWO_K, space="planar", noise=1e-6, rng=rng)
-    ct = idf.identify_joint_stiffness(r, s, model="ct")
-    cct = idf.identify_joint_stiffness(r, s, model="cct")
+    ct = idf.identify_joint_stiffness(r, s, mapping="ct")
+    cct = idf.identify_joint_stiffness(r, s, mapping="cct")
     np.testing.assert_allclose(ct.k_theta, cct.k_theta, rtol=1e-9)
     np.testing.assert_allclose(ct.std_err, cct.std_err, rtol=1e-6)
 
@@ -387,7 +389,7 @@ def test_cct_beats_ct_under_large_loads_exact_response():
     for pre in (0.0, 4.0):
         s = idf.simulate_deflections(r, q, _directions(rng, 20, pre), inc, TWO_K, space="planar",
                                      noise=1e-7, rng=rng)
-        out[pre] = {m: idf.identify_joint_stiffness(r, s, model=m) for m in ("ct", "cct")}
+        out[pre] = {m: idf.identify_joint_stiffness(r, s, mapping=m) for m in ("ct", "cct")}
     err = {(p, m): np.abs(out[p][m].k_theta / TWO_K - 1).max() for p in out for m in out[p]}
     # without preload both models coincide and are close (curvature of the finite increment only)
     assert err[0.0, "ct"] == pytest.approx(err[0.0, "cct"], rel=1e-6) and err[0.0, "ct"] < 0.01
@@ -408,8 +410,8 @@ def test_cct_beats_ct_ur5_translation_exact_response():
     pre = 3000 * rng.standard_normal((n, 3)) / np.sqrt(3)
     s = idf.simulate_deflections(r, q, pre, 50 * rng.standard_normal((n, 3)), k,
                                  space="translation", noise=1e-6, rng=rng)
-    ct = idf.identify_joint_stiffness(r, s, model="ct")
-    cct = idf.identify_joint_stiffness(r, s, model="cct", method="trf")
+    ct = idf.identify_joint_stiffness(r, s, mapping="ct")
+    cct = idf.identify_joint_stiffness(r, s, mapping="cct", method="trf")
     assert np.all(np.abs(cct.k_theta - k) < 5 * cct.std_err)
     assert ct.residual_rms > 2 * cct.residual_rms
     assert np.abs(ct.k_theta / k - 1).max() > 2 * np.abs(cct.k_theta / k - 1).max()
@@ -426,13 +428,13 @@ def test_full_spd_joint_stiffness():
                                  1e-3 * rng.standard_normal((25, 2)), K, space="planar",
                                  noise=1e-8, rng=rng)
     for model in ("ct", "cct"):
-        res = idf.identify_joint_stiffness(r, s, model=model, structure="full")
+        res = idf.identify_joint_stiffness(r, s, mapping=model, structure="full")
         assert np.all(np.linalg.eigvalsh(res.K) > 0)
         np.testing.assert_array_equal(res.K, res.K.T)
         if model == "cct":
             assert np.all(np.abs(res.K - K) < 4.5 * res.std_err)
     # a diagonal fit of the coupled stiffness leaves a residual far above the noise
-    diag = idf.identify_joint_stiffness(r, s, model="cct")
+    diag = idf.identify_joint_stiffness(r, s, mapping="cct")
     assert diag.residual_rms > 10 * res.residual_rms
 
 
@@ -445,7 +447,7 @@ def test_indefinite_full_ct_compliance_is_refined_to_spd():
     q = _two_link_postures(rng, 3)
     s = idf.simulate_deflections(r, q, np.zeros((3, 2)), rng.standard_normal((3, 2)), TWO_K,
                                  space="planar", noise=3e-2, rng=rng)
-    res = idf.identify_joint_stiffness(r, s, model="ct", structure="full")
+    res = idf.identify_joint_stiffness(r, s, mapping="ct", structure="full")
     assert res.message == "the linear CT compliance was indefinite; refined in Cholesky form"
     assert res.success and np.all(np.linalg.eigvalsh(res.K) > 0)
     Js, Kgs = idf.sample_kinematics(r, s)
@@ -470,7 +472,7 @@ def test_deflection_jacobian_matches_central_differences():
     Js, Kgs = idf.sample_kinematics(r, s)
     K = np.diag(r.nominal_stiffness) + 500 * np.ones((6, 6))
     basis = idf.sym_basis(6)
-    G = idf.deflection_jacobian(Js, Kgs, s.load, K, basis, model="cct")
+    G = idf.deflection_jacobian(Js, Kgs, s.load, K, basis, mapping="cct")
     h = 1e-2   # K ~ 1e4–1e5: relative step 1e-7, truncation O(h²)
     for p in range(basis.shape[0]):
         fd = (idf.predicted_deflections(Js, Kgs, s.load, K + h * basis[p]) -
@@ -478,13 +480,15 @@ def test_deflection_jacobian_matches_central_differences():
         np.testing.assert_allclose(G[:, p], fd.ravel(), rtol=1e-5, atol=1e-6 * np.abs(G).max())
 
 
-def test_static_equilibrium_and_its_cct_tangent():
+def test_the_synthetic_equilibria_are_the_one_static_equilibrium_and_cct_is_its_tangent():
+    # identification solves its synthetic elastostatics with sp.static_equilibrium (the one
+    # equilibrium function: dead task force on the planar space)
     rng = np.random.default_rng(14)
     r = robot("two-link")
     q_ref = r.configuration_from_angles([0.3, 1.2])
     F = np.array([2.0, -3.0])
-    q = idf.static_equilibrium(r, q_ref, F, TWO_K, space="planar")
-    J = sp.task_jacobian(r, q, "world_aligned", "planar")
+    q = sp.static_equilibrium(r, q_ref, TWO_K, F, space="planar").q
+    J = sp.task_jacobian(r, q, frame="world_aligned", space="planar")
     # equilibrium K (q − q_ref) = J(q)ᵀ F to round-off
     np.testing.assert_allclose(TWO_K * (q - q_ref), J.T @ F, atol=1e-12)
     # the finite response to ΔF approaches the CCT prediction as O(|ΔF|²): halving ΔF divides
@@ -493,15 +497,21 @@ def test_static_equilibrium_and_its_cct_tangent():
     d = rng.standard_normal(2)
     errs = []
     for t in (0.02, 0.01):
-        q1 = idf.static_equilibrium(r, q_ref, F + t * d, TWO_K, space="planar", q_start=q)
+        q1 = sp.static_equilibrium(r, q_ref, TWO_K, F + t * d, space="planar", q_start=q).q
         dx = r.tip_position(q1)[:2] - r.tip_position(q)[:2]
         errs.append(np.linalg.norm(dx - res.compliance @ (t * d)))
     assert 3.5 < errs[0] / errs[1] < 4.5
+    # the synthetic sample under F0 + ΔF is that same equilibrium's displacement
+    s = idf.simulate_deflections(r, q, F, 0.02 * d, TWO_K, space="planar")
+    q1 = sp.static_equilibrium(r, q_ref, TWO_K, F + 0.02 * d, space="planar", q_start=q).q
+    np.testing.assert_allclose(s.deflection[0], r.tip_position(q1)[:2] - r.tip_position(q)[:2],
+                               rtol=1e-9, atol=1e-15)
     # the arm straight up under a 200 N compressive load: τ = 0, so q_ref is an equilibrium,
     # but K_θ − K_g (K_g ~ 200 N · 0.5 m ≫ 10 N·m/rad) is indefinite: buckled, unstable
     up = r.configuration_from_angles([np.pi / 2, 0.0])
-    with pytest.raises(StiffnessPinError, match="unstable"):
-        idf.static_equilibrium(r, up, np.array([0.0, -200.0]), TWO_K, space="planar")
+    with pytest.raises(UnstableEquilibriumError, match="unstable"):
+        sp.static_equilibrium(r, up, TWO_K, np.array([0.0, -200.0]), space="planar")
+    assert not hasattr(idf, "static_equilibrium")
 
 
 @pytest.mark.parametrize("frame", ["body", "world_aligned", "spatial"])
@@ -561,8 +571,8 @@ def test_part_b_bad_excitation():
     with pytest.raises(InvalidInputError, match="load must be an"):
         idf.identify_joint_stiffness(r, DeflectionSamples(q, np.zeros((4, 2)), np.zeros((4, 3)),
                                                           np.zeros((4, 2)), "planar"))
-    with pytest.raises(InvalidInputError, match="model must be one of"):
-        idf.identify_joint_stiffness(r, one, model="ect")
+    with pytest.raises(InvalidInputError, match="mapping must be one of"):
+        idf.identify_joint_stiffness(r, one, mapping="ect")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -589,7 +599,7 @@ def test_deflection_csv_round_trip(tmp_path):
                                  r.nominal_stiffness, space="se3")
     path = tmp_path / "d.csv"
     idf.write_deflection_csv(r, path, s)
-    t = idf.read_deflection_csv(r, path)
+    t = idf.read_deflection_csv(r, path, wrench_frame="body")
     assert t.space == "se3" and t.frame == "body"
     for a in ("q", "preload", "load", "deflection"):
         np.testing.assert_array_equal(getattr(t, a), getattr(s, a))
@@ -611,6 +621,57 @@ def test_csv_errors_name_row_and_column(tmp_path, content, message):
     path.write_text(content)
     with pytest.raises(DataError, match=message):
         idf.read_cartesian_csv(path)
+
+
+@pytest.mark.parametrize("space, axes", [("planar_xz", "xz"), ("planar_yz", "yz"),
+                                         ("translation", "xyz"), ("planar", "xy")])
+def test_part_b_columns_of_every_space_round_trip(tmp_path, space, axes):
+    # every task space has its columns (no KeyError for planar_xz / planar_yz), the space is
+    # read back from the header, and the numbers are exact (textio.CSV_FORMAT)
+    r = robot("ur5")
+    cols = idf.deflection_columns(r.nv, space)
+    assert [c for c in cols if c.startswith("df_")] == [f"df_{a}" for a in axes]
+    rng = np.random.default_rng(3)
+    n, m = 4, len(axes)
+    Q = np.array([r.random_configuration(rng) for _ in range(n)])
+    s = DeflectionSamples(Q, rng.standard_normal((n, m)), rng.standard_normal((n, m)),
+                          1e-3 * rng.standard_normal((n, m)), space)
+    path = tmp_path / "b.csv"
+    idf.write_deflection_csv(r, path, s)
+    assert idf.infer_space(path) == space
+    t = idf.read_deflection_csv(r, path)
+    assert t.space == space and t.frame == "world_aligned"
+    for a in ("preload", "load", "deflection"):
+        np.testing.assert_array_equal(getattr(t, a), getattr(s, a))
+    np.testing.assert_allclose(t.q, Q, atol=1e-15)
+
+
+def test_part_b_wrenches_are_read_in_the_wrench_frame(tmp_path):
+    # se3: a file whose wrenches are in world_aligned (the default) is carried into the body
+    # frame of the deflections: f_body = Rᵀ f, m_body = Rᵀ m (the same point)
+    r = robot("ur5")
+    rng = np.random.default_rng(4)
+    Q = np.array([r.random_configuration(rng) for _ in range(3)])
+    W = rng.standard_normal((3, 6))
+    s = DeflectionSamples(Q, W, 2 * W, 1e-3 * rng.standard_normal((3, 6)), "se3", "body")
+    path = tmp_path / "w.csv"
+    idf.write_deflection_csv(r, path, s)
+    t = idf.read_deflection_csv(r, path)  # wrench_frame="world_aligned"
+    for i, q in enumerate(t.q):
+        R = r.tip_placement(q).rotation
+        np.testing.assert_allclose(t.preload[i], np.r_[R.T @ W[i, :3], R.T @ W[i, 3:]],
+                                   atol=1e-12)
+    np.testing.assert_array_equal(t.deflection, s.deflection)
+
+
+def test_a_fifo_is_refused_at_once(tmp_path):
+    import os
+    fifo = tmp_path / "data.csv"
+    os.mkfifo(fifo)
+    with pytest.raises(DataError, match="FIFO"):
+        idf.read_cartesian_csv(fifo)
+    with pytest.raises(DataError, match="FIFO"):
+        idf.infer_space(fifo)
 
 
 def test_csv_missing_file_and_part_b_columns(tmp_path):
@@ -639,10 +700,10 @@ def test_deflection_model_agrees_with_the_core_mapping(name, space):
                           "body" if space == "se3" else "world_aligned")
     Js, Kgs = idf.sample_kinematics(r, s)
     for model in ("cct", "ct"):
-        pred = idf.predicted_deflections(Js, Kgs, inc, np.diag(k), model=model)
+        pred = idf.predicted_deflections(Js, Kgs, inc, np.diag(k), mapping=model)
         for i in range(3):
-            res = sp.cartesian_stiffness(r, q[i], k, pre[i], mapping=model, frame="body",
-                                         space=space)
+            res = sp.cartesian_stiffness(r, q[i], k, pre[i], wrench_frame=s.frame,
+                                         mapping=model, frame="body", space=space)
             ref = res.compliance @ inc[i]
             np.testing.assert_allclose(pred[i], ref, rtol=1e-8, atol=1e-10 * np.abs(ref).max())
 
@@ -661,7 +722,7 @@ def test_cct_start_does_not_change_the_optimum():
         res = idf.identify_joint_stiffness(r, s, method=method, k0=[30.0, 8.0])
         np.testing.assert_allclose(res.k_theta, ref.k_theta, rtol=1e-7)
     # k0 is a CCT start only: the linear CT fit ignores it
-    ct = idf.identify_joint_stiffness(r, s, model="ct", k0=[30.0, 8.0])
+    ct = idf.identify_joint_stiffness(r, s, mapping="ct", k0=[30.0, 8.0])
     np.testing.assert_allclose(ct.k_theta, TWO_K, rtol=0.05)
     with pytest.raises(InvalidInputError, match="k0 must be symmetric positive definite"):
         idf.identify_joint_stiffness(r, s, k0=[-1.0, 8.0])
@@ -679,7 +740,7 @@ def test_max_condition_is_checked_and_screens_the_model():
     # K_θ = K_g of sample 2 makes its K_θ − K_g zero: the screened solve names that sample
     Js, Kgs = idf.sample_kinematics(r, s)
     with pytest.raises(SingularConfigurationError, match=r"row 2 of Q: K_θ − K_g .*deflection"):
-        idf.predicted_deflections(Js, Kgs, s.load, Kgs[2], model="cct")
+        idf.predicted_deflections(Js, Kgs, s.load, Kgs[2], mapping="cct")
 
 
 def test_non_positive_ct_compliance_is_reported():
@@ -690,8 +751,8 @@ def test_non_positive_ct_compliance_is_reported():
     s = idf.simulate_deflections(r, q, np.zeros((6, 2)), rng.standard_normal((6, 2)), TWO_K,
                                  space="planar")
     flipped = DeflectionSamples(s.q, s.preload, s.load, -s.deflection, "planar")
-    with pytest.raises(StiffnessPinError,
+    with pytest.raises(ConvergenceError,
                        match="joint1, joint2 is not positive: the data do not determine it$"):
-        idf.identify_joint_stiffness(r, flipped, model="ct")
-    with pytest.raises(StiffnessPinError, match="pass k0"):
-        idf.identify_joint_stiffness(r, flipped, model="cct")
+        idf.identify_joint_stiffness(r, flipped, mapping="ct")
+    with pytest.raises(ConvergenceError, match="pass k0"):
+        idf.identify_joint_stiffness(r, flipped, mapping="cct")

@@ -10,9 +10,9 @@ import json
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
-from stiffness_pin import cross_matrix
 from stiffness_pin.cli.app import main
 from stiffness_pin.studies.tables import TABLE_IV_K, TABLE_IV_M0
 
@@ -42,7 +42,7 @@ def test_cartesian_json_on_the_table_iv_sample(capsys):
     assert d["group"] == "SO(3)" and d["frame"] == "body" and d["n_samples"] == 40
     assert np.all(np.linalg.eigvalsh(K_pd) > 0)
     # the skew part is ½[m0] to round-off (JSON keeps all digits of the floats)
-    np.testing.assert_allclose(0.5 * (K - K.T), 0.5 * cross_matrix(TABLE_IV_M0), atol=1e-13)
+    np.testing.assert_allclose(0.5 * (K - K.T), 0.5 * pin.skew(TABLE_IV_M0), atol=1e-13)
     # samples drawn from K_C* with σ_m = 0.02 N·m, σ_θ = 0.002 rad: within 5 se of K*_pd
     assert np.all(np.abs(K_pd - 0.5 * (TABLE_IV_K + TABLE_IV_K.T)) < 5 * se)
     # residual rms ≈ the torque-equivalent noise √(σ_m² + |K|² σ_θ²) ≈ 0.05 N·m
@@ -70,8 +70,8 @@ def test_se3_json(capsys):
 
 def test_joints_two_link_cct_beats_ct(capsys):
     cct = run_json(capsys, "identify", "joints", "two-link", TWO)
-    ct = run_json(capsys, "identify", "joints", "two-link", TWO, "--model", "ct")
-    assert cct["model"] == "cct" and cct["space"] == "planar" and cct["method"] == "lm"
+    ct = run_json(capsys, "identify", "joints", "two-link", TWO, "--mapping", "ct")
+    assert cct["mapping"] == "cct" and cct["space"] == "planar" and cct["method"] == "lm"
     assert len(cct["k_theta"]) == 2 and len(cct["std_err"]) == 2
     true = np.array([10.0, 20.0])
     # exact elastostatics, 4 N preload: measured CCT 0.4 %, CT 3.3 % off; residual 70× smaller
@@ -82,7 +82,9 @@ def test_joints_two_link_cct_beats_ct(capsys):
 
 @pytest.mark.parametrize("method", ["lm", "trf"])
 def test_joints_ur5_se3(capsys, method):
-    d = run_json(capsys, "identify", "joints", "ur5", UR5, "--method", method)
+    # the sample file holds body-frame wrenches (the generator's samples are in the body frame)
+    d = run_json(capsys, "identify", "joints", "ur5", UR5, "--method", method,
+                 "--wrench-frame", "body")
     nominal = np.array([1.0e5, 1.0e5, 5.0e4, 2.0e4, 2.0e4, 2.0e4])   # the catalog's UR5 K_θ
     # exact elastostatics whose finite-increment curvature (1.6e-9 rms) is far below the noise
     # (1e-7): the CCT estimate is within 5 se and the residual is the noise
@@ -140,9 +142,11 @@ def test_joints_bad_data(capsys, tmp_path):
 def test_joints_max_condition(capsys):
     # validated like the API's max_condition (usage error, exit 2); a limit below κ(K_θ − K_g)
     # (≥ 5 for the UR5's K_θ = diag(1e5, …, 2e4)) stops the run with the sample named (exit 1)
-    code, _, err = run(capsys, "identify", "joints", "ur5", UR5, "--max-condition", "0.5")
-    assert code == 2 and "--max-condition must be a number >= 1, got 0.5" in err
-    code, out, err = run(capsys, "identify", "joints", "ur5", UR5, "--max-condition", "1.5")
+    code, _, err = run(capsys, "identify", "joints", "ur5", UR5, "--max-condition", "0.5",
+                       "--wrench-frame", "body")
+    assert code == 2 and "--max-condition must be a number >= 1, got '0.5'" in err
+    code, out, err = run(capsys, "identify", "joints", "ur5", UR5, "--max-condition", "1.5",
+                         "--wrench-frame", "body")
     assert code == 1 and out == "" and "row 0 of Q: K_θ − K_g" in err and "Traceback" not in err
 
 
@@ -151,7 +155,49 @@ def test_usage_errors(capsys, tmp_path):
     assert code == 2 and "--m0: expected 3 values" in err
     code, _, err = run(capsys, "identify", "cartesian", CART)
     assert code == 2 and "--m0" in err
-    code, _, err = run(capsys, "identify", "joints", "two-link", TWO, "--model", "ect")
-    assert code == 2 and "--model: invalid choice: 'ect'" in err
+    code, _, err = run(capsys, "identify", "joints", "two-link", TWO, "--mapping", "ect")
+    assert code == 2 and "--mapping: invalid choice: 'ect'" in err
     code, _, err = run(capsys, "identify", "cartesian", str(tmp_path / "none.csv"), "--m0", M0)
     assert code == 1 and "cannot read" in err
+    code, _, err = run(capsys, "identify", "joints", "two-link", TWO, "--space", "planar",
+                       "--wrench-frame", "body")
+    assert code == 2 and "wrench_frame must be 'world_aligned'" in err
+
+
+def test_a_fifo_fails_at_once(capsys, tmp_path):
+    # the data files go through the one bounded reader: a FIFO is refused from stat, before
+    # an open that would block (the test would hang otherwise; the timeout bounds it)
+    import os
+    import signal
+
+    fifo = tmp_path / "fifo.csv"
+    os.mkfifo(fifo)
+    signal.alarm(20)
+    try:
+        code, out, err = run(capsys, "identify", "cartesian", str(fifo), "--m0", M0)
+        assert code == 1 and out == "" and "FIFO" in err and err.count("\n") == 1
+        code, out, err = run(capsys, "identify", "joints", "two-link", str(fifo))
+        assert code == 1 and "FIFO" in err
+    finally:
+        signal.alarm(0)
+
+
+@pytest.mark.parametrize("space", ["planar_xz", "planar_yz"])
+def test_joints_on_every_planar_space(capsys, tmp_path, space):
+    # --space takes every space of options.SPACES; a planar_xz / planar_yz file is read (no
+    # KeyError) and its space inferred from its columns
+    import stiffness_pin.identification as idf
+    from stiffness_pin import load_robot
+
+    r = load_robot("two-link")  # moves in the x, y plane: its x (or y) rows carry the data
+    rng = np.random.default_rng(5)
+    Q = np.array([r.random_configuration(rng) for _ in range(12)])
+    s = idf.simulate_deflections(r, Q, 2 * rng.standard_normal((12, 2)),
+                                 rng.standard_normal((12, 2)), [10.0, 20.0], space=space,
+                                 exact=False)
+    path = tmp_path / f"{space}.csv"
+    idf.write_deflection_csv(r, path, s)
+    d = run_json(capsys, "identify", "joints", "two-link", str(path), "--mapping", "ct")
+    assert d["space"] == space
+    d = run_json(capsys, "identify", "joints", "two-link", str(path), "--space", space)
+    assert d["space"] == space and d["mapping"] == "cct"

@@ -13,19 +13,21 @@ from support import rel, robot
 
 import stiffness_pin as sp
 from stiffness_pin.cli.app import main
+from stiffness_pin.flexible import Beam, hollow_circular_section, rectangular_section
 
 UR5_LINKS = ("shoulder_link", "upper_arm_link", "forearm_link", "wrist_1_link", "wrist_2_link",
              "wrist_3_link")
 TUBE = {"section": "hollow:0.06,0.05", "material": "aluminium"}
 SAG_KEYS = {"command", "robot", "source", "tip", "joint_names", "q_command", "angles_command",
             "q", "angles", "joint_stiffness", "joint_stiffness_source", "wrench", "wrench_frame",
-            "space", "order", "gravity", "links", "passive", "iterations", "residual",
+            "load", "frame", "space", "order", "gravity", "links", "passive", "iterations",
+            "residual",
             "tip_position_unloaded", "tip_position", "tip_translation", "tip_translation_mm",
             "tip_translation_norm_mm", "tip_rotation", "tip_rotation_mrad",
             "tip_rotation_norm_mrad", "tip_displacement", "joint_deflections", "joint_torques",
             "link_deflections", "tangent", "max_condition", "units", "q_source"}
-TANGENT_KEYS = {"equation", "frame", "K", "compliance", "principal_stiffnesses",
-                "principal_directions", "zero_stiffness_directions"}
+TANGENT_KEYS = {"equation", "frame", "wrench", "K", "compliance", "note",
+                "principal_stiffnesses", "principal_directions"}
 VJM_KEYS = {"equation", "links", "passive", "gravity", "zero_stiffness_directions",
             "coordinates"}
 
@@ -42,9 +44,9 @@ def links_file(tmp_path):
 
 
 def api_links():
-    beam = sp.Beam(sp.hollow_circular_section(0.06, 0.05), "aluminium")
+    beam = Beam(hollow_circular_section(0.06, 0.05), "aluminium")
     links = {lk: beam for lk in UR5_LINKS}
-    links["forearm_link"] = sp.Beam(sp.rectangular_section(0.05, 0.03), E=200e9, G=79.3e9,
+    links["forearm_link"] = Beam(rectangular_section(0.05, 0.03), E=200e9, G=79.3e9,
                                     height_axis=[1, 0, 0])
     links["wrist_3_link"] = 5e6 * np.eye(6)
     return links
@@ -55,10 +57,40 @@ def run_json(capsys, *argv):
     return json.loads(capsys.readouterr().out)
 
 
+def test_sag_and_the_api_read_a_wrench_the_same_way(capsys):
+    # the one load rule: sp.static_equilibrium(ur5, q0, k, F) and `sag ur5 --wrench F` both
+    # read F in world axes at the tip point (a dead load): 200 N along −z moves the tip DOWN,
+    # by the same amount to round-off (the issue: the API moved it up 1.763 mm, the CLI down)
+    r = robot("ur5")
+    F = [0.0, 0.0, -200.0, 0.0, 0.0, 0.0]
+    eq = sp.static_equilibrium(r, r.q0, r.nominal_stiffness, F)
+    out = run_json(capsys, "sag", "ur5", "--wrench", "0,0,-200,0,0,0")
+    assert eq.tip_translation[2] < -1.7e-3  # down, world z
+    assert out["tip_translation"][2] == pytest.approx(eq.tip_translation[2], rel=1e-12)
+    assert rel(np.array(out["tip_translation"]), eq.tip_translation) < 1e-12
+    assert out["load"] == eq.load == "dead" and out["wrench_frame"] == "world_aligned"
+    # the tangent in --frame (default body) is the API's K in frame="body"
+    assert out["frame"] == out["tangent"]["frame"] == "body"
+    assert rel(np.array(out["tangent"]["K"]), eq.K) < 1e-12
+    # a follower load (the tip frame's −z, which points up at q0) is asked for explicitly
+    fol = sp.static_equilibrium(r, r.q0, r.nominal_stiffness, F, wrench_frame="body")
+    out = run_json(capsys, "sag", "ur5", "--wrench", "0,0,-200,0,0,0", "--wrench-frame", "body")
+    assert out["load"] == fol.load == "follower" and fol.tip_translation[2] > 1.7e-3
+    assert rel(np.array(out["tip_translation"]), fol.tip_translation) < 1e-12
+    # --frame is the analysis frame only: the same equilibrium, K in another frame
+    wa = run_json(capsys, "sag", "ur5", "--wrench", "0,0,-200,0,0,0", "--frame",
+                  "world_aligned")
+    assert rel(np.array(wa["tip_translation"]), eq.tip_translation) < 1e-15
+    eq_wa = sp.static_equilibrium(r, r.q0, r.nominal_stiffness, F, frame="world_aligned")
+    assert rel(np.array(wa["tangent"]["K"]), eq_wa.K) < 1e-12
+    code = main(["sag", "two-link", "--wrench", "0,-5", "--wrench-frame", "body"])
+    assert code == 2 and "wrench_frame must be 'world_aligned'" in capsys.readouterr().err
+
+
 def test_sag_json_is_the_api_equilibrium(capsys, links_file):
     r = robot("ur5")
     out = run_json(capsys, "sag", "ur5", "--wrench", "0,0,-200,0,0,0", "--gravity", "--links",
-                   str(links_file))
+                   str(links_file), "--frame", "world_aligned")
     assert set(out) == SAG_KEYS | {"joint_stiffness_source"}
     assert set(out["tangent"]) == TANGENT_KEYS
     eq = sp.static_equilibrium(r, r.q0, r.nominal_stiffness, [0, 0, -200, 0, 0, 0],
@@ -66,7 +98,7 @@ def test_sag_json_is_the_api_equilibrium(capsys, links_file):
     assert rel(np.array(out["tip_translation"]), eq.tip_translation) < 1e-12
     assert rel(np.array(out["tip_rotation"]), eq.tip_rotation) < 1e-12
     assert rel(np.array(out["q"]), eq.q) < 1e-15
-    assert rel(np.array(out["tangent"]["K"]), eq.stiffness.K) < 1e-12
+    assert rel(np.array(out["tangent"]["K"]), eq.K) < 1e-12
     assert out["tangent"]["equation"] == "(147)"
     assert out["tip_translation_norm_mm"] == pytest.approx(
         1e3 * np.linalg.norm(eq.tip_translation), rel=1e-12)
@@ -92,10 +124,11 @@ def test_analyze_with_links_passive_and_gravity_is_the_api(capsys, links_file):
     assert out["mappings"] == ["vjm"] and out["flexible"]["gravity"] is True
     res = out["results"]["vjm"]
     assert VJM_KEYS <= set(res)
-    F = np.array(out["wrench"])  # the world-aligned 50 N in the body frame
-    api = sp.vjm_stiffness(r, r.q0, r.nominal_stiffness, F, links=api_links(), gravity=True)
+    # the same wrench, read in world axes by both (the one load rule)
+    api = sp.vjm_stiffness(r, r.q0, r.nominal_stiffness, [0, 0, -50, 0, 0, 0],
+                           links=api_links(), gravity=True)
     assert rel(np.array(res["K"]), api.K) < 1e-12
-    assert rel(np.array(res["deflection"]), api.compliance @ F) < 1e-12
+    assert rel(np.array(res["deflection"]), api.compliance @ api.wrench) < 1e-12
     assert res["equation"] == "(147)"
     # passive joints, unloaded: K_C singular along J_q, no compliance or deflection
     out = run_json(capsys, "analyze", "ur5", "--passive", "elbow_joint,wrist_2_joint")
@@ -114,7 +147,7 @@ def test_map_gravity_is_the_batched_weighted_cct(capsys):
     assert out["gravity"] is True
     plain = run_json(capsys, "map", "ur5", "-n", "50", "--wrench", "0,0,-50,0,0,0", "--quiet")
     assert plain["gravity"] is False
-    wmap = sp.stiffness_map(robot("ur5"), sp.sample_angles(robot("ur5"), 50, seed=0),
+    wmap = sp.stiffness_map(robot("ur5"), sp.workspace.sample_angles(robot("ur5"), 50, seed=0),
                             robot("ur5").nominal_stiffness, [0, 0, -50, 0, 0, 0],
                             wrench_frame="world_aligned", gravity=True)
     assert out["summary"]["k_min"]["min"] == pytest.approx(float(np.nanmin(wmap.k_min)),
@@ -130,11 +163,10 @@ def test_map_with_flexible_links_sweeps_the_vjm_stiffness(capsys, links_file):
                    str(links_file), "--quiet")
     assert out["flexible"]["links"] == sorted(UR5_LINKS) and out["summary"]["singular"] == 0
     k_min = []
-    for a in sp.sample_angles(r, 12, seed=0):
+    for a in sp.workspace.sample_angles(r, 12, seed=0):
         q = r.configuration_from_angles(a)
-        M = r.tip_placement(q)
-        F = M.rotation.T @ np.array([0.0, 0.0, -50.0])  # world-aligned force in the body frame
-        res = sp.vjm_stiffness(r, q, r.nominal_stiffness, np.r_[F, 0, 0, 0], links=api_links())
+        res = sp.vjm_stiffness(r, q, r.nominal_stiffness, [0, 0, -50, 0, 0, 0],
+                               links=api_links())  # world_aligned, as the map reads it
         k_min.append(res.principal_stiffnesses[0])
     assert out["summary"]["k_min"]["min"] == pytest.approx(min(k_min), rel=1e-10)
     assert out["summary"]["k_min"]["max"] == pytest.approx(max(k_min), rel=1e-10)

@@ -1,4 +1,4 @@
-"""The Stewart–Gough platform of Sec. VI-B: model, derivatives, observations 1)–6), Fig. 8.
+"""The Stewart–Gough platform of [G] Sec. VI-B: model, derivatives, observations 1)–6), Fig. 8.
 
 Closure tests compare N = 900 and 2N steps (first-order scheme: a point function's closure
 halves, ratio 0.5 ± 0.05; a non-point one does not shrink, ratio ≥ 0.9, see test_paths.py). The
@@ -16,10 +16,10 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.linalg import expm
 
-from stiffness_pin import InvalidInputError, SingularConfigurationError
-from stiffness_pin.paths import wrench_from_skew_path
-from stiffness_pin.properties import cross_matrix, skew_residual, wrench_from_skew
+from stiffness_pin import ConvergenceError, InvalidInputError, SingularConfigurationError
+from stiffness_pin.properties import skew_residual, wrench_from_skew
 from stiffness_pin.studies import FIG5_CASES, stewart_loop
+from stiffness_pin.studies.loops import wrench_from_skew_path
 from stiffness_pin.studies.stewart import (
     BASE,
     LEG_PAIRING,
@@ -57,7 +57,8 @@ def runs():
         for steps in (N, 2 * N):
             path = stewart_path(kind, steps)
             for cs in FIG5_CASES:
-                out[(kind, steps, cs.label)] = stewart_loop(cs.k, cs.mapping, cs.c, path=path)
+                out[(kind, steps, cs.label)] = stewart_loop(
+                    cs.k_name, mapping=cs.mapping, c=cs.c_name, path=path)
     return out
 
 
@@ -100,7 +101,7 @@ def test_motions_70_71(platform):
     for a, Ra in zip(alpha, R, strict=True):  # (71): R = exp((π/6) sin(α/2) [ω])
         w = np.array([np.cos(np.pi / 4) * np.cos(a / 2), np.sin(np.pi / 4) * np.cos(a / 2),
                       np.sin(a / 2)])
-        assert np.allclose(Ra, expm(np.pi / 6 * np.sin(a / 2) * cross_matrix(w)), atol=1e-14)
+        assert np.allclose(Ra, expm(np.pi / 6 * np.sin(a / 2) * pin.skew(w)), atol=1e-14)
 
 
 def test_nonsingular_along_both_paths():
@@ -112,7 +113,7 @@ def test_nonsingular_along_both_paths():
 def test_singular_platform_is_reported():
     # every platform anchor at the origin of the platform frame: the rows [ũ_i, a_i × ũ_i] of J⁻¹
     # have a zero angular part, so J⁻¹ has rank 3 and the path refuses it, naming the pose
-    flat = StewartGough(stewart_platform().base, np.zeros((6, 3)))
+    flat = StewartGough(stewart_platform().base, np.zeros((6, 3)), PLATFORM["s"])
     with pytest.raises(SingularConfigurationError, match="inverse Jacobian J⁻¹ at pose 0"):
         stewart_path("t3", 8, platform=flat)
     with pytest.raises(InvalidInputError, match="max_condition must be a number >= 1"):
@@ -170,6 +171,10 @@ def test_forward_kinematics_inverts_leg_lengths(platform):
     lengths = platform.leg_lengths(R, p)[0]
     g = platform.forward_kinematics(lengths, pin.SE3(np.eye(3), PLATFORM["s"]))
     assert np.allclose(g.rotation, R[0], atol=1e-10) and np.allclose(g.translation, p[0])
+    # non-convergence is the one ConvergenceError, with the steps spent and the error reached
+    with pytest.raises(ConvergenceError, match="did not converge in 2 steps") as info:
+        platform.forward_kinematics(lengths, pin.SE3(np.eye(3), PLATFORM["s"]), max_iter=2)
+    assert info.value.iterations == 2 and info.value.residual > 1e-12
 
 
 def test_initial_wrench_from_virtual_work(runs):

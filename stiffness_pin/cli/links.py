@@ -1,5 +1,5 @@
 """``--links FILE``, ``--passive JOINT,…`` and ``--gravity``: the virtual-joint options shared by
-``analyze``, ``map`` and ``sag`` (Table III rows 2, 5, 6; :mod:`stiffness_pin.flexible`).
+``analyze``, ``map`` and ``sag`` ([G] Table III rows 2, 5, 6; :mod:`stiffness_pin.flexible`).
 
 ``--links`` is a JSON object, link name → one of::
 
@@ -22,8 +22,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import InvalidInputError, UsageError
+from ..errors import InvalidInputError
 from .arguments import read_input_file, shown
+from .errors import UsageError
 from .output import format_matrix, format_vector
 
 # The numerical modules are imported inside the functions that use them, for start-up
@@ -124,7 +125,7 @@ def flexible_options(args: argparse.Namespace, robot) -> FlexibleOptions | None:
     ``None`` when none of ``--links``, ``--passive``, ``--gravity`` is given."""
     if args.links is None and args.passive is None and not args.gravity:
         return None
-    from ..flexible import flexible_arm
+    from ..equilibrium import flexible_arm
     links = {} if args.links is None else read_links_file(args.links)
     passive = () if args.passive is None else tuple(
         n.strip() for n in args.passive.split(",") if n.strip())
@@ -141,17 +142,19 @@ def flexible_options(args: argparse.Namespace, robot) -> FlexibleOptions | None:
 def flexible_report(res: VJMResult, base: dict | None) -> dict:
     """The JSON result of a virtual-joint stiffness: ``base`` (the mapping keys of ``analyze``,
     when the compliance is finite) plus ``equation``, ``links``, ``passive``, ``gravity``,
-    ``zero_stiffness_directions`` (columns), ``coordinates`` and ``h`` (the load term)."""
+    ``zero_stiffness_directions`` (columns), ``coordinates`` (the augmented coordinates), ``k_g``
+    (the geometric stiffness (32) on them) and ``k_gravity`` (``∂g/∂ξ``, ``null`` without the
+    weights)."""
     out = dict(base) if base is not None else {
         "mapping": "vjm", "finite": True, "note": res.note, "K": res.K,
-        "symmetric": res.symmetric, "skew": res.skew, "compliance": None, "k_g": res.h,
+        "symmetric": res.symmetric, "skew": res.skew, "compliance": None,
         "deflection": None, "deflection_mm": None, "deflection_norm_mm": None,
         "rotation_mrad": None, "rotation_norm_mrad": None,
-        "condition_number": res.condition_number, "pseudo_inverse": False,
+        "condition_number": res.condition_number, "pseudo_inverse": res.singular,
         "principal_stiffnesses": None, "principal_directions": None}
     out.update(equation=res.equation, links=list(res.links), passive=list(res.passive),
                gravity=res.gravity, zero_stiffness_directions=res.zero_stiffness_directions,
-               coordinates=res.coordinates)
+               coordinates=list(res.coordinates), k_g=res.k_g, k_gravity=res.k_gravity)
     return out
 
 

@@ -1,17 +1,17 @@
-"""Flexible links, passive joints and link weights: the virtual-joint family (Table III rows 2, 5
-and 6, Appendix F (129)–(147); row 4 (128) for the Stewart–Gough platform is in
-:mod:`stiffness_pin.studies.stewart`).
+"""Flexible links, passive joints and link weights: [G] Table III rows 2, 4, 5 and 6 ([G]
+Appendix F, (121)–(147)).
 
-Modules: :mod:`.sections` (materials and cross-sections, the link stiffness P(1) of the PROMPT
-paper), :mod:`.beams` (:class:`Beam`, the Euler–Bernoulli 6×6 link stiffness),
-:mod:`.virtual_joints` (the augmented Pinocchio model with ``PX, PY, PZ, RX, RY, RZ`` springs at
-each flexible link's distal end), :mod:`.vjm` (:func:`vjm_stiffness`, (145)/(142)/(147)) and
-:mod:`.equilibrium` (:func:`static_equilibrium`, the loaded elastostatic equilibrium and its
-tangent stiffness).
+Modules: :mod:`.sections` (materials and cross-sections, the link stiffness [P] (1)),
+:mod:`.beams` (:class:`Beam`, the Euler–Bernoulli 6×6 link stiffness), :mod:`.vjm`
+(:func:`vjm_stiffness`, [G] (145)/(142)/(147), and its batch) and :mod:`.parallel` (row 4,
+[G] (128): the elastic passive joints of a parallel robot). The augmented Pinocchio model with
+``PX, PY, PZ, RX, RY, RZ`` springs at each flexible link's distal end and the loaded equilibrium
+on it are core (:mod:`stiffness_pin.equilibrium`, :func:`stiffness_pin.static_equilibrium`): the
+core solves the equilibrium of any arm, this family supplies the link physics.
 """
 
-from .beams import Beam, shear_modulus
-from .equilibrium import Equilibrium, static_equilibrium, tip_displacement
+from .beams import MIN_LENGTH, Beam, shear_modulus
+from .parallel import elastic_passive_stiffness, passive_joint_coordinates, passive_joint_stiffness
 from .sections import (
     MATERIALS,
     Material,
@@ -24,13 +24,19 @@ from .sections import (
     solid_circular_section,
     youngs_modulus,
 )
-from .virtual_joints import VIRTUAL_AXES, FlexibleArm, FlexibleLink, chain_links, flexible_arm
-from .vjm import VJMResult, vjm_stiffness, vjm_stiffness_batch, zero_stiffness_directions
+from .vjm import (
+    ZERO_STIFFNESS_RTOL,
+    VJMResult,
+    vjm_at,
+    vjm_stiffness,
+    vjm_stiffness_batch,
+    zero_stiffness_directions,
+)
 
 __all__ = [
-    "MATERIALS", "VIRTUAL_AXES", "Beam", "Equilibrium", "FlexibleArm", "FlexibleLink",
-    "Material", "Section", "VJMResult", "chain_links", "flexible_arm", "hollow_circular_section",
-    "link_stiffness", "material", "parse_section", "rectangular_section", "shear_modulus",
-    "solid_circular_section", "static_equilibrium", "tip_displacement", "vjm_stiffness",
-    "vjm_stiffness_batch", "youngs_modulus", "zero_stiffness_directions",
+    "MATERIALS", "MIN_LENGTH", "ZERO_STIFFNESS_RTOL", "Beam", "Material", "Section", "VJMResult",
+    "elastic_passive_stiffness", "hollow_circular_section", "link_stiffness", "material",
+    "parse_section", "passive_joint_coordinates", "passive_joint_stiffness",
+    "rectangular_section", "shear_modulus", "solid_circular_section", "vjm_at",
+    "vjm_stiffness", "vjm_stiffness_batch", "youngs_modulus", "zero_stiffness_directions",
 ]

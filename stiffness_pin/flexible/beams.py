@@ -1,4 +1,5 @@
-"""Euler–Bernoulli beam links: the 6×6 stiffness of a flexible link's virtual spring.
+"""Euler–Bernoulli beam links: the 6×6 stiffness of a flexible link's virtual spring ([G] Table III
+rows 2, 5, 6; [G] Appendix F).
 
 A segment of length ``ℓ`` along its local x axis, clamped at its proximal end and loaded at its
 distal end, without shear (Euler–Bernoulli), has the tip compliance (``[v; ω]`` order, wrench
@@ -11,7 +12,7 @@ as in :class:`~stiffness_pin.flexible.sections.Section`)::
 
 (the cantilever terms ``ℓ³/3EI``, ``ℓ²/2EI``, ``ℓ/EI``; axial ``EA/ℓ`` and torsion ``GJ/ℓ``).
 The stiffness is its inverse, rotated into the axes of the virtual spring (the distal joint's
-origin frame, :mod:`.virtual_joints`): ``K = B K_beam Bᵀ``, ``B = diag(R, R)``.
+origin frame, :mod:`stiffness_pin.equilibrium`): ``K = B K_beam Bᵀ``, ``B = diag(R, R)``.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..quantities import symmetric_part
 from ..validation import as_vector, real_scalar
 from .sections import Material, Section, material, youngs_modulus
 
@@ -61,9 +63,9 @@ class Beam:
     """An Euler–Bernoulli link: ``Beam(section, E=…, G=…, height_axis=None)``.
 
     ``E`` (Pa, or a material name / :class:`Material`), ``G`` (Pa; default: the material's).
-    The axis and length come from the URDF (:mod:`.virtual_joints`). ``height_axis`` is the
-    direction of the section's y axis (the ``height`` of a rectangle), a 3-vector in the frame of
-    the link's joint, projected onto the plane normal to the axis; it is required when
+    The axis and length come from the URDF (:mod:`stiffness_pin.equilibrium`). ``height_axis``
+    is the direction of the section's y axis (the ``height`` of a rectangle), a 3-vector in the
+    frame of the link's joint, projected onto the plane normal to the axis; it is required when
     ``i_y ≠ i_z`` and irrelevant for round sections.
     """
 
@@ -136,5 +138,5 @@ class Beam:
         B[:3, :3] = B[3:, 3:] = R
         K_local = np.linalg.inv(self.local_compliance(length))
         K = B @ K_local @ B.T
-        return 0.5 * (K + K.T)
+        return symmetric_part(K)
 

@@ -1,9 +1,9 @@
-"""Materials and beam cross-sections: the link stiffness P(1) of the PROMPT paper, ``K = diag(AE/L,
+"""Materials and beam cross-sections: the link stiffness [P] (1), ``K = diag(AE/L,
 3EI_y/L³, 3EI_z/L³)``, and the section constants of the flexible links (:mod:`.beams`). SI units
 (m, Pa, N/m).
 
 Section axes: x along the beam, y and z across it. ``i_y = ∫ y² dA`` resists the deflection
-along y and ``i_z = ∫ z² dA`` the deflection along z (the pairing of P(1)); ``torsion_constant``
+along y and ``i_z = ∫ z² dA`` the deflection along z (the pairing of [P] (1)); ``torsion_constant``
 ``J`` resists the twist about x (``GJ/ℓ``). A rectangle has its ``height`` along y and its
 ``width`` along z: where the beam's y axis points is the ``height_axis`` of
 :class:`~stiffness_pin.flexible.beams.Beam`.
@@ -69,10 +69,10 @@ def youngs_modulus(value: float | str | Material) -> float:
 
 @dataclass(frozen=True)
 class Section:
-    """A beam cross-section: area ``A`` (m²), the second moments of P(1) and the torsion
+    """A beam cross-section: area ``A`` (m²), the second moments of [P] (1) and the torsion
     constant ``J`` (m⁴).
 
-    P(1) pairs ``δy`` with ``3EI_y/L³`` and ``δz`` with ``3EI_z/L³``: here ``i_y = ∫ y² dA`` is
+    [P] (1) pairs ``δy`` with ``3EI_y/L³`` and ``δz`` with ``3EI_z/L³``: here ``i_y = ∫ y² dA`` is
     the second moment that resists the deflection along y (the moment about z in the usual
     notation) and ``i_z = ∫ z² dA`` the one that resists the deflection along z.
     ``torsion_constant`` is Saint-Venant's ``J`` (``GJ`` the torsional rigidity): the polar
@@ -120,7 +120,7 @@ def hollow_circular_section(outer_diameter: float, inner_diameter: float) -> Sec
 
 def rectangular_section(height: float, width: float) -> Section:
     """Rectangle of ``height`` along y and ``width`` along z: ``A = hw``, ``I_y = wh³/12``,
-    ``I_z = hw³/12`` (``I_y`` resists δy, ``I_z`` resists δz, as P(1) pairs them).
+    ``I_z = hw³/12`` (``I_y`` resists δy, ``I_z`` resists δz, as [P] (1) pairs them).
 
     Torsion: ``J = a b³ (1/3 − 0.21 (b/a)(1 − b⁴/(12 a⁴)))`` with ``a ≥ b`` the longer and the
     shorter side (Roark's approximation, within 0.5 % of Saint-Venant's series).
@@ -150,7 +150,7 @@ def parse_section(text: str) -> Section:
 
 
 def link_stiffness(section: Section, E: float | str | Material, length: float) -> np.ndarray:
-    """The Cartesian stiffness of a link P(1): ``diag(AE/L, 3EI_y/L³, 3EI_z/L³)`` (3×3).
+    """The Cartesian stiffness of a link [P] (1): ``diag(AE/L, 3EI_y/L³, 3EI_z/L³)`` (3×3).
 
     Axial stiffness of a bar and the tip stiffnesses of a cantilever bent along y and along z.
     ``E`` is Young's modulus (Pa, a material name or a :class:`Material`), ``length`` ``L`` (m).

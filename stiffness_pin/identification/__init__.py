@@ -1,8 +1,8 @@
-"""Stiffness identification from measurements (Sec. VII-C of the geometric paper).
+"""Stiffness identification from measurements ([G] Sec. VII-C).
 
-- :mod:`.cartesian`: the Cartesian stiffness with the SE(3) structure, (87)–(94);
-- :mod:`.joint`: the joint stiffness from tip deflections (CT / CCT (32)) and the exact
-  elastostatics that generate synthetic deflections;
+- :mod:`.cartesian`: the Cartesian stiffness with the SE(3) structure, [G] (87)–(94);
+- :mod:`.joint`: the joint stiffness from tip deflections (CT / CCT [G] (32)) and the
+  synthetic deflections (the exact elastostatics of :func:`stiffness_pin.static_equilibrium`);
 - :mod:`.csv_io`: the CSV formats;
 - :mod:`.spd`: the SPD (Cholesky) parametrisation the fits share.
 
@@ -25,6 +25,7 @@ from .cartesian import (
 )
 from .csv_io import (
     CARTESIAN_COLUMNS,
+    MAX_DATA_BYTES,
     SE3_COLUMNS,
     deflection_columns,
     infer_space,
@@ -35,10 +36,11 @@ from .csv_io import (
     write_deflection_csv,
 )
 from .joint import (
+    DEFLECTION_MAPPINGS,
+    DeflectionMapping,
     DeflectionSamples,
     JointIdentification,
     Method,
-    Model,
     Structure,
     check_samples,
     deflection_jacobian,
@@ -47,8 +49,6 @@ from .joint import (
     predicted_deflections,
     sample_kinematics,
     simulate_deflections,
-    static_equilibrium,
-    tip_displacement,
 )
 from .spd import (
     EIGENVALUE_FLOOR,
@@ -65,13 +65,15 @@ from .spd import (
 
 __all__ = [
     "CARTESIAN_COLUMNS",
+    "DEFLECTION_MAPPINGS",
     "CartesianIdentification",
     "DataError",
+    "DeflectionMapping",
     "DeflectionSamples",
     "EIGENVALUE_FLOOR",
     "JointIdentification",
+    "MAX_DATA_BYTES",
     "Method",
-    "Model",
     "SE3_COLUMNS",
     "Structure",
     "check_samples",
@@ -103,10 +105,8 @@ __all__ = [
     "sample_kinematics",
     "simulate_deflections",
     "simulate_rotational_samples",
-    "static_equilibrium",
     "sym_basis",
     "sym_index",
     "symmetric_from_entries",
-    "tip_displacement",
     "write_deflection_csv",
 ]

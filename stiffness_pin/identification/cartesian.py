@@ -1,12 +1,12 @@
-"""Cartesian stiffness identification with the SE(3) structure (Sec. VII-C of the geometric paper).
+"""Cartesian stiffness identification with the SE(3) structure ([G] Sec. VII-C).
 
-Under CCT the skew part of the Cartesian stiffness is fixed by the load (44)/(45), so only its
+Under CCT the skew part of the Cartesian stiffness is fixed by the load [G] (44)/(45), so only its
 symmetric part is unknown::
 
-    K_C = K_pd + K_skew,   K_skew = ½ [m0]  on SO(3)  (87),  skew_identity(F0) on SE(3)
+    K_C = K_pd + K_skew,   K_skew = ½ [m0]  on SO(3)  [G] (87),  skew_identity(F0) on SE(3)
 
 Given load increments ``Δm_i`` and the displacements ``Δω_i`` they produce (body frame),
-``A = ΔM − K_skew ΔΩ`` (90), ``B = ΔΩ`` (91), and ``K_pd`` solves (92)::
+``A = ΔM − K_skew ΔΩ`` [G] (90), ``B = ΔΩ`` (91), and ``K_pd`` solves (92)::
 
     min_{K_pd ≻ 0}  ‖A − K_pd B‖_F²
 
@@ -17,7 +17,7 @@ symmetric positive definite by construction, also when noise makes the symmetric
 indefinite. The unconstrained estimate ``ΔM ΔΩ⁺`` is reported beside it: its skew part is not
 ``½ [m0]``.
 
-Pose prediction (94): ``R_est = R0 exp([K_C⁻¹ Δm])`` (body frame) and
+Pose prediction [G] (94): ``R_est = R0 exp([K_C⁻¹ Δm])`` (body frame) and
 ``E_θ = ‖log(R_real⁻¹ R_est)‖``; on SE(3) ``M_est = M0 exp(K_C⁻¹ ΔF)``.
 
 Order and units: ``[f; m]`` / ``[v; ω]`` (linear first, as in Pinocchio); SI (N, N·m, m, rad).
@@ -35,8 +35,9 @@ from scipy.linalg import solve_continuous_lyapunov
 from scipy.optimize import least_squares
 
 from ..errors import DataError, InvalidInputError
-from ..mappings import MAX_CONDITION
+from ..options import MAX_CONDITION
 from ..properties import skew_identity
+from ..quantities import is_positive_definite, skew_part, symmetric_part
 from ..screening import solve_screened
 from ..validation import (
     as_float_array,
@@ -91,12 +92,12 @@ class CartesianIdentification:
     def skew_violation_unconstrained(self) -> float:
         """``‖skew(K_unconstrained) − K_skew‖_F``: how far plain least squares is from (87)."""
         Ku = self.K_unconstrained
-        return float(np.linalg.norm(0.5 * (Ku - Ku.T) - self.K_skew))
+        return float(np.linalg.norm(skew_part(Ku) - self.K_skew))
 
     @property
     def unconstrained_symmetric_eigenvalues(self) -> np.ndarray:
         Ku = self.K_unconstrained
-        return np.linalg.eigvalsh(0.5 * (Ku + Ku.T))
+        return np.linalg.eigvalsh(symmetric_part(Ku))
 
 
 def rotational_skew(m0) -> np.ndarray:
@@ -129,14 +130,13 @@ def _check_excitation(B: np.ndarray, d: int, what: str) -> None:
 
 def _lyapunov_start(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     """The symmetric stationary point of (92): ``(B Bᵀ) K + K (B Bᵀ) = A Bᵀ + B Aᵀ``."""
-    K = solve_continuous_lyapunov(B @ B.T, A @ B.T + B @ A.T)
-    return 0.5 * (K + K.T)
+    return symmetric_part(solve_continuous_lyapunov(B @ B.T, A @ B.T + B @ A.T))
 
 
 def _refine_spd(A: np.ndarray, B: np.ndarray, K_start: np.ndarray) -> tuple[np.ndarray, bool]:
     """(92) in Cholesky form ``K_pd = L Lᵀ`` from ``K_start`` (projected to SPD if needed)."""
     d = A.shape[0]
-    start_pd = bool(np.linalg.eigvalsh(K_start)[0] > 0)
+    start_pd = is_positive_definite(K_start)
     theta0 = chol_params(K_start if start_pd else nearest_positive_definite(K_start))
 
     def residual(theta):
@@ -149,7 +149,7 @@ def _refine_spd(A: np.ndarray, B: np.ndarray, K_start: np.ndarray) -> tuple[np.n
         sol = least_squares(residual, theta0, jac=jac, method="trf", xtol=1e-15, ftol=1e-15,
                             gtol=1e-15, max_nfev=500)
     K_pd = chol_matrix(sol.x, d)
-    K_pd = 0.5 * (K_pd + K_pd.T)             # exactly symmetric, so skew(K) is K_skew alone
+    K_pd = symmetric_part(K_pd)              # exactly symmetric, so skew(K) is K_skew alone
     if np.linalg.eigvalsh(K_pd)[0] < EIGENVALUE_FLOOR * np.linalg.eigvalsh(K_pd)[-1]:
         # the infimum of (92) over the open SPD cone lies on its boundary (a singular K_pd):
         # L_ii → 0 and L Lᵀ loses definiteness to round-off; keep it SPD at a relative floor
@@ -193,7 +193,7 @@ def fit_spd_with_skew(loads, displacements, K_skew) -> CartesianIdentification:
         residual_rms=float(np.sqrt(np.mean(R ** 2))),
         residual_rms_unconstrained=float(np.sqrt(np.mean((M - K_un @ B) ** 2))),
         n_samples=B.shape[1], success=success,
-        start_positive_definite=bool(np.linalg.eigvalsh(K_start)[0] > 0))
+        start_positive_definite=is_positive_definite(K_start))
 
 
 def identify_rotational_stiffness(dm, dw, m0) -> CartesianIdentification:

@@ -1,31 +1,42 @@
 """The identification CSV formats: a header row, SI units, one sample per row, ``#`` comments.
 
-Part A (the Cartesian stiffness, (87)–(93) of the geometric paper): :data:`CARTESIAN_COLUMNS`
-(SO(3)) and :data:`SE3_COLUMNS` (SE(3)). Part B (the joint stiffness from tip deflections):
-:func:`deflection_columns`. Every reader raises :class:`~stiffness_pin.errors.DataError` naming
-the file, the row and the column of bad data.
+Part A (the Cartesian stiffness, [G] (87)–(93)): :data:`CARTESIAN_COLUMNS` (SO(3)) and
+:data:`SE3_COLUMNS` (SE(3)). Part B (the joint stiffness from tip deflections):
+:func:`deflection_columns`, with the axes of every task space (``options.TASK_AXES``: se3 and
+translation x, y, z; planar x, y; planar_xz x, z; planar_yz y, z). Every file is read through the
+one bounded reader (:func:`stiffness_pin.files.read_bounded`: regular files of at most
+:data:`MAX_DATA_BYTES`, UTF-8; a FIFO is refused at once), and every reader raises
+:class:`~stiffness_pin.errors.DataError` naming the file, the row and the column of bad data.
+Numbers are written in the one CSV format (:data:`stiffness_pin.textio.CSV_FORMAT`).
 """
 
 from __future__ import annotations
 
 import csv
+import io
 import math
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import DataError, InvalidInputError
-from ..kinematics import SPACE_DIM, SPACES, task_frame
+from ..files import read_bounded
+from ..frames import check_wrench_frame, tip_placements, wrench_in_frame
+from ..kinematics import SPACE_DIM, SPACES, TASK_AXES, task_frame
+from ..options import WRENCH_FRAME, Frame, Space
 from ..robot import Robot
-from ..validation import check_option
+from ..textio import format_csv_rows
+from ..validation import check_frame, check_option
 from .joint import DeflectionSamples
+
+#: the largest data file read (bytes)
+MAX_DATA_BYTES = 64 * 1024 * 1024
 
 #: part A, SO(3): torque increments Δm (N·m) and rotation increments Δω (rad), body frame
 CARTESIAN_COLUMNS = ("dm_x", "dm_y", "dm_z", "dw_x", "dw_y", "dw_z")
 #: part A, SE(3): wrench increments [Δf; Δm] (N, N·m) and twist increments [Δp; Δω] (m, rad)
 SE3_COLUMNS = ("df_x", "df_y", "df_z", "dm_x", "dm_y", "dm_z",
                "dp_x", "dp_y", "dp_z", "dw_x", "dw_y", "dw_z")
-_AXES = {"planar": ("x", "y"), "translation": ("x", "y", "z"), "se3": ("x", "y", "z")}
 
 
 def deflection_columns(nv: int, space: str) -> list[str]:
@@ -33,7 +44,7 @@ def deflection_columns(nv: int, space: str) -> list[str]:
     ``f0_*`` (and ``m0_*`` on se3), the increment ``df_*`` (``dm_*``), the deflection ``dp_*``
     (``dw_*``)."""
     check_option("space", space, SPACES)
-    ax = _AXES[space]
+    ax = TASK_AXES[space]
     cols = [f"q{i + 1}" for i in range(nv)]
     groups = (("f0", "m0"), ("df", "dm"), ("dp", "dw"))
     for lin, ang in groups:
@@ -41,6 +52,15 @@ def deflection_columns(nv: int, space: str) -> list[str]:
         if space == "se3":
             cols += [f"{ang}_{a}" for a in ax]
     return cols
+
+
+def read_data_file(path) -> str:
+    """The text of a data file through the bounded reader (a leading BOM dropped);
+    :class:`DataError` ``cannot read PATH: …`` for a missing, special (FIFO, device, folder),
+    too large or non-UTF-8 file."""
+    text = read_bounded(path, max_bytes=MAX_DATA_BYTES, error=DataError,
+                        label=f"cannot read {path}", expected="a CSV data file")
+    return text.removeprefix("\ufeff")
 
 
 def read_table(path, required) -> dict[str, np.ndarray]:
@@ -51,12 +71,7 @@ def read_table(path, required) -> dict[str, np.ndarray]:
     cells, NaN or infinite values, and files with no data rows. Extra columns are ignored.
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8-sig")
-    except OSError as exc:
-        raise DataError(f"cannot read {p}: {exc.strerror or exc}") from None
-    except UnicodeDecodeError:
-        raise DataError(f"{p}: not a UTF-8 text file") from None
+    text = read_data_file(p)
     lines = [(i + 1, ln) for i, ln in enumerate(text.splitlines())
              if ln.strip() and not ln.lstrip().startswith("#")]
     if not lines:
@@ -106,16 +121,16 @@ def read_se3_csv(path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def infer_space(path) -> str:
-    """The task space a part-B file describes: ``dm_x`` → se3, ``df_z`` → translation, else
-    planar."""
-    t = Path(path)
-    try:
-        with t.open(encoding="utf-8-sig") as fh:
-            header = next((ln for ln in fh if ln.strip() and not ln.lstrip().startswith("#")), "")
-    except OSError as exc:
-        raise DataError(f"cannot read {t}: {exc.strerror or exc}") from None
+    """The task space a part-B file describes, from its header: ``dm_x`` → se3; the ``df_*``
+    axes x, y, z → translation, x, z → planar_xz, y, z → planar_yz, else planar."""
+    text = read_data_file(Path(path))
+    header = next((ln for ln in text.splitlines()
+                   if ln.strip() and not ln.lstrip().startswith("#")), "")
     cols = {h.strip() for h in next(csv.reader([header]), [])}
-    return "se3" if "dm_x" in cols else "translation" if "df_z" in cols else "planar"
+    if "dm_x" in cols:
+        return "se3"
+    axes = "".join(a for a in "xyz" if f"df_{a}" in cols)
+    return {"xyz": "translation", "xz": "planar_xz", "yz": "planar_yz"}.get(axes, "planar")
 
 
 def _check_robot(robot) -> Robot:
@@ -125,17 +140,22 @@ def _check_robot(robot) -> Robot:
     return robot
 
 
-def read_deflection_csv(robot: Robot, path, *, space: str | None = None,
-                        frame: str = "body") -> DeflectionSamples:
+def read_deflection_csv(robot: Robot, path, *, wrench_frame: Frame = WRENCH_FRAME,
+                        frame: Frame = "body", space: Space | None = None) -> DeflectionSamples:
     """Part B samples from a CSV with the columns of :func:`deflection_columns`.
 
     ``q*`` are joint angles per velocity coordinate (rad; converted with
     :meth:`Robot.configuration_from_angles`); forces in N, moments in N·m, displacements in m,
-    rotations in rad, in ``frame`` on se3 and in world axes at the tip point (world_aligned)
-    on translation / planar. ``space=None`` infers it with :func:`infer_space`.
+    rotations in rad. On se3 the wrenches (``f0/m0``, ``df/dm``) are given in ``wrench_frame``
+    (default world_aligned, the one load rule) and carried into ``frame``, the frame of the
+    deflections ``dp/dw`` and of the samples; on translation / planar everything is in world
+    axes at the tip point. ``space=None`` infers it with :func:`infer_space`.
     """
     robot = _check_robot(robot)
     space = infer_space(path) if space is None else check_option("space", space, SPACES)
+    check_frame("frame", frame)
+    wrench_frame = check_wrench_frame(wrench_frame, space)
+    tf = task_frame(frame, space)
     cols = deflection_columns(robot.nv, space)
     t = read_table(path, cols)
     m = SPACE_DIM[space]
@@ -145,17 +165,22 @@ def read_deflection_csv(robot: Robot, path, *, space: str | None = None,
 
     angles = np.column_stack([t[f"q{i + 1}"] for i in range(robot.nv)])
     Q = np.array([robot.configuration_from_angles(a) for a in angles])
-    return DeflectionSamples(Q, block(0), block(1), block(2), space, task_frame(frame, space))
+    preload, load = block(0), block(1)
+    if space == "se3" and wrench_frame != tf:
+        R, p = tip_placements(robot, Q)
+        preload = wrench_in_frame(preload, R, p, wrench_frame, tf, space)
+        load = wrench_in_frame(load, R, p, wrench_frame, tf, space)
+    return DeflectionSamples(Q, preload, load, block(2), space, tf)
 
 
 def write_deflection_csv(robot: Robot, path, samples: DeflectionSamples) -> None:
     """Write samples in the format :func:`read_deflection_csv` reads (angles per velocity
-    coordinate, every float with all its digits)."""
+    coordinate; wrenches and deflections in the samples' ``frame``: read them back with
+    ``wrench_frame=samples.frame``; numbers in :data:`stiffness_pin.textio.CSV_FORMAT`: exact)."""
     robot = _check_robot(robot)
     cols = deflection_columns(robot.nv, samples.space)
     angles = np.array([robot.angles_from_configuration(q) for q in samples.q])
     data = np.hstack([angles, samples.preload, samples.load, samples.deflection])
-    with Path(path).open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(cols)
-        w.writerows([[repr(float(v)) for v in row] for row in data])
+    buf = io.StringIO()
+    csv.writer(buf, lineterminator="\n").writerow(cols)
+    Path(path).write_text(buf.getvalue() + format_csv_rows(data), encoding="utf-8")

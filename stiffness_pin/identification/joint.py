@@ -1,5 +1,5 @@
-"""Joint stiffness from tip deflections under load (the least-squares approach the PROMPT paper
-cites as [2]).
+"""Joint stiffness from tip deflections under load (the least-squares approach [P] cites as its
+ref. [2]).
 
 Sample ``i`` is a posture ``q_i`` under a preload ``F0_i`` (the loaded equilibrium), a load
 increment ``ΔF_i`` and the measured tip deflection ``Δx_i`` it produces, all in the frame of the
@@ -7,16 +7,17 @@ task Jacobian ``J_i``. With ``τ_i = J_iᵀ ΔF_i`` the models are the complianc
 mappings (:func:`stiffness_pin.congruence.compliance_from`)::
 
     CT  : Δx_i = J_i K_θ⁻¹ τ_i                     (linear in the compliances K_θ⁻¹)
-    CCT : Δx_i = J_i (K_θ − K_g(q_i, F0_i))⁻¹ τ_i   (32) of the geometric paper, nonlinear in K_θ
+    CCT : Δx_i = J_i (K_θ − K_g(q_i, F0_i))⁻¹ τ_i   [G] (32), nonlinear in K_θ
 
 CT is solved as linear least squares in the joint compliances; CCT with
 ``scipy.optimize.least_squares`` (``"lm"`` or ``"trf"``), started from the CT estimate. Standard
 errors come from the Jacobian ``G`` of the residual at the solution,
 ``cov = s² (GᵀG)⁻¹``, ``s² = ‖r‖² / (N m − p)``.
 
-The synthetic experiments (:func:`static_equilibrium`, :func:`simulate_deflections`) solve the
-exact elastostatics of a load that keeps its components in the frame of ``J``; CCT is its
-tangent. Order and units: ``[f; m]`` / ``[v; ω]`` (linear first, as in Pinocchio); SI.
+The synthetic experiments (:func:`simulate_deflections`) solve the exact elastostatics with
+:func:`stiffness_pin.static_equilibrium` (the one equilibrium solver), the load keeping its
+components in the frame of ``J`` (``wrench_frame = frame``); CCT is its tangent. Order and units:
+``[f; m]`` / ``[v; ω]`` (linear first, as in Pinocchio); SI.
 """
 
 from __future__ import annotations
@@ -30,11 +31,11 @@ import pinocchio as pin
 from scipy.optimize import least_squares
 
 from ..congruence import compliance_from, geometric_stiffness_from, joint_matrix
-from ..errors import DataError, InvalidInputError, SingularConfigurationError, StiffnessPinError
-from ..flexible.equilibrium import static_equilibrium as flexible_equilibrium
-from ..flexible.equilibrium import tip_displacement
+from ..equilibrium import static_equilibrium, tip_displacement
+from ..errors import ConvergenceError, DataError, InvalidInputError, SingularConfigurationError
 from ..kinematics import SPACE_DIM, SPACE_ROWS, SPACES, compute_kinematics, task_frame
-from ..mappings import MAX_CONDITION
+from ..options import MAX_CONDITION
+from ..quantities import is_positive_definite, symmetric_part
 from ..robot import Robot
 from ..screening import solve_screened
 from ..validation import (
@@ -55,7 +56,9 @@ from .spd import (
     symmetric_from_entries,
 )
 
-Model = Literal["ct", "cct"]
+#: the mappings a deflection model can use (a subset of options.MAPPINGS)
+DeflectionMapping = Literal["ct", "cct"]
+DEFLECTION_MAPPINGS = ("ct", "cct")
 Structure = Literal["diagonal", "full"]
 Method = Literal["lm", "trf"]
 
@@ -95,7 +98,7 @@ class JointIdentification:
 
     ``K`` is the identified ``K_θ`` (nv, nv); ``k_theta`` its diagonal (``structure="diagonal"``)
     or ``K`` itself (``"full"``), with ``std_err`` of the same shape; ``residuals`` (N, m) are
-    ``Δx_measured − Δx_model`` (m, or rad for rotation rows).
+    ``Δx_measured − Δx_model`` (m, or rad for rotation rows); ``mapping`` ``"ct"`` or ``"cct"``.
     """
 
     K: np.ndarray
@@ -104,7 +107,7 @@ class JointIdentification:
     covariance: np.ndarray
     residuals: np.ndarray
     residual_rms: float
-    model: str
+    mapping: str
     structure: str
     method: str
     space: str
@@ -135,7 +138,7 @@ def check_samples(robot: Robot, samples: DeflectionSamples) -> DeflectionSamples
 
 
 def sample_kinematics(robot: Robot, samples: DeflectionSamples) -> tuple[np.ndarray, np.ndarray]:
-    """Per-sample task Jacobians ``J_i`` (N, m, n) and ``K_g(q_i, F0_i)`` (N, n, n) of (32)."""
+    """Per-sample task Jacobians ``J_i`` (N, m, n) and ``K_g(q_i, F0_i)`` (N, n, n) of [G] (32)."""
     rows = SPACE_ROWS[samples.space]
     Js, dJs = [], []
     for q in samples.q:
@@ -146,31 +149,32 @@ def sample_kinematics(robot: Robot, samples: DeflectionSamples) -> tuple[np.ndar
     return np.array(Js), geometric_stiffness_from(np.array(dJs), samples.preload)
 
 
-def model_matrices(Kgs: np.ndarray, K: np.ndarray, *, model: Model = "cct") -> np.ndarray:
+def model_matrices(Kgs: np.ndarray, K: np.ndarray, *,
+                   mapping: DeflectionMapping = "cct") -> np.ndarray:
     """The joint matrices ``A_i`` of the model (N, n, n): ``K − K_g,i`` (CCT) or ``K`` (CT)."""
-    return np.broadcast_to(joint_matrix(model, K, Kgs), Kgs.shape)
+    return np.broadcast_to(joint_matrix(mapping, K, Kgs), Kgs.shape)
 
 
 def predicted_deflections(Js: np.ndarray, Kgs: np.ndarray, loads: np.ndarray, K: np.ndarray, *,
-                          model: Model = "cct",
+                          mapping: DeflectionMapping = "cct",
                           max_condition: float = MAX_CONDITION) -> np.ndarray:
     """``Δx_i = J_i (K − K_g,i)⁻¹ J_iᵀ ΔF_i`` (CCT) or ``J_i K⁻¹ J_iᵀ ΔF_i`` (CT); (N, m).
 
     The compliance ``C_i = J_i A_i⁻¹ J_iᵀ`` of the core (screened against ``max_condition``;
     the error names the sample's row) applied to ``ΔF_i``.
     """
-    C, _ = compliance_from(Js, model_matrices(Kgs, K, model=model),
+    C, _ = compliance_from(Js, model_matrices(Kgs, K, mapping=mapping),
                            max_condition=check_max_condition(max_condition),
                            hint="in the deflection model of the identification (rows are samples)")
     return np.einsum("imk,ik->im", C, loads)
 
 
 def deflection_jacobian(Js: np.ndarray, Kgs: np.ndarray, loads: np.ndarray, K: np.ndarray,
-                        dK: np.ndarray, *, model: Model = "cct",
+                        dK: np.ndarray, *, mapping: DeflectionMapping = "cct",
                         max_condition: float = MAX_CONDITION) -> np.ndarray:
     """``∂Δx/∂θ_p = −J_i A_i⁻¹ (∂K/∂θ_p) A_i⁻¹ τ_i``: (N m, p), with ``dK`` (p, n, n)."""
     max_condition = check_max_condition(max_condition)
-    A = model_matrices(Kgs, K, model=model)
+    A = model_matrices(Kgs, K, mapping=mapping)
     tau = np.einsum("imn,im->in", Js, loads)
     u = solve_screened(A, tau, WHAT_MODEL, max_condition)                       # A⁻¹ τ (N, n)
     Bt = solve_screened(np.swapaxes(A, -1, -2), np.swapaxes(Js, -1, -2), WHAT_MODEL,
@@ -234,9 +238,9 @@ def _covariance(G: np.ndarray, r: np.ndarray) -> np.ndarray:
 
 def _as_k(k0, n: int, structure: str) -> np.ndarray:
     K = as_stiffness_matrix("k0", k0, n)
-    if np.linalg.eigvalsh(0.5 * (K + K.T))[0] <= 0:
+    if not is_positive_definite(K):
         raise InvalidInputError("k0 must be symmetric positive definite")
-    return np.diag(np.diag(K)) if structure == "diagonal" else 0.5 * (K + K.T)
+    return np.diag(np.diag(K)) if structure == "diagonal" else symmetric_part(K)
 
 
 def _refine_ct_compliance(X, dx, C) -> _Fit:
@@ -261,25 +265,26 @@ def _refine_ct_compliance(X, dx, C) -> _Fit:
 
 
 def _inverse_symmetric(C: np.ndarray) -> np.ndarray:
-    K = np.linalg.inv(C)
-    return 0.5 * (K + K.T)
+    return symmetric_part(np.linalg.inv(C))
 
 
-def _ct_estimate(Js, loads, dx, basis, names, structure, model, k0) -> _Fit:
-    """The CT estimate: linear least squares in the compliances (the CCT start)."""
+def _ct_estimate(Js, loads, dx, basis, names, structure, mapping, k0) -> _Fit:
+    """The CT estimate: linear least squares in the compliances (the CCT start); a diagonal
+    compliance that is not positive is a :class:`ConvergenceError` (the estimate has no
+    physical solution) unless the CCT fit starts from ``k0``."""
     X = _ct_design(Js, loads, basis)
     _check_design(X, names, Js.shape[0], Js.shape[1])
     c = np.linalg.lstsq(X, dx.ravel(), rcond=None)[0]
     if structure == "full":
         C = np.einsum("p,pij->ij", c, basis)
-        if np.linalg.eigvalsh(C)[0] <= 0:
+        if not is_positive_definite(C):
             return _refine_ct_compliance(X, dx, C)
         return _Fit(_inverse_symmetric(C))
-    if np.any(c <= 0) and not (model == "cct" and k0 is not None):
+    if np.any(c <= 0) and not (mapping == "cct" and k0 is not None):
         bad = [names[i] for i in np.flatnonzero(c <= 0)]
-        hint = "; pass k0 to start the CCT fit elsewhere" if model == "cct" else ""
-        raise StiffnessPinError(f"the CT estimate of the compliance of {', '.join(bad)} is "
-                                f"not positive: the data do not determine it{hint}")
+        hint = "; pass k0 to start the CCT fit elsewhere" if mapping == "cct" else ""
+        raise ConvergenceError(f"the CT estimate of the compliance of {', '.join(bad)} is "
+                               f"not positive: the data do not determine it{hint}")
     return _Fit(np.diag(1.0 / np.where(c > 0, c, 1.0)))
 
 
@@ -299,7 +304,7 @@ def _cct_parametrisation(K0: np.ndarray, structure: str):
 
 
 def _fit_cct(Js, Kgs, loads, dx, K0, structure, method) -> _Fit:
-    """CCT (32) least squares from ``K0``. Inside the optimiser only an exactly singular
+    """CCT [G] (32) least squares from ``K0``. Inside the optimiser only an exactly singular
     ``K_θ − K_g`` stops the fit (``max_condition=inf``); the solution is screened afterwards."""
     dxr = dx.ravel()
     to_K, dK_of, theta0, positive = _cct_parametrisation(K0, structure)
@@ -326,13 +331,14 @@ def _fit_cct(Js, Kgs, loads, dx, K0, structure, method) -> _Fit:
     return _Fit(to_K(sol.x), int(sol.nfev), bool(sol.success), str(sol.message))
 
 
-def _identification(robot, s, Js, Kgs, fit: _Fit, basis, *, model, structure, method,
+def _identification(robot, s, Js, Kgs, fit: _Fit, basis, *, mapping, structure, method,
                     max_condition) -> JointIdentification:
     """Residuals and standard errors at the solution, in the reported entries of ``K``."""
     K, n = fit.K, robot.nv
-    pred = predicted_deflections(Js, Kgs, s.load, K, model=model, max_condition=max_condition)
+    pred = predicted_deflections(Js, Kgs, s.load, K, mapping=mapping,
+                                 max_condition=max_condition)
     r = (s.deflection - pred).ravel()
-    cov = _covariance(deflection_jacobian(Js, Kgs, s.load, K, basis, model=model,
+    cov = _covariance(deflection_jacobian(Js, Kgs, s.load, K, basis, mapping=mapping,
                                           max_condition=max_condition), r)
     se_vec = np.sqrt(np.maximum(np.diag(cov), 0.0))
     if structure == "diagonal":
@@ -341,29 +347,40 @@ def _identification(robot, s, Js, Kgs, fit: _Fit, basis, *, model, structure, me
         k_theta, se = K.copy(), symmetric_from_entries(se_vec, n)
     return JointIdentification(
         K=K, k_theta=k_theta, std_err=se, covariance=cov, residuals=s.deflection - pred,
-        residual_rms=float(np.sqrt(np.mean(r ** 2))), model=model, structure=structure,
-        method=method if model == "cct" else "linear", space=s.space, frame=s.frame,
+        residual_rms=float(np.sqrt(np.mean(r ** 2))), mapping=mapping, structure=structure,
+        method=method if mapping == "cct" else "linear", space=s.space, frame=s.frame,
         n_samples=s.n_samples, success=fit.success, nfev=fit.nfev, message=fit.message,
         joint_names=list(robot.joint_names))
 
 
-def identify_joint_stiffness(robot: Robot, samples: DeflectionSamples, *, model: Model = "cct",
+def identify_joint_stiffness(robot: Robot, samples: DeflectionSamples, *,
+                             mapping: DeflectionMapping = "cct",
                              structure: Structure = "diagonal", method: Method = "lm",
                              k0=None, max_condition: float = MAX_CONDITION
                              ) -> JointIdentification:
     """Estimate ``K_θ`` from tip deflections under load (diagonal by default, or full SPD).
 
-    CT: linear least squares in the compliances ``c = diag(K_θ⁻¹)`` (or the symmetric
+        ``mapping`` ``"cct"`` (default) or ``"ct"``. CT: linear least squares in the compliances ``c
+    = diag(K_θ⁻¹)`` (or the symmetric
     ``C = K_θ⁻¹``), ``Δx_i = J_i C J_iᵀ ΔF_i``; a full ``C`` that comes out indefinite is
-    refined in Cholesky form so the result is SPD. CCT (32): nonlinear least squares
+    refined in Cholesky form so the result is SPD. CCT [G] (32): nonlinear least squares
     ``min Σ ‖Δx_i − J_i (K_θ − K_g,i)⁻¹ J_iᵀ ΔF_i‖²`` with ``scipy.optimize.least_squares``
     (``method`` ``"lm"`` or ``"trf"``; trf keeps diagonal entries positive), started from
     ``k0`` or the CT estimate; full ``K_θ`` is parametrised as ``L Lᵀ`` (SPD by construction).
     Standard errors: ``cov = s² (GᵀG)⁻¹`` with ``G`` the Jacobian of the residual with
     respect to the reported entries at the solution. The model's joint matrices at the solution
     are screened against ``max_condition`` (:class:`SingularConfigurationError`).
+
+    Raises
+    ------
+    DataError
+        Too few samples, or an excitation that does not determine every unknown.
+    ConvergenceError
+        The CT estimate of a diagonal compliance is not positive (no ``k0`` to start CCT).
+    SingularConfigurationError
+        A joint matrix of the model at the solution fails ``max_condition``.
     """
-    check_option("model", model, ("ct", "cct"))
+    check_option("mapping", mapping, DEFLECTION_MAPPINGS)
     check_option("structure", structure, ("diagonal", "full"))
     check_option("method", method, ("lm", "trf"))
     max_condition = check_max_condition(max_condition)
@@ -371,11 +388,11 @@ def identify_joint_stiffness(robot: Robot, samples: DeflectionSamples, *, model:
     Js, Kgs = sample_kinematics(robot, s)
     basis = diag_basis(robot.nv) if structure == "diagonal" else sym_basis(robot.nv)
     fit = _ct_estimate(Js, s.load, s.deflection, basis, _param_names(robot, structure),
-                       structure, model, k0)
-    if model == "cct":
+                       structure, mapping, k0)
+    if mapping == "cct":
         K0 = fit.K if k0 is None else _as_k(k0, robot.nv, structure)  # a user start wins
         fit = _fit_cct(Js, Kgs, s.load, s.deflection, K0, structure, method)
-    return _identification(robot, s, Js, Kgs, fit, basis, model=model, structure=structure,
+    return _identification(robot, s, Js, Kgs, fit, basis, mapping=mapping, structure=structure,
                            method=method, max_condition=max_condition)
 
 
@@ -385,37 +402,15 @@ def _stiffness(k_theta, n: int) -> np.ndarray:
     return as_stiffness_matrix("k_theta", k_theta, n)
 
 
-def static_equilibrium(robot: Robot, q_ref, wrench, k_theta, *, space: str | None = None,
-                       frame: str = "body", q_start=None, tol: float = 1e-13,
-                       max_iter: int = 50, max_condition: float = MAX_CONDITION) -> np.ndarray:
-    """The exact loaded equilibrium ``q`` of ``K_θ (q ⊖ q_ref) = J(q)ᵀ F`` (rigid links).
-
-    The configuration of :func:`stiffness_pin.flexible.static_equilibrium` (the one
-    implementation; here without flexible links, passive joints or weights, and with this
-    module's argument order). ``wrench`` ``F`` keeps its components in the frame of ``J``
-    (``space``, default the robot's ``default_space``, and ``frame`` as in
-    :func:`stiffness_pin.cartesian_stiffness`): on translation / planar a dead force at the tip
-    point (world axes, potential ``−Fᵀ p(q)``); on se3 a wrench constant in ``frame`` (body: a
-    follower wrench; world_aligned: a dead force at the tip point and a couple fixed in world
-    axes). ``τ = J(q)ᵀ F`` is then exact at every ``q``. Newton's method, whose tangent is the
-    CCT joint stiffness ``K_θ − K_g`` (32) (screened against ``max_condition``), started from
-    ``q_start`` (default ``q_ref``). The equilibrium must be stable (the symmetric part of
-    ``K_θ − K_g`` positive definite, sufficient also for the non-conservative se3 loads),
-    otherwise :class:`~stiffness_pin.errors.EquilibriumError` (a :class:`StiffnessPinError`).
-    """
-    return flexible_equilibrium(robot, q_ref, k_theta, wrench, space=space, frame=frame,
-                                q_start=q_start, tol=tol, max_iter=max_iter,
-                                max_condition=max_condition).q
-
-
 def _exact_deflection(robot, q, f0, df, K, space, frame, max_condition) -> np.ndarray:
-    J6 = compute_kinematics(robot, q, task_frame(frame, space), hessian=False)[0]
+    J6 = compute_kinematics(robot, q, frame, hessian=False)[0]
     J = J6[SPACE_ROWS[space]]
     # the reference posture with K (q ⊖ q_ref) = J(q)ᵀ F0, so that q is the F0 equilibrium
     q_ref = pin.integrate(robot.model, q, -solve_screened(K, J.T @ f0, "K_θ", max_condition))
-    opts = dict(space=space, frame=frame, q_start=q, max_condition=max_condition)
-    static_equilibrium(robot, q_ref, f0, K, **opts)          # stable under F0?
-    q1 = static_equilibrium(robot, q_ref, f0 + df, K, **opts)
+    opts = dict(wrench_frame=frame, frame=frame, space=space, q_start=q,
+                max_condition=max_condition)
+    static_equilibrium(robot, q_ref, K, f0, **opts)          # stable under F0?
+    q1 = static_equilibrium(robot, q_ref, K, f0 + df, **opts).q
     return tip_displacement(robot, q, q1, space=space, frame=frame)
 
 
@@ -425,12 +420,13 @@ def simulate_deflections(robot: Robot, q, preload, load, k_theta, *,
                          max_condition: float = MAX_CONDITION) -> DeflectionSamples:
     """Synthetic samples: at each loaded posture ``q_i`` (under ``preload_i``) add ``load_i``.
 
-    ``exact=True``: the true finite response of the elastic arm, :func:`tip_displacement` from
-    ``q_i`` to the equilibrium under ``F0 + ΔF`` (:func:`static_equilibrium`, the reference
-    posture chosen so that ``q_i`` is the equilibrium under ``F0``; the load keeps its
-    components in the frame of ``J``). Its first order in ``ΔF`` is the CCT model; the rest is
-    ``O(|ΔF|²)``. ``exact=False``: the CCT linear model (32) itself. Gaussian noise of standard
-    deviation ``noise`` (m, rad) is added to every deflection component. ``space`` defaults to
+    ``exact=True``: the true finite response of the elastic arm, the tip displacement from
+    ``q_i`` to the equilibrium under ``F0 + ΔF`` (:func:`stiffness_pin.static_equilibrium`
+    with ``wrench_frame = frame``: the load keeps its components in the frame of ``J``; the
+    reference posture chosen so that ``q_i`` is the equilibrium under ``F0``). Its first order
+    in ``ΔF`` is the CCT model; the rest is ``O(|ΔF|²)``. ``exact=False``: the CCT linear model
+        [G] (32) itself. Gaussian noise of standard deviation ``noise`` (m, rad) is added to every
+    deflection component. ``space`` defaults to
     the robot's ``default_space``.
     """
     space = check_option("space", robot.default_space if space is None else space, SPACES)
@@ -442,7 +438,7 @@ def simulate_deflections(robot: Robot, q, preload, load, k_theta, *,
         np.atleast_2d(np.asarray(load, dtype=float)),
         np.zeros_like(np.atleast_2d(np.asarray(load, dtype=float))), space, frame))
     if exact:
-        dx = np.array([_exact_deflection(robot, qi, f0, df, K, space, frame, max_condition)
+        dx = np.array([_exact_deflection(robot, qi, f0, df, K, space, s.frame, max_condition)
                        for qi, f0, df in zip(s.q, s.preload, s.load, strict=True)])
     else:
         Js, Kgs = sample_kinematics(robot, s)

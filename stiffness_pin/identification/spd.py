@@ -1,7 +1,7 @@
 """Symmetric positive definite parametrisations shared by the identification fits.
 
 - the Cholesky form ``K = L Lᵀ`` with ``L_ii = exp(θ_i)`` (diagonal first, then the strict lower
-  entries row by row): SPD for every real ``θ``, which keeps (92) of the geometric paper and the
+  entries row by row): SPD for every real ``θ``, which keeps [G] (92) and the
   full joint-stiffness fit inside the SPD cone;
 - the bases of symmetric (upper-triangle entries) and diagonal matrices, in which the linear
   models are written and the standard errors reported;
@@ -11,6 +11,8 @@
 from __future__ import annotations
 
 import numpy as np
+
+from ..quantities import symmetric_part
 
 #: smallest eigenvalue of an identified K_pd relative to its largest (boundary optima of (92))
 EIGENVALUE_FLOOR = 1e-10
@@ -86,8 +88,8 @@ def chol_dK(theta: np.ndarray, d: int) -> np.ndarray:
 
 def nearest_positive_definite(K: np.ndarray, *, floor: float = 1e-8) -> np.ndarray:
     """Symmetric ``K`` with eigenvalues clipped at ``floor · max(|λ|)`` (Frobenius projection)."""
-    S = 0.5 * (K + K.T)
+    S = symmetric_part(K)
     w, V = np.linalg.eigh(S)
     lo = floor * max(float(np.abs(w).max()), np.finfo(float).tiny)
     P = (V * np.maximum(w, lo)) @ V.T
-    return 0.5 * (P + P.T)
+    return symmetric_part(P)

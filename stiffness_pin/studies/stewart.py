@@ -1,6 +1,6 @@
-"""The Stewart–Gough platform of Sec. VI-B (Figs. 6–8): six leg springs, lengths ``ξ^i``.
+"""The Stewart–Gough platform of [G] Sec. VI-B (Figs. 6–8): six leg springs, lengths ``ξ^i``.
 
-Geometry (69), m: base ``O = (0,0,0)``, ``P = (7,0,0)``, ``Q = (3.5,6,0)``; platform at α = 0
+Geometry [G] (69), m: base ``O = (0,0,0)``, ``P = (7,0,0)``, ``Q = (3.5,6,0)``; platform at α = 0
 ``r = (10,4,12)``, ``s = (14,8,16)``, ``t = (14.5,1.1,16.5)``. The paper does not give the leg
 pairing; we use the octahedral one ``O–r, O–s, P–s, P–t, Q–t, Q–r`` (stated in the README,
 "Closed-path studies"), which is non-singular along both motions (the tests check the condition
@@ -16,11 +16,13 @@ the body twist ``J e_k`` (the pose moving as ``g exp(ε δ)``): ``dℓ̃ = δv +
 ``b = Rᵀ(p − B)``, ``dũ = (I − ũũᵀ) dℓ̃ / ξ``. It is checked against finite differences through
 the forward kinematics (:meth:`StewartGough.forward_kinematics`, Newton with ``pin.exp6``).
 
-Motions: (70) ``s(α) = s0 + 3 M [cos α − 1, sin α, 0]``, ``R = I`` (T(3)); (71) the same ``s``
-with ``R(α) = exp((π/6) sin(α/2) [ω(α)])``, ``ω = [cos(π/4) cos(α/2), sin(π/4) cos(α/2),
+Motions: [G] (70) ``s(α) = s0 + 3 M [cos α − 1, sin α, 0]``, ``R = I`` (T(3)); [G] (71) the
+same ``s`` with ``R(α) = exp((π/6) sin(α/2) [ω(α)])``, ``ω = [cos(π/4) cos(α/2), sin(π/4) cos(α/2),
 sin(α/2)]`` (SE(3)), via ``pin.exp3`` (:func:`platform_poses`).
 
 The joint coordinates of the platform are its leg lengths ``ξ`` (m), called ``lengths`` here.
+[G] Table III row 4 ((128), elastic passive joints at the leg ends) is in
+:mod:`stiffness_pin.flexible.parallel`, with the rest of Table III; this module is the study.
 """
 
 from __future__ import annotations
@@ -30,14 +32,13 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ..congruence import congruence_stiffness, geometric_stiffness_from, joint_matrix
-from ..errors import StiffnessPinError
+from ..errors import ConvergenceError
 from ..mappings import MAX_CONDITION
-from ..paths import ClosedPath, JointStiffnessField, circle_alpha, diagonal_field, path_from_arrays
 from ..screening import screened_solve, singular_error
 from ..validation import check_max_condition, check_option
+from .loops import ClosedPath, JointStiffnessField, circle_alpha, diagonal_field, path_from_arrays
 
-#: (69), m
+#: [G] (69), m
 BASE = {"O": np.array([0.0, 0.0, 0.0]), "P": np.array([7.0, 0.0, 0.0]),
         "Q": np.array([3.5, 6.0, 0.0])}
 PLATFORM = {"r": np.array([10.0, 4.0, 12.0]), "s": np.array([14.0, 8.0, 16.0]),
@@ -46,13 +47,13 @@ PLATFORM = {"r": np.array([10.0, 4.0, 12.0]), "s": np.array([14.0, 8.0, 16.0]),
 LEG_PAIRING = (("O", "r"), ("O", "s"), ("P", "s"), ("P", "t"), ("Q", "t"), ("Q", "r"))
 #: initial spring force of every leg, N
 TAU0 = np.full(6, 10.0)
-#: the rotation of the circle's plane in (70), (71)
+#: the rotation of the circle's plane in [G] (70), (71)
 MOTION_AXES = np.array([[1.0, 0.0, 0.0],
                         [0.0, np.sqrt(2) / 2, -np.sqrt(2) / 2],
                         [0.0, np.sqrt(2) / 2, np.sqrt(2) / 2]])
 MOTION_RADIUS = 3.0  # m
 
-#: joint stiffnesses of Sec. VI-B, N/m
+#: joint stiffnesses of [G] Sec. VI-B, N/m
 STEWART_K: dict[str, np.ndarray | JointStiffnessField] = {
     "K1": np.diag([1.0, 2.0, 3.0, 4.0, 5.0, 6.0]),
     "K2": np.array([[1, 1, 0, 1, 0, 2],
@@ -76,10 +77,13 @@ class StewartGough:
     """Six legs: ``base[i]`` (world) to ``anchors[i]`` (platform frame), lengths ``ξ^i``.
 
     Pose arguments are batched: ``R`` (P, 3, 3) platform orientation, ``p`` (P, 3) origin.
+    ``home`` is the platform origin at the home pose (``R = I``), where the passive joints'
+    normal bases of [G] (128) are taken (:mod:`stiffness_pin.flexible.parallel`).
     """
 
     base: np.ndarray      # (6, 3)
     anchors: np.ndarray   # (6, 3)
+    home: np.ndarray      # (3,)
 
     def leg_vectors(self, R: np.ndarray, p: np.ndarray) -> np.ndarray:
         """``ℓ_i = p + R a_i − B_i`` in the world frame, (P, 6, 3)."""
@@ -134,7 +138,7 @@ class StewartGough:
     def jacobian_derivative(self, R, p, *, J: np.ndarray | None = None) -> np.ndarray:
         """``dJ`` (P, 6, 6, 6), ``dJ[:, :, j, k] = ∂J[:, j]/∂ξ^k = −(J D J⁻¹[J e_k] J)[:, j]``.
 
-        The layout of :func:`stiffness_pin.kinematics.jacobian_derivative`, so ``K_g`` of (32)
+        The layout of :func:`stiffness_pin.kinematics.jacobian_derivative`, so ``K_g`` of [G] (32)
         is the same contraction as for a serial arm.
         """
         J = self.jacobian(R, p) if J is None else J
@@ -147,6 +151,12 @@ class StewartGough:
 
         The step ``s`` is halved until the leg-length error decreases (far from the solution a
         full Newton step can jump to another assembly mode); near it ``s = 1``.
+
+        Raises
+        ------
+        ConvergenceError
+            No pose within ``tol`` (m) after ``max_iter`` steps, or no step that decreases the
+            error (``iterations``, ``residual`` the leg-length error reached).
         """
         lengths = np.asarray(lengths, dtype=float)
         g = pin.SE3(guess)
@@ -155,9 +165,11 @@ class StewartGough:
             return lengths - self.leg_lengths(pose.rotation[None], pose.translation[None])[0]
 
         err = error(g)
-        for _ in range(max_iter):
+        it = 0
+        while it < max_iter:
             if np.linalg.norm(err) <= tol:
                 return g
+            it += 1
             step = self.jacobian(g.rotation[None], g.translation[None])[0] @ err
             s = 1.0
             while s > 1e-6:
@@ -169,21 +181,25 @@ class StewartGough:
             else:
                 break
             g, err = trial, e_trial
-        raise StiffnessPinError(
-            f"Stewart forward kinematics did not converge (leg-length error "
-            f"{np.linalg.norm(err):.3g} m): give a guess closer to the pose")
+        residual = float(np.linalg.norm(err))
+        if residual <= tol:
+            return g
+        raise ConvergenceError(
+            f"Stewart forward kinematics did not converge in {it} steps (leg-length error "
+            f"{residual:.3g} m, tol {tol:.3g} m): give a guess closer to the pose",
+            iterations=it, residual=residual)
 
 
 def stewart_platform() -> StewartGough:
-    """The platform of (69) with the pairing :data:`LEG_PAIRING`, frame origin at ``s``."""
+    """The platform of [G] (69) with the pairing :data:`LEG_PAIRING`, frame origin at ``s``."""
     origin = PLATFORM["s"]
     base = np.array([BASE[b] for b, _ in LEG_PAIRING])
     anchors = np.array([PLATFORM[a] - origin for _, a in LEG_PAIRING])
-    return StewartGough(base, anchors)
+    return StewartGough(base, anchors, origin.copy())
 
 
 def platform_poses(motion: str, alpha: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(R, p)`` of the platform along (70) (``"t3"``) or (71) (``"se3"``), p = s(α)."""
+    """``(R, p)`` of the platform along [G] (70) (``"t3"``) or (71) (``"se3"``), p = s(α)."""
     check_option("motion", motion, MOTIONS)
     alpha = np.asarray(alpha, dtype=float)
     local = np.stack([np.cos(alpha) - 1.0, np.sin(alpha), np.zeros_like(alpha)], axis=-1)
@@ -202,12 +218,12 @@ def platform_poses(motion: str, alpha: np.ndarray) -> tuple[np.ndarray, np.ndarr
 def stewart_path(motion: str = "se3", steps: int = 7200, *,
                  platform: StewartGough | None = None,
                  max_condition: float = MAX_CONDITION) -> ClosedPath:
-    """The closed path of Fig. 7: leg lengths, ``J`` and ``dJ`` (body frame) at every point.
+    """The closed path of [G] Fig. 7: leg lengths, ``J`` and ``dJ`` (body frame) at every point.
 
-    T(3) uses the exact platform increments ``dx = [Rᵀ Δs; 0]`` (68a); SE(3) uses ``dx = J dξ``
-    (79a); 7200 steps as in the paper. ``platform`` defaults to :func:`stewart_platform`; a step
-    whose ``J⁻¹`` has a condition number above ``max_condition`` raises
-    :class:`~stiffness_pin.errors.SingularConfigurationError`.
+    T(3) uses the exact platform increments ``dx = [Rᵀ Δs; 0]`` [G] (68a); SE(3) uses
+    ``dx = J dξ`` [G] (79a); 7200 steps as in the paper. ``platform`` defaults to
+    :func:`stewart_platform`; a step whose ``J⁻¹`` has a condition number above
+    ``max_condition`` raises :class:`~stiffness_pin.errors.SingularConfigurationError`.
     """
     check_option("motion", motion, MOTIONS)
     platform = stewart_platform() if platform is None else platform
@@ -222,107 +238,3 @@ def stewart_path(motion: str = "se3", steps: int = 7200, *,
         dx = np.concatenate([np.einsum("pji,pj->pi", R[:-1], dp), np.zeros_like(dp)], axis=1)
     name = "stewart " + ("T(3) (70)" if motion == "t3" else "SE(3) (71)")
     return path_from_arrays(name, alpha, lengths, J, dJ, space="se3", frame="body", dx=dx)
-
-
-# -- Table III row 4, (128): elastic passive joints at the leg ends ----------------------------
-# Passive coordinates λ (4 per leg, 24): the leg direction u_i = ℓ_i/|ℓ_i| seen by the base joint,
-# E_iᵀ u_i, and by the platform joint, E_iᵀ Rᵀ u_i, with E_i (3×2) an orthonormal basis normal to
-# the leg at the home pose (R = I, origin at s): the bending angles of the two joints to first
-# order (the platform joint's rotation about the leg axis is free: not modelled). Derivatives are
-# along body twists δ = [δv; δω] of the platform (g exp(εδ)), as for ∂J/∂ξ above.
-
-def _normal_bases(platform: StewartGough) -> np.ndarray:
-    """E (6, 3, 2): orthonormal bases normal to the legs at the home pose."""
-    u = platform.leg_vectors(np.eye(3)[None], PLATFORM["s"][None])[0]
-    u /= np.linalg.norm(u, axis=-1, keepdims=True)
-    helper = np.where(np.abs(u[:, 2:3]) < 0.9, [[0.0, 0.0, 1.0]], [[1.0, 0.0, 0.0]])
-    e1 = np.cross(u, helper)
-    e1 /= np.linalg.norm(e1, axis=-1, keepdims=True)
-    return np.stack([e1, np.cross(u, e1)], axis=-1)
-
-
-def passive_joint_coordinates(platform: StewartGough, R: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """λ (P, 24) at the poses ``(R, p)``: per leg ``[E_iᵀ u_i, E_iᵀ Rᵀ u_i]`` (see above)."""
-    E = _normal_bases(platform)
-    ell = platform.leg_vectors(R, p)
-    u = ell / np.linalg.norm(ell, axis=-1, keepdims=True)
-    ut = np.einsum("pji,plj->pli", R, u)
-    lam = np.concatenate([np.einsum("lij,pli->plj", E, u), np.einsum("lij,pli->plj", E, ut)],
-                         axis=-1)
-    return lam.reshape(R.shape[0], 24)
-
-
-def _direction_derivatives(platform: StewartGough, R, p, T, second: bool):
-    """First (6 legs, K, 3) and, if asked, mixed second (6, K, K, 3) derivatives of ``u`` and
-    ``ũ = Rᵀu`` along the body twists ``T`` (6, K) at one pose."""
-    a = platform.anchors
-    ell = p + a @ R.T - platform.base
-    L = np.linalg.norm(ell, axis=-1)
-    u = ell / L[:, None]
-    v, w = T[:3].T[None], T[3:].T[None]                                 # (1, K, 3)
-    inner = v + np.cross(w, a[:, None, :])                              # v_k + ω_k × a (6, K, 3)
-    Dl = inner @ R.T                                                    # R (…)
-    P = np.eye(3) - u[:, :, None] * u[:, None, :]
-    Du = np.einsum("lij,lkj->lki", P, Dl) / L[:, None, None]
-    RtDu = Du @ R
-    ut = u @ R
-    Dut = -np.cross(w, ut[:, None, :]) + RtDu
-    if not second:
-        return Du, Dut, None, None
-    D2l = np.cross(w[:, :, None, :], inner[:, None, :, :]) @ R.T       # R ω_j × (v_k + ω_k × a)
-    ua = np.einsum("li,lki->lk", u, Dl)
-    ab = np.einsum("lji,lki->ljk", Dl, Dl)
-    uu = u[:, None, None, :]
-    f2 = (-Dl[:, :, None, :] * ua[:, None, :, None] - Dl[:, None, :, :] * ua[:, :, None, None]
-          - uu * ab[..., None] + 3 * uu * (ua[:, :, None] * ua[:, None, :])[..., None])
-    D2u = f2 / (L**2)[:, None, None, None] + np.einsum("lij,lmkj->lmki", P, D2l) / \
-        L[:, None, None, None]
-    D2ut = (-np.cross(w[:, None, :, :], Dut[:, :, None, :])
-            - np.cross(w[:, :, None, :], RtDu[:, None, :, :]) + D2u @ R)
-    return Du, Dut, D2u, D2ut
-
-
-def _project(E: np.ndarray, Du: np.ndarray, Dut: np.ndarray) -> np.ndarray:
-    """Per leg ``[E_iᵀ Du, E_iᵀ Dũ]`` → (24, …) for derivative arrays (6, …, 3)."""
-    b = np.einsum("lij,l...i->l...j", E, Du)
-    t = np.einsum("lij,l...i->l...j", E, Dut)
-    out = np.concatenate([b, t], axis=-1)                               # (6, …, 4)
-    return np.moveaxis(out, -1, 1).reshape((24,) + out.shape[1:-1])
-
-
-def passive_joint_stiffness(platform: StewartGough, R, p, K_lambda, lambda_ref):
-    """``K_I = (∂Gᵀ/∂ξ) τ_λ + Gᵀ K_λ G`` of (128) at the pose ``(R, p)`` (one pose, (3, 3) and
-    (3,)), with ``G = ∂λ/∂ξ`` (121) (24, 6), ``τ_λ = K_λ (λ − λ_ref)`` the passive joint torques
-    and ``K_λ`` (24, 24) their stiffness. Returns ``(K_I, G, τ_λ)``.
-
-    ``∂²λ_p/∂ξ_j∂ξ_k = D²λ_p[J e_j, J e_k] + Dλ_p[∂(J e_k)/∂ξ^j]``: second derivatives along the
-    body twists of the columns of ``J`` plus the first along ``∂J/∂ξ`` (:meth:`StewartGough.
-    jacobian_derivative`); the Hessian of ``½ (λ − λ_ref)ᵀ K_λ (λ − λ_ref)`` in the leg lengths.
-    """
-    R, p = np.asarray(R, dtype=float), np.asarray(p, dtype=float)
-    K_lambda = np.asarray(K_lambda, dtype=float)
-    E = _normal_bases(platform)
-    J = platform.jacobian(R[None], p[None])[0]
-    dJ = platform.jacobian_derivative(R[None], p[None], J=J[None])[0]  # [:, k, j] = ∂J e_k/∂ξ^j
-    Du, Dut, D2u, D2ut = _direction_derivatives(platform, R, p, J, second=True)
-    G = _project(E, Du, Dut)                                             # (24, 6)
-    d1, d1t, _, _ = _direction_derivatives(platform, R, p, dJ.reshape(6, 36), second=False)
-    along_dJ = _project(E, d1, d1t).reshape(24, 6, 6).transpose(0, 2, 1)   # [p, j, k]
-    hess = _project(E, D2u, D2ut) + along_dJ                             # (24, 6, 6)
-    lam = passive_joint_coordinates(platform, R[None], p[None])[0]
-    tau = K_lambda @ (lam - np.asarray(lambda_ref, dtype=float))
-    K_I = np.einsum("p,pjk->jk", tau, hess) + G.T @ K_lambda @ G
-    return K_I, G, tau
-
-
-def elastic_passive_stiffness(platform: StewartGough, R, p, k_theta, K_lambda, wrench,
-                              lambda_ref, *, max_condition: float = MAX_CONDITION) -> np.ndarray:
-    """(128): ``K_C = J⁻ᵀ (K_θ + K_I − K_g) J⁻¹`` of the platform with elastic legs ``K_θ`` and
-    elastic passive joints (:func:`passive_joint_stiffness`), under the body wrench ``F``."""
-    R, p = np.asarray(R, dtype=float), np.asarray(p, dtype=float)
-    K_I, _, _ = passive_joint_stiffness(platform, R, p, K_lambda, lambda_ref)
-    J = platform.jacobian(R[None], p[None], max_condition=max_condition)
-    dJ = platform.jacobian_derivative(R[None], p[None], J=J)
-    K_g = geometric_stiffness_from(dJ, np.asarray(wrench, dtype=float)[None])
-    A = joint_matrix("cct", np.asarray(k_theta, dtype=float) + K_I, K_g)
-    return congruence_stiffness(J, A, max_condition=max_condition, row_offset=None).K[0]

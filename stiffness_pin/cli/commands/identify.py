@@ -1,12 +1,16 @@
-"""``stiffness-pin identify``: stiffness identification from measured data (Sec. VII-C).
+"""``stiffness-pin identify``: stiffness identification from measured data ([G] Sec. VII-C).
 
 ``identify cartesian DATA.csv --m0 mx,my,mz``: the SO(3) stiffness ``K_C = K_pd + ½[m0]`` with
-``K_pd`` SPD (87)–(93) from columns ``dm_x,dm_y,dm_z,dw_x,dw_y,dw_z``; with
+``K_pd`` SPD [G] (87)–(93) from columns ``dm_x,dm_y,dm_z,dw_x,dw_y,dw_z``; with
 ``--wrench0 fx,fy,fz,mx,my,mz`` instead, the 6×6 SE(3) version from the columns
 ``df_*, dm_*, dp_*, dw_*``.
 
-``identify joints ROBOT DATA.csv [--model ct|cct]``: the joint stiffness from tip deflections
-under load (columns ``q1..qn, f0_*, df_*, dp_*``; see the README).
+``identify joints ROBOT DATA.csv [--mapping ct|cct]``: the joint stiffness from tip
+deflections under load (columns ``q1..qn, f0_*, df_*, dp_*``; see the README). The wrenches of
+the file are given in ``--wrench-frame`` (default world_aligned, the one load rule), the
+deflections in ``--frame`` (default body); on translation / planar spaces both are world axes.
+
+Data files are read through the one bounded reader (a FIFO or a device fails at once).
 """
 
 from __future__ import annotations
@@ -17,10 +21,13 @@ from ...errors import AnalysisError, DataError
 
 # The numerical modules are imported inside the functions that use them, for start-up
 # time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
-from ...options import MAX_CONDITION
+from ...options import FRAMES, MAX_CONDITION, WRENCH_FRAME
 from ..arguments import (
     add_format_argument,
+    add_frame_argument,
+    add_mapping_argument,
     add_robot_arguments,
+    add_space_argument,
     parse_floats,
     parse_max_condition,
     robot_from_args,
@@ -41,7 +48,7 @@ def register(subparsers) -> None:
         "cartesian", help="K_C = K_pd + ½[m0] (SO(3)) or + skew_identity(F0) (SE(3))",
         description="Identify the Cartesian stiffness at one posture from load increments and "
         "the displacements they produce (body frame), with K_pd symmetric positive definite "
-        "(87)-(93). SO(3) with --m0 (columns dm_x,dm_y,dm_z,dw_x,dw_y,dw_z: N·m, rad); SE(3) "
+        "[G] (87)-(93). SO(3) with --m0 (columns dm_x,dm_y,dm_z,dw_x,dw_y,dw_z: N·m, rad); SE(3) "
         "with --wrench0 (columns df_*,dm_*,dp_*,dw_*: N, N·m, m, rad; order [f; m]).")
     c.add_argument("data", metavar="DATA.csv", help="the samples, one per row")
     g = c.add_mutually_exclusive_group(required=True)
@@ -55,24 +62,26 @@ def register(subparsers) -> None:
         "joints", help="joint stiffness K_θ from tip deflections (CT or CCT)",
         description="Estimate the joint stiffness of ROBOT from samples (q, preload F0, load "
         "increment ΔF, measured tip deflection Δx). Columns q1..qn (rad), f0_*, df_* (N), "
-        "dp_* (m), with x,y (planar) or x,y,z (translation, world axes at the tip point); "
-        "se3 adds m0_*, dm_* (N·m) and dw_* (rad) in --frame.")
+        "dp_* (m), with the axes of the space (x,y,z for translation; x,y / x,z / y,z for "
+        "planar, planar_xz, planar_yz; world axes at the tip point); se3 adds m0_*, dm_* (N·m, "
+        "in --wrench-frame) and dw_* (rad, in --frame). Without --space the space is read "
+        "from the columns (dm_x -> se3, df_x,df_y,df_z -> translation, df_x,df_z -> planar_xz, "
+        "df_y,df_z -> planar_yz, else planar).")
     add_robot_arguments(j)
     j.add_argument("data", metavar="DATA.csv", help="the samples, one per row")
-    j.add_argument("--model", choices=("ct", "cct"), default="cct",
-                   help="deflection model: ct (linear in compliances) or cct (32) (default)")
+    add_mapping_argument(j, choices=("ct", "cct"))
     j.add_argument("--structure", choices=("diagonal", "full"), default="diagonal",
                    help="diagonal K_θ (default) or a full SPD matrix")
     j.add_argument("--method", choices=("lm", "trf"), default="lm",
                    help="scipy least_squares method for cct (default lm)")
-    j.add_argument("--space", choices=("se3", "translation", "planar"), default=None,
-                   help="task space of the data (default: from the columns: dm_x -> se3, "
-                   "df_z -> translation, else planar)")
-    j.add_argument("--frame", choices=("body", "spatial", "world_aligned"), default="body",
-                   help="frame of wrench and deflection on se3 (default body)")
-    j.add_argument("--max-condition", type=float, default=MAX_CONDITION, metavar="X",
-                   help="largest accepted condition number of K_θ − K_g at the solution "
-                   f"(default {MAX_CONDITION:g})")
+    add_space_argument(j)
+    add_frame_argument(j)
+    j.add_argument("--wrench-frame", choices=FRAMES, default=WRENCH_FRAME,
+                   help=f"frame of the file's wrenches f0/m0, df/dm (default {WRENCH_FRAME}: "
+                   "world axes at the tip point); body, spatial")
+    j.add_argument("--max-condition", type=parse_max_condition, default=MAX_CONDITION,
+                   metavar="X", help="largest accepted condition number of K_θ − K_g at the "
+                   f"solution (default {MAX_CONDITION:g}; inf: no limit)")
     add_format_argument(j)
     j.set_defaults(func=run_joints)
 
@@ -82,9 +91,6 @@ def _read(fn, *args, **kwargs):
         return fn(*args, **kwargs)
     except DataError as exc:          # a bad data file is an analysis error (exit 1)
         raise AnalysisError(str(exc)) from None
-    except UnicodeDecodeError:        # as read_table says it, also for the header's first look
-        path = next((a for a in args if isinstance(a, str)), "the data file")
-        raise AnalysisError(f"{path}: not a UTF-8 text file") from None
 
 
 def run_cartesian(args: argparse.Namespace) -> int:
@@ -136,16 +142,15 @@ def run_cartesian(args: argparse.Namespace) -> int:
 
 def run_joints(args: argparse.Namespace) -> int:
     from ...identification import DeflectionSamples, identify_joint_stiffness, read_deflection_csv
-    max_condition = parse_max_condition(args.max_condition)
     robot = robot_from_args(args)
     samples: DeflectionSamples = _read(read_deflection_csv, robot, args.data, space=args.space,
-                                       frame=args.frame)
-    res = _read(identify_joint_stiffness, robot, samples, model=args.model,
-                structure=args.structure, method=args.method, max_condition=max_condition)
+                                       wrench_frame=args.wrench_frame, frame=args.frame)
+    res = _read(identify_joint_stiffness, robot, samples, mapping=args.mapping,
+                structure=args.structure, method=args.method, max_condition=args.max_condition)
     if not res.success:
-        raise AnalysisError(f"the {args.model} fit did not converge: {res.message}")
+        raise AnalysisError(f"the {args.mapping} fit did not converge: {res.message}")
     out = {
-        "robot": robot.name, "model": res.model, "structure": res.structure,
+        "robot": robot.name, "mapping": res.mapping, "structure": res.structure,
         "method": res.method, "space": res.space, "frame": res.frame,
         "joint_names": res.joint_names, "k_theta": res.k_theta, "std_err": res.std_err,
         "K": res.K, "residual_rms": res.residual_rms, "n_samples": res.n_samples,
@@ -159,7 +164,7 @@ def run_joints(args: argparse.Namespace) -> int:
         print_json(out)
         return 0
     print(f"joint stiffness of {robot.name} from {res.n_samples} deflection samples: "
-          f"model {res.model}, {res.structure}, {res.method}; space {res.space} ({res.frame})")
+          f"mapping {res.mapping}, {res.structure}, {res.method}; space {res.space} ({res.frame})")
     if res.structure == "diagonal":
         w = max(len(n) for n in res.joint_names)
         print(f"  {'joint':<{w}}  {'k_theta':>12}  {'std. err.':>10}")
