@@ -179,8 +179,8 @@ def stiffness_report(res, tip_position: np.ndarray) -> dict:
             out.update(screw_report(res.K))
         if space == "se3" and frame in ("body", "spatial"):
             out.update(skew_identity=skew_identity(F, frame),
-                       skew_residual=skew_residual(res.K, F, frame),
-                       skew_residual_abs=skew_residual(res.K, F, frame, relative=False))
+                       skew_residual=skew_residual(res.K, F, frame=frame),
+                       skew_residual_abs=skew_residual(res.K, F, frame=frame, relative=False))
     return out
 
 

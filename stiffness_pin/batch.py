@@ -2,12 +2,13 @@
 
 Pinocchio runs once per configuration (``computeJointKinematicHessians(q)``, which also fills the
 joint Jacobians and placements, then ``getFrameJacobian`` and ``getFrameKinematicHessian``; or
-``computeJointJacobians`` alone when ``K_g`` is not needed). All the linear algebra of Table II is
-then done on stacks of matrices with numpy (batched ``matmul``, ``solve``, ``svd``), in chunks
-that stay in cache:
+``computeJointJacobians`` alone when ``K_g`` is not needed). All the linear algebra of
+[G] Table II is then done on stacks of matrices with numpy (batched ``matmul``, ``solve``,
+``svd``), in chunks that stay in cache:
 
-- CT ``K = J⁻ᵀ K_θ J⁻¹``; CCT (32) ``K = J⁻ᵀ (K_θ − K_g) J⁻¹``; ECT (58) ``K = CCT − c Fᵀ``;
-  symmetric (51) ``K = J⁻ᵀ (K_θ + S) J⁻¹``, with ``K_g[:, k] = (∂J/∂ξ^k)ᵀ F`` (32);
+- CT ``K = J⁻ᵀ K_θ J⁻¹``; CCT [G] (32) ``K = J⁻ᵀ (K_θ − K_g) J⁻¹``; ECT [G] (58)
+  ``K = CCT − c Fᵀ``; symmetric [G] (51) ``K = J⁻ᵀ (K_θ + S) J⁻¹``, with
+  ``K_g[:, k] = (∂J/∂ξ^k)ᵀ F`` ([G] (32));
 - square ``J``: two LU solves with ``Jᵀ``; ``n > m`` (e.g. the 7-dof Panda on se3): the compliance
   form ``C = J A⁻¹ Jᵀ``, ``K = C⁻¹`` with ``A`` the joint matrix above.
 
@@ -105,7 +106,7 @@ class BatchStiffnessResult(StiffnessQuantities):
 
     K: np.ndarray | None  # (N, m, m); NaN rows where masked; None when nv < m
     J: np.ndarray  # (N, m, nv) task Jacobians
-    k_g: np.ndarray  # (N, nv, nv) geometric stiffness (32)
+    k_g: np.ndarray  # (N, nv, nv) geometric stiffness [G] (32)
     wrench: np.ndarray  # (N, m), in frame
     singular: np.ndarray  # (N,) bool
     mapping: str
@@ -138,7 +139,7 @@ class BatchStiffnessResult(StiffnessQuantities):
         # masked and pseudo-inverted rows are handled below: give them a harmless stand-in
         J = np.where(regular[:, None, None], self.J, np.eye(*self.J.shape[1:]))
         policy = "mask" if self.policy == "pinv" else self.policy
-        if self.mapping == "ect":  # (58) has no joint-space form: invert K itself
+        if self.mapping == "ect":  # [G] (58) has no joint-space form: invert K itself
             Kr = np.where(regular[:, None, None], K, np.eye(K.shape[-1]))
             C, _ = invert_screened(Kr, what=WHAT_K, max_condition=self.max_condition,
                                    singular=policy, hint=_HINT)

@@ -1,13 +1,17 @@
-"""The stiffness mappings of Table II of the geometric paper on arrays: one home per formula.
+"""The stiffness mappings of [G] Table II on arrays: one home per formula.
 
 With ``J`` the task Jacobian (m×n), ``F`` the tip wrench ``[f; m]`` in the frame of ``J`` and
-``K_g[:, k] = (∂J/∂ξ^k)ᵀ F`` (32), every forward mapping is a congruence of a joint matrix ``A``:
+``K_g[:, k] = (∂J/∂ξ^k)ᵀ F`` ([G] (32)), every forward mapping is a congruence of a joint
+matrix ``A``:
 
-- CT [17], [18]: ``A = K_θ``;  CCT (32): ``A = K_θ − K_g``;  symmetric (51): ``A = K_θ + S``;
+- CT, the conventional transformation (refs. [17], [18] of [G]: J. K. Salisbury, "Active
+  stiffness control of a manipulator in Cartesian coordinates", 1980, and the compliance
+  literature that uses it): ``A = K_θ``;  CCT [G] (32): ``A = K_θ − K_g``;  symmetric [G] (51):
+  ``A = K_θ + S``;
 - ``K_C = J⁻ᵀ A J⁻¹`` for square ``J`` (two solves with ``Jᵀ``, never an explicit inverse);
 - the compliance form ``C = J A⁻¹ Jᵀ``, ``K_C = C⁻¹`` when ``n > m``; for ``n < m`` only ``C``
   exists (no finite stiffness in every direction);
-- ECT (57) in its virtual-work form (58): ``K_C = K_CCT − c Fᵀ``.
+- ECT [G] (57) in its virtual-work form [G] (58): ``K_C = K_CCT − c Fᵀ``.
 
 The inverse mappings (:func:`joint_stiffness_from`) undo them. Every function takes one matrix or a
 stack ``(B, …)``; the single-configuration API (:mod:`stiffness_pin.mappings`), the batch
@@ -47,7 +51,7 @@ class Congruence(NamedTuple):
 
 
 def geometric_stiffness_from(dJ: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """(32): ``K_g[j, k] = Σ_r ∂J_rj/∂ξ^k F_r`` from ``dJ`` (…, m, n, n) and ``F`` (…, m)."""
+    """[G] (32): ``K_g[j, k] = Σ_r ∂J_rj/∂ξ^k F_r`` from ``dJ`` (…, m, n, n) and ``F`` (…, m)."""
     if dJ.ndim == 3 and F.ndim == 1:  # one matrix: a vector–matrix product over (j, k), on a
         m, n = dJ.shape[:2]           # view of dJ in its own memory order (einsum costs 3 µs)
         order = "F" if dJ.flags.f_contiguous else "C"
@@ -58,13 +62,13 @@ def geometric_stiffness_from(dJ: np.ndarray, F: np.ndarray) -> np.ndarray:
 def joint_matrix(mapping: str, k_theta: np.ndarray, k_g: np.ndarray | None = None,
                  S: np.ndarray | None = None, *,
                  gravity_stiffness: np.ndarray | None = None) -> np.ndarray:
-    """The joint matrix ``A`` of ``K_C = J⁻ᵀ A J⁻¹``: ``K_θ`` (CT), ``K_θ − K_g`` (CCT (32) and
-    ECT (57)), ``K_θ + S`` (symmetric (51)); broadcasts over stacks.
+    """The joint matrix ``A`` of ``K_C = J⁻ᵀ A J⁻¹``: ``K_θ`` (CT), ``K_θ − K_g`` (CCT [G] (32)
+    and ECT [G] (57)), ``K_θ + S`` (symmetric [G] (51)); broadcasts over stacks.
 
     ``gravity_stiffness`` ``∂g/∂q`` (the link weights, :func:`~stiffness_pin.kinematics.
     gravity_stiffness`) enters the load mappings: ``A = K_θ − K_g + ∂g/∂q``, the tangent of the
     equilibrium ``K_θ (θ − θ0) + g(θ) = Jᵀ F`` (differentiated: ``Jᵀ dF = (K_θ − K_g + ∂g/∂q)
-    dθ``). It is ignored by CT and (51), which carry no load term.
+    dθ``). It is ignored by CT and [G] (51), which carry no load term.
     """
     if mapping == "ct" or (k_g is None and gravity_stiffness is None and mapping != "symmetric"):
         return k_theta
@@ -75,7 +79,7 @@ def joint_matrix(mapping: str, k_theta: np.ndarray, k_g: np.ndarray | None = Non
 
 
 def ect_stiffness(K: np.ndarray, c: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """ECT in the virtual-work form (58): ``K_C = K_CCT − c Fᵀ`` (stacks: ``F`` (B, m))."""
+    """ECT in the virtual-work form [G] (58): ``K_C = K_CCT − c Fᵀ`` (stacks: ``F`` (B, m))."""
     return K - c[:, None] * F[..., None, :]
 
 
@@ -258,8 +262,9 @@ def joint_stiffness_from(J: np.ndarray, k_cart: np.ndarray, k_g: np.ndarray | No
                          F: np.ndarray | None = None, S: np.ndarray | None = None) -> np.ndarray:
     """The inverse mappings: the joint stiffness whose Cartesian image is ``k_cart``.
 
-    CT ``K_θ = Jᵀ K_C J``; CCT ``Jᵀ K_C J + K_g`` (inverse of (32)); ECT
-    ``Jᵀ (K_C + c Fᵀ) J + K_g`` (inverse of (58)); symmetric ``Jᵀ K_C J − S`` (inverse of (51)).
+    CT ``K_θ = Jᵀ K_C J``; CCT ``Jᵀ K_C J + K_g`` (inverse of [G] (32));
+    ECT ``Jᵀ (K_C + c Fᵀ) J + K_g`` (inverse of [G] (58)); symmetric ``Jᵀ K_C J − S`` (inverse
+    of [G] (51)).
     """
     JT = np.swapaxes(J, -1, -2)
     if mapping == "ect":

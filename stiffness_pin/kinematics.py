@@ -10,8 +10,8 @@ coordinates (``nv`` of them, which differs from ``nq`` for continuous joints).
 - ``"world_aligned"``: ``pin.LOCAL_WORLD_ALIGNED``, the tip point's velocity in world axes.
 
 ``space`` selects the task rows: ``"se3"`` all six rows of ``frame``; ``"translation"`` the three
-linear rows of the world_aligned Jacobian (the paper's T(3)); ``"planar"`` the rows x, y of the
-world_aligned Jacobian (the two-link case of Sec. VI-A); ``"planar_xz"`` and ``"planar_yz"`` the
+linear rows of the world_aligned Jacobian ([G]'s T(3)); ``"planar"`` the rows x, y of the
+world_aligned Jacobian (the two-link case of [G] Sec. VI-A); ``"planar_xz"`` and ``"planar_yz"`` the
 rows x, z and y, z (an arm moving in another world plane). :data:`SPACE_ROWS` is the one home
 of these rows, :data:`TASK_AXES` of their axis names.
 """
@@ -90,7 +90,7 @@ def jacobian(robot: Robot, q, *, frame: Frame = "body") -> np.ndarray:
     """The tip frame Jacobian ``J`` (6, nv), rows ``[v; ω]``, in ``frame``.
 
     ``J`` maps joint velocities to the tip twist, ``V = J ξ̇``, and by virtual work a tip
-    wrench to joint torques, ``τ = Jᵀ F`` (the kinematic Jacobian of Table I).
+    wrench to joint torques, ``τ = Jᵀ F`` (the kinematic Jacobian of [G] Table I).
     """
     reference_frame(frame)
     q = robot.check_configuration(q)
@@ -100,7 +100,7 @@ def jacobian(robot: Robot, q, *, frame: Frame = "body") -> np.ndarray:
 def jacobian_derivative(robot: Robot, q, *, frame: Frame = "body") -> np.ndarray:
     """``dJ`` (6, nv, nv), ``dJ[:, j, k] = ∂J[:, j] / ∂ξ^k``, from Pinocchio's kinematic Hessian.
 
-    This is the derivative that enters ``K_g`` of (32) and the Christoffel symbols (36).
+    This is the derivative that enters ``K_g`` of [G] (32) and the Christoffel symbols [G] (36).
     For continuous joints ``∂/∂ξ^k`` is the derivative along ``pin.integrate(q, t e_k)``.
     """
     reference_frame(frame)

@@ -284,7 +284,7 @@ def cartesian_stiffness(robot: Robot, q, k_theta, wrench=None, *,
         gravity of ``M q̈ + C q̇ + g = τ``: differentiating, ``K_θ dθ + (∂g/∂q) dθ = K_g dθ + Jᵀ
         dF``, so ``Jᵀ dF = (K_θ − K_g + ∂g/∂q) dθ`` and ``dF = K_C dx`` with ``dx = J dθ``
         ([G] Table III row 6, (147), on rigid links; ``∂g/∂q`` from
-        ``pin.computeGeneralizedGravityDerivatives``). Refused for CT and (51), which have no
+        ``pin.computeGeneralizedGravityDerivatives``). Refused for CT and [G] (51), which have no
         load term.
     max_condition:
         Largest accepted condition number of ``J`` (and of ``K_θ − K_g`` in the compliance form).

@@ -87,7 +87,7 @@ def skew_identity(wrench, frame: str = "body") -> np.ndarray:
     return _SKEW_SIGN[frame] * np.block([[np.zeros((3, 3)), f], [f, mom]])
 
 
-def skew_residual(K, wrench, frame: str = "body", *, relative: bool = True) -> float:
+def skew_residual(K, wrench, *, frame: str = "body", relative: bool = True) -> float:
     """``‖skew(K) − skew_identity(wrench, frame)‖_F``, divided by ``‖K‖_F`` when ``relative``."""
     Km = _square("K", K, 6)
     r = float(np.linalg.norm(skew_part(Km) - skew_identity(wrench, frame)))
@@ -97,7 +97,7 @@ def skew_residual(K, wrench, frame: str = "body", *, relative: bool = True) -> f
     return r
 
 
-def wrench_from_skew(K, frame: str = "body") -> np.ndarray:
+def wrench_from_skew(K, *, frame: str = "body") -> np.ndarray:
     """Recover ``F = [f; m]`` from the skew part of a CCT stiffness ([G] Fig. 8).
 
     Inverts :func:`skew_identity`: ``m`` from the angular block, ``f`` from the mean of the two

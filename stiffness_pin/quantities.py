@@ -35,7 +35,7 @@ def symmetric_part(K: np.ndarray) -> np.ndarray:
 
 
 def skew_part(K: np.ndarray) -> np.ndarray:
-    """``½ (K − Kᵀ)`` of each matrix: for CCT on SE(3) fixed by the wrench, (44)–(47)."""
+    """``½ (K − Kᵀ)`` of each matrix: for CCT on SE(3) fixed by the wrench, [G] (44)–(47)."""
     return 0.5 * (K - np.swapaxes(K, -1, -2))
 
 
@@ -160,7 +160,7 @@ class StiffnessQuantities:
 
     @cached_property
     def skew(self) -> np.ndarray:
-        """``½ (K − Kᵀ)``: for CCT on SE(3) fixed by the wrench, (44)–(47)."""
+        """``½ (K − Kᵀ)``: for CCT on SE(3) fixed by the wrench, [G] (44)–(47)."""
         return skew_part(self.require_stiffness())
 
     @cached_property

@@ -62,8 +62,8 @@ def test_stiffness_figure_draws_the_computed_ellipsoid_and_screws(ur5, tmp_path)
     res = sp.cartesian_stiffness(ur5, ur5.q0, ur5.nominal_stiffness, WEIGHT)  # world_aligned
     e = sp.eigenscrews(res.K)
     png = tmp_path / "ur5.png"
-    fig = plot_stiffness(ur5, ur5.q0, "body", res.principal_stiffnesses,
-                         res.principal_directions, screw_points=e.point,
+    fig = plot_stiffness(ur5, ur5.q0, res.principal_stiffnesses, res.principal_directions,
+                         frame="body", screw_points=e.point,
                          screw_directions=e.direction, screw_pitches=e.pitch, load="50 N down",
                          path=png, scale=1e-7)
     assert_png(png)

@@ -25,12 +25,12 @@ def test_cct_skew_part_is_fixed_by_the_wrench(name, frame, rng):
         K = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, wrench_frame=frame,
                                    frame=frame).K
         # round-off of two LU solves with cond(J) < 200: ~1e-13 relative to ‖K‖ (measured 1e-15)
-        assert sp.skew_residual(K, F, frame) <= 1e-9
+        assert sp.skew_residual(K, F, frame=frame) <= 1e-9
         # the other frame's identity (opposite sign, other axes) misses by ≈ 2× its norm
         other = "spatial" if frame == "body" else "body"
-        assert sp.skew_residual(K, F, other, relative=False) > 0.5 * np.linalg.norm(
+        assert sp.skew_residual(K, F, frame=other, relative=False) > 0.5 * np.linalg.norm(
             sp.properties.skew_identity(F, other))
-        F_back = sp.wrench_from_skew(K, frame)
+        F_back = sp.wrench_from_skew(K, frame=frame)
         assert np.abs(F_back - F).max() <= 1e-9 * np.linalg.norm(K)
 
 
@@ -41,7 +41,7 @@ def test_world_aligned_frame_has_no_skew_identity(rng):
     K = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, frame="world_aligned").K
     for frame in ("body", "spatial"):
         # neither identity holds: the mismatch is of the order of the identity (measured ≥ 0.99×)
-        mismatch = sp.skew_residual(K, F, frame, relative=False)
+        mismatch = sp.skew_residual(K, F, frame=frame, relative=False)
         assert mismatch > 0.1 * np.linalg.norm(sp.properties.skew_identity(F, frame))
     with pytest.raises(sp.InvalidInputError, match="world_aligned"):
         sp.properties.skew_identity(F, "world_aligned")
@@ -157,7 +157,7 @@ def test_property_skew_identity_and_ect(seed, wrench, name, frame):
     q = well_conditioned_configuration(r, np.random.default_rng(seed))
     F = np.asarray(wrench)
     cct = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, wrench_frame=frame, frame=frame)
-    assert sp.skew_residual(cct.K, F, frame) <= 1e-9
+    assert sp.skew_residual(cct.K, F, frame=frame) <= 1e-9
     c = np.linspace(-1.0, 1.0, 6)  # any c of length 6 (57)
     ect = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, wrench_frame=frame, frame=frame,
                                  mapping="ect", c=c)

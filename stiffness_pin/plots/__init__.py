@@ -8,7 +8,7 @@ figure (and writes it when given a path), so the numbers behind the artists can 
   the force-only translational stiffness ellipsoid at the tip and the eigenscrew axes;
 - :func:`plot_workspace_map` (:mod:`.workspace`): tip positions coloured by ``k_min`` or by the
   deflection, the softest samples marked; a heat map over a two-joint grid;
-- :func:`plot_loops` (:mod:`.loops`): force and work around a closed path (Figs. 5, 7, 8).
+- :func:`plot_loops` (:mod:`.loops`): force and work around a closed path ([G] Figs. 5, 7, 8).
 """
 
 from .loops import plot_loops

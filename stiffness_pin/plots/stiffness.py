@@ -70,10 +70,10 @@ def _ellipsoid(fig, ax, tip, stiffnesses, directions, scale: float) -> None:
     colorbar(fig, sm, ax, "force-only stiffness |(C_tt)⁻¹ u| (N/m)")
 
 
-def plot_stiffness(robot: Robot, q, frame: str, principal_stiffnesses, principal_directions,
-                   *, screw_points=None, screw_directions=None, screw_pitches=None,
-                   mapping: str = "cct", load: str = "no load", path: str | Path | None = None,
-                   scale: float | None = None):
+def plot_stiffness(robot: Robot, q, principal_stiffnesses, principal_directions, *,
+                   frame: str = "body", screw_points=None, screw_directions=None,
+                   screw_pitches=None, mapping: str = "cct", load: str = "no load",
+                   path: str | Path | None = None, scale: float | None = None):
     """The arm at ``q`` (links and joint frames from Pinocchio's placements, x/y/z in red, green,
     blue), the force-only stiffness ellipsoid at the tip (semi-axes ``scale · k_i`` along the
     principal directions, given in the axes of ``frame``; default ``scale``: the largest

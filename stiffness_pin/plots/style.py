@@ -44,10 +44,11 @@ def format_load(wrench, frame: str | None = None) -> str:
     return text + (f" ({frame})" if frame else "")
 
 
-def title(robot: str, load: str, mapping: str, what: str = "") -> str:
-    """The title of every figure: what it shows, then the robot, the load and the mapping."""
+def title(robot: str, load: str, mapping_label: str, what: str = "") -> str:
+    """The title of every figure: what it shows, then the robot, the load and the mapping
+    (``mapping_label``: a mapping name, or several joined, e.g. ``"ct/cct"``)."""
     head = f"{what}\n" if what else ""
-    return f"{head}{robot}, load {load}, mapping {mapping.upper()}"
+    return f"{head}{robot}, load {load}, mapping {mapping_label.upper()}"
 
 
 def colorbar(fig, mappable, ax, label: str):

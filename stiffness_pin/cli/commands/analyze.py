@@ -193,8 +193,8 @@ def _plot(path, report: dict, robot, q) -> None:
     name = "cct" if "cct" in usable else usable[0]
     res = results[name]
     e = res["eigenscrews"] or {}
-    plot_stiffness(robot, q, report["frame"], res["principal_stiffnesses"],
-                   res["principal_directions"], screw_points=e.get("point"),
+    plot_stiffness(robot, q, res["principal_stiffnesses"], res["principal_directions"],
+                   frame=report["frame"], screw_points=e.get("point"),
                    screw_directions=e.get("direction"), screw_pitches=e.get("pitch"),
                    mapping=name, load=format_load(report["wrench_given"], report["wrench_frame"]),
                    path=path)
