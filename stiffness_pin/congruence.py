@@ -5,9 +5,9 @@ With ``J`` the task Jacobian (m×n), ``F`` the tip wrench ``[f; m]`` in the fram
 matrix ``A``:
 
 - CT, the conventional transformation (refs. [17], [18] of [G]: J. K. Salisbury, "Active
-  stiffness control of a manipulator in Cartesian coordinates", 1980, and the compliance
-  literature that uses it): ``A = K_θ``;  CCT [G] (32): ``A = K_θ − K_g``;  symmetric [G] (51):
-  ``A = K_θ + S``;
+  stiffness control of a manipulator in Cartesian coordinates", 1980; C. Gosselin, "Stiffness
+  mapping for parallel manipulators", 1990; see :mod:`stiffness_pin.mappings`): ``A = K_θ``;
+- CCT [G] (32): ``A = K_θ − K_g``;  symmetric [G] (51): ``A = K_θ + S``;
 - ``K_C = J⁻ᵀ A J⁻¹`` for square ``J`` (two solves with ``Jᵀ``, never an explicit inverse);
 - the compliance form ``C = J A⁻¹ Jᵀ``, ``K_C = C⁻¹`` when ``n > m``; for ``n < m`` only ``C``
   exists (no finite stiffness in every direction);

@@ -3,13 +3,15 @@
 With ``J`` the task Jacobian, ``F`` the tip wrench (``[f; m]``, carried into the frame of ``J``)
 and ``τ = Jᵀ F``:
 
-- CT, the conventional transformation ``K_C = J⁻ᵀ K_θ J⁻¹`` (refs. [17], [18] of [G]: J. K.
-  Salisbury, "Active stiffness control of a manipulator in Cartesian coordinates", Proc. 19th
-  IEEE Conf. on Decision and Control, 1980, and the compliance literature that uses it, e.g.
-  S.-F. Chen and I. Kao, "Conservative congruence transformation for joint and Cartesian
-  stiffness matrices of robotic hands and fingers", Int. J. Robotics Research, 2000, whose
-  correction is CCT);
-- CCT, conservative congruence transformation [G] (32): ``K_C = J⁻ᵀ (K_θ − K_g) J⁻¹``;
+- CT, the conventional transformation ``K_C = J⁻ᵀ K_θ J⁻¹``, refs. [17], [18] of [G]:
+  J. K. Salisbury, "Active stiffness control of a manipulator in Cartesian coordinates",
+  Proc. 19th IEEE Conf. on Decision and Control, 1980 (serial arms, rigid links, the
+  flexibility in the joints), and C. Gosselin, "Stiffness mapping for parallel manipulators",
+  IEEE Trans. Robotics and Automation, 1990 (the same form on parallel manipulators);
+- CCT, the conservative congruence transformation [G] (32): ``K_C = J⁻ᵀ (K_θ − K_g) J⁻¹``
+  (ref. [21] of [G]: S.-F. Chen and I. Kao, "Conservative congruence transformation for joint
+  and Cartesian stiffness matrices of robotic hands and fingers", Int. J. Robotics Research,
+  2000);
 - ECT, exact congruence transformation [G] (57): ``K_C = J⁻ᵀ (K_θ − K_g − Jᵀ c τᵀ) J⁻¹``,
   computed in the virtual-work form [G] (58) ``K_C = J⁻ᵀ (K_θ − K_g) J⁻¹ − c Fᵀ``;
 - symmetric, the general symmetric mapping [G] (51): ``K_C = J⁻ᵀ (K_θ + S) J⁻¹``, ``S = Sᵀ``;
