@@ -35,7 +35,7 @@ from stiffness_pin.control import (
     sinusoid,
     smooth_step,
 )
-from stiffness_pin.errors import InvalidInputError, StiffnessPinError
+from stiffness_pin.errors import ConvergenceError, InvalidInputError
 from stiffness_pin.kinematics import task_jacobian
 from stiffness_pin.studies.example_fields import coupled_hessian, hardening_diagonal, k4_shifted
 
@@ -43,14 +43,14 @@ from stiffness_pin.studies.example_fields import coupled_hessian, hardening_diag
 BALANCE_RTOL = 1e-8
 
 
-def rest_angles(r):
-    """ξ0 = the robot's q0 in joint coordinates (the controller's default rest point)."""
+def rest_theta(r):
+    """θ0 = the robot's q0 in joint coordinates (the controller's default rest point)."""
     return r.angles_from_configuration(r.q0)
 
 
-def k3_shifted(angles):
-    """The two-link K3 of (63), diag(10 sin ξ1, 20 cos ξ2), + diag(20, 10): symmetric, exact."""
-    return np.diag([20.0 + 10.0 * math.sin(angles[0]), 10.0 + 20.0 * math.cos(angles[1])])
+def k3_shifted(theta):
+    """The two-link K3 of [G] (63), diag(10 sin θ1, 20 cos θ2), + diag(20, 10): symmetric, exact."""
+    return np.diag([20.0 + 10.0 * math.sin(theta[0]), 10.0 + 20.0 * math.cos(theta[1])])
 
 
 # -- gravity compensation g(ξ) -----------------------------------------------------------------
@@ -65,13 +65,13 @@ def test_gravity_term_equals_rnea_at_zero_velocity_and_acceleration(name, rng):
         # same quantity by two Pinocchio algorithms: agreement to rounding (|g| ≤ ~50 N·m)
         np.testing.assert_allclose(gravity_torque(r, angles), ref, rtol=0, atol=1e-10)
         c = VariableStiffnessController(r, lambda x: 10.0 * np.eye(r.nv), damping=0.5,
-                                        angles0=angles)
+                                        theta0=angles)
         np.testing.assert_allclose(c.torque(angles, np.zeros(r.nv), np.zeros(r.nv)), ref,
                                    rtol=0, atol=1e-10)
     if name == "two-link":  # joints about z, gravity along −z: no gravity torque
         assert np.abs(ref).max() < 1e-12
     if name == "ur5":  # the shoulder carries the arm: tens of N·m
-        assert np.abs(gravity_torque(r, rest_angles(r))).max() > 10.0
+        assert np.abs(gravity_torque(r, rest_theta(r))).max() > 10.0
 
 
 def test_controller_torque_is_restoring():
@@ -79,7 +79,7 @@ def test_controller_torque_is_restoring():
     r = robot("two-link")
     c = VariableStiffnessController(r, lambda x: np.diag([10.0, 20.0]),
                                     damping=np.diag([1.0, 2.0]))
-    tau = c.torque(c.angles0 + [0.1, 0.0], [0.5, -1.0], [1.0, 0.0])
+    tau = c.torque(c.theta0 + [0.1, 0.0], [0.5, -1.0], [1.0, 0.0])
     # closed form, g = 0 on the two-link arm: −D v − φ = (−1·0.5 − 1, −2·(−1) − 0)
     np.testing.assert_allclose(tau, [-1.0 - 0.5, 2.0], atol=1e-14)
 
@@ -95,11 +95,11 @@ def test_segment_potential_is_the_potential_of_an_exact_field(d, k, beta):
     angles = angles0 + np.array(d)
     # 16-point Gauss–Legendre on an analytic integrand: rounding-level agreement
     Vx = V(angles)
-    assert abs(segment_potential(K, angles0, angles) - Vx) <= 1e-12 * max(1.0, abs(Vx))
+    assert abs(segment_potential(angles, K, angles0) - Vx) <= 1e-12 * max(1.0, abs(Vx))
     # ∇V_f = φ (central differences, h = 1e-6: error ~1e-9 for these magnitudes)
     h = 1e-6
     grad = np.array([(V(angles + h * e) - V(angles - h * e)) / (2 * h) for e in np.eye(3)])
-    np.testing.assert_allclose(segment_torque(K, angles0, angles), grad, rtol=0, atol=1e-7)
+    np.testing.assert_allclose(segment_torque(angles, K, angles0), grad, rtol=0, atol=1e-7)
 
 
 def test_closed_forms_match_the_segment_quadrature():
@@ -107,7 +107,7 @@ def test_closed_forms_match_the_segment_quadrature():
     for K, V in (hardening_diagonal([10.0, 20.0], angles0),
                  coupled_hessian([10.0, 20.0], angles0, 2.0)):
         for x in default_check_points(angles0, count=6, spread=1.0):
-            assert abs(segment_potential(K, angles0, x) - V(x)) < 1e-12
+            assert abs(segment_potential(x, K, angles0) - V(x)) < 1e-12
             # Hessian of V equals K (second differences, h = 1e-4: error ~1e-6)
             h = 1e-4
             H = np.array([[(V(x + h * a + h * b) - V(x + h * a - h * b) - V(x - h * a + h * b)
@@ -133,14 +133,17 @@ def test_check_84_classifies_the_fields():
     chk = check_control_stiffness(lambda x: np.array([[10.0, 0.0], [10.0, 20.0]]), pts)
     assert chk.exact and not chk.symmetric
     assert chk.max_symmetry_residual == pytest.approx(10.0)  # |K21 − K12| = 10, closed form
-    assert "not symmetric" in chk.summary()
+    assert "not symmetric" in chk.describe()
+    summary = chk.summary()  # a dict of plain values
+    assert summary["symmetric"] is False and summary["exact"] is True
+    assert summary["points"] == pts.tolist()
 
 
 # -- the expression language ---------------------------------------------------------------------
 
 def test_expression_matches_the_python_field():
     angles0 = np.array([1.21, -1.09])
-    K = parse_stiffness_expression("diag(20 + 10*sin(xi2), 10 + 20*cos(xi1))", 2, angles0)
+    K = parse_stiffness_expression("diag(20 + 10*sin(theta2), 10 + 20*cos(theta1))", 2, angles0)
     Kref = k4_shifted()
     Kh, _ = hardening_diagonal([20.0, 20.0], angles0)
     Kd = parse_stiffness_expression("20*diag(1 + d1**2, 1 + d2**2)", 2, angles0)
@@ -157,10 +160,10 @@ def test_expression_matches_the_python_field():
 
 @pytest.mark.parametrize("text, needle", [
     ("__import__('os').system('true')", "not allowed"),
-    ("xi1.real", "not allowed"),
+    ("theta1.real", "not allowed"),
     ("(lambda: 1)()", "not allowed"),
-    ("foo(xi1)", "not allowed"),
-    ("xi3", "unknown name 'xi3'"),
+    ("foo(theta1)", "not allowed"),
+    ("theta3", "unknown name 'theta3'"),
     ("diag(1)", "needs 2 arguments"),
     ("[[1, 2, 3]]", "must give a scalar, 2 values or an (2, 2) matrix"),
     ("'a'", "not allowed"),
@@ -175,8 +178,8 @@ def test_expression_rejects_anything_else(text, needle):
 
 def test_expression_files(tmp_path):
     # JSON: a matrix of expressions and numbers, a diagonal list, a scalar; text with comments
-    assert expression_from_json('{"k_ctrl": [["1 + xi1", 0], [0, 2]]}') == (
-        "[[(1 + xi1), (0)], [(0), (2)]]")
+    assert expression_from_json('{"k_ctrl": [["1 + theta1", 0], [0, 2]]}') == (
+        "[[(1 + theta1), (0)], [(0), (2)]]")
     assert expression_from_json('{"k_ctrl": [3, "d2"]}') == "[(3), (d2)]"
     assert expression_from_json('{"k_ctrl": 5}') == "5"
     with pytest.raises(InvalidInputError, match="k_ctrl: k.json is not valid JSON"):
@@ -186,9 +189,9 @@ def test_expression_files(tmp_path):
     with pytest.raises(InvalidInputError, match="entries must be expressions or numbers"):
         expression_from_json('{"k_ctrl": [true, 1]}')
     f = tmp_path / "k.txt"
-    f.write_text("# K4 + shift\ndiag(20 + 10*sin(xi2),  # first\n 10 + 20*cos(xi1))\n")
+    f.write_text("# K4 + shift\ndiag(20 + 10*sin(theta2),  # first\n 10 + 20*cos(theta1))\n")
     text = read_stiffness_file(f)
-    assert text == "diag(20 + 10*sin(xi2),    10 + 20*cos(xi1))"
+    assert text == "diag(20 + 10*sin(theta2),    10 + 20*cos(theta1))"
     K = parse_stiffness_expression(text, 2, [1.21, -1.09])
     np.testing.assert_allclose(K([0.3, 0.4]), k4_shifted()([0.3, 0.4]), rtol=1e-15)
     with pytest.raises(InvalidInputError, match="k_ctrl: cannot read"):
@@ -206,10 +209,10 @@ def assert_balanced(run, rel=BALANCE_RTOL):
 
 def test_exact_diagonal_field_is_passive_over_a_long_forced_run_two_link():
     r = robot("two-link")
-    angles0 = rest_angles(r)
+    angles0 = rest_theta(r)
     K, V = hardening_diagonal([10.0, 20.0], angles0)  # diag(f_i(ξ_i)), the law after Prop. 6
-    c = VariableStiffnessController(r, K, damping=0.05, angles0=angles0, potential=V)
-    run = simulate(c, 10.0, tip_wrench=sinusoid([5.0, 3.0], 0.7, phase=[0.0, 1.0]), space="planar")
+    c = VariableStiffnessController(r, K, damping=0.05, theta0=angles0, potential=V)
+    run = simulate(c, 10.0, sinusoid([5.0, 3.0], 0.7, phase=[0.0, 1.0]), space="planar")
     assert run.field_check.conservative and run.potential_exists
     assert_balanced(run)
     # passivity inequality W(t) − W(0) ≤ E_in(t) at every sample, with the dissipation as margin
@@ -223,12 +226,12 @@ def test_exact_diagonal_field_is_passive_over_a_long_forced_run_two_link():
 
 def test_exact_nondiagonal_field_is_passive_on_ur5_with_gravity():
     r = robot("ur5")
-    angles0 = rest_angles(r)
+    angles0 = rest_theta(r)
     K, V = coupled_hessian(np.full(6, 30.0), angles0, 5.0)  # a Hessian: symmetric, exact, full
     assert np.abs(K(angles0 + 0.1)[0, 1]) > 1.0
-    c = VariableStiffnessController(r, K, damping=0.3, angles0=angles0, potential=V)
-    run = simulate(c, 4.0, tip_wrench=sinusoid([5.0, 0, -5.0, 0, 0, 0.5], 0.8), space="se3",
-                   samples=201)
+    c = VariableStiffnessController(r, K, damping=0.3, theta0=angles0, potential=V)
+    run = simulate(c, 4.0, sinusoid([5.0, 0, -5.0, 0, 0, 0.5], 0.8), wrench_frame="body",
+                   space="se3", samples=201)
     assert run.field_check.conservative
     assert_balanced(run)
     assert run.passive
@@ -240,28 +243,28 @@ def test_exact_nondiagonal_field_is_passive_on_ur5_with_gravity():
 
 def test_seven_dof_panda_exact_field_is_passive():
     r = robot("panda")
-    angles0 = rest_angles(r)
+    angles0 = rest_theta(r)
     K, V = hardening_diagonal(np.full(7, 20.0), angles0)
-    c = VariableStiffnessController(r, K, damping=0.3, angles0=angles0, potential=V)
-    run = simulate(c, 2.0, tip_wrench=sinusoid([5.0, 0, -5.0, 0, 0, 0.5], 0.8), space="se3",
-                   samples=101)
+    c = VariableStiffnessController(r, K, damping=0.3, theta0=angles0, potential=V)
+    run = simulate(c, 2.0, sinusoid([5.0, 0, -5.0, 0, 0, 0.5], 0.8), wrench_frame="body",
+                   space="se3", samples=101)
     assert_balanced(run)
     assert run.passive and run.dissipated[-1] > 0.01
 
 
 def test_gravity_compensation_holds_the_rest_point_on_ur5():
     r = robot("ur5")
-    angles0 = rest_angles(r)
+    angles0 = rest_theta(r)
     K, V = hardening_diagonal(np.full(6, 20.0), angles0)
-    held = simulate(VariableStiffnessController(r, K, damping=0.3, angles0=angles0, potential=V),
+    held = simulate(VariableStiffnessController(r, K, damping=0.3, theta0=angles0, potential=V),
                     1.0, samples=51)
     # at rest at ξ0 with g cancelled: the state stays put up to the integrator's error (measured
     # 2.5e-10 rad, 2.7e-8 rad/s: atol 1e-10 per step over a few large steps)
-    assert np.abs(held.angles - angles0).max() < 1e-8 and np.abs(held.v).max() < 1e-6
-    sag = simulate(VariableStiffnessController(r, K, damping=0.3, angles0=angles0, potential=V,
+    assert np.abs(held.theta - angles0).max() < 1e-8 and np.abs(held.v).max() < 1e-6
+    sag = simulate(VariableStiffnessController(r, K, damping=0.3, theta0=angles0, potential=V,
                                                gravity_compensation=False), 1.0, samples=51)
     # 20 N·m/rad cannot hold the shoulder load (|g_2(q0)| = 30.9 N·m, from gravity_torque)
-    assert np.abs(sag.angles - angles0).max() > 0.5
+    assert np.abs(sag.theta - angles0).max() > 0.5
     assert_balanced(sag)  # storage includes the gravity potential then
 
 
@@ -272,10 +275,10 @@ def test_restoring_sign_static_deflection_and_energy_split():
     Kc = np.diag([10.0, 20.0])
     c = VariableStiffnessController(r, lambda x: Kc, damping=np.diag([2.0, 0.5]))
     tau = np.array([1.0, 1.0])
-    run = simulate(c, 6.0, joint_torque=lambda t, angles, v: tau, samples=61)
+    run = simulate(c, 6.0, joint_torque=lambda t, theta, v: tau, samples=61)
     defl = np.linalg.solve(Kc, tau)
     # settled: e^{-ζωt} ~ 1e-6
-    np.testing.assert_allclose(run.angles[-1] - c.angles0, defl, atol=1e-5)
+    np.testing.assert_allclose(run.theta[-1] - c.theta0, defl, atol=1e-5)
     assert run.supplied[-1] == pytest.approx(tau @ defl, rel=1e-4)
     assert run.potential[-1] == pytest.approx(0.5 * tau @ defl, rel=1e-4)
     assert run.dissipated[-1] == pytest.approx(0.5 * tau @ defl, rel=1e-3)
@@ -284,25 +287,42 @@ def test_restoring_sign_static_deflection_and_energy_split():
 
 def test_tip_wrench_is_mapped_with_the_jacobian_transpose():
     r = robot("ur5")
-    angles0 = rest_angles(r)
+    angles0 = rest_theta(r)
     K, V = hardening_diagonal(np.full(6, 20.0), angles0)
-    c = VariableStiffnessController(r, K, damping=0.3, angles0=angles0, potential=V)
+    c = VariableStiffnessController(r, K, damping=0.3, theta0=angles0, potential=V)
     F = np.array([3.0, -2.0, 4.0, 0.1, 0.2, -0.3])
-    a = simulate(c, 0.5, tip_wrench=lambda t, angles, v: F, frame="body", space="se3", samples=11)
-    b = simulate(c, 0.5, samples=11, joint_torque=lambda t, angles, v:
-                 task_jacobian(r, r.configuration_from_angles(angles), "body", "se3").T @ F)
-    np.testing.assert_allclose(a.angles, b.angles, atol=1e-12)
+    a = simulate(c, 0.5, lambda t, theta, v: F, wrench_frame="body", space="se3", samples=11)
+    b = simulate(c, 0.5, samples=11, joint_torque=lambda t, theta, v:
+                 task_jacobian(r, r.configuration_from_angles(theta), frame="body",
+                               space="se3").T @ F)
+    np.testing.assert_allclose(a.theta, b.theta, atol=1e-12)
     np.testing.assert_allclose(a.supplied, b.supplied, atol=1e-12)
+    # the default wrench frame is world_aligned: the same F given there is the same load once
+    # carried to the body frame with Pinocchio's SE3 action at each configuration
+    w = simulate(c, 0.5, F, space="se3", samples=11)  # a constant vector is a constant load
+
+    def body_of_world(t, theta, v):
+        M = r.tip_placement(r.configuration_from_angles(theta))
+        wa = pin.SE3(np.eye(3), M.translation)
+        return M.actInv(wa.act(pin.Force(F))).vector
+
+    wb = simulate(c, 0.5, body_of_world, wrench_frame="body", space="se3", samples=11)
+    np.testing.assert_allclose(w.theta, wb.theta, atol=1e-12)
+    # the recorded wrench is in ``frame`` (body by default): there it is the converted force
+    np.testing.assert_allclose(w.wrench[-1], body_of_world(0, w.theta[-1], None), atol=1e-12)
+    assert w.frame == "body" and w.wrench_frame == "world_aligned"
+    with pytest.raises(AttributeError):
+        w.rtol = 1.0  # results are frozen
 
 
 def test_continuous_joints_are_integrated_in_joint_coordinates():
     r = robot("kinova")  # nq = 9, nv = 6
-    angles0 = rest_angles(r)
+    angles0 = rest_theta(r)
     K, V = hardening_diagonal(np.full(6, 10.0), angles0)
-    c = VariableStiffnessController(r, K, damping=0.1, angles0=angles0, potential=V)
+    c = VariableStiffnessController(r, K, damping=0.1, theta0=angles0, potential=V)
     run = simulate(c, 0.5, joint_torque=sinusoid(np.full(6, 0.5), 2.0), samples=21)
     assert_balanced(run)
-    assert run.passive and np.abs(run.angles - angles0).max() > 1e-3
+    assert run.passive and np.abs(run.theta - angles0).max() > 1e-3
 
 
 # -- the non-exact field around a closed cycle -----------------------------------------------------
@@ -334,8 +354,8 @@ def _cycle_run(field: str, cycles: int = 1, direction: int = 1):
     """Two-link, guiding hand around a circle of 0.3 rad in (ξ1, ξ2) through ξ0 and back,
     then held 1.5 s; D = 0.05 N·m·s/rad. Cached: several tests read the same runs."""
     r = robot("two-link")
-    angles0 = rest_angles(r)
-    c = VariableStiffnessController(r, _FIELDS[field], damping=0.05, angles0=angles0)
+    angles0 = rest_theta(r)
+    c = VariableStiffnessController(r, _FIELDS[field], damping=0.05, theta0=angles0)
     hand = GuidedCycle(center=angles0, amplitude=0.3, period=4.0, cycles=cycles,
                        hand_stiffness=200.0, hand_damping=1.0, direction=direction)
     # rtol 1e-9 here (cost); the balance it gives is still ~1e-12 J measured
@@ -350,7 +370,7 @@ def test_symmetric_nonexact_field_generates_energy_on_a_closed_cycle():
     assert_balanced(run)  # the bookkeeping ΔT + W_s = E_in − E_d holds regardless
     # back at its start and at rest: the hand holds the wound-up spring (Δφ ≈ (−1.2, −4.0) N·m)
     # 2 cm/rad away with its 200 N·m/rad
-    assert np.abs(run.angles[-1] - angles0).max() < 0.03 and np.abs(run.v[-1]).max() < 1e-5
+    assert np.abs(run.theta[-1] - angles0).max() < 0.03 and np.abs(run.v[-1]).max() < 1e-5
     assert abs(run.storage_change[-1]) < 0.01
     # energy generated: the agent took out 0.29 J net while 0.057 J was dissipated (measured)
     assert run.dissipated[-1] > 0.04
@@ -371,7 +391,7 @@ def test_symmetric_exact_field_on_the_same_cycle_is_passive():
     assert_balanced(run)
     # φ(T) = 0 at ξ0: nothing to hold, the hand's residual transient (measured 4e-8 rad after
     # the 1.5 s hold) is 10^5 below the non-exact field's offset
-    assert np.abs(run.angles[-1] - angles0).max() < 1e-6
+    assert np.abs(run.theta[-1] - angles0).max() < 1e-6
     assert np.abs(run.phi[-1]).max() < 1e-4
     assert abs(run.spring_work[-1]) < 1e-9
     assert run.passive
@@ -399,29 +419,36 @@ def test_bad_input_is_rejected_with_named_parameters():
     K = lambda x: 10 * np.eye(2)
     with pytest.raises(InvalidInputError, match="damping must be positive semidefinite"):
         VariableStiffnessController(r, K, damping=np.diag([1.0, -1.0]))
-    with pytest.raises(InvalidInputError, match=r"k_ctrl must return an \(2, 2\)"):
+    with pytest.raises(InvalidInputError, match=r"k_theta must return an \(2, 2\)"):
         VariableStiffnessController(r, lambda x: np.eye(3))
-    with pytest.raises(InvalidInputError, match="angles0 must be a vector of length 2"):
-        VariableStiffnessController(r, K, angles0=[1.0])
+    with pytest.raises(InvalidInputError, match="theta0 must be a vector of length 2"):
+        VariableStiffnessController(r, K, theta0=[1.0])
+    with pytest.raises(InvalidInputError, match="k_theta is not finite at the rest point"):
+        VariableStiffnessController(r, lambda x: np.full((2, 2), np.nan))
     c = VariableStiffnessController(r, K, damping=0.1)
     with pytest.raises(InvalidInputError, match="duration must be a positive number of seconds"):
         simulate(c, -1.0)
-    with pytest.raises(InvalidInputError, match="tip_wrench must return a vector of length 2"):
-        simulate(c, 0.1, tip_wrench=lambda t, x, v: np.zeros(6), space="planar")
+    with pytest.raises(InvalidInputError, match="wrench must return a vector of length 2"):
+        simulate(c, 0.1, lambda t, x, v: np.zeros(6), space="planar")
     with pytest.raises(InvalidInputError, match="space must be one of 'se3'"):
-        simulate(c, 0.1, tip_wrench=lambda t, x, v: np.zeros(2), space="plane")
+        simulate(c, 0.1, lambda t, x, v: np.zeros(2), space="plane")
+    with pytest.raises(InvalidInputError, match="wrench_frame must be 'world_aligned'"):
+        simulate(c, 0.1, np.zeros(2), wrench_frame="body", space="planar")
+    with pytest.raises(InvalidInputError, match="require_conservative must be True or False"):
+        simulate(c, 0.1, require_conservative="no")
     with pytest.raises(InvalidInputError, match=r"fails \(84\)"):
         simulate(VariableStiffnessController(r, k4_shifted()), 0.1, require_conservative=True)
     with pytest.raises(InvalidInputError, match="joints must be two different"):
         GuidedCycle(center=[0.0, 0.0], amplitude=0.3, period=4.0, joints=(1, 1))
     with pytest.raises(InvalidInputError, match="amplitude must be a positive"):
         GuidedCycle(center=[0.0, 0.0], amplitude=-0.3, period=4.0)
-    with pytest.raises(StiffnessPinError, match="more than 500 evaluations"):
+    with pytest.raises(ConvergenceError, match="more than 500 evaluations") as info:
         simulate(c, 10.0, joint_torque=sinusoid([1.0, 1.0], 1.0), max_evaluations=500)
+    assert info.value.iterations == 500
     with pytest.raises(InvalidInputError,
-                       match=r"not finite at the rest point d = 0 \(angles0 = \[0.5, 0.5\]\)"):
+                       match=r"not finite at the rest point d = 0 \(theta0 = \[0.5, 0.5\]\)"):
         parse_stiffness_expression("diag(1/d1, 1)", 2, [0.5, 0.5])
-    singular = parse_stiffness_expression("diag(1/(xi1 - 0.6), 1)", 2, [0.5, 0.5])
-    with pytest.raises(StiffnessPinError, match="k_ctrl is not finite"):
-        simulate(VariableStiffnessController(r, singular, damping=0.1, angles0=[0.5, 0.5]), 0.1,
-                 angles_init=[0.6, 0.5])
+    singular = parse_stiffness_expression("diag(1/(theta1 - 0.6), 1)", 2, [0.5, 0.5])
+    with pytest.raises(ConvergenceError, match="k_theta \\(K_ctrl\\) is not finite"):
+        simulate(VariableStiffnessController(r, singular, damping=0.1, theta0=[0.5, 0.5]), 0.1,
+                 theta_start=[0.6, 0.5])

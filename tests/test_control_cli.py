@@ -12,7 +12,7 @@ import pytest
 
 from stiffness_pin.cli.app import main
 
-K4_SHIFTED = "diag(20 + 10*sin(xi2), 10 + 20*cos(xi1))"
+K4_SHIFTED = "diag(20 + 10*sin(theta2), 10 + 20*cos(theta1))"
 
 
 def run_json(capsys, *argv):
@@ -71,12 +71,12 @@ def test_nonexact_field_on_a_cycle_generates_energy(capsys):
 
 def test_k_ctrl_from_a_json_file_equals_the_expression(capsys, tmp_path):
     f = tmp_path / "k.json"
-    f.write_text(json.dumps({"k_ctrl": [["20 + 10*sin(xi2)", 0], [0, "10 + 20*cos(xi1)"]]}))
+    f.write_text(json.dumps({"k_ctrl": [["20 + 10*sin(theta2)", 0], [0, "10 + 20*cos(theta1)"]]}))
     a = run_json(capsys, "two-link", "--k-ctrl", str(f), "--duration", "1")
     b = run_json(capsys, "two-link", "--k-ctrl", K4_SHIFTED, "--duration", "1")
     assert a["k_ctrl"]["source"] == f"file {f}"
     assert a["supplied_J"] == pytest.approx(b["supplied_J"], rel=1e-12)
-    assert a["xi_final_rad"] == pytest.approx(b["xi_final_rad"], abs=1e-12)
+    assert a["theta_final_rad"] == pytest.approx(b["theta_final_rad"], abs=1e-12)
     t = tmp_path / "k.txt"
     t.write_text("# K4 + shift\n" + K4_SHIFTED + "\n")
     c = run_json(capsys, "two-link", "--k-ctrl", str(t), "--duration", "1")
@@ -87,6 +87,8 @@ def test_six_dof_arm_with_gravity(capsys):
     out = run_json(capsys, "ur5", "--duration", "1.5", "--wrench", "5,0,-5,0,0,0.5",
                    "--frequency", "0.8", "--damping", "0.3")
     assert out["excitation"]["tip_wrench"]["space"] == "se3"
+    assert out["excitation"]["tip_wrench"]["wrench_frame"] == "world_aligned"
+    assert out["wrench_frame"] == "world_aligned" and out["frame"] == "body"
     assert out["passive"] and out["supplied_J"] > 0.01
     assert out["balance_error_max_J"] <= 1e-8 * max(out["supplied_J"], out["dissipated_J"])
 
@@ -110,15 +112,18 @@ def test_expression_is_never_executed(capsys, tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize("argv, needle", [
-    (["--k-ctrl", "sin(xi1).imag"], "not allowed"),
-    (["--k-ctrl", "diag(xi1)"], "needs 2 arguments"),
-    (["--k-ctrl", "xi7"], "unknown name 'xi7'"),
+    (["--k-ctrl", "sin(theta1).imag"], "not allowed"),
+    (["--k-ctrl", "diag(theta1)"], "needs 2 arguments"),
+    (["--k-ctrl", "theta7"], "unknown name 'theta7'"),
     (["--k-ctrl", "missing.json"], "no such file"),
     (["--duration", "-1"], "--duration"),
     (["--wrench", "1,2,3"], "--wrench: expected 2 values"),
     (["--damping", "1,2,3"], "damping"),
     (["--damping", "-1"], "positive semidefinite"),
-    (["--xi0", "1"], "--xi0: expected 2 values"),
+    (["--q0", "1"], "--q0: expected 2 joint coordinates"),
+    (["--theta0", "1"], "--theta0"),
+    (["--frame", "tip"], "--frame"),
+    (["--space", "planar", "--wrench-frame", "body", "--wrench", "1,0"], "wrench_frame"),
     (["--cycle", "0.3", "--joints", "1,1"], "--joints"),
     (["--plot", "out.txt"], "--plot"),
     (["--samples", "1"], "--samples"),
@@ -149,3 +154,38 @@ def test_failed_run_leaves_no_plot(capsys, tmp_path):
                       "diag(10 + log(d1 + 0.001), 10)", "--torque=-5,0", "--plot", str(target))
     assert code == 1 and "not finite" in line
     assert not target.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_control_wrench_follows_the_load_rule(capsys):
+    """``control --wrench F`` is the API's ``simulate(controller, T, sinusoid(F, f))`` with the
+    default wrench_frame (world_aligned) and the rest point --q0 given as joint coordinates."""
+    import numpy as np
+
+    from stiffness_pin.control import (
+        VariableStiffnessController,
+        default_stiffness_expression,
+        parse_stiffness_expression,
+        simulate,
+        sinusoid,
+    )
+    from stiffness_pin.robot import load_robot
+
+    cli = run_json(capsys, "ur5", "--duration", "0.5", "--wrench", "5,0,-5,0,0,0.5",
+                   "--frequency", "0.8", "--damping", "0.3", "--samples", "21")
+    ur5 = load_robot("ur5")
+    theta0 = ur5.angles_from_configuration(ur5.q0)
+    K = parse_stiffness_expression(default_stiffness_expression(6), 6, theta0)
+    api = simulate(VariableStiffnessController(ur5, K, damping=0.3, theta0=theta0), 0.5,
+                   sinusoid(np.array([5, 0, -5, 0, 0, 0.5]), 0.8), samples=21)
+    assert cli["supplied_J"] == pytest.approx(api.supplied[-1], rel=1e-12, abs=1e-15)
+    assert cli["theta_final_rad"] == pytest.approx(api.theta[-1].tolist(), abs=1e-12)
+    assert cli["theta0_rad"] == pytest.approx(theta0.tolist(), abs=0)
+
+
+def test_k_ctrl_fifo_is_refused_at_once(capsys, tmp_path):
+    import os
+
+    fifo = tmp_path / "k.expr"
+    os.mkfifo(fifo)  # reading it would block for ever: the bounded reader refuses it by stat
+    code, line = fail(capsys, "two-link", "--duration", "0.2", "--k-ctrl", str(fifo))
+    assert code == 2 and "FIFO" in line and "not a regular file" in line

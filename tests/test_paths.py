@@ -18,30 +18,31 @@ from hypothesis import strategies as st
 from support import L1, L2, two_link_closed_form
 
 from stiffness_pin import (
+    ConvergenceError,
     InvalidInputError,
     SingularConfigurationError,
-    StiffnessPinError,
     load_robot,
 )
-from stiffness_pin.paths import (
-    circle_path,
-    convergence,
-    integrate_closed_path,
-    path_from_arrays,
-    path_stiffness,
-    solve_ik_path,
-    wrench_from_skew_path,
-)
+from stiffness_pin.inverse_kinematics import inverse_kinematics, inverse_kinematics_path
 from stiffness_pin.studies import (
     FIG5_CASES,
     TWO_LINK_CENTER,
     TWO_LINK_K,
     TWO_LINK_RADIUS,
     TWO_LINK_TAU0,
-    TWO_LINK_XI0,
+    TWO_LINK_THETA0,
     two_link_loop,
     two_link_path,
     two_link_robot,
+)
+from stiffness_pin.studies.loops import (
+    circle_path,
+    convergence,
+    integrate_closed_path,
+    path_from_arrays,
+    path_stiffness,
+    wrench_from_skew_path,
+    wrench_torque,
 )
 
 N = 900
@@ -64,7 +65,8 @@ def paths():
 
 @pytest.fixture(scope="module")
 def runs(paths):
-    return {(s, cs.label): two_link_loop(cs.k, cs.mapping, cs.c, path=paths[s])
+    return {(s, cs.label): two_link_loop(cs.k_name, mapping=cs.mapping, c=cs.c_name,
+                                         path=paths[s])
             for s in paths for cs in FIG5_CASES}
 
 
@@ -82,13 +84,13 @@ def test_ik_path_follows_circle_60_and_closes(paths):
     exact = TWO_LINK_CENTER + TWO_LINK_RADIUS * np.column_stack([np.cos(alpha), np.sin(alpha)])
     assert np.abs(pts - exact).max() < 1e-11          # IK tolerance 1e-12 m
     assert p.joint_closure < 1e-10  # rad: the last IK point is the first, to the IK tolerance
-    # the paper's ξ0 is the start of the circle to its 2-3 printed digits
-    assert np.abs(p.xi[0] - TWO_LINK_XI0).max() < 5e-3
+    # the paper's θ0 is the start of the circle to its 2-3 printed digits
+    assert np.abs(p.theta[0] - TWO_LINK_THETA0).max() < 5e-3
 
 
 def test_path_jacobian_and_derivative_match_closed_form(paths):
     p = paths[N]
-    t1, t2 = p.xi[:, 0], p.xi[:, 0] + p.xi[:, 1]
+    t1, t2 = p.theta[:, 0], p.theta[:, 0] + p.theta[:, 1]
     s1, s12, c1, c12 = np.sin(t1), np.sin(t2), np.cos(t1), np.cos(t2)
     J = np.stack([np.stack([-L1 * s1 - L2 * s12, -L2 * s12], -1),
                   np.stack([L1 * c1 + L2 * c12, L2 * c12], -1)], 1)
@@ -115,9 +117,9 @@ def test_batched_mapping_matches_the_closed_form(runs):
     for label, c in (("CT K1", None), ("CCT K3", None), ("ECT K2 c1", PAPER_C1)):
         r = runs[(N, label)]
         for i in (0, 137, 450, 899):
-            xi = r.xi[i]
+            xi = r.theta[i]
             f = np.zeros(2) if r.mapping == "ct" else r.wrench[i]
-            _, _, _, K = two_link_closed_form(xi, PAPER_K[r.k](xi), f, c)
+            _, _, _, K = two_link_closed_form(xi, PAPER_K[r.k_name](xi), f, c)
             # cond(J) ≤ 5.2 on the circle: LU and the closed form agree to ~1e-15 of
             # |K_C| ~ 1e3 N/m; atol 1e-9 N/m only serves entries that cancel to ~0
             assert np.allclose(r.K_cartesian[i], K, rtol=1e-11, atol=1e-9), (label, i)
@@ -126,16 +128,16 @@ def test_batched_mapping_matches_the_closed_form(runs):
 def test_per_point_callable_equals_the_batched_field(paths, runs):
     # K3 (63) written as a plain callable of one ξ gives the same run as the batched field
     k3 = lambda xi: np.diag([10 * np.sin(xi[0]), 20 * np.cos(xi[1])])
-    r = integrate_closed_path(paths[N], k3, TWO_LINK_TAU0, "cct")
+    r = integrate_closed_path(paths[N], k3, TWO_LINK_TAU0, mapping="cct")
     ref = runs[(N, "CCT K3")]
-    assert np.allclose(r.force, ref.force, rtol=1e-13, atol=0) and r.k == "<lambda>"
+    assert np.allclose(r.force, ref.force, rtol=1e-13, atol=0) and r.k_name == "<lambda>"
     assert np.allclose(r.W_cartesian, ref.W_cartesian, rtol=1e-12, atol=1e-14)
 
 
 def test_initial_force_is_virtual_work(runs):
     """f0 = J⁻ᵀ τ0 with τ0 = [10, 20] N·m (Sec. VI-A), J the closed form at the path start."""
     r = runs[(N, "CCT K1")]
-    J0, _, _, _ = two_link_closed_form(r.xi[0], [10.0, 20.0])
+    J0, _, _, _ = two_link_closed_form(r.theta[0], [10.0, 20.0])
     assert np.allclose(J0.T @ r.force[0], [10.0, 20.0], rtol=1e-12, atol=0)
     assert np.allclose(r.force[0], r.wrench[0], rtol=1e-15, atol=0)
 
@@ -151,7 +153,7 @@ def test_work_uses_force_before_the_step():
     path = path_from_arrays("synthetic", alpha, x, J, np.zeros((steps + 1, 2, 2, 2)),
                             space="planar", frame="world_aligned", dx=np.diff(x, axis=0))
     K = np.array([[3.0, 1.0], [1.0, 2.0]])  # any SPD matrix
-    r = integrate_closed_path(path, K, [1.0, -2.0], "cct")  # any initial torque
+    r = integrate_closed_path(path, K, [1.0, -2.0], mapping="cct")  # any initial torque
     # 64 steps of O(1) numbers: rounding ~64 ε ≈ 1e-14
     assert abs(r.work_cartesian) < 1e-13 and abs(r.work_joint) < 1e-13
     spurious = np.einsum("pi,ij,pj->", path.dx, K, path.dx)
@@ -217,7 +219,7 @@ def test_observation5_cct_k3_closes_k4_does_not(runs):
 
 
 def test_observation6_joint_work_equals_cartesian_only_under_cct(runs):
-    k1 = [cs.label for cs in FIG5_CASES if cs.k == "K1"]
+    k1 = [cs.label for cs in FIG5_CASES if cs.k_name == "K1"]
     base = runs[(2 * N, "CCT K1")].W_joint
     for label in k1:  # same K1: the same joint-space work curve, whatever the mapping
         assert np.array_equal(runs[(2 * N, label)].W_joint, base)
@@ -235,12 +237,12 @@ def test_observation6_joint_work_equals_cartesian_only_under_cct(runs):
 # -- convergence helper ----------------------------------------------------------------------
 
 def test_convergence_helper_point_and_non_point():
-    point = convergence(lambda s: two_link_loop("K1", "cct", steps=s), 450)
+    point = convergence(lambda s: two_link_loop("K1", mapping="cct", steps=s), 450)
     assert point.steps == (450, 900)
     assert point.ratio("force_closure") == pytest.approx(0.5, abs=0.05)
     assert point.ratio("work_cartesian") == pytest.approx(0.5, abs=0.05)
     assert point.point_function()
-    non = convergence(lambda s: two_link_loop("K4", "cct", steps=s), 450)
+    non = convergence(lambda s: two_link_loop("K4", mapping="cct", steps=s), 450)
     assert non.ratio("force_closure") == pytest.approx(1.0, abs=0.05)
     assert not non.point_function()
 
@@ -252,8 +254,8 @@ def test_any_constant_joint_stiffness_gives_a_point_force_under_cct(paths, off, 
     # a constant K_θ is exact (Corollary 1): under CCT the force is a point function for any
     # (possibly asymmetric) K_θ, and the Cartesian work equals the joint work (Prop. 3)
     K = np.array([[d1, off[0]], [off[1], d2]])
-    a = integrate_closed_path(paths[N], K, TWO_LINK_TAU0, "cct")
-    b = integrate_closed_path(paths[2 * N], K, TWO_LINK_TAU0, "cct")
+    a = integrate_closed_path(paths[N], K, TWO_LINK_TAU0, mapping="cct")
+    b = integrate_closed_path(paths[2 * N], K, TWO_LINK_TAU0, mapping="cct")
     assert 0.4 <= b.force_closure / a.force_closure <= 0.6
     gap = np.abs(b.W_cartesian - b.W_joint).max()
     assert gap <= 0.6 * np.abs(a.W_cartesian - a.W_joint).max()
@@ -279,8 +281,8 @@ def test_circle_on_a_six_dof_arm(ur5):
         assert np.abs(d[:, 0]).max() < 1e-10
         assert p.joint_closure < 1e-9
         tau0 = p.J[0].T @ np.array([0, 0, -50.0, 0, 0, 0])  # a 50 N tip load, body axes
-        runs.append((integrate_closed_path(p, ur5.nominal_stiffness, tau0, "cct"),
-                     integrate_closed_path(p, ur5.nominal_stiffness, tau0, "ct")))
+        runs.append((integrate_closed_path(p, ur5.nominal_stiffness, tau0, mapping="cct"),
+                     integrate_closed_path(p, ur5.nominal_stiffness, tau0, mapping="ct")))
     (cct_a, ct_a), (cct_b, ct_b) = runs
     assert halves(cct_a.force_closure, cct_b.force_closure)
     assert converged(ct_a.force_closure, ct_b.force_closure)
@@ -295,25 +297,37 @@ def test_circle_on_a_six_dof_arm(ur5):
 
 def test_bad_input_is_rejected_with_the_parameter_named(paths, ur5):
     p = paths[N]
-    with pytest.raises(InvalidInputError, match="mapping must be one of 'ct', 'cct', 'ect'"):
-        integrate_closed_path(p, TWO_LINK_K["K1"], TWO_LINK_TAU0, "symmetric")
+    K1 = TWO_LINK_K["K1"]
+    with pytest.raises(InvalidInputError, match="mapping must be one of 'ct', 'cct', 'ect', "
+                       "'symmetric'"):
+        integrate_closed_path(p, K1, TWO_LINK_TAU0, mapping="cst")
+    with pytest.raises(InvalidInputError, match="S is required for mapping 'symmetric'"):
+        integrate_closed_path(p, K1, TWO_LINK_TAU0, mapping="symmetric")
     with pytest.raises(InvalidInputError, match="c is required for mapping 'ect'"):
-        integrate_closed_path(p, TWO_LINK_K["K1"], TWO_LINK_TAU0, "ect")
+        integrate_closed_path(p, K1, TWO_LINK_TAU0, mapping="ect")
     with pytest.raises(InvalidInputError, match="c is only used by mapping 'ect'"):
-        integrate_closed_path(p, TWO_LINK_K["K1"], TWO_LINK_TAU0, "cct", c=[1, 2])
+        integrate_closed_path(p, K1, TWO_LINK_TAU0, mapping="cct", c=[1, 2])
+    with pytest.raises(InvalidInputError, match="S is only used by mapping 'symmetric'"):
+        integrate_closed_path(p, K1, TWO_LINK_TAU0, mapping="cct", S=np.eye(2))
+    with pytest.raises(InvalidInputError, match="singular='mask' does not apply to a closed"):
+        integrate_closed_path(p, K1, TWO_LINK_TAU0, singular="mask")
+    with pytest.raises(InvalidInputError, match="max_condition must be a number >= 1"):
+        integrate_closed_path(p, K1, TWO_LINK_TAU0, max_condition=0.5)
     with pytest.raises(InvalidInputError, match=r"tau0 must be a vector of length 2"):
-        integrate_closed_path(p, TWO_LINK_K["K1"], [1, 2, 3], "cct")
+        integrate_closed_path(p, K1, [1, 2, 3], mapping="cct")
     with pytest.raises(InvalidInputError, match=r"k_theta must be .* a \(2, 2\) matrix"):
-        integrate_closed_path(p, np.eye(3), TWO_LINK_TAU0, "cct")
-    with pytest.raises(InvalidInputError, match="k must be one of K1, K2, K3, K4; got 'K9'"):
+        integrate_closed_path(p, np.eye(3), TWO_LINK_TAU0, mapping="cct")
+    with pytest.raises(InvalidInputError,
+                       match="k_theta must be one of K1, K2, K3, K4; got 'K9'"):
         two_link_loop("K9", steps=10)
     with pytest.raises(InvalidInputError, match="radius must be a positive length"):
         circle_path(ur5, -1.0, 10)
     with pytest.raises(InvalidInputError, match="steps must be an integer >= 2"):
         circle_path(ur5, 0.05, 1)
-    with pytest.raises(StiffnessPinError, match="inverse kinematics did not converge"):
-        solve_ik_path(two_link_robot(), np.array([[0.1, 0.1], [2.0, 0.0]]),
-                      two_link_robot().q0, space="planar")
+    with pytest.raises(ConvergenceError, match="inverse kinematics did not converge") as info:
+        inverse_kinematics_path(two_link_robot(), np.array([[0.1, 0.1], [2.0, 0.0]]),
+                                q_start=two_link_robot().q0, space="planar")
+    assert info.value.iterations == 50 and info.value.residual > 1.0  # 2 m is out of reach
 
 
 def test_path_stiffness_refuses_fewer_joints_than_task_rows():
@@ -329,5 +343,94 @@ def test_path_stiffness_refuses_a_singular_step():
     J[2] = [[1.0, 2.0], [2.0, 4.0]]  # rank 1
     Kt = np.broadcast_to(np.diag([10.0, 20.0]), (4, 2, 2))  # K1 (61)
     with pytest.raises(SingularConfigurationError, match="step 2 of the path") as info:
-        path_stiffness(J, np.zeros((4, 2, 2, 2)), Kt, np.ones((4, 2)), "ct")
-    assert info.value.condition_number > 1e8  # the default max_condition
+        path_stiffness(J, np.zeros((4, 2, 2, 2)), Kt, np.ones((4, 2)), mapping="ct")
+    assert info.value.condition_number > 1e8 and info.value.limit == 1e8  # the default
+
+
+# -- the options of one vocabulary -----------------------------------------------------------
+
+def test_symmetric_mapping_with_zero_s_is_ct_and_s_shifts_the_joint_matrix(paths):
+    """[G] (51): A = K_θ + S; S = 0 gives CT exactly, and a constant S adds J⁻ᵀ S J⁻¹."""
+    p = paths[N]
+    ct = integrate_closed_path(p, TWO_LINK_K["K1"], TWO_LINK_TAU0, mapping="ct")
+    sym0 = integrate_closed_path(p, TWO_LINK_K["K1"], TWO_LINK_TAU0, mapping="symmetric",
+                                 S=np.zeros((2, 2)))
+    assert np.array_equal(sym0.K_cartesian, ct.K_cartesian)
+    S = np.array([[2.0, 1.0], [1.0, 3.0]])
+    sym = integrate_closed_path(p, TWO_LINK_K["K1"], TWO_LINK_TAU0, mapping="symmetric", S=S)
+    i = 300
+    Jinv = np.linalg.inv(p.J[i])
+    ref = Jinv.T @ (np.diag([10.0, 20.0]) + S) @ Jinv  # independent: numpy's inverse
+    assert np.allclose(sym.K_cartesian[i], ref, rtol=1e-12, atol=0)
+
+
+def test_max_condition_is_an_option_and_pinv_goes_through(paths):
+    p = paths[N]
+    cond = p.max_condition  # largest 2-norm condition number of J along the circle (≤ 5.2)
+    assert 1.0 < cond < 10.0
+    with pytest.raises(SingularConfigurationError, match="step 0 of the path") as info:
+        integrate_closed_path(p, TWO_LINK_K["K1"], TWO_LINK_TAU0, max_condition=1.0)
+    assert info.value.limit == 1.0  # the limit of the call, reported truthfully
+    # pinv: the steps whose J fails the screening (κ₁ > 2) take the pseudo-inverse with singular
+    # values below 1/2 of the largest dropped; the first force is F = (Jᵀ)⁺ τ0 then (numpy)
+    b = integrate_closed_path(p, TWO_LINK_K["K1"], TWO_LINK_TAU0, max_condition=2.0,
+                              singular="pinv")
+    JT0 = p.J[0].T
+    assert np.linalg.cond(JT0, 1) > 2.0
+    ref = np.linalg.pinv(JT0, rcond=0.5) @ TWO_LINK_TAU0
+    assert np.allclose(b.force[0], ref, rtol=1e-12, atol=1e-12)
+    assert not np.allclose(ref, np.linalg.solve(JT0, TWO_LINK_TAU0))  # rank 1: not J⁻ᵀ τ0
+    assert b.summary()["singular"] == "pinv" and b.summary()["max_condition"] == 2.0
+
+
+def test_loop_result_is_frozen_and_its_summary_is_plain(runs):
+    r = runs[(N, "CCT K3")]
+    with pytest.raises(AttributeError):
+        r.k_name = "K1"
+    s = r.summary()
+    assert s["k_name"] == "K3" and isinstance(s["force_start"], list)
+    assert r.k_theta.shape == (N + 1, 2, 2)
+    t = r.theta[137]
+    assert np.allclose(r.k_theta[137], np.diag([10 * np.sin(t[0]), 20 * np.cos(t[1])]))
+
+
+def test_wrench_torque_is_virtual_work_in_any_frame(ur5):
+    """τ = J_Aᵀ F_A: the same torque for the same wrench given in world_aligned or in the body
+    frame (converted with Pinocchio's SE3 action, independently of the package)."""
+    q = ur5.q0
+    F_wa = np.array([3.0, -2.0, -50.0, 0.4, 0.1, -0.2])
+    M = ur5.tip_placement(q)
+    wa = pin.SE3(np.eye(3), M.translation)
+    F_body = M.actInv(wa.act(pin.Force(F_wa))).vector
+    tau = wrench_torque(ur5, q, F_wa)  # default wrench_frame world_aligned
+    pin.computeJointJacobians(ur5.model, ur5.data, q)
+    pin.updateFramePlacements(ur5.model, ur5.data)
+    J_body = pin.getFrameJacobian(ur5.model, ur5.data, ur5.tip_id, pin.LOCAL)
+    assert np.allclose(tau, J_body.T @ F_body, rtol=1e-12, atol=1e-12)
+    assert np.allclose(wrench_torque(ur5, q, F_body, wrench_frame="body"), tau, atol=1e-12)
+    with pytest.raises(InvalidInputError, match="wrench_frame must be 'world_aligned'"):
+        wrench_torque(two_link_robot(), two_link_robot().q0, [1.0, 0.0], wrench_frame="body")
+
+
+def test_inverse_kinematics_of_one_pose(ur5):
+    q_goal = ur5.q0 + np.array([0.1, -0.2, 0.15, 0.05, -0.1, 0.2])
+    goal = ur5.tip_placement(q_goal)
+    res = inverse_kinematics(ur5, goal, space="se3")
+    reached = ur5.tip_placement(res.q)
+    # independent check with Pinocchio's log6 of the remaining error
+    assert np.linalg.norm(pin.log6(reached.actInv(goal)).vector) < 1e-11
+    assert res.residual < 1e-12 and res.iterations >= 1
+    assert res.summary()["space"] == "se3"
+    point = inverse_kinematics(ur5, goal.translation, space="translation")
+    assert np.allclose(ur5.tip_placement(point.q).translation, goal.translation, atol=1e-11)
+    with pytest.raises(InvalidInputError, match="target must be a pin.SE3"):
+        inverse_kinematics(ur5, [0.1, 0.2, 0.3], space="se3")
+
+
+def test_circle_on_a_planar_xz_space(ur5):
+    """The IK and the loop on every space of options.SPACES: a circle in world x–z."""
+    p = circle_path(ur5, 0.03, 120, space="planar_xz")
+    assert p.space == "planar_xz" and p.J.shape[1:] == (2, 6) and p.joint_closure < 1e-9
+    M0 = ur5.tip_placement(ur5.q0)
+    d = np.array([ur5.tip_placement(q).translation - M0.translation for q in p.q[::15]])
+    assert np.allclose(np.linalg.norm(d[:, [0, 2]], axis=1), 0.03, atol=1e-10)

@@ -21,19 +21,18 @@ from hypothesis import strategies as st
 from scipy.optimize import brentq
 
 import stiffness_pin as sp
-from stiffness_pin.errors import (
-    EqualStiffnessError,
-    InvalidInputError,
-    SingularConfigurationError,
-    UntunableError,
-    ZeroAdapterDenominatorError,
-    ZeroCoefficientError,
-)
+from stiffness_pin.errors import InvalidInputError, SingularConfigurationError, StiffnessPinError
 from stiffness_pin.kinematics import jacobian
 from stiffness_pin.mappings import stiffness_from_arrays
 from stiffness_pin.robot import load_robot
 from stiffness_pin.robot_catalog import project_robots_dir
 from stiffness_pin.studies import prompt as P
+from stiffness_pin.studies.errors import (
+    EqualStiffnessError,
+    UntunableError,
+    ZeroAdapterDenominatorError,
+    ZeroCoefficientError,
+)
 
 RTOL = 1e-12
 REPO = Path(__file__).resolve().parent.parent
@@ -173,7 +172,7 @@ def test_shipped_urdf_is_the_generated_arm():
     robot = load_robot(path)
     assert robot.joint_names == ["joint1", "joint2", "wrist"] and robot.tip == "tip"
     q = np.array([0.3, 0.9, -0.4])
-    np.testing.assert_allclose(jacobian(robot, q, "world_aligned")[[0, 1, 5]],
+    np.testing.assert_allclose(jacobian(robot, q, frame="world_aligned")[[0, 1, 5]],
                                P.appendix_jacobian(P.L1, P.L2, q), atol=1e-12)
     # user-chosen lengths reach the model
     np.testing.assert_allclose(P.task_kinematics(P.wrist_arm(0.5, 0.1), q)[0],
@@ -213,10 +212,11 @@ def test_complementary_and_joint_stiffness():
     p = np.array([P.L1 * np.cos(0.8) + P.L2 * np.cos(2.2), P.L1 * np.sin(0.8) + P.L2 * np.sin(2.2)])
     p2 = P.L2 * np.array([np.cos(2.2), np.sin(2.2)])
     a, b = p @ F[:2], p2 @ F[:2]
-    np.testing.assert_allclose(r.k_c, -np.array([[a, b, 0], [b, b, 0], [0, 0, 0]]), atol=1e-12)
+    np.testing.assert_allclose(r.k_complementary, -np.array([[a, b, 0], [b, b, 0], [0, 0, 0]]),
+                               atol=1e-12)
     # P(4): K_θ = K_c + Jᵀ K J with Appendix I's J; P(3): τ = Jᵀ F
     J = P.appendix_jacobian(P.L1, P.L2, theta)
-    np.testing.assert_allclose(r.k_theta, r.k_c + J.T @ K @ J, rtol=1e-13)
+    np.testing.assert_allclose(r.k_theta, r.k_complementary + J.T @ K @ J, rtol=1e-13)
     np.testing.assert_allclose(r.tau, J.T @ F, rtol=1e-13, atol=1e-13)
 
 
@@ -285,7 +285,7 @@ def test_comparison_against_direct_solve():
 
 
 def test_comparison_table_figures():
-    rows = P.comparison_table()
+    rows = P.comparison_table(P.DEFAULT_THETA)
     assert len(rows) == 6 and {r["material"] for r in rows} == {"steel", "aluminium"}
     for row in rows:
         # measured (README): step (v)'s particular solution is off by 124 %–336 %; solving all of
@@ -301,7 +301,7 @@ def test_readme_table_is_current():
     text = (REPO / "README.md").read_text()
     m = re.search(r"<!-- section:prompt -->(.*?)<!-- /section:prompt -->", text, re.S)
     assert m, "README has no prompt section"
-    table = P.format_comparison_table(P.comparison_table())
+    table = P.format_comparison_table(P.comparison_table(P.DEFAULT_THETA))
     assert table in m.group(1)
     # the example prints what the README shows
     code = re.findall(r"```python\n(.*?)```", m.group(1), re.S)[0]
@@ -314,14 +314,16 @@ def test_readme_table_is_current():
 
 # -- degenerate and invalid inputs ---------------------------------------------------------
 
-def test_exceptions_live_in_errors_and_at_top_level():
+def test_exceptions_live_in_the_family_and_derive_from_the_core():
+    errors = sp.studies.errors
     for name in ("DegenerateInputError", "ZeroCoefficientError", "ZeroAdapterDenominatorError",
                  "EqualStiffnessError", "UntunableError"):
-        assert getattr(sp, name) is getattr(P, name) is getattr(sp.errors, name)
-    assert issubclass(sp.DegenerateInputError, InvalidInputError)
-    assert issubclass(sp.EqualStiffnessError, sp.ZeroAdapterDenominatorError)
+        assert getattr(P, name) is getattr(errors, name)
+        assert issubclass(getattr(errors, name), StiffnessPinError)
+    assert issubclass(errors.DegenerateInputError, InvalidInputError)
+    assert issubclass(errors.EqualStiffnessError, errors.ZeroAdapterDenominatorError)
     for name in ("ZeroCoefficientError", "ZeroAdapterDenominatorError", "UntunableError"):
-        assert issubclass(getattr(sp, name), sp.DegenerateInputError)
+        assert issubclass(getattr(errors, name), errors.DegenerateInputError)
 
 
 def test_degenerate_primer_inputs():
@@ -392,9 +394,9 @@ K_ROD = steel_rod()
 
 
 @pytest.mark.parametrize("case, match", [
-    (lambda: P.prompt_procedure(ARM, (0.5,), K_ROD, -10.0), "angles must be the joint angles"),
-    (lambda: P.prompt_procedure(ARM, (0.5, 1.0, 0.0, 1.0), K_ROD, -10.0), "angles must be"),
-    (lambda: P.prompt_procedure(ARM, (0.5, np.inf), K_ROD, -10.0), "angles must contain only"),
+    (lambda: P.prompt_procedure(ARM, (0.5,), K_ROD, -10.0), "theta must be the joint angles"),
+    (lambda: P.prompt_procedure(ARM, (0.5, 1.0, 0.0, 1.0), K_ROD, -10.0), "theta must be"),
+    (lambda: P.prompt_procedure(ARM, (0.5, np.inf), K_ROD, -10.0), "theta must contain only"),
     (lambda: P.prompt_procedure(ARM, (0.5, 1.0), [1e8, -1e5, 1e5], -10.0),
      "k_x must have positive diagonal"),
     (lambda: P.prompt_procedure(ARM, (0.5, 1.0), K_ROD + 1.0, -10.0), "k_x must be diagonal"),

@@ -20,8 +20,8 @@ def run(capsys, *argv):
 def test_table_prints_every_step(capsys):
     code, out, err = run(capsys)
     assert code == 0 and err == ""
-    for label in ("P(1)", "(i)", "(ii)", "(iii)", "(iv)", "K_c P(8)", "P(4)", "(v)", "Sec.4",
-                  "P(11)", "dtheta CCT", "dX direct", "dJ/dtheta1", "dJ/dtheta3"):
+    for label in ("[P] (1)", "(i)", "(ii)", "(iii)", "(iv)", "K_c [P] (8)", "[P] (4)", "(v)",
+                  "Sec.4", "[P] (11)", "dtheta CCT", "dX direct", "dJ/dtheta1", "dJ/dtheta3"):
         assert label in out, label
     # the default run's primer adapter, as the API computes it
     r = P.prompt_procedure(P.wrist_arm(), (1.21, -1.09),
@@ -30,7 +30,7 @@ def test_table_prints_every_step(capsys):
 
 
 def test_json_matches_the_api(capsys):
-    argv = ["--l1", "0.4", "--l2", "0.25", "--angles", "30,45,10", "--degrees", "--E",
+    argv = ["--l1", "0.4", "--l2", "0.25", "--theta", "30,45,10", "--degrees", "--E",
             "aluminium", "--section", "rect:0.04,0.02", "--length", "0.35", "--Fy", "-80",
             "--format", "json"]
     code, out, err = run(capsys, *argv)
@@ -58,10 +58,10 @@ def test_json_matches_the_api(capsys):
 
 
 def test_numeric_modulus_and_two_angles(capsys):
-    code, out, _ = run(capsys, "--E", "2.1e11", "--angles", "0.5,1.0", "--format", "json")
+    code, out, _ = run(capsys, "--E", "2.1e11", "--theta", "0.5,1.0", "--format", "json")
     doc = json.loads(out)
     assert code == 0 and doc["inputs"]["E"] == 2.1e11 and doc["inputs"]["material"] is None
-    assert doc["inputs"]["angles"] == [0.5, 1.0, 0.0]
+    assert doc["inputs"]["theta"] == [0.5, 1.0, 0.0]
     # --theta, the option's former name, is the same option
     code, out2, _ = run(capsys, "--E", "2.1e11", "--theta", "0.5,1.0", "--format", "json")
     assert code == 0 and out2 == out
@@ -74,8 +74,9 @@ def test_numeric_modulus_and_two_angles(capsys):
     (["--E", "-5"], "youngs_modulus must be positive"),
     (["--Fy", "0"], "f_y = 0"),
     (["--l1", "-1"], "l1 must be positive"),
-    (["--angles", "1"], "--angles: expected 2 or 3 values"),
-    (["--theta", "a,b"], "--angles: expected comma-separated numbers"),
+    (["--theta", "1"], "--theta: expected 2 or 3 values"),
+    (["--theta", "a,b"], "--theta: expected comma-separated numbers"),
+    (["--angles", "0.5,1"], "--angles"),
     (["--max-condition", "0.5"], "--max-condition must be a number >= 1"),
     (["--l2", "nan"], "--l2: must be finite"),
     (["--section", "rect:0.04,0.02", "--length", "0.02"], "K11 = K22"),  # L = h/2
@@ -89,10 +90,10 @@ def test_bad_input_is_one_line_exit_2(capsys, argv, fragment):
 def test_singular_k_theta_is_exit_1(capsys):
     # a 10 µm wire stretched out (θ2 = 0, J singular): the CCT K_θ has condition number 1.6e9
     # (measured), above the default limit 1e8 and below a limit of 1e10
-    code, out, err = run(capsys, "--angles", "0.5,0", "--section", "solid:1e-5")
+    code, out, err = run(capsys, "--theta", "0.5,0", "--section", "solid:1e-5")
     assert code == 1 and out == "" and err.count("\n") == 1 and "condition number" in err
     assert "CCT joint stiffness" in err
-    code, out, err = run(capsys, "--angles", "0.5,0", "--section", "solid:1e-5",
+    code, out, err = run(capsys, "--theta", "0.5,0", "--section", "solid:1e-5",
                          "--max-condition", "1e10", "--format", "json")
     assert code == 0 and err == ""
     assert 1e8 < json.loads(out)["comparison"]["K_theta_cct_condition"] < 1e10
@@ -100,15 +101,16 @@ def test_singular_k_theta_is_exit_1(capsys):
 
 def test_theorem_degenerate_stiffness_ratio_is_exit_2(capsys):
     # a 1 µm wire: K_θ13 = K33 is 1e-12 of K_θ11, the divisor of P(10) counts as zero
-    code, out, err = run(capsys, "--angles", "0.5,0", "--section", "solid:1e-6")
+    code, out, err = run(capsys, "--theta", "0.5,0", "--section", "solid:1e-6")
     assert code == 2 and out == "" and "K_θ13" in err
 
 
 def test_comparison_table_flag(capsys):
     code, out, err = run(capsys, "--table", "--section", "hollow:0.04,0.03", "--Fy", "-100")
     assert code == 0 and err == ""
-    rows = P.comparison_table(section=P.hollow_circular_section(0.04, 0.03), f_y=-100.0)
+    rows = P.comparison_table(P.DEFAULT_THETA, section=P.hollow_circular_section(0.04, 0.03),
+                              f_y=-100.0)
     assert out.strip() == P.format_comparison_table(rows)
     code, out, _ = run(capsys, "--table", "--format", "json")
     doc = json.loads(out)
-    assert code == 0 and doc["rows"] == json.loads(json.dumps(P.comparison_table()))
+    assert code == 0 and doc["rows"] == json.loads(json.dumps(P.comparison_table(P.DEFAULT_THETA)))

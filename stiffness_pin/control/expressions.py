@@ -1,11 +1,11 @@
-"""A small, safe expression language for the commanded stiffness ``K_ctrl(ξ)`` of (83).
+"""A small, safe expression language for the commanded stiffness ``K_ctrl(θ)`` of [G] (83).
 
-The text is parsed with :mod:`ast` and only whitelisted nodes are accepted (numbers, the variables
-``xi1..xin`` and ``d1..dn``, arithmetic, calls of the listed functions, lists); the tree is turned
-into closures, nothing is passed to ``eval``. The variables follow the paper's ξ: ``xi_i`` are the
-joint coordinates (``angles``), ``d_i = xi_i − xi0_i`` their offsets from the rest point.
-Expressions are also read from files (:func:`read_stiffness_file`): JSON ``{"k_ctrl": ...}`` or
-text.
+The text is parsed with :mod:`ast` and only whitelisted nodes are accepted (numbers, the
+variables ``theta1..thetan`` and ``d1..dn``, arithmetic, calls of the listed functions, lists); the
+tree is turned into closures, nothing is passed to ``eval``. The variables: ``theta_i`` are the
+joint coordinates (the paper's ξ), ``d_i = theta_i − theta0_i`` their offsets from the rest point.
+Expressions are also read from files (:func:`read_stiffness_file`, through the one bounded reader
+:func:`stiffness_pin.files.read_bounded`): JSON ``{"k_ctrl": ...}`` or text.
 """
 
 from __future__ import annotations
@@ -14,14 +14,14 @@ import ast
 import json
 import math
 from collections.abc import Callable
-from pathlib import Path
 
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..options import EXPRESSION_HELP  # noqa: F401 (re-exported)
+from ..files import read_bounded
 from ..validation import as_vector
 from .controller import StiffnessField
+from .options import EXPRESSION_HELP, MAX_EXPRESSION_FILE_BYTES  # noqa: F401 (the language)
 
 _FUNCS1: dict[str, Callable[[float], float]] = {
     "sin": np.sin, "cos": np.cos, "tan": np.tan, "exp": np.exp, "log": np.log, "sqrt": np.sqrt,
@@ -31,15 +31,14 @@ _BINOPS = {ast.Add: np.add, ast.Sub: np.subtract, ast.Mult: np.multiply, ast.Div
            ast.Pow: np.power, ast.MatMult: np.matmul}
 _UNOPS = {ast.UAdd: np.positive, ast.USub: np.negative}
 MAX_EXPRESSION_LENGTH = 5000
-# EXPRESSION_HELP (the language, for --help) lives in ..options: the CLI reads it at start-up
 
 
-def parse_stiffness_expression(text: str, n: int, angles0) -> StiffnessField:
-    """Compile ``text`` (see :data:`EXPRESSION_HELP`) into ``K_ctrl(angles) -> (n, n)``, with
-    ``d = angles − angles0``.
+def parse_stiffness_expression(text: str, n: int, theta0) -> StiffnessField:
+    """Compile ``text`` (see :data:`~stiffness_pin.control.options.EXPRESSION_HELP`) into
+    ``K_ctrl(theta) -> (n, n)``, with ``d = theta − theta0``.
 
     Only whitelisted syntax is accepted (module docstring). Errors raise ``InvalidInputError``
-    naming k_ctrl; so does a field that is not finite at the rest point ``angles0``.
+    naming k_ctrl; so does a field that is not finite at the rest point ``theta0``.
     """
     if not isinstance(text, str) or not text.strip():
         raise InvalidInputError("k_ctrl: expected a non-empty expression")
@@ -50,14 +49,15 @@ def parse_stiffness_expression(text: str, n: int, angles0) -> StiffnessField:
         tree = ast.parse(text.strip(), mode="eval")
     except SyntaxError as exc:
         raise InvalidInputError(f"k_ctrl: syntax error in {text!r}: {exc.msg}") from None
-    x0 = as_vector("angles0", angles0, n)
-    names = {f"xi{i + 1}": ("xi", i) for i in range(n)} | {f"d{i + 1}": ("d", i) for i in range(n)}
+    x0 = as_vector("theta0", theta0, n)
+    names = ({f"theta{i + 1}": ("theta", i) for i in range(n)}
+             | {f"d{i + 1}": ("d", i) for i in range(n)})
     fn = _Compiler(names, n, text).compile(tree.body)
 
-    def K(angles):
-        angles = np.asarray(angles, dtype=float)
+    def K(theta):
+        theta = np.asarray(theta, dtype=float)
         with np.errstate(all="ignore"):
-            val = np.asarray(fn(angles, angles - x0), dtype=float)
+            val = np.asarray(fn(theta, theta - x0), dtype=float)
         if val.ndim == 0:
             return float(val) * np.eye(n)
         if val.shape == (n,):
@@ -71,12 +71,12 @@ def parse_stiffness_expression(text: str, n: int, angles0) -> StiffnessField:
     # that turn non-finite elsewhere are caught by the controller during the run)
     if not np.all(np.isfinite(K(x0))):
         raise InvalidInputError(f"k_ctrl {text!r} is not finite at the rest point d = 0 "
-                                f"(angles0 = {x0.tolist()})")
+                                f"(theta0 = {x0.tolist()})")
     return K
 
 
 class _Compiler:
-    """Turns a whitelisted :mod:`ast` tree into closures ``f(xi, d)``."""
+    """Turns a whitelisted :mod:`ast` tree into closures ``f(theta, d)``."""
 
     def __init__(self, names: dict, n: int, text: str):
         self.names, self.n, self.text = names, n, text
@@ -84,39 +84,40 @@ class _Compiler:
     def error(self, what: str) -> InvalidInputError:
         n = self.n
         return InvalidInputError(
-            f"k_ctrl: {what} is not allowed in {self.text!r} (allowed: numbers, pi, xi1..xi{n}, "
-            f"d1..d{n}, + - * / ** @, {', '.join(_FUNCS1)}, diag, eye, [..] lists)")
+            f"k_ctrl: {what} is not allowed in {self.text!r} (allowed: numbers, pi, "
+            f"theta1..theta{n}, d1..d{n}, + - * / ** @, {', '.join(_FUNCS1)}, diag, eye, "
+            "[..] lists)")
 
     def compile(self, node: ast.AST):
         if isinstance(node, ast.Constant):
             if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):
                 raise self.error(f"constant {node.value!r}")
             c = float(node.value)
-            return lambda xi, d: c
+            return lambda th, d: c
         if isinstance(node, ast.Name):
             return self.name(node.id)
         if isinstance(node, ast.BinOp) and type(node.op) in _BINOPS:
             op, a, b = _BINOPS[type(node.op)], self.compile(node.left), self.compile(node.right)
-            return lambda xi, d: op(np.asarray(a(xi, d)), np.asarray(b(xi, d)))
+            return lambda th, d: op(np.asarray(a(th, d)), np.asarray(b(th, d)))
         if isinstance(node, ast.UnaryOp) and type(node.op) in _UNOPS:
             op, a = _UNOPS[type(node.op)], self.compile(node.operand)
-            return lambda xi, d: op(np.asarray(a(xi, d)))
+            return lambda th, d: op(np.asarray(a(th, d)))
         if isinstance(node, (ast.List, ast.Tuple)):
             items = [self.compile(e) for e in node.elts]
-            return lambda xi, d: np.array([it(xi, d) for it in items], dtype=float)
+            return lambda th, d: np.array([it(th, d) for it in items], dtype=float)
         if isinstance(node, ast.Call):
             return self.call(node)
         raise self.error(f"syntax {type(node).__name__}")
 
     def name(self, name: str):
         if name == "pi":
-            return lambda xi, d: math.pi
+            return lambda th, d: math.pi
         if name not in self.names:
             raise InvalidInputError(
-                f"k_ctrl: unknown name {name!r} in {self.text!r} (variables: xi1..xi{self.n}, "
-                f"d1..d{self.n}, pi)")
+                f"k_ctrl: unknown name {name!r} in {self.text!r} (variables: "
+                f"theta1..theta{self.n}, d1..d{self.n}, pi)")
         kind, i = self.names[name]
-        return (lambda xi, d: xi[i]) if kind == "xi" else (lambda xi, d: d[i])
+        return (lambda th, d: th[i]) if kind == "theta" else (lambda th, d: d[i])
 
     def call(self, node: ast.Call):
         if not isinstance(node.func, ast.Name) or node.keywords:
@@ -127,22 +128,22 @@ class _Compiler:
             if len(args) != 1:
                 raise InvalidInputError(f"k_ctrl: {name}() takes one argument in {text!r}")
             f, a = _FUNCS1[name], args[0]
-            return lambda xi, d: f(np.asarray(a(xi, d), dtype=float))
+            return lambda th, d: f(np.asarray(a(th, d), dtype=float))
         if name == "diag":
             if len(args) != n:
                 raise InvalidInputError(f"k_ctrl: diag() needs {n} arguments (one per joint); "
                                         f"got {len(args)} in {text!r}")
-            return lambda xi, d: np.diag([float(a(xi, d)) for a in args])
+            return lambda th, d: np.diag([float(a(th, d)) for a in args])
         if name == "eye":
             if args:
                 raise InvalidInputError(f"k_ctrl: eye() takes no argument in {text!r}")
-            return lambda xi, d: np.eye(n)
+            return lambda th, d: np.eye(n)
         raise self.error(f"function {name!r}")
 
 
-def default_stiffness_expression(n: int, *, k: float = 20.0) -> str:
-    """The documented exact default: ``k·diag(1 + d1**2, ..., 1 + dn**2)`` (N·m/rad)."""
-    return f"{k:g}*diag(" + ", ".join(f"1 + d{i + 1}**2" for i in range(n)) + ")"
+def default_stiffness_expression(n: int, *, gain: float = 20.0) -> str:
+    """The documented exact default: ``gain·diag(1 + d1**2, ..., 1 + dn**2)`` (N·m/rad)."""
+    return f"{gain:g}*diag(" + ", ".join(f"1 + d{i + 1}**2" for i in range(n)) + ")"
 
 
 # -- expressions from files -------------------------------------------------------------------
@@ -178,12 +179,15 @@ def expression_from_json(raw: str, source: str = "the document") -> str:
 
 def read_stiffness_file(path) -> str:
     """The expression text of a file: ``.json`` through :func:`expression_from_json`, any other
-    file as text where ``#`` starts a comment (lines are joined)."""
-    name, path = str(path), Path(path)
-    try:
-        raw = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InvalidInputError(f"k_ctrl: cannot read {name!r}: {exc}") from None
-    if path.suffix.lower() == ".json":
+    file as text where ``#`` starts a comment (lines are joined).
+
+    The file is read by :func:`stiffness_pin.files.read_bounded`: a regular UTF-8 file of at most
+    :data:`~stiffness_pin.control.options.MAX_EXPRESSION_FILE_BYTES` (a FIFO or a device is
+    refused at once, without opening it). Errors: ``InvalidInputError`` naming k_ctrl.
+    """
+    name = str(path)
+    raw = read_bounded(path, max_bytes=MAX_EXPRESSION_FILE_BYTES, error=InvalidInputError,
+                       label=f"k_ctrl: cannot read {name!r}", expected="an expression file")
+    if name.lower().endswith(".json"):
         return expression_from_json(raw, name)
     return " ".join(line.split("#")[0] for line in raw.splitlines()).strip()

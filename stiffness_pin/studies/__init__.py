@@ -1,52 +1,52 @@
-"""The papers' studies: the closed paths of Figs. 5 and 7, the Stewart–Gough platform, PROMPT.
+"""The papers' studies: the closed paths of [G] Figs. 5 and 7, the Stewart–Gough platform, [P].
 
-Modules: :mod:`.closed_paths` (Sec. VI, Figs. 5 and 7; re-exported here), :mod:`.stewart` (the
-platform of Sec. VI-B), :mod:`.prompt` (the PROMPT paper's procedure and its comparison, with
-:mod:`.primer`, the HPV theorem; the link stiffness P(1) is in
+Modules: :mod:`.loops` (force and work along a closed path, [G] Sec. VI: ``ClosedPath``,
+``circle_path``, ``integrate_closed_path``, ``LoopResult``, ``convergence``; re-exported here),
+:mod:`.closed_paths` (the paper's two studies, [G] Figs. 5 and 7; re-exported here),
+:mod:`.stewart` (the platform of [G] Sec. VI-B), :mod:`.prompt` ([P]'s procedure and its
+comparison, with :mod:`.primer`, Hegde's primer value theorem; the link stiffness [P] (1) is in
 :mod:`stiffness_pin.flexible.sections`, also reachable here as ``studies.sections``),
-:mod:`.tables` (Tables IV–V) and :mod:`.example_fields` (the control fields of Sec. VII-B).
+:mod:`.tables` ([G] Tables IV–V), :mod:`.example_fields` (the control fields of [G] Sec. VII-B),
+:mod:`.options` (the defaults of the command line) and :mod:`.errors` ([P]'s exceptions).
+
+Everything loads on first use (PEP 562): ``stiffness_pin.studies.options`` and ``.errors`` import
+neither Pinocchio nor scipy, for the command line's start-up.
 """
 
-from ..flexible import sections
-from . import example_fields, primer, prompt, stewart, tables
-from .closed_paths import (
-    FIG5_CASES,
-    PAPER_STEPS,
-    TWO_LINK_C,
-    TWO_LINK_CENTER,
-    TWO_LINK_K,
-    TWO_LINK_RADIUS,
-    TWO_LINK_TAU0,
-    TWO_LINK_XI0,
-    Case,
-    fig5_study,
-    fig7_study,
-    stewart_loop,
-    two_link_loop,
-    two_link_path,
-    two_link_robot,
-)
+from __future__ import annotations
 
-__all__ = [
-    "Case",
-    "example_fields",
-    "tables",
-    "FIG5_CASES",
-    "PAPER_STEPS",
-    "TWO_LINK_C",
-    "TWO_LINK_CENTER",
-    "TWO_LINK_K",
-    "TWO_LINK_RADIUS",
-    "TWO_LINK_TAU0",
-    "TWO_LINK_XI0",
-    "fig5_study",
-    "fig7_study",
-    "primer",
-    "prompt",
-    "sections",
-    "stewart",
-    "stewart_loop",
-    "two_link_loop",
-    "two_link_path",
-    "two_link_robot",
-]
+import importlib
+
+_MODULES = {"closed_paths", "errors", "example_fields", "loops", "options", "primer", "prompt",
+            "stewart", "tables"}
+_NAMES = {
+    "closed_paths": ("FIG5_CASES", "TWO_LINK_C", "TWO_LINK_CENTER", "TWO_LINK_K",
+                     "TWO_LINK_RADIUS", "TWO_LINK_TAU0", "TWO_LINK_THETA0", "Case", "fig5_study",
+                     "fig7_study", "stewart_loop", "two_link_loop", "two_link_path",
+                     "two_link_robot"),
+    "loops": ("ClosedPath", "ConvergenceReport", "JointStiffnessField", "LoopResult",
+              "circle_path", "convergence", "integrate_closed_path", "path_from_arrays",
+              "robot_path", "wrench_from_skew_path", "wrench_torque"),
+    "options": ("PAPER_STEPS",),
+}
+_WHERE = {name: module for module, names in _NAMES.items() for name in names}
+
+
+def __getattr__(name: str):
+    if name == "sections":
+        value = importlib.import_module("..flexible.sections", __name__)
+    elif name in _MODULES:
+        value = importlib.import_module(f".{name}", __name__)
+    elif name in _WHERE:
+        value = getattr(importlib.import_module(f".{_WHERE[name]}", __name__), name)
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | _MODULES | {"sections"} | set(_WHERE))
+
+
+__all__ = sorted([*_MODULES, "sections", *_WHERE])

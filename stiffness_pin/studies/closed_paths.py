@@ -1,16 +1,17 @@
-"""The closed-path studies of Sec. VI of the geometric paper, with its parameters.
+"""The closed-path studies of [G] Sec. VI, with the paper's parameters.
 
-Two-link arm (Sec. VI-A, Fig. 5): ``robots/two_link.urdf`` (l1 = 0.29 m, l2 = 0.23 m), planar
+Two-link arm ([G] Sec. VI-A, Fig. 5): ``robots/two_link.urdf`` (l1 = 0.29 m, l2 = 0.23 m), planar
 space (rows x, y of the world_aligned Jacobian), ``τ0 = [10, 20] N·m`` at the start of the circle
-(60) ``r(α) = [0.25, 0.30] + 0.08 [cos α, sin α]``, reached by inverse kinematics from the joint
-angles ``ξ0 = [1.21, −1.09] rad``; 7200 steps. Joint stiffnesses (61)–(64), ECT parameters
-(65)–(67).
+[G] (60) ``r(α) = [0.25, 0.30] + 0.08 [cos α, sin α]``, reached by inverse kinematics from the
+joint angles ``θ0 = [1.21, −1.09] rad``; 7200 steps. Joint stiffnesses [G] (61)–(64), ECT
+parameters [G] (65)–(67).
 
-Stewart–Gough platform (Sec. VI-B, Figs. 7–8): see :mod:`stiffness_pin.studies.stewart`.
+Stewart–Gough platform ([G] Sec. VI-B, Figs. 7–8): see :mod:`stiffness_pin.studies.stewart`.
 
 The study functions run on the paper's robot by default (``robot=`` / ``path=`` replace it);
-the stiffness ``k`` and the mapping come first, as in
-:func:`~stiffness_pin.paths.integrate_closed_path`, and the options are keyword-only.
+the stiffness ``k_theta`` (a name "K1".."K4" or a value), the mapping and ``c`` come first (one
+case of the figure), the options are keyword-only; the machinery is
+:mod:`stiffness_pin.studies.loops` (:func:`~stiffness_pin.studies.loops.integrate_closed_path`).
 """
 
 from __future__ import annotations
@@ -22,7 +23,9 @@ from functools import lru_cache
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..paths import (
+from ..robot import Robot, load_robot
+from . import stewart
+from .loops import (
     ClosedPath,
     JointStiffnessField,
     LoopResult,
@@ -32,24 +35,23 @@ from ..paths import (
     integrate_closed_path,
     robot_path,
 )
-from ..robot import Robot, load_robot
-from . import stewart
+from .options import PAPER_STEPS
 
-#: Sec. VI-A parameters
+#: [G] Sec. VI-A parameters
 TWO_LINK_TAU0 = np.array([10.0, 20.0])          # N·m
-TWO_LINK_XI0 = np.array([1.21, -1.09])          # rad, the joint angles ξ0 near the start
-TWO_LINK_CENTER = np.array([0.25, 0.30])        # m, (60)
-TWO_LINK_RADIUS = 0.08                          # m, (60)
-PAPER_STEPS = 7200
+TWO_LINK_THETA0 = np.array([1.21, -1.09])       # rad, the joint angles θ0 near the start
+TWO_LINK_CENTER = np.array([0.25, 0.30])        # m, [G] (60)
+TWO_LINK_RADIUS = 0.08                          # m, [G] (60)
 
-#: (61)–(64), N·m/rad
+
+#: [G] (61)–(64), N·m/rad
 TWO_LINK_K: dict[str, np.ndarray | JointStiffnessField] = {
     "K1": np.diag([10.0, 20.0]),
     "K2": np.array([[10.0, 0.0], [10.0, 20.0]]),
     "K3": diagonal_field("K3", (10.0, 20.0), (0, 1), (np.sin, np.cos)),
     "K4": diagonal_field("K4", (10.0, 20.0), (1, 0), (np.sin, np.cos)),
 }
-#: (65)–(67)
+#: [G] (65)–(67)
 TWO_LINK_C: dict[str, np.ndarray] = {
     "c1": np.array([5.0, 10.0]),
     "c2": np.array([10.0, 20.0]),
@@ -59,18 +61,19 @@ TWO_LINK_C: dict[str, np.ndarray] = {
 
 @dataclass(frozen=True)
 class Case:
-    """One (mapping, K, c) combination of a study."""
+    """One (mapping, K, c) combination of a study: ``k_name`` and ``c_name`` name the paper's
+    joint stiffness and ECT vector ("K2", "c1")."""
 
     mapping: str
-    k: str
-    c: str | None = None
+    k_name: str
+    c_name: str | None = None
 
     @property
     def label(self) -> str:
-        return f"{self.mapping.upper()} {self.k}" + (f" {self.c}" if self.c else "")
+        return f"{self.mapping.upper()} {self.k_name}" + (f" {self.c_name}" if self.c_name else "")
 
 
-#: every combination drawn in Fig. 5 (and studied on the Stewart platform)
+#: every combination drawn in [G] Fig. 5 (and studied on the Stewart platform)
 FIG5_CASES: tuple[Case, ...] = (
     Case("ct", "K1"),
     Case("cct", "K1"), Case("cct", "K2"), Case("cct", "K3"), Case("cct", "K4"),
@@ -93,45 +96,50 @@ def two_link_robot() -> Robot:
     return load_robot("two-link")
 
 
-def two_link_path(steps: int = PAPER_STEPS, *, robot: Robot | None = None,
+def two_link_path(steps: int = PAPER_STEPS, *,
                   progress: Callable[[int], None] | None = None) -> ClosedPath:
-    """The circle (60) solved by inverse kinematics on the two-link URDF (Pinocchio J, dJ).
-
-    ``robot`` defaults to :func:`two_link_robot`; ``progress`` is called with the step count."""
-    robot = two_link_robot() if robot is None else robot
+    """The circle [G] (60) solved by inverse kinematics on the two-link URDF (Pinocchio J, dJ)
+    of :func:`two_link_robot`; ``progress`` is called with the step count. (Another arm:
+    :func:`~stiffness_pin.studies.loops.robot_path`.)"""
+    robot = two_link_robot()
     alpha = circle_alpha(steps)
     targets = circle_points(TWO_LINK_CENTER, TWO_LINK_RADIUS, alpha)
-    q_start = robot.configuration_from_angles(TWO_LINK_XI0)
+    q_start = robot.configuration_from_angles(TWO_LINK_THETA0)
     return robot_path(robot, alpha, targets, q_start, space="planar", name="two-link (60)",
                       progress=progress)
 
 
-def two_link_loop(k="K1", mapping: str = "cct", c=None, steps: int = PAPER_STEPS, *,
+def two_link_loop(k_theta, *, mapping: str = "cct", c=None, steps: int = PAPER_STEPS,
                   path: ClosedPath | None = None, tau0=TWO_LINK_TAU0) -> LoopResult:
-    """One (K, mapping[, c]) run of Fig. 5. ``k``/``c`` are names ("K3", "c2") or values."""
-    kval, kname = _pick(TWO_LINK_K, k, "k")
+    """One (K, mapping[, c]) run of [G] Fig. 5. ``k_theta``/``c`` are names ("K3", "c2") or
+    values."""
+    kval, kname = _pick(TWO_LINK_K, k_theta, "k_theta")
     cval, _ = _pick(TWO_LINK_C, c, "c") if c is not None else (None, None)
     path = two_link_path(steps) if path is None else path
-    return integrate_closed_path(path, kval, tau0, mapping, cval, k_name=kname)
+    return integrate_closed_path(path, kval, tau0, mapping=mapping, c=cval, k_name=kname)
 
 
 def fig5_study(steps: int = PAPER_STEPS, *, cases=FIG5_CASES) -> dict[str, LoopResult]:
-    """Every combination of Fig. 5 on one shared inverse-kinematics path."""
+    """Every combination of [G] Fig. 5 on one shared inverse-kinematics path."""
     path = two_link_path(steps)
-    return {cs.label: two_link_loop(cs.k, cs.mapping, cs.c, path=path) for cs in cases}
+    return {cs.label: two_link_loop(cs.k_name, mapping=cs.mapping, c=cs.c_name, path=path)
+            for cs in cases}
 
 
-def stewart_loop(k="K1", mapping: str = "cct", c=None, steps: int = PAPER_STEPS, *,
+def stewart_loop(k_theta, *, mapping: str = "cct", c=None, steps: int = PAPER_STEPS,
                  motion: str = "se3", path: ClosedPath | None = None) -> LoopResult:
-    """One run of Fig. 7 on the Stewart–Gough platform (motion "t3" (70) or "se3" (71))."""
-    kval, kname = _pick(stewart.STEWART_K, k, "k")
+    """One run of [G] Fig. 7 on the Stewart–Gough platform (motion "t3" [G] (70) or "se3"
+    [G] (71))."""
+    kval, kname = _pick(stewart.STEWART_K, k_theta, "k_theta")
     cval, _ = _pick(stewart.STEWART_C, c, "c") if c is not None else (None, None)
     path = stewart.stewart_path(motion, steps) if path is None else path
-    return integrate_closed_path(path, kval, stewart.TAU0, mapping, cval, k_name=kname)
+    return integrate_closed_path(path, kval, stewart.TAU0, mapping=mapping, c=cval,
+                                 k_name=kname)
 
 
 def fig7_study(motion: str = "se3", steps: int = PAPER_STEPS, *,
                cases=FIG5_CASES) -> dict[str, LoopResult]:
-    """The Fig. 5 set of combinations on the Stewart platform (Fig. 7), one shared path."""
+    """The [G] Fig. 5 set of combinations on the Stewart platform ([G] Fig. 7), one shared path."""
     path = stewart.stewart_path(motion, steps)
-    return {cs.label: stewart_loop(cs.k, cs.mapping, cs.c, path=path) for cs in cases}
+    return {cs.label: stewart_loop(cs.k_name, mapping=cs.mapping, c=cs.c_name, path=path)
+            for cs in cases}

@@ -1,19 +1,21 @@
-"""Hegde's primer value (HPV) theorem, Appendix II of the PROMPT paper.
+"""Hegde's primer value (HPV) theorem, [P] Appendix II.
 
-Source: "Primer Regulated and Oriented Modeling and Parameter Tuning for Stiffness Modeling in
-Robotics" (``P(N)`` below). Two linear equations in ``n`` unknowns, the *virtual pivotal*
-``Σ a_i X_i = b`` and the *constraint* ``Σ c_i X_i = d``, have the particular solution ``X = r h``
-with the ratios of :func:`primer_ratios` and the primer adapter ``h`` of :func:`primer_value`.
-The PROMPT procedure (:mod:`stiffness_pin.studies.prompt`) applies it twice: to P(5)–P(6) with
-``d = F_y`` known, and to the first row P(10) of (9) with ``b = (Jᵀ F)_1`` known.
+Source: [P], "Primer Regulated and Oriented Modeling and Parameter Tuning for Stiffness Modeling
+in Robotics" (equations cited ``[P] (N)``). Two linear equations in ``n`` unknowns, the *virtual
+pivotal* ``Σ a_i X_i = b`` and the *constraint* ``Σ c_i X_i = d``, have the particular solution
+``X = r h`` with the ratios of :func:`primer_ratios` and the primer adapter ``h`` of
+:func:`primer_value`. The PROMPT procedure (:mod:`stiffness_pin.studies.prompt`) applies it
+twice: to [P] (5)–(6) with ``d = F_y`` known, and to the first row [P] (10) of [P] (9) with
+``b = (Jᵀ F)_1`` known.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..errors import InvalidInputError, ZeroAdapterDenominatorError, ZeroCoefficientError
+from ..errors import InvalidInputError
 from ..validation import as_float_array, as_vector, check_finite, real_scalar
+from .errors import ZeroAdapterDenominatorError, ZeroCoefficientError
 
 #: relative tolerance under which a divisor of the HPV theorem counts as zero
 DEGENERATE_RTOL = 1e-12

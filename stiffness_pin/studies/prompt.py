@@ -1,43 +1,45 @@
-"""The PROMPT procedure of the second paper, faithfully, and an honest comparison with the physics.
+"""The PROMPT procedure of [P], faithfully, and an honest comparison with the physics.
 
-Source: "Primer Regulated and Oriented Modeling and Parameter Tuning for Stiffness Modeling in
-Robotics" (``P(N)`` below). Where its OCR text is garbled the reading used is stated where it
-applies (and listed in the README, section "The PROMPT procedure").
+Source: [P], "Primer Regulated and Oriented Modeling and Parameter Tuning for Stiffness Modeling in
+Robotics" (equations cited ``[P] (N)``); the geometric paper [G] is "A Geometric Framework for
+Stiffness Mappings of Compliant Robotic Systems on the Special Euclidean Group". Where [P]'s OCR
+text is garbled the reading used is stated where it applies (and listed in the README, section
+"The PROMPT procedure").
 
 The paper's procedure, for the planar two-link arm with a wrist joint at the tip (Appendix I,
 task coordinates ``(x, y, φ)``) loaded by a known payload ``F_y``:
 
-(i)   split P(1) ``F = K ΔX`` into the *virtual pivotal* equation P(5)
+(i)   split [P] (1) ``F = K ΔX`` into the *virtual pivotal* equation [P] (5)
       ``[K11 K22 K33] ΔX = F_v`` (``F_v = F_x + F_y + F_z`` unknown) and the *constraint enzyme*
-      equation P(6) ``[0 K22 0] ΔX = F_y``;
-(ii)  the primer adapter P(7) ``h = F_y / (K22 (K11/K22 − 1))`` by Hegde's primer value (HPV)
+      equation [P] (6) ``[0 K22 0] ΔX = F_y``;
+(ii)  the primer adapter [P] (7) ``h = F_y / (K22 (K11/K22 − 1))`` by Hegde's primer value (HPV)
       theorem (Appendix II, :func:`~stiffness_pin.studies.primer.primer_value`);
 (iii) the deflection ``ΔX = [−h, (K11/K22 − 1) h, (K22/K33 + 1) h]`` (the text prints
       ``K22/K23``: read ``K22/K33``);
 (iv)  the force ``F = [K11 δx, F_y, K33 δz]`` (the text prints ``δ11``: read ``δx``), then the
-      complementary stiffness ``K_c`` P(8), ``K_c[:, k] = (∂J/∂θ_k)ᵀ F`` (the ``K_g`` of (32) of
-      the geometric paper), and the joint stiffness P(4) ``K_θ = K_c + Jᵀ K J``, the inverse of
-      the CCT (32);
-(v)   the joint rotation from the first row P(10) of ``Jᵀ F = K_θ Δθ`` (9), solved by the HPV
-      theorem with ``b = (Jᵀ F)_1`` known: ``h_θ = (Jᵀ F)_1 / K_θ13``;
-then the tuning of Sec. 4: ``K_θT = K_θ − diag(λ)`` with ``K_θT Δθ = Jᵀ F`` (P(11)).
+      complementary stiffness ``K_c`` [P] (8), ``K_c[:, k] = (∂J/∂θ_k)ᵀ F`` (the ``K_g`` of
+      [G] (32)), and the joint stiffness [P] (4) ``K_θ = K_c + Jᵀ K J``, the inverse of the CCT
+      [G] (32);
+(v)   the joint rotation from the first row [P] (10) of ``Jᵀ F = K_θ Δθ`` [P] (9), solved by the
+      HPV theorem with ``b = (Jᵀ F)_1`` known: ``h_θ = (Jᵀ F)_1 / K_θ13``;
+then the tuning of [P] Sec. 4: ``K_θT = K_θ − diag(λ)`` with ``K_θT Δθ = Jᵀ F`` ([P] (11)).
 
 Every function takes the arm first: :func:`wrist_arm` builds the paper's arm (any ``l1``, ``l2``)
 through Pinocchio; the Jacobian and its derivative are Pinocchio's (rows x, y and the rotation
 about z of the ``world_aligned`` Jacobian), and the tests check that they equal the closed forms
-of Appendix I (:func:`appendix_jacobian`). ``angles`` are the joint coordinates (θ1, θ2[, θ3]).
+of Appendix I (:func:`appendix_jacobian`). ``theta`` are the joint coordinates (θ1, θ2[, θ3]).
 
 :func:`compare_prompt` puts the procedure beside the same physics solved directly: the payload
-alone (``F = [0, F_y, 0]``), ``ΔX = K⁻¹ F`` from P(1), and the joint rotation of (9) with the
-CCT-consistent joint stiffness ``K_θ = Jᵀ K J + K_g(F)`` solved as a linear system.
+alone (``F = [0, F_y, 0]``), ``ΔX = K⁻¹ F`` from [P] (1), and the joint rotation of [P] (9) with
+the CCT-consistent joint stiffness ``K_θ = Jᵀ K J + K_g(F)`` solved as a linear system.
 
 Units: SI (m, N, Pa, rad). The third task coordinate is the rotation φ about z; the paper pairs
-it with ``3EI_z/L³`` of P(1) and calls the third force component ``F_z``. That pairing is kept
+it with ``3EI_z/L³`` of [P] (1) and calls the third force component ``F_z``. That pairing is kept
 as printed (so the third "force" acts as a moment about z, in N·m, and the third stiffness is used
 in N·m/rad with the value of ``3EI_z/L³``): it is what the procedure does, and the comparison
 uses the same stiffness so that it measures the procedure, not this choice.
 
-The theorem lives in :mod:`~stiffness_pin.studies.primer` and the link stiffness P(1) in
+The theorem lives in :mod:`~stiffness_pin.studies.primer` and the link stiffness [P] (1) in
 :mod:`~stiffness_pin.flexible.sections`; both are re-exported here.
 """
 
@@ -50,14 +52,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..congruence import geometric_stiffness_from, joint_stiffness_from
-from ..errors import (
-    DegenerateInputError,
-    EqualStiffnessError,
-    InvalidInputError,
-    UntunableError,
-    ZeroAdapterDenominatorError,
-    ZeroCoefficientError,
-)
+from ..errors import InvalidInputError
 from ..flexible.sections import (
     MATERIALS,
     Material,
@@ -72,8 +67,8 @@ from ..flexible.sections import (
     youngs_modulus,
 )
 from ..kinematics import jacobian, jacobian_derivative
-from ..mappings import MAX_CONDITION
-from ..options import PROMPT_FY, PROMPT_L1, PROMPT_L2
+from ..options import MAX_CONDITION
+from ..quantities import symmetric_part
 from ..robot import Robot, build_robot
 from ..screening import solve_screened
 from ..validation import (
@@ -83,10 +78,18 @@ from ..validation import (
     check_finite,
     check_max_condition,
 )
+from .errors import (
+    DegenerateInputError,
+    EqualStiffnessError,
+    UntunableError,
+    ZeroAdapterDenominatorError,
+    ZeroCoefficientError,
+)
+from .options import PROMPT_FY, PROMPT_L1, PROMPT_L2, PROMPT_THETA
 from .primer import DEGENERATE_RTOL, primer_ratios, primer_value, real_scalar
 
-#: link lengths of the two-link arm (Sec. VI-A of the geometric paper), the default arm (m)
-L1, L2 = PROMPT_L1, PROMPT_L2  # their home is ..options (the CLI's --help reads them)
+#: link lengths of the two-link arm ([G] Sec. VI-A), the default arm (m; home: .options)
+L1, L2 = PROMPT_L1, PROMPT_L2
 #: rows of the world_aligned Jacobian ([v; ω]) that make the task coordinates (x, y, φ)
 TASK_ROWS = (0, 1, 5)
 
@@ -153,15 +156,15 @@ def wrist_arm(l1: float = L1, l2: float = L2) -> Robot:
     return _cached_arm(positive_length("l1", l1), positive_length("l2", l2))
 
 
-def wrist_angles(angles) -> np.ndarray:
-    """``angles`` (θ1, θ2) or (θ1, θ2, θ3) in rad as a length-3 vector (θ3, the wrist, defaults
+def wrist_coordinates(theta) -> np.ndarray:
+    """``theta`` (θ1, θ2) or (θ1, θ2, θ3) in rad as a length-3 vector (θ3, the wrist, defaults
     to 0; it does not change J)."""
-    arr = as_float_array("angles", angles)
+    arr = as_float_array("theta", theta)
     if arr.ndim != 1 or arr.shape[0] not in (2, 3):
         raise InvalidInputError(
-            f"angles must be the joint angles (θ1, θ2) or (θ1, θ2, θ3) in rad; got shape "
+            f"theta must be the joint angles (θ1, θ2) or (θ1, θ2, θ3) in rad; got shape "
             f"{arr.shape}")
-    check_finite("angles", arr)
+    check_finite("theta", arr)
     return np.append(arr, 0.0) if arr.shape[0] == 2 else arr.astype(float, copy=True)
 
 
@@ -175,37 +178,37 @@ def _check_arm(robot) -> Robot:
     return robot
 
 
-def task_kinematics(robot: Robot, angles) -> tuple[np.ndarray, np.ndarray]:
+def task_kinematics(robot: Robot, theta) -> tuple[np.ndarray, np.ndarray]:
     """Pinocchio's task Jacobian ``J`` (3, 3) and ``dJ`` (3, 3, 3), ``dJ[:, j, k] = ∂J[:, j]/∂θ_k``.
 
     Rows x, y and the rotation about z (``TASK_ROWS``) of the ``world_aligned`` Jacobian and of
-    its derivative from :mod:`stiffness_pin.kinematics`, at the joint ``angles``.
+    its derivative from :mod:`stiffness_pin.kinematics`, at the joint coordinates ``theta``.
     """
-    angles = wrist_angles(angles)
+    theta = wrist_coordinates(theta)
     robot = _check_arm(robot)
-    q = robot.configuration_from_angles(angles)
+    q = robot.configuration_from_angles(theta)
     rows = list(TASK_ROWS)
-    return (jacobian(robot, q, "world_aligned")[rows],
-            jacobian_derivative(robot, q, "world_aligned")[rows])
+    return (jacobian(robot, q, frame="world_aligned")[rows],
+            jacobian_derivative(robot, q, frame="world_aligned")[rows])
 
 
-def appendix_jacobian(l1: float, l2: float, angles) -> np.ndarray:
+def appendix_jacobian(l1: float, l2: float, theta) -> np.ndarray:
     """The closed form of Appendix I (the paper prints its transpose; rows x, y, φ)::
 
         J = [[−l1 s1 − l2 s12, −l2 s12, 0],
              [ l1 c1 + l2 c12,  l2 c12, 0],
              [ 1,               1,      1]]
     """
-    t1, t2, _ = wrist_angles(angles)
+    t1, t2, _ = wrist_coordinates(theta)
     s1, c1, s12, c12 = np.sin(t1), np.cos(t1), np.sin(t1 + t2), np.cos(t1 + t2)
     return np.array([[-l1 * s1 - l2 * s12, -l2 * s12, 0.0],
                      [l1 * c1 + l2 * c12, l2 * c12, 0.0],
                      [1.0, 1.0, 1.0]])
 
 
-def appendix_jacobian_derivative(l1: float, l2: float, angles) -> np.ndarray:
+def appendix_jacobian_derivative(l1: float, l2: float, theta) -> np.ndarray:
     """``∂J/∂θ_k`` of :func:`appendix_jacobian` (Appendix I; ``∂J/∂θ_3 = 0``), as (3, 3, 3)."""
-    t1, t2, _ = wrist_angles(angles)
+    t1, t2, _ = wrist_coordinates(theta)
     s1, c1, s12, c12 = np.sin(t1), np.cos(t1), np.sin(t1 + t2), np.cos(t1 + t2)
     dJ = np.zeros((3, 3, 3))
     d2 = np.array([[-l2 * c12, -l2 * c12, 0.0], [-l2 * s12, -l2 * s12, 0.0], [0.0, 0.0, 0.0]])
@@ -218,11 +221,11 @@ def appendix_jacobian_derivative(l1: float, l2: float, angles) -> np.ndarray:
 # -- the procedure -------------------------------------------------------------------------------
 
 def tuning_multipliers(k_theta, delta_theta, tau) -> np.ndarray:
-    """The tuners ``λ`` of Sec. 4 such that ``(K_θ − diag(λ)) Δθ = τ``.
+    """The tuners ``λ`` of [P] Sec. 4 such that ``(K_θ − diag(λ)) Δθ = τ``.
 
     ``λ_i = ((K_θ Δθ)_i − τ_i) / Δθ_i``. Sign correction: the paper prints
     ``λ_i = (J_ij F − K_θ Δθ) / Δθ``, the opposite sign, which with ``K_θT = K_θ − diag(λ)``
-    would double the residual of (9) instead of removing it; its stated goal, P(11) with
+    would double the residual of [P] (9) instead of removing it; its stated goal, [P] (11) with
     ``K_θT Δθ = Jᵀ F``, is what is implemented (README, section "The PROMPT procedure").
 
     Raises :class:`UntunableError` when some ``Δθ_i`` is zero (relative to max|Δθ|, 1e-12).
@@ -233,11 +236,11 @@ def tuning_multipliers(k_theta, delta_theta, tau) -> np.ndarray:
     scale = float(np.max(np.abs(dtheta)))
     for i in range(3):
         if scale == 0.0 or abs(dtheta[i]) <= DEGENERATE_RTOL * scale:
-            why = ("Δθ = 0 (no load reaches the first row of (9): (Jᵀ F)_1 = 0)" if scale == 0.0
+            why = ("Δθ = 0 (no load reaches the first row of [P] (9): (Jᵀ F)_1 = 0)" if scale == 0.0
                    else f"Δθ_{i + 1} = {dtheta[i]!r}")
             raise UntunableError(
                 f"the tuner λ_{i + 1} = ((K_θ Δθ)_{i + 1} − (Jᵀ F)_{i + 1}) / Δθ_{i + 1} of "
-                f"Sec. 4 is undefined: {why}", i)
+                f"[P] Sec. 4 is undefined: {why}", i)
     return (K @ dtheta - tau) / dtheta
 
 
@@ -246,14 +249,14 @@ class PromptResult:
     """Every quantity of the PROMPT procedure at one configuration (task order x, y, φ)."""
 
     #: the joint coordinates (θ1, θ2, θ3), rad
-    angles: np.ndarray
-    #: P(1) stiffness (3, 3), diagonal
+    theta: np.ndarray
+    #: [P] (1) stiffness (3, 3), diagonal
     k_x: np.ndarray
     f_y: float
-    #: (i) pivotal coefficients P(5), constraint coefficients P(6) and its right-hand side F_y
+    #: (i) pivotal coefficients [P] (5), constraint coefficients [P] (6) and its right-hand side F_y
     pivotal: np.ndarray
     constraint: np.ndarray
-    #: (ii) primer adapter P(7)
+    #: (ii) primer adapter [P] (7)
     h: float
     #: (iii) deflection ΔX = [δx, δy, δφ]
     delta_x: np.ndarray
@@ -262,18 +265,19 @@ class PromptResult:
     f_v: float
     J: np.ndarray
     dJ: np.ndarray
-    #: K_c of P(8), the normalized stiffness Jᵀ K J and K_θ = K_c + Jᵀ K J of P(4)
-    k_c: np.ndarray
+    #: K_c of [P] (8) (the complementary stiffness, [G]'s K_g [G] (32)), the normalized stiffness
+    #: Jᵀ K J and K_θ = K_c + Jᵀ K J of [P] (4)
+    k_complementary: np.ndarray
     k_x_bar: np.ndarray
     k_theta: np.ndarray
-    #: τ = Jᵀ F P(3)
+    #: τ = Jᵀ F [P] (3)
     tau: np.ndarray
-    #: (v) primer adapter of P(10) and the joint rotation Δθ
+    #: (v) primer adapter of [P] (10) and the joint rotation Δθ
     h_theta: float
     delta_theta: np.ndarray
     #: K_θ Δθ − Jᵀ F before the tuning (its first entry is zero by construction)
     residual: np.ndarray
-    #: Sec. 4: tuners λ, tuned joint stiffness K_θT and the torques P(11) K_θT Δθ
+    #: [P] Sec. 4: tuners λ, tuned joint stiffness K_θT and the torques [P] (11) K_θT Δθ
     tuners: np.ndarray
     k_theta_tuned: np.ndarray
     torque: np.ndarray
@@ -282,8 +286,8 @@ class PromptResult:
 def _link_stiffness_matrix(k_x) -> np.ndarray:
     K = as_stiffness_matrix("k_x", k_x, 3)
     if np.any(K - np.diag(np.diag(K))):
-        raise InvalidInputError("k_x must be diagonal, diag(AE/L, 3EI_y/L³, 3EI_z/L³) of P(1): "
-                                "the bifurcation P(5)–(6) uses K11, K22, K33 only")
+        raise InvalidInputError("k_x must be diagonal, diag(AE/L, 3EI_y/L³, 3EI_z/L³) of [P] (1): "
+                                "the bifurcation [P] (5)–(6) uses K11, K22, K33 only")
     if np.any(np.diag(K) <= 0):
         raise InvalidInputError(f"k_x must have positive diagonal stiffnesses; got {np.diag(K)}")
     return K
@@ -294,22 +298,22 @@ def _payload(f_y) -> float:
     if f_y == 0.0:
         raise UntunableError(
             "f_y = 0: with no payload PROMPT gives h = 0, ΔX = 0 and Δθ = 0, and the tuners "
-            "λ_i of Sec. 4 divide by Δθ_i", 0)
+            "λ_i of [P] Sec. 4 divide by Δθ_i", 0)
     return f_y
 
 
 def _deflection_steps(K: np.ndarray, f_y: float):
     """Steps (i)–(iv) up to the force: ``(pivotal, constraint, h, ΔX, F)``."""
-    # (i) bifurcation of (1): column sums P(5) and the row of the known force P(6)
+    # (i) bifurcation of [P] (1): column sums [P] (5) and the row of the known force [P] (6)
     pivotal = K.sum(axis=0)
     constraint = K[1].copy()
-    # (ii) primer adapter P(7) = the HPV theorem's h with d = F_y
+    # (ii) primer adapter [P] (7) = the HPV theorem's h with d = F_y
     try:
         delta_x, h = primer_value(pivotal, constraint, d=f_y)
     except ZeroAdapterDenominatorError as exc:
         raise EqualStiffnessError(
             f"K11 = K22 ({K[0, 0]:.6g} N/m): the primer adapter h = F_y / (K22 (K11/K22 − 1)) "
-            "of P(7) is undefined", exc.denominator) from None
+            "of [P] (7) is undefined", exc.denominator) from None
     # (iii) ΔX = r h; (iv) F = K ΔX = [K11 δx, F_y, K33 δz]
     force = K @ delta_x
     force[1] = f_y  # exact by construction (K22 δy = F_y); remove the rounding
@@ -317,57 +321,57 @@ def _deflection_steps(K: np.ndarray, f_y: float):
 
 
 def _rotation_step(k_theta: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, float]:
-    """Step (v): the first row P(10) of (9) by the theorem with ``b = (Jᵀ F)_1`` known."""
+    """Step (v): the first row [P] (10) of [P] (9) by the theorem with ``b = (Jᵀ F)_1`` known."""
     try:
         delta_theta, h_theta = primer_value(k_theta[0], b=tau[0])
     except ZeroCoefficientError as exc:
         raise ZeroCoefficientError(
             f"K_θ1{exc.index + 1} = {exc.value!r}: step (v) divides by the first-row entries "
-            "K_θ12 and K_θ13 of the joint stiffness (P(10))", exc.index, exc.value) from None
+            "K_θ12 and K_θ13 of the joint stiffness ([P] (10))", exc.index, exc.value) from None
     return delta_theta, h_theta
 
 
-def prompt_procedure(robot: Robot, angles, k_x, f_y: float) -> PromptResult:
-    """Run steps (i)–(v) of Sec. 3 and the tuning of Sec. 4 (see the module docstring).
+def prompt_procedure(robot: Robot, theta, k_x, f_y: float) -> PromptResult:
+    """Run steps (i)–(v) of [P] Sec. 3 and the tuning of [P] Sec. 4 (see the module docstring).
 
     Parameters
     ----------
     robot:
         A 3-joint arm, two links and a wrist: :func:`wrist_arm` (the paper's arm, any lengths).
-    angles:
+    theta:
         Joint angles (θ1, θ2[, θ3]) in rad; θ3 (the wrist) defaults to 0 and does not change J.
     k_x:
-        The P(1) stiffness: a length-3 vector (its diagonal) or a diagonal 3×3 matrix, e.g.
+        The [P] (1) stiffness: a length-3 vector (its diagonal) or a diagonal 3×3 matrix, e.g.
         :func:`link_stiffness`. Entries in task order (x, y, φ).
     f_y:
-        The known payload F_y (N), the right-hand side of the constraint P(6).
+        The known payload F_y (N), the right-hand side of the constraint [P] (6).
 
     Raises
     ------
     EqualStiffnessError
-        ``K11 = K22`` (P(7)).
+        ``K11 = K22`` ([P] (7)).
     ZeroCoefficientError
-        A first-row entry of ``K_θ`` that the theorem divides by is zero (P(10)).
+        A first-row entry of ``K_θ`` that the theorem divides by is zero ([P] (10)).
     UntunableError
-        A joint rotation ``Δθ_i`` is zero (Sec. 4), e.g. ``F_y = 0``.
+        A joint rotation ``Δθ_i`` is zero ([P] Sec. 4), e.g. ``F_y = 0``.
     """
     robot = _check_arm(robot)
-    angles = wrist_angles(angles)
+    theta = wrist_coordinates(theta)
     K = _link_stiffness_matrix(k_x)
     f_y = _payload(f_y)
     pivotal, constraint, h, delta_x, force = _deflection_steps(K, f_y)
-    J, dJ = task_kinematics(robot, angles)
-    k_c = geometric_stiffness_from(dJ, force)               # P(8): K_c[:, k] = (∂J/∂θ_k)ᵀ F
+    J, dJ = task_kinematics(robot, theta)
+    k_c = geometric_stiffness_from(dJ, force)               # [P] (8): K_c[:, k] = (∂J/∂θ_k)ᵀ F
     k_x_bar = joint_stiffness_from(J, K, k_c, "ct")          # Jᵀ K J
-    k_theta = joint_stiffness_from(J, K, k_c, "cct")         # P(4) = the inverse of (32)
-    tau = J.T @ force                                        # P(3)
+    k_theta = joint_stiffness_from(J, K, k_c, "cct")         # [P] (4) = the inverse of [G] (32)
+    tau = J.T @ force                                        # [P] (3)
     delta_theta, h_theta = _rotation_step(k_theta, tau)
     residual = k_theta @ delta_theta - tau
     tuners = tuning_multipliers(k_theta, delta_theta, tau)
     k_theta_tuned = k_theta - np.diag(tuners)
     return PromptResult(
-        angles=angles, k_x=K, f_y=f_y, pivotal=pivotal, constraint=constraint, h=h,
-        delta_x=delta_x, force=force, f_v=float(force.sum()), J=J, dJ=dJ, k_c=k_c,
+        theta=theta, k_x=K, f_y=f_y, pivotal=pivotal, constraint=constraint, h=h,
+        delta_x=delta_x, force=force, f_v=float(force.sum()), J=J, dJ=dJ, k_complementary=k_c,
         k_x_bar=k_x_bar, k_theta=k_theta, tau=tau, h_theta=h_theta, delta_theta=delta_theta,
         residual=residual, tuners=tuners, k_theta_tuned=k_theta_tuned,
         torque=k_theta_tuned @ delta_theta,
@@ -381,13 +385,13 @@ class PromptComparison:
     """PROMPT beside the direct solve of the same physics (payload F_y only)."""
 
     prompt: PromptResult
-    #: the physical load [0, F_y, 0] and the direct solve ΔX = K⁻¹ F of P(1)
+    #: the physical load [0, F_y, 0] and the direct solve ΔX = K⁻¹ F of [P] (1)
     force_physical: np.ndarray
     delta_x_direct: np.ndarray
-    #: CCT-consistent joint stiffness Jᵀ K J + K_g(F) and Δθ solving (9) with it
+    #: CCT-consistent joint stiffness Jᵀ K J + K_g(F) and Δθ solving [P] (9) with it
     k_theta_cct: np.ndarray
     delta_theta_cct: np.ndarray
-    #: the unique solution of (9) with PROMPT's own K_θ and F (isolates step (v))
+    #: the unique solution of [P] (9) with PROMPT's own K_θ and F (isolates step (v))
     delta_theta_prompt_solve: np.ndarray
 
     @property
@@ -417,8 +421,9 @@ class PromptComparison:
 
     @property
     def relative_solve_error(self) -> float:
-        """``‖Δθ_solve − Δθ_CCT‖ / ‖Δθ_CCT‖`` with Δθ_solve the exact solution of (9) on PROMPT's
-        own ``K_θ`` and ``F``: what remains once step (v)'s particular solution is replaced."""
+        """``‖Δθ_solve − Δθ_CCT‖ / ‖Δθ_CCT‖`` with Δθ_solve the exact solution of [P] (9) on
+        PROMPT's own ``K_θ`` and ``F``: what remains once step (v)'s particular solution is
+        replaced."""
         diff = self.delta_theta_prompt_solve - self.delta_theta_cct
         return float(np.linalg.norm(diff) / np.linalg.norm(self.delta_theta_cct))
 
@@ -427,13 +432,13 @@ class PromptComparison:
         """The smallest eigenvalue of the symmetric part of ``K_θT`` (N·m/rad); negative means
         the tuned joint stiffness is not positive definite."""
         T = self.prompt.k_theta_tuned
-        return float(np.linalg.eigvalsh(0.5 * (T + T.T))[0])
+        return float(np.linalg.eigvalsh(symmetric_part(T))[0])
 
     def summary(self) -> dict:
         """The figures of one comparison row, as plain floats."""
         p = self.prompt
         return {
-            "theta1": float(p.angles[0]), "theta2": float(p.angles[1]),
+            "theta1": float(p.theta[0]), "theta2": float(p.theta[1]),
             "h": p.h,
             "dx_prompt": float(p.delta_x[0]), "dy_prompt": float(p.delta_x[1]),
             "dphi_prompt": float(p.delta_x[2]), "dy_direct": float(self.delta_x_direct[1]),
@@ -447,25 +452,25 @@ class PromptComparison:
         }
 
 
-def compare_prompt(robot: Robot, angles, k_x, f_y: float, *,
+def compare_prompt(robot: Robot, theta, k_x, f_y: float, *,
                    max_condition: float = MAX_CONDITION) -> PromptComparison:
     """PROMPT against the direct solve of the same link stiffness and the physical load.
 
     The physical load is the payload alone, ``F = [0, F_y, 0]`` (F_x = F_z = 0). Then
 
-    - deflection: the direct solve of P(1), ``ΔX = K⁻¹ F = [0, F_y/K22, 0]``;
-    - joint rotation: (9) ``Jᵀ F = K_θ Δθ`` with the CCT-consistent joint stiffness
-      ``K_θ = Jᵀ K J + K_g(F)`` (the inverse of (32); P(4) with ``K_c`` evaluated at the physical
-      ``F``), solved as a linear system with Pinocchio's ``J`` and ``∂J/∂θ``.
+    - deflection: the direct solve of [P] (1), ``ΔX = K⁻¹ F = [0, F_y/K22, 0]``;
+    - joint rotation: [P] (9) ``Jᵀ F = K_θ Δθ`` with the CCT-consistent joint stiffness
+      ``K_θ = Jᵀ K J + K_g(F)`` (the inverse of [G] (32); [P] (4) with ``K_c`` evaluated at the
+      physical ``F``), solved as a linear system with Pinocchio's ``J`` and ``∂J/∂θ``.
 
-    Also recorded: the unique solution of (9) with PROMPT's own ``K_θ`` and ``F``, which
+    Also recorded: the unique solution of [P] (9) with PROMPT's own ``K_θ`` and ``F``, which
     separates the effect of step (v) (one particular solution of one row) from that of the force.
     Both joint stiffnesses are screened: :class:`~stiffness_pin.errors.SingularConfigurationError`
     when one's condition number exceeds ``max_condition`` (a real number ≥ 1, ``inf`` allowed).
     Arguments as :func:`prompt_procedure`.
     """
     max_condition = check_max_condition(max_condition)
-    result = prompt_procedure(robot, angles, k_x, f_y)
+    result = prompt_procedure(robot, theta, k_x, f_y)
     K, J, dJ = result.k_x, result.J, result.dJ
     force = np.array([0.0, result.f_y, 0.0])
     delta_x_direct = np.linalg.solve(K, force)   # K is diagonal and positive: exact
@@ -478,36 +483,36 @@ def compare_prompt(robot: Robot, angles, k_x, f_y: float, *,
                             delta_theta_solve)
 
 
-#: configurations (θ1, θ2) of the comparison table (rad): the geometric paper's ξ0 and two others
-DEFAULT_CONFIGURATIONS: tuple[tuple[float, float], ...] = ((1.21, -1.09), (0.5, 1.0), (0.3, 2.0))
+#: joint coordinates (θ1, θ2) of the comparison table (rad): [G] Sec. VI-A's θ0 and two others
+DEFAULT_THETA: tuple[tuple[float, float], ...] = ((1.21, -1.09), (0.5, 1.0), (0.3, 2.0))
 #: default section: solid round bar Ø 30 mm
 DEFAULT_SECTION = ("solid", 0.03)
 DEFAULT_FY = PROMPT_FY
 
 
-def comparison_table(configurations: Iterable[Sequence[float]] = DEFAULT_CONFIGURATIONS,
+def comparison_table(theta: Iterable[Sequence[float]],
                      materials: Iterable[str | Material] = ("steel", "aluminium"), *,
                      section: Section | None = None, f_y: float = DEFAULT_FY,
                      l1: float = L1, l2: float = L2, length: float | None = None,
                      max_condition: float = MAX_CONDITION) -> list[dict]:
     """One :meth:`PromptComparison.summary` row per (material, configuration).
 
-    The arm is :func:`wrist_arm` ``(l1, l2)``; the link stiffness is P(1) of ``section`` (default
+    The arm is :func:`wrist_arm` ``(l1, l2)``; the link stiffness is [P] (1) of ``section`` (default
     solid Ø 30 mm) and each material, with ``L = length`` (default ``l1``, as the factors
-    ``AE/l1``, ``3EI/l1³`` of Appendix I). ``configurations`` are joint angles (θ1, θ2[, θ3]);
-    ``max_condition`` as in :func:`compare_prompt`.
+    ``AE/l1``, ``3EI/l1³`` of Appendix I). ``theta`` are rows of joint angles (θ1, θ2[, θ3]),
+    e.g. :data:`DEFAULT_THETA`; ``max_condition`` as in :func:`compare_prompt`.
     """
     max_condition = check_max_condition(max_condition)
     section = solid_circular_section(DEFAULT_SECTION[1]) if section is None else section
     L = l1 if length is None else length
-    configurations = [tuple(c) for c in configurations]
+    rows_theta = [tuple(c) for c in theta]
     robot = wrist_arm(l1, l2)
     rows = []
     for mat in materials:
         mat = mat if isinstance(mat, Material) else material(mat)
         K = link_stiffness(section, mat, L)
-        for angles in configurations:
-            row = compare_prompt(robot, angles, K, f_y, max_condition=max_condition).summary()
+        for point in rows_theta:
+            row = compare_prompt(robot, point, K, f_y, max_condition=max_condition).summary()
             rows.append({"material": mat.name, **row})
     return rows
 
@@ -516,7 +521,7 @@ def format_comparison_table(rows: Sequence[dict]) -> str:
     """A Markdown table of :func:`comparison_table` rows (lengths in µm, angles in µrad).
 
     The direct solve has ``δx = δφ = 0`` and ``F_x = F_z = 0``; "rel. Δθ" is
-    ``‖Δθ − Δθ_CCT‖ / ‖Δθ_CCT‖`` for PROMPT's step (v) and for (9) solved exactly with PROMPT's
+    ``‖Δθ − Δθ_CCT‖ / ‖Δθ_CCT‖`` for PROMPT's step (v) and for [P] (9) solved exactly with PROMPT's
     ``K_θ`` and ``F``; the last column is the smallest eigenvalue of the tuned ``K_θT``.
     """
     lines = ["| material | θ1, θ2 (rad) | δx (µm), δφ (µrad) PROMPT | δy PROMPT / direct (µm) "
@@ -537,12 +542,12 @@ def format_comparison_table(rows: Sequence[dict]) -> str:
 
 
 __all__ = [
-    "DEFAULT_CONFIGURATIONS", "DEFAULT_FY", "DEGENERATE_RTOL", "L1", "L2", "MATERIALS",
+    "DEFAULT_FY", "DEFAULT_THETA", "PROMPT_THETA", "DEGENERATE_RTOL", "L1", "L2", "MATERIALS",
     "TASK_ROWS", "DegenerateInputError", "EqualStiffnessError", "Material", "PromptComparison",
     "PromptResult", "Section", "UntunableError", "ZeroAdapterDenominatorError",
     "ZeroCoefficientError", "appendix_jacobian", "appendix_jacobian_derivative",
     "compare_prompt", "comparison_table", "format_comparison_table", "hollow_circular_section",
     "link_stiffness", "material", "parse_section", "primer_ratios", "primer_value",
     "prompt_procedure", "rectangular_section", "solid_circular_section", "task_kinematics",
-    "tuning_multipliers", "wrist_angles", "wrist_arm", "wrist_arm_urdf", "youngs_modulus",
+    "tuning_multipliers", "wrist_arm", "wrist_coordinates", "wrist_arm_urdf", "youngs_modulus",
 ]

@@ -1,15 +1,16 @@
-"""``stiffness-pin control ROBOT``: simulate the variable-stiffness passivity control (83).
+"""``stiffness-pin control ROBOT``: simulate the variable-stiffness passivity control ([G] (83)).
 
-Closed loop (81) with Pinocchio dynamics, ``τ_c = g(ξ) − D ξ̇ − ∫_{ξ0}^{ξ} K_ctrl dξ`` (the
-restoring sign, see :mod:`stiffness_pin.control`), driven by a tip wrench, a joint torque or a
-guiding hand that takes two joints around a closed cycle. Before the run K_ctrl is checked for
-symmetry and exactness (84); after it the energy figures are printed: supplied, dissipated,
+Closed loop [G] (81) with Pinocchio dynamics, ``τ_c = g(θ) − D θ̇ − ∫_{θ0}^{θ} K_ctrl dθ`` (the
+restoring sign, see :mod:`stiffness_pin.control`), driven by a tip wrench (``--wrench`` in
+``--wrench-frame``, default world_aligned: the one load rule), a joint torque or a guiding hand
+that takes two joints around a closed cycle. Before the run K_ctrl is checked for symmetry and
+exactness (84); after it the energy figures are printed: supplied, dissipated,
 storage change (with V_f when it exists), the passivity margin and the integrator's balance error.
 
 K_ctrl is an expression (see ``EXPRESSION_HELP``) or a file (``read_stiffness_file``): ``.json``
 holding ``{"k_ctrl": "EXPR"}`` or ``{"k_ctrl": [["EXPR", ...], ...]}`` (entries expressions or
 numbers), any other file holding the expression as text (``#`` starts a comment). Without
-``--k-ctrl`` the exact default ``20·diag(1 + d_i²)`` N·m/rad (``d_i = ξ_i − ξ0_i``) is used.
+``--k-ctrl`` the exact default ``20·diag(1 + d_i²)`` N·m/rad (``d_i = θ_i − θ0_i``) is used.
 """
 
 from __future__ import annotations
@@ -20,14 +21,22 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ...errors import InvalidInputError, UsageError
-
 # The numerical modules are imported inside the functions that use them, for start-up
 # time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
-from ...options import CONTROL_RTOL as DEFAULT_RTOL
-from ...options import EXPRESSION_HELP, SPACE_DIM
+from ...control.options import DEFAULT_RTOL, EXPRESSION_HELP
+from ...errors import InvalidInputError
+from ...options import SPACE_DIM
 from ...validation import as_stiffness_matrix
-from ..arguments import parse_floats, shown
+from ..arguments import (
+    add_configuration_arguments,
+    add_frame_argument,
+    add_space_argument,
+    add_wrench_arguments,
+    parse_configuration,
+    parse_floats,
+    shown,
+)
+from ..errors import UsageError
 from ..output import atomic_write, print_json
 from ..progress import Progress
 
@@ -43,17 +52,19 @@ DEFAULT_FREQUENCY = 0.5
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
-        "control", help="simulate the passivity-based variable-stiffness control (83)",
-        description="Simulate the closed loop (81) of ROBOT (a built-in name or a URDF path) "
-        "with Pinocchio dynamics under the joint control law (83), tau_c = g(xi) - D dxi - "
-        "int_{xi0}^{xi} K_ctrl dxi (restoring sign), driven by a sinusoidal tip wrench (default "
+        "control", help="simulate the passivity-based variable-stiffness control ([G] (83))",
+        description="Simulate the closed loop [G] (81) of ROBOT (a built-in name or a URDF path) "
+        "with Pinocchio dynamics under the joint control law (83), tau_c = g(theta) - D dtheta - "
+        "int_{theta0}^{theta} K_ctrl dtheta (restoring sign), driven by a sinusoidal tip wrench "
+        "of amplitude --wrench in --wrench-frame (default "
         f"{DEFAULT_FORCE:g} N along world x at {DEFAULT_FREQUENCY:g} Hz), a joint torque, or a "
-        "guiding hand around a closed cycle (--cycle). K_ctrl is checked for symmetry and "
+        "guiding hand around a closed cycle (--cycle). --frame is the frame of the reported "
+        "wrench. K_ctrl is checked for symmetry and "
         "exactness (84) first; then the energy figures: supplied, dissipated, storage change "
-        "W = 1/2 dxi^T M dxi + V_f, passivity margin and the integrator's balance error. "
+        "W = 1/2 dtheta^T M dtheta + V_f, passivity margin and the integrator's balance error. "
         "SI units, rad.",
         epilog="Example: stiffness-pin control two-link --k-ctrl "
-        "'diag(20 + 10*sin(xi2), 10 + 20*cos(xi1))' --cycle 0.3 --damping 0.05. " +
+        "'diag(20 + 10*sin(theta2), 10 + 20*cos(theta1))' --cycle 0.3 --damping 0.05. " +
         EXPRESSION_HELP)
     p.add_argument("robot", metavar="ROBOT",
                    help="a built-in robot name (see 'stiffness-pin robots'), an erd: name "
@@ -69,13 +80,12 @@ def register(subparsers) -> None:
 
 def _add_law_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--k-ctrl", metavar="EXPR|FILE",
-                   help="the commanded joint stiffness K_ctrl(xi), N·m/rad: an expression or a "
+                   help="the commanded joint stiffness K_ctrl(theta), N·m/rad: an expression or a "
                    "file (.json {\"k_ctrl\": ...} or a text file); default the exact "
                    "20*diag(1 + d1**2, ..., 1 + dn**2)")
-    p.add_argument("--xi0", default="q0", metavar="XI0",
-                   help="rest configuration xi0: 'q0' (default, the robot's) or nv "
-                   "comma-separated joint coordinates (rad)")
-    p.add_argument("--start", metavar="XI", help="initial configuration (default xi0)")
+    add_configuration_arguments(p, "--q0")
+    p.add_argument("--start", metavar="Q",
+                   help="initial configuration, the grammar of --q0 (default: --q0)")
     p.add_argument("--damping", default=str(DEFAULT_DAMPING), metavar="D",
                    help="D, N·m·s/rad: a scalar or nv comma-separated values (diagonal); "
                    f"default {DEFAULT_DAMPING:g}")
@@ -85,19 +95,16 @@ def _add_excitation_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--duration", type=float, default=None, metavar="S",
                    help=f"simulated time, s (default {DEFAULT_DURATION:g}, or the cycle time + "
                    "2 s with --cycle)")
-    p.add_argument("--wrench", metavar="F",
-                   help="tip wrench amplitude, comma-separated, [f; m] order, length 6/3/2 for "
-                   "the space se3/translation/planar (N, N·m); applied as F sin(2 pi f t)")
+    add_wrench_arguments(p)
     p.add_argument("--torque", metavar="TAU",
                    help="joint torque amplitude, nv comma-separated values (N·m), applied as "
                    "TAU sin(2 pi f t); write --torque=-5,0 when the first value is negative "
-                   "(likewise --wrench=, --xi0=, --start=)")
+                   "(likewise --wrench=, --q0=, --start=); --wrench is the amplitude of F "
+                   "sin(2 pi f t)")
     p.add_argument("--frequency", type=float, default=DEFAULT_FREQUENCY, metavar="HZ",
                    help=f"frequency of --wrench/--torque, Hz (default {DEFAULT_FREQUENCY:g})")
-    p.add_argument("--frame", choices=("body", "spatial", "world_aligned"),
-                   default="world_aligned", help="frame of the wrench (default world_aligned)")
-    p.add_argument("--space", choices=("se3", "translation", "planar"),
-                   help="task space of the wrench (default the robot's)")
+    add_frame_argument(p)
+    add_space_argument(p)
 
 
 def _add_cycle_arguments(p: argparse.ArgumentParser) -> None:
@@ -137,7 +144,7 @@ def _usage(exc: InvalidInputError, option: str) -> UsageError:
     return UsageError(f"{option}: {str(exc).removeprefix('k_ctrl: ')}")
 
 
-def read_k_ctrl(text: str | None, n: int, angles0: np.ndarray):
+def read_k_ctrl(text: str | None, n: int, theta0: np.ndarray):
     """``(K_ctrl callable, expression text, source)`` from ``--k-ctrl``: an expression, or a file
     when the text names one (``.json``, ``.txt`` and ``.expr`` always mean a file)."""
     from ...control import (
@@ -147,17 +154,17 @@ def read_k_ctrl(text: str | None, n: int, angles0: np.ndarray):
     )
     if text is None:
         expr = default_stiffness_expression(n)
-        return parse_stiffness_expression(expr, n, angles0), expr, "default"
+        return parse_stiffness_expression(expr, n, theta0), expr, "default"
     path = Path(text)
     looks_like_file = path.suffix.lower() in (".json", ".txt", ".expr")
-    if looks_like_file and not path.is_file():
-        raise UsageError(f"--k-ctrl: no such file {shown(text)}")
     source, expr = "expression", text
     try:
-        if path.suffix and path.is_file():
+        # a file (any kind: stat only, never opened here) goes to the bounded reader, which
+        # refuses a FIFO or a device at once
+        if looks_like_file or (path.suffix and path.exists()):
             source, expr = f"file {text}", read_stiffness_file(text)
-        field = parse_stiffness_expression(expr, n, angles0)
-        field(np.asarray(angles0, dtype=float))  # evaluated once: shapes of @, finiteness
+        field = parse_stiffness_expression(expr, n, theta0)
+        field(np.asarray(theta0, dtype=float))  # evaluated once: shapes of @, finiteness
         return field, expr, source
     except InvalidInputError as exc:
         raise _usage(_without_content(exc, expr, source), "--k-ctrl") from None
@@ -175,6 +182,15 @@ def _without_content(exc: InvalidInputError, expr: str, source: str) -> InvalidI
             expr, "…")
         return InvalidInputError(msg)
     return exc
+
+
+def _coordinates(robot, text: str, option: str, degrees: bool) -> np.ndarray:
+    """``--q0``/``--start``: the grammar of ``--q`` (:func:`parse_configuration`), as joint
+    coordinates θ; errors name ``option``."""
+    try:
+        return parse_configuration(robot, text, degrees)[1]
+    except UsageError as exc:
+        raise UsageError(str(exc).replace("--q:", f"{option}:", 1)) from None
 
 
 #: the longest simulated time of one run (s)
@@ -264,7 +280,7 @@ def _excitation(args: argparse.Namespace, n: int, space: str, center: np.ndarray
             F = parse_floats(args.wrench, "--wrench", SPACE_DIM[space])
         wrench_fn = sinusoid(F, args.frequency)
         excitation["tip_wrench"] = {"amplitude": F, "frequency_hz": args.frequency,
-                                    "frame": args.frame, "space": space,
+                                    "wrench_frame": args.wrench_frame, "space": space,
                                     "default": args.wrench is None}
     if args.torque is not None:
         tau = parse_floats(args.torque, "--torque", n)
@@ -273,8 +289,8 @@ def _excitation(args: argparse.Namespace, n: int, space: str, center: np.ndarray
     if hand is not None:
         user_torque = torque_fn
 
-        def torque_fn(t, angles, v, _h=hand, _u=user_torque):  # the hand plus any --torque
-            return _h(t, angles, v) + (0.0 if _u is None else _u(t, angles, v))
+        def torque_fn(t, theta, v, _h=hand, _u=user_torque):  # the hand plus any --torque
+            return _h(t, theta, v) + (0.0 if _u is None else _u(t, theta, v))
 
     return torque_fn, wrench_fn, hand, excitation
 
@@ -287,16 +303,16 @@ def run(args: argparse.Namespace) -> int:
     _check_options(args)
     robot = load_robot(args.robot, tip=args.tip)
     n = robot.nv
-    angles0 = (robot.angles_from_configuration(robot.q0) if args.xi0.strip() == "q0"
-               else parse_floats(args.xi0, "--xi0", n))
-    start = None if args.start is None else parse_floats(args.start, "--start", n)
-    k_ctrl, expr, source = read_k_ctrl(args.k_ctrl, n, angles0)
+    theta0 = _coordinates(robot, args.q0, "--q0", args.degrees)
+    start = None if args.start is None else _coordinates(robot, args.start, "--start",
+                                                         args.degrees)
+    k_ctrl, expr, source = read_k_ctrl(args.k_ctrl, n, theta0)
     D = _damping_matrix(args.damping, n)
-    controller = VariableStiffnessController(robot, k_ctrl, damping=D, angles0=angles0)
+    controller = VariableStiffnessController(robot, k_ctrl, damping=D, theta0=theta0)
 
     space = args.space or robot.default_space
     torque_fn, wrench_fn, hand, excitation = _excitation(
-        args, n, space, angles0 if start is None else start)
+        args, n, space, theta0 if start is None else start)
     duration = args.duration
     if duration is None:
         duration = hand.cycle_time + 2.0 if hand is not None else DEFAULT_DURATION
@@ -304,9 +320,9 @@ def run(args: argparse.Namespace) -> int:
 
     bar = Progress(100, f"control {robot.name}", quiet=args.quiet or args.format == "json")
     try:
-        result = simulate(controller, duration, angles_init=start, joint_torque=torque_fn,
-                          tip_wrench=wrench_fn, frame=args.frame, space=space,
-                          samples=args.samples, rtol=args.rtol, atol=atol,
+        result = simulate(controller, duration, wrench_fn, wrench_frame=args.wrench_frame,
+                          frame=args.frame, space=space, theta_start=start,
+                          joint_torque=torque_fn, samples=args.samples, rtol=args.rtol, atol=atol,
                           progress=lambda f: bar.update(int(100 * min(f, 1.0))))
     finally:
         bar.close()
@@ -328,18 +344,18 @@ def _print_table(out: dict, run: ControlRun) -> None:
           f"{out['duration_s']:g} s, DOP853 rtol {out['integrator']['rtol']:g}, "
           f"atol {out['integrator']['atol']:g} ({out['integrator']['nfev']} evaluations)")
     print(f"  K_ctrl ({out['k_ctrl']['source']}): {out['k_ctrl']['expression']}")
-    print(f"  (84) {run.field_check.summary()}")
+    print(f"  (84) {run.field_check.describe()}")
     print(f"  excitation: {', '.join(out['excitation']) or 'none'}")
     print(f"  storage: {out['storage_kind']}")
     bal = out["balance_error_max_J"]
-    rows = [("supplied energy  int tau_e.dxi dt", out["supplied_J"]),
-            ("dissipated       int dxi.D.dxi dt", out["dissipated_J"]),
+    rows = [("supplied energy  int tau_e.dtheta dt", out["supplied_J"]),
+            ("dissipated       int dtheta.D.dtheta dt", out["dissipated_J"]),
             ("storage change   W(T) - W(0)", out["storage_change_J"]),
             ("passivity margin E_in - dW, at T", out["passivity_margin_final_J"]),
             ("passivity margin, minimum over t", out["passivity_margin_min_J"]),
             ("energy generated (-min margin)", out["energy_generated_J"]),
             ("balance error  max|dW - (E_in - E_d)|", bal),
-            ("balance error with int phi.dxi dt", out["kinetic_balance_error_max_J"])]
+            ("balance error with int phi.dtheta dt", out["kinetic_balance_error_max_J"])]
     for label, value in rows:
         shown = "n/a (no V_f)" if value is None else f"{value:.6g} J"
         print(f"  {label:<40s} {shown:>16s}")
@@ -358,7 +374,7 @@ def _plot(run: ControlRun, path: Path, fmt: str) -> None:
     import matplotlib.pyplot as plt
 
     fig, (ax, bx) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
-    ax.plot(run.t, run.supplied, label="supplied ∫ τ_eᵀ v dt (v = dξ/dt)")
+    ax.plot(run.t, run.supplied, label="supplied ∫ τ_eᵀ v dt (v = dθ/dt)")
     ax.plot(run.t, run.dissipated, label="dissipated ∫ vᵀ D v dt")
     ax.plot(run.t, run.storage_change, label="storage change W − W(0)")
     ax.plot(run.t, run.kinetic, ":", label="kinetic ½ vᵀ M v")
