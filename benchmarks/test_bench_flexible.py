@@ -20,6 +20,7 @@ import numpy as np
 
 import stiffness_pin as sp
 from stiffness_pin.batch import cartesian_stiffness_batch
+from stiffness_pin.flexible import Beam, hollow_circular_section
 
 UR5_LINKS = ("shoulder_link", "upper_arm_link", "forearm_link", "wrist_1_link", "wrist_2_link",
              "wrist_3_link")
@@ -49,7 +50,7 @@ def test_vjm_over_cct_ur5(benchmark, robots, tools):
     robot = robots["ur5"]
     k = tools.joint_stiffness_of(robot)
     Q = tools.configurations(robot, 200, seed=3)
-    beam = sp.Beam(sp.hollow_circular_section(0.06, 0.05), "aluminium")
+    beam = Beam(hollow_circular_section(0.06, 0.05), "aluminium")
     links = {lk: beam for lk in UR5_LINKS}
     F = tools.WRENCH
 

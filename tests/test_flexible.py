@@ -25,6 +25,7 @@ from stiffness_pin.flexible import (
     rectangular_section,
     solid_circular_section,
 )
+from stiffness_pin.flexible.vjm import vjm_at
 from stiffness_pin.robot import build_robot
 
 UR5_LINKS = ("shoulder_link", "upper_arm_link", "forearm_link", "wrist_1_link", "wrist_2_link",
@@ -211,7 +212,7 @@ def test_load_blocks_are_finite_differences_of_jt_f(frame, gravity):
     qa = arm.augmented_configuration(
         q, {lk: 1e-3 * rng.standard_normal(6) for lk in UR5_LINKS[:3]})
     F = 20 * rng.standard_normal(6)
-    res = fx.vjm_at(arm, qa, np.diag(r.nominal_stiffness), F, gravity=gravity,
+    res = vjm_at(arm, qa, np.diag(r.nominal_stiffness), F, gravity=gravity,
                                  frame=frame, space="se3", max_condition=1e8)
     fd = _fd_load_term(arm.augmented, qa, F, frame, gravity)
     H = res.k_g - res.k_gravity if gravity else res.k_g
@@ -509,8 +510,8 @@ def test_stewart_passive_joint_stiffness_is_the_hessian_of_the_potential():
     assert rel(K_I, K_I.T) < 1e-10
     # (128): K_C = J⁻ᵀ (K_θ + K_I − K_g) J⁻¹
     F = np.array([5.0, -3.0, 2.0, 1.0, 0.5, -0.2])
-    K_C = fx.elastic_passive_stiffness(platform, R[1], p[1], np.diag([1.0, 2, 3, 4, 5, 6]),
-                                       K_lambda, F, lam_ref)
+    K_C = fx.elastic_passive_stiffness(platform, R[1], p[1], np.diag([1.0, 2, 3, 4, 5, 6]), F,
+                                       K_lambda, lam_ref)
     J = platform.jacobian(R[1:], p[1:])[0]
     dJ = platform.jacobian_derivative(R[1:], p[1:])[0]
     Kg = np.einsum("r,rjk->jk", F, dJ)

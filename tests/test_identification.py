@@ -256,17 +256,17 @@ def test_se3_identification_and_pose_prediction():
     res = idf.identify_se3_stiffness(dF, dX, w0)
     np.testing.assert_allclose(res.K, K, atol=1e-9 * np.abs(K).max())
     assert np.all(res.eigenvalues > 0)
-    assert sp.skew_residual(res.K, w0, "body", relative=False) < 1e-12 * np.abs(K).max()
+    assert sp.skew_residual(res.K, w0, frame="body", relative=False) < 1e-12 * np.abs(K).max()
     # with noise: SPD, the exact skew part, and the entries within 5 se
     noisy = dX + 1e-6 * rng.standard_normal(dX.shape)
     dF_noisy = dF + 0.05 * rng.standard_normal(dF.shape)
     res = idf.identify_se3_stiffness(dF_noisy, noisy, w0)
     assert np.all(res.eigenvalues > 0)
-    assert sp.skew_residual(res.K, w0, "body", relative=False) < 1e-12 * np.abs(K).max()
+    assert sp.skew_residual(res.K, w0, frame="body", relative=False) < 1e-12 * np.abs(K).max()
     assert res.skew_violation_unconstrained > 1e-3
     # spatial frame: skew part −½[...] (47)
     res_s = idf.identify_se3_stiffness(dF, dX @ np.eye(6), w0, frame="spatial")
-    assert sp.skew_residual(res_s.K, w0, "spatial", relative=False) < 1e-12 * np.abs(K).max()
+    assert sp.skew_residual(res_s.K, w0, frame="spatial", relative=False) < 1e-12 * np.abs(K).max()
     # pose prediction: M_est = M0 exp(K⁻¹ ΔF) reproduces the body twist
     M0 = pin.SE3(idf.project_rotation(tables.TABLE_IV_R0), np.array([0.1, 0.2, 0.3]))
     M = idf.predict_pose(M0, K, dF[0])
@@ -328,8 +328,9 @@ def test_two_link_cct_recovery_within_noise(noise, method):
     r = robot("two-link")
     q = _two_link_postures(rng, 20)
     scale = 5 * np.sqrt(noise)
-    s = idf.simulate_deflections(r, q, _directions(rng, 20, 4.0),
-                                 scale * rng.standard_normal((20, 2)), TWO_K, space="planar",
+    s = idf.simulate_deflections(r, q, TWO_K,
+                                 _directions(rng, 20, 4.0), scale * rng.standard_normal((20, 2)),
+                                 space="planar",
                                  noise=noise, rng=rng)
     res = idf.identify_joint_stiffness(r, s, mapping="cct", method=method)
     assert res.success
@@ -351,7 +352,7 @@ def test_ur5_recovery_within_noise_se3(noise):
     q = _ur5_postures(rng, n)
     pre = np.hstack([3000 * rng.standard_normal((n, 3)), 300 * rng.standard_normal((n, 3))])
     inc = np.hstack([6 * rng.standard_normal((n, 3)), 0.6 * rng.standard_normal((n, 3))])
-    s = idf.simulate_deflections(r, q, pre, inc, k, space="se3", noise=noise, rng=rng)
+    s = idf.simulate_deflections(r, q, k, pre, inc, space="se3", noise=noise, rng=rng)
     for method in ("lm", "trf"):
         res = idf.identify_joint_stiffness(r, s, mapping="cct", method=method)
         assert np.all(np.abs(res.k_theta - k) < 4.5 * res.std_err)
@@ -368,8 +369,9 @@ def test_ct_equals_cct_without_preload():
     r = robot("two-link")
     q = _two_link_postures(rng, 10)
     # no preload: K_g = 0, the CCT model is the CT model, whatever the data (exact here)
-    s = idf.simulate_deflections(r, q, np.zeros((10, 2)), 5e-3 * rng.standard_normal((10, 2)),
-                                 TWO_K, space="planar", noise=1e-6, rng=rng)
+    s = idf.simulate_deflections(r, q, TWO_K, np.zeros((10, 2)),
+                                 5e-3 * rng.standard_normal((10, 2)), space="planar", noise=1e-6,
+                                 rng=rng)
     ct = idf.identify_joint_stiffness(r, s, mapping="ct")
     cct = idf.identify_joint_stiffness(r, s, mapping="cct")
     np.testing.assert_allclose(ct.k_theta, cct.k_theta, rtol=1e-9)
@@ -387,7 +389,7 @@ def test_cct_beats_ct_under_large_loads_exact_response():
     inc = 0.02 * rng.standard_normal((20, 2))
     out = {}
     for pre in (0.0, 4.0):
-        s = idf.simulate_deflections(r, q, _directions(rng, 20, pre), inc, TWO_K, space="planar",
+        s = idf.simulate_deflections(r, q, TWO_K, _directions(rng, 20, pre), inc, space="planar",
                                      noise=1e-7, rng=rng)
         out[pre] = {m: idf.identify_joint_stiffness(r, s, mapping=m) for m in ("ct", "cct")}
     err = {(p, m): np.abs(out[p][m].k_theta / TWO_K - 1).max() for p in out for m in out[p]}
@@ -408,7 +410,7 @@ def test_cct_beats_ct_ur5_translation_exact_response():
     n = 12
     q = np.array([well_conditioned_configuration(r, rng, "translation") for _ in range(n)])
     pre = 3000 * rng.standard_normal((n, 3)) / np.sqrt(3)
-    s = idf.simulate_deflections(r, q, pre, 50 * rng.standard_normal((n, 3)), k,
+    s = idf.simulate_deflections(r, q, k, pre, 50 * rng.standard_normal((n, 3)),
                                  space="translation", noise=1e-6, rng=rng)
     ct = idf.identify_joint_stiffness(r, s, mapping="ct")
     cct = idf.identify_joint_stiffness(r, s, mapping="cct", method="trf")
@@ -424,8 +426,9 @@ def test_full_spd_joint_stiffness():
     q = _two_link_postures(rng, 25)
     # exact elastostatics; 1 mN increments keep the finite-increment curvature at ≈ 3e-10 m,
     # 3 % of the 10 nm noise, while the deflections (≈ 1e-5 m) dwarf the noise
-    s = idf.simulate_deflections(r, q, _directions(rng, 25, 3.0),
-                                 1e-3 * rng.standard_normal((25, 2)), K, space="planar",
+    s = idf.simulate_deflections(r, q, K,
+                                 _directions(rng, 25, 3.0), 1e-3 * rng.standard_normal((25, 2)),
+                                 space="planar",
                                  noise=1e-8, rng=rng)
     for model in ("ct", "cct"):
         res = idf.identify_joint_stiffness(r, s, mapping=model, structure="full")
@@ -445,7 +448,7 @@ def test_indefinite_full_ct_compliance_is_refined_to_spd():
     rng = np.random.default_rng(24)
     r = robot("two-link")
     q = _two_link_postures(rng, 3)
-    s = idf.simulate_deflections(r, q, np.zeros((3, 2)), rng.standard_normal((3, 2)), TWO_K,
+    s = idf.simulate_deflections(r, q, TWO_K, np.zeros((3, 2)), rng.standard_normal((3, 2)),
                                  space="planar", noise=3e-2, rng=rng)
     res = idf.identify_joint_stiffness(r, s, mapping="ct", structure="full")
     assert res.message == "the linear CT compliance was indefinite; refined in Cholesky form"
@@ -502,7 +505,7 @@ def test_the_synthetic_equilibria_are_the_one_static_equilibrium_and_cct_is_its_
         errs.append(np.linalg.norm(dx - res.compliance @ (t * d)))
     assert 3.5 < errs[0] / errs[1] < 4.5
     # the synthetic sample under F0 + ΔF is that same equilibrium's displacement
-    s = idf.simulate_deflections(r, q, F, 0.02 * d, TWO_K, space="planar")
+    s = idf.simulate_deflections(r, q, TWO_K, F, 0.02 * d, space="planar")
     q1 = sp.static_equilibrium(r, q_ref, TWO_K, F + 0.02 * d, space="planar", q_start=q).q
     np.testing.assert_allclose(s.deflection[0], r.tip_position(q1)[:2] - r.tip_position(q)[:2],
                                rtol=1e-9, atol=1e-15)
@@ -530,7 +533,7 @@ def test_exact_se3_response_is_the_equilibrium_tangent(frame):
     C = equilibrium_compliance(r, q[0], k, pre, frame)
     errs = []
     for t in (1e-2, 5e-3, 1e-4):
-        s = idf.simulate_deflections(r, q, pre[None], (t * d)[None], k, space="se3", frame=frame)
+        s = idf.simulate_deflections(r, q, k, pre[None], (t * d)[None], space="se3", frame=frame)
         errs.append(np.linalg.norm(s.deflection[0] - C @ (t * d)) / np.linalg.norm(C @ (t * d)))
     # the remainder is second order in the load: its relative size halves with the load, so the
     # ratio at t = 1e-2 and 5e-3 is 2 (measured 2.000); ±0.25 leaves room for third-order terms
@@ -564,8 +567,8 @@ def test_part_b_bad_excitation():
     u = robot("ur5")
     n = 6
     qu = _ur5_postures(rng, n, "translation")
-    s = idf.simulate_deflections(u, qu, np.zeros((n, 3)), rng.standard_normal((n, 3)),
-                                 u.nominal_stiffness, space="translation")
+    s = idf.simulate_deflections(u, qu, u.nominal_stiffness, np.zeros((n, 3)),
+                                 rng.standard_normal((n, 3)), space="translation")
     with pytest.raises(DataError, match="rank-deficient excitation.*wrist_3_joint"):
         idf.identify_joint_stiffness(u, s)
     with pytest.raises(InvalidInputError, match="load must be an"):
@@ -595,8 +598,8 @@ def test_deflection_csv_round_trip(tmp_path):
     rng = np.random.default_rng(16)
     r = robot("ur5")
     q = _ur5_postures(rng, 3)
-    s = idf.simulate_deflections(r, q, rng.standard_normal((3, 6)), rng.standard_normal((3, 6)),
-                                 r.nominal_stiffness, space="se3")
+    s = idf.simulate_deflections(r, q, r.nominal_stiffness, rng.standard_normal((3, 6)),
+                                 rng.standard_normal((3, 6)), space="se3")
     path = tmp_path / "d.csv"
     idf.write_deflection_csv(r, path, s)
     t = idf.read_deflection_csv(r, path, wrench_frame="body")
@@ -714,8 +717,9 @@ def test_cct_start_does_not_change_the_optimum():
     r = robot("two-link")
     q = _two_link_postures(rng, 15)
     # exact elastostatics, increments small enough (5 mN) to be linear to 1 % of the noise
-    s = idf.simulate_deflections(r, q, _directions(rng, 15, 3.0),
-                                 5e-3 * rng.standard_normal((15, 2)), TWO_K, space="planar",
+    s = idf.simulate_deflections(r, q, TWO_K,
+                                 _directions(rng, 15, 3.0), 5e-3 * rng.standard_normal((15, 2)),
+                                 space="planar",
                                  noise=1e-6, rng=rng)
     ref = idf.identify_joint_stiffness(r, s)
     for method in ("lm", "trf"):
@@ -748,7 +752,7 @@ def test_non_positive_ct_compliance_is_reported():
     rng = np.random.default_rng(19)
     r = robot("two-link")
     q = _two_link_postures(rng, 6)
-    s = idf.simulate_deflections(r, q, np.zeros((6, 2)), rng.standard_normal((6, 2)), TWO_K,
+    s = idf.simulate_deflections(r, q, TWO_K, np.zeros((6, 2)), rng.standard_normal((6, 2)),
                                  space="planar")
     flipped = DeflectionSamples(s.q, s.preload, s.load, -s.deflection, "planar")
     with pytest.raises(ConvergenceError,

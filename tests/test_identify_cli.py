@@ -192,8 +192,9 @@ def test_joints_on_every_planar_space(capsys, tmp_path, space):
     r = load_robot("two-link")  # moves in the x, y plane: its x (or y) rows carry the data
     rng = np.random.default_rng(5)
     Q = np.array([r.random_configuration(rng) for _ in range(12)])
-    s = idf.simulate_deflections(r, Q, 2 * rng.standard_normal((12, 2)),
-                                 rng.standard_normal((12, 2)), [10.0, 20.0], space=space,
+    s = idf.simulate_deflections(r, Q, [10.0, 20.0],
+                                 2 * rng.standard_normal((12, 2)), rng.standard_normal((12, 2)),
+                                 space=space,
                                  exact=False)
     path = tmp_path / f"{space}.csv"
     idf.write_deflection_csv(r, path, s)

@@ -260,10 +260,10 @@ def test_observation6_fig8_wrench_from_skew_part_of_body_kc(runs):
     rels = []
     for steps in (N, 2 * N):
         r = runs[("se3", steps, "CCT K1")]
-        rec = np.array([wrench_from_skew(K, "body") for K in r.K_cartesian])
+        rec = np.array([wrench_from_skew(K, frame="body") for K in r.K_cartesian])
         # (44): skew(K_C) is fixed by the wrench inside K_g, F = J⁻ᵀ τ, to rounding
         assert np.abs(rec - r.wrench).max() < 1e-9 * np.abs(r.wrench).max()
-        assert max(skew_residual(K, F, "body") for K, F in
+        assert max(skew_residual(K, F, frame="body") for K, F in
                    zip(r.K_cartesian[::50], r.wrench[::50], strict=True)) < 1e-12
         rel = np.linalg.norm(rec - r.force, axis=1) / np.linalg.norm(r.force, axis=1)
         rels.append(rel.max())
@@ -283,5 +283,5 @@ def test_fig8_needs_cct_and_a_symmetric_joint_stiffness(runs):
         wrench_from_skew_path(runs[("se3", N, "CT K1")])
     # and indeed for K2 the skew part no longer gives the wrench
     r = runs[("se3", N, "CCT K2")]
-    rec = np.array([wrench_from_skew(K, "body") for K in r.K_cartesian])
+    rec = np.array([wrench_from_skew(K, frame="body") for K in r.K_cartesian])
     assert np.abs(rec - r.wrench).max() > 0.1 * np.abs(r.wrench).max()

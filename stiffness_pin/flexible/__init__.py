@@ -27,7 +27,6 @@ from .sections import (
 from .vjm import (
     ZERO_STIFFNESS_RTOL,
     VJMResult,
-    vjm_at,
     vjm_stiffness,
     vjm_stiffness_batch,
     zero_stiffness_directions,
@@ -37,6 +36,6 @@ __all__ = [
     "MATERIALS", "MIN_LENGTH", "ZERO_STIFFNESS_RTOL", "Beam", "Material", "Section", "VJMResult",
     "elastic_passive_stiffness", "hollow_circular_section", "link_stiffness", "material",
     "parse_section", "passive_joint_coordinates", "passive_joint_stiffness",
-    "rectangular_section", "shear_modulus", "solid_circular_section", "vjm_at",
-    "vjm_stiffness", "vjm_stiffness_batch", "youngs_modulus", "zero_stiffness_directions",
+    "rectangular_section", "shear_modulus", "solid_circular_section", "vjm_stiffness",
+    "vjm_stiffness_batch", "youngs_modulus", "zero_stiffness_directions",
 ]

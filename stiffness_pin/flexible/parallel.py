@@ -111,8 +111,8 @@ def passive_joint_stiffness(platform, R, p, K_lambda, lambda_ref):
     return K_I, G, tau
 
 
-def elastic_passive_stiffness(platform, R, p, k_theta, K_lambda, wrench,
-                              lambda_ref, *, max_condition: float = MAX_CONDITION) -> np.ndarray:
+def elastic_passive_stiffness(platform, R, p, k_theta, wrench, K_lambda, lambda_ref, *,
+                              max_condition: float = MAX_CONDITION) -> np.ndarray:
     """[G] (128): ``K_C = J⁻ᵀ (K_θ + K_I − K_g) J⁻¹`` of the platform with elastic legs ``K_θ``
     and elastic passive joints (:func:`passive_joint_stiffness`), under the body wrench ``F``
     (the platform's frame: the Jacobian of a parallel robot is given in it)."""

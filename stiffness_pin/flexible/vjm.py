@@ -201,8 +201,8 @@ def zero_stiffness_directions(K: np.ndarray) -> np.ndarray:
 
 # long: the assembly of one result from the augmented model's kinematics
 def vjm_at(arm: FlexibleArm, qa: np.ndarray, k_theta: np.ndarray, F: np.ndarray, *,
-           gravity: bool, frame: str, space: str, max_condition: float,
-           q: np.ndarray | None = None, singular: str = "raise") -> VJMResult:
+           frame: str, space: str, gravity: bool, max_condition: float,
+           singular: str = "raise", q: np.ndarray | None = None) -> VJMResult:
     """(145)/(142)/(147) at the augmented configuration ``qa`` (springs possibly deflected), the
     wrench ``F`` in ``frame`` (validated arrays): the functional core of :func:`vjm_stiffness`
     and :func:`vjm_stiffness_batch`."""

@@ -34,7 +34,7 @@ from ..congruence import compliance_from, geometric_stiffness_from, joint_matrix
 from ..equilibrium import static_equilibrium, tip_displacement
 from ..errors import ConvergenceError, DataError, InvalidInputError, SingularConfigurationError
 from ..kinematics import SPACE_DIM, SPACE_ROWS, SPACES, compute_kinematics, task_frame
-from ..options import MAX_CONDITION
+from ..options import MAX_CONDITION, Frame, Space
 from ..quantities import is_positive_definite, symmetric_part
 from ..robot import Robot
 from ..screening import solve_screened
@@ -414,11 +414,14 @@ def _exact_deflection(robot, q, f0, df, K, space, frame, max_condition) -> np.nd
     return tip_displacement(robot, q, q1, space=space, frame=frame)
 
 
-def simulate_deflections(robot: Robot, q, preload, load, k_theta, *,
-                         space: str | None = None, frame: str = "body", exact: bool = True,
-                         noise: float = 0.0, rng: np.random.Generator | int | None = None,
+def simulate_deflections(robot: Robot, q, k_theta, preload, load, *, frame: Frame = "body",
+                         space: Space | None = None, exact: bool = True, noise: float = 0.0,
+                         rng: np.random.Generator | int | None = None,
                          max_condition: float = MAX_CONDITION) -> DeflectionSamples:
     """Synthetic samples: at each loaded posture ``q_i`` (under ``preload_i``) add ``load_i``.
+
+    ``q`` (N, nq) the loaded postures, ``k_theta`` the true joint stiffness, ``preload`` and
+    ``load`` (N, m) the wrenches ``F0_i`` and ``ΔF_i`` in ``frame`` (world axes off se3).
 
     ``exact=True``: the true finite response of the elastic arm, the tip displacement from
     ``q_i`` to the equilibrium under ``F0 + ΔF`` (:func:`stiffness_pin.static_equilibrium`

@@ -8,7 +8,8 @@
 - ``identification_ur5.csv``: 15 samples of the UR5 (nominal K_θ), se3 body frame, exact
   elastostatics (a wrench that keeps its tip-frame components), preload ~ 300 N / 30 N·m,
   increments ~ 3 N / 0.3 N·m (small enough that the finite-increment curvature, 1.6e-9 rms,
-  stays far below the noise), noise 1e-7 (m, rad).
+  stays far below the noise), noise 1e-7 (m, rad). Its wrenches are written in the body frame:
+  read it with ``read_deflection_csv(..., wrench_frame="body")`` / ``--wrench-frame body``.
 
 Every file but the UR5 one is reproduced to ≤ 6e-17 (round-off of the solves) by this script;
 the UR5 file was regenerated when the se3 data moved from the CCT model to the exact response.
@@ -63,8 +64,9 @@ def main() -> None:
     q = np.array([two.configuration_from_angles(rng.uniform([-1.0, 0.4], [1.0, 2.4]))
                   for _ in range(16)])
     ang = rng.uniform(0.0, 2 * np.pi, 16)
-    s = simulate_deflections(two, q, 4.0 * np.column_stack([np.cos(ang), np.sin(ang)]),
-                             0.03 * rng.standard_normal((16, 2)), [10.0, 20.0], space="planar",
+    s = simulate_deflections(two, q, [10.0, 20.0],
+                             4.0 * np.column_stack([np.cos(ang), np.sin(ang)]),
+                             0.03 * rng.standard_normal((16, 2)), space="planar",
                              noise=2e-7, rng=rng)
     write_deflection_csv(two, HERE / "identification_two_link.csv", s)
 
@@ -72,7 +74,7 @@ def main() -> None:
     q = np.array([ur5.random_configuration(rng) for _ in range(15)])
     pre = np.hstack([300.0 * rng.standard_normal((15, 3)), 30.0 * rng.standard_normal((15, 3))])
     inc = np.hstack([3.0 * rng.standard_normal((15, 3)), 0.3 * rng.standard_normal((15, 3))])
-    s = simulate_deflections(ur5, q, pre, inc, ur5.nominal_stiffness, space="se3",
+    s = simulate_deflections(ur5, q, ur5.nominal_stiffness, pre, inc, space="se3",
                              frame="body", noise=1e-7, rng=rng)
     write_deflection_csv(ur5, HERE / "identification_ur5.csv", s)
 
