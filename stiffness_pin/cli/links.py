@@ -30,7 +30,7 @@ from .output import format_matrix, format_vector
 # The numerical modules are imported inside the functions that use them, for start-up
 # time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
 if TYPE_CHECKING:
-    from ..flexible import Beam, VJMResult
+    from ..flexible import Beam
 
 _BEAM_KEYS = {"section", "material", "E", "G", "height_axis"}
 
@@ -137,25 +137,6 @@ def flexible_options(args: argparse.Namespace, robot) -> FlexibleOptions | None:
         option = "--passive" if str(exc).startswith("passive") else "--links"
         raise UsageError(f"{option}: {exc}") from None
     return FlexibleOptions(links, passive, bool(args.gravity), args.links)
-
-
-def flexible_report(res: VJMResult, base: dict | None) -> dict:
-    """The JSON result of a virtual-joint stiffness: ``base`` (the mapping keys of ``analyze``,
-    when the compliance is finite) plus ``equation``, ``links``, ``passive``, ``gravity``,
-    ``zero_stiffness_directions`` (columns), ``coordinates`` (the augmented coordinates), ``k_g``
-    (the geometric stiffness (32) on them) and ``k_gravity`` (``∂g/∂ξ``, ``null`` without the
-    weights)."""
-    out = dict(base) if base is not None else {
-        "mapping": "vjm", "finite": True, "note": res.note, "K": res.K,
-        "symmetric": res.symmetric, "skew": res.skew, "compliance": None,
-        "deflection": None, "deflection_mm": None, "deflection_norm_mm": None,
-        "rotation_mrad": None, "rotation_norm_mrad": None,
-        "condition_number": res.condition_number, "pseudo_inverse": res.singular,
-        "principal_stiffnesses": None, "principal_directions": None}
-    out.update(equation=res.equation, links=list(res.links), passive=list(res.passive),
-               gravity=res.gravity, zero_stiffness_directions=res.zero_stiffness_directions,
-               coordinates=list(res.coordinates), k_g=res.k_g, k_gravity=res.k_gravity)
-    return out
 
 
 def print_flexible(res: dict) -> None:
