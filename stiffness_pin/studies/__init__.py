@@ -1,7 +1,8 @@
 """The papers' studies: the closed paths of [G] Figs. 5 and 7, the Stewart–Gough platform, [P].
 
 Modules: :mod:`.loops` (force and work along a closed path, [G] Sec. VI: ``ClosedPath``,
-``circle_path``, ``integrate_closed_path``, ``LoopResult``, ``convergence``; re-exported here),
+``circle_path``, ``integrate_closed_path``, ``LoopResult``, ``convergence``; re-exported here, as
+are the entry points of :mod:`.prompt` and :mod:`.primer`),
 :mod:`.closed_paths` (the paper's two studies, [G] Figs. 5 and 7; re-exported here),
 :mod:`.stewart` (the platform of [G] Sec. VI-B), :mod:`.prompt` ([P]'s procedure and its
 comparison, with :mod:`.primer`, Hegde's primer value theorem; the link stiffness [P] (1) is in
@@ -28,6 +29,9 @@ _NAMES = {
               "circle_path", "convergence", "integrate_closed_path", "path_from_arrays",
               "robot_path", "wrench_from_skew_path", "wrench_torque"),
     "options": ("PAPER_STEPS",),
+    "primer": ("primer_value",),
+    "prompt": ("appendix_jacobian", "compare_prompt", "comparison_table", "prompt_procedure",
+               "wrist_arm"),
 }
 _WHERE = {name: module for module, names in _NAMES.items() for name in names}
 
