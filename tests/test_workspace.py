@@ -1,6 +1,8 @@
 """Workspace stiffness maps (stiffness_pin.workspace): numbers against the single-configuration
-API, wrench frame changes against Pinocchio's SE(3) action, sampling, grids, singular samples and
-process-level parallelism."""
+API (the same wrench, read in the same default frame, gives the same K as cartesian_stiffness and
+as ``stiffness-pin map``), wrench frame changes against Pinocchio's SE(3) action, sampling,
+grids, the singular= vocabulary, every mapping of [G] Table II, frozen results, the exact CSV
+and process-level parallelism."""
 
 from __future__ import annotations
 
@@ -12,10 +14,11 @@ from hypothesis import strategies as st
 from support import equilibrium_compliance, pin_jacobian, robot
 
 import stiffness_pin as sp
+from stiffness_pin.cli.app import main
 from stiffness_pin.cli.arguments import parse_grid_axes
-from stiffness_pin.errors import UsageError
+from stiffness_pin.cli.errors import UsageError
 from stiffness_pin.frames import change_wrench_frame, change_wrench_frame_arrays, tip_translation
-from stiffness_pin.kinematics import SPACE_DIM
+from stiffness_pin.options import SPACE_DIM
 from stiffness_pin.workspace import GridAxis, grid_angles, sample_angles, stiffness_map
 
 FRAMES = ("body", "spatial", "world_aligned")
@@ -108,15 +111,14 @@ def test_map_rows_equal_cartesian_stiffness(name, space, frame):
     # a small force for the small arms (so101, two-link: K_θ of 10–500 N·m/rad)
     W = LOAD[:m] if space == "se3" else np.array([2.0, -3.0, -5.0])[:m]
     A = sample_angles(r, 30, seed=3)
-    wm = stiffness_map(r, A, r.nominal_stiffness, W, frame=frame, space=space,
-                       wrench_frame="world_aligned")
+    wm = stiffness_map(r, A, r.nominal_stiffness, W, frame=frame, space=space)  # world_aligned
     assert wm.n == 30
     checked = 0
     for i in range(30):
         q = r.configuration_from_angles(A[i])
         F = change_wrench_frame(r, q, W, "world_aligned", frame) if space == "se3" else W
         try:
-            ref = sp.cartesian_stiffness(r, q, r.nominal_stiffness, F, frame=frame, space=space)
+            ref = sp.cartesian_stiffness(r, q, r.nominal_stiffness, W, frame=frame, space=space)
         except sp.SingularConfigurationError:
             assert wm.singular[i] and np.isnan(wm.K[i]).all()
             continue
@@ -147,16 +149,40 @@ def test_map_rows_equal_cartesian_stiffness(name, space, frame):
 
 
 @pytest.mark.parametrize("frame", FRAMES)
-def test_the_wrench_is_in_the_frame_of_j_by_default(frame):
-    # issue 16: one wrench means one thing in the Python API: the map's default is the frame of
-    # J, as for cartesian_stiffness, so the same F gives the same K_C (batched vs single rounding)
+def test_the_wrench_is_read_in_world_aligned_axes_by_default_as_everywhere(frame):
+    # issue 20, one rule for loads: the map, cartesian_stiffness and the command read a wrench
+    # in world_aligned axes unless told otherwise, so the same F gives the same K_C (batched vs
+    # single rounding); wrench_frame=frame takes it as already expressed in the frame of J
     r = robot("ur5")
     A = sample_angles(r, 8, seed=21)
     wm = stiffness_map(r, A, r.nominal_stiffness, LOAD, frame=frame)
-    np.testing.assert_array_equal(wm.wrench, np.tile(LOAD, (8, 1)))
+    assert wm.wrench_frame == "world_aligned"
+    np.testing.assert_array_equal(wm.wrench_given, LOAD)
     for i in np.flatnonzero(~wm.singular):
-        ref = sp.cartesian_stiffness(r, wm.q[i], r.nominal_stiffness, LOAD, frame=frame)
+        ref = sp.cartesian_stiffness(r, wm.Q[i], r.nominal_stiffness, LOAD, frame=frame)
         np.testing.assert_allclose(wm.K[i], ref.K, rtol=0, atol=1e-10 * np.abs(ref.K).max())
+        # the load in the frame of J: Pinocchio's own action on pin.Force (tests' reference)
+        M = r.tip_placement(wm.Q[i])
+        F = _frame_pose(M, frame).actInv(_frame_pose(M, "world_aligned").act(pin.Force(LOAD)))
+        np.testing.assert_allclose(wm.wrench[i], F.vector, rtol=0, atol=1e-12 * 50)
+    given = stiffness_map(r, A, r.nominal_stiffness, LOAD, frame=frame, wrench_frame=frame)
+    np.testing.assert_array_equal(given.wrench, np.tile(LOAD, (8, 1)))
+
+
+def test_map_command_gives_the_numbers_of_stiffness_map_for_the_same_wrench(tmp_path, capfd):
+    """``stiffness-pin map ur5 --wrench F`` and ``stiffness_map(robot, theta, k, F)`` with the
+    defaults of both: the same arrays bit for bit, the same CSV byte for byte."""
+    F = [3.0, -4.0, -50.0, 0.7, -0.2, 0.4]
+    csv, npz = tmp_path / "m.csv", tmp_path / "m.npz"
+    assert main(["map", "ur5", "-n", "40", "--seed", "5", "--wrench", ",".join(map(str, F)),
+                 "-o", str(csv), "--npz", str(npz), "--quiet"]) == 0
+    capfd.readouterr()
+    r = robot("ur5")
+    wm = stiffness_map(r, sample_angles(r, 40, seed=5), r.nominal_stiffness, F)
+    z = np.load(npz)
+    for key in ("theta", "Q", "K", "wrench", "deflection", "k_min", "k_max", "singular"):
+        np.testing.assert_array_equal(z[key], getattr(wm, key), err_msg=key)
+    assert csv.read_text() == wm.csv_text()
 
 
 def test_deflection_is_the_joint_space_equilibrium():
@@ -165,10 +191,10 @@ def test_deflection_is_the_joint_space_equilibrium():
     # K_g, accurate to ~(ε|F|/k)^⅔ ≈ 1e-13 relative whatever cond(J))
     r = robot("ur5")
     A = sample_angles(r, 20, seed=11)
-    wm = stiffness_map(r, A, r.nominal_stiffness, LOAD)
+    wm = stiffness_map(r, A, r.nominal_stiffness, LOAD, wrench_frame="body")  # a follower load
     for i in np.flatnonzero(~wm.singular):
         F = wm.wrench[i]
-        d = equilibrium_compliance(r, wm.q[i], r.nominal_stiffness, F) @ F
+        d = equilibrium_compliance(r, wm.Q[i], r.nominal_stiffness, F) @ F
         np.testing.assert_allclose(wm.deflection[i], d, rtol=1e-8, atol=1e-10 * np.abs(d).max())
 
 
@@ -203,13 +229,14 @@ def test_singular_samples_are_counted_not_raised():
     assert table.shape == (5, len(names)) and table[2, names.index("singular")] == 1.0
 
 
+@pytest.mark.process
 def test_workers_give_identical_results():
     r = robot("panda")
     A = sample_angles(r, 700, seed=2)
     one = stiffness_map(r, A, r.nominal_stiffness, LOAD, chunk_size=128, csv=True)
     two = stiffness_map(r, A, r.nominal_stiffness, LOAD, chunk_size=128, workers=2, csv=True)
     for key in ("K", "deflection", "k_min", "k_min_direction", "condition_number", "singular",
-                "tip_position", "q"):
+                "tip_position", "Q"):
         np.testing.assert_array_equal(getattr(one, key), getattr(two, key), err_msg=key)
     assert one.csv_text() == two.csv_text()
     # the worker-formatted CSV is the one formatted from the arrays afterwards
@@ -220,7 +247,7 @@ def test_workers_give_identical_results():
 def test_map_input_errors():
     r = robot("ur5")
     A = sample_angles(r, 4, seed=0)
-    with pytest.raises(sp.InvalidInputError, match="angles must be an"):
+    with pytest.raises(sp.InvalidInputError, match="theta must be an"):
         stiffness_map(r, A[:, :5], 1e4)
     with pytest.raises(sp.InvalidInputError, match="wrench must be a vector of length 6"):
         stiffness_map(r, A, 1e4, [1, 2, 3])
@@ -243,7 +270,7 @@ def test_tip_translation_is_the_same_physical_motion_in_every_frame():
     maps = {f: stiffness_map(r, A, r.nominal_stiffness, LOAD, frame=f, mapping="ct",
                              wrench_frame="world_aligned") for f in FRAMES}
     ok = ~np.any([m.singular for m in maps.values()], axis=0)
-    R = np.array([r.tip_placement(q).rotation for q in maps["body"].q])
+    R = np.array([r.tip_placement(q).rotation for q in maps["body"].Q])
     body_world = np.einsum("nij,nj->ni", R, maps["body"].translation_deflection)
     for f in ("world_aligned", "spatial"):
         np.testing.assert_allclose(maps[f].translation_deflection[ok], body_world[ok],
@@ -262,7 +289,7 @@ def test_tip_translation_is_the_same_physical_motion_in_every_frame():
                                * (1 + np.abs(p).max()))
 
 
-@pytest.mark.parametrize("workers", [1, 2])
+@pytest.mark.parametrize("workers", [1, pytest.param(2, marks=pytest.mark.process)])
 @pytest.mark.parametrize("space", ["se3", "translation"])
 def test_streamed_map_is_the_collected_map_byte_for_byte(workers, space):
     """The ``map`` command's stream (CSV rows chunk by chunk, the summary from per-row scalars)
@@ -292,9 +319,110 @@ def test_streamed_map_is_the_collected_map_byte_for_byte(workers, space):
     again = iter_stiffness_map(r, A, r.nominal_stiffness, **kw).collect()
     assert again.csv_text() == whole.csv_text()
     np.testing.assert_array_equal(again.K, whole.K)
-    with pytest.raises(sp.InvalidInputError, match="angles must be an"):
+    with pytest.raises(sp.InvalidInputError, match="theta must be an"):
         iter_stiffness_map(r, A[:, :5], 1e4)
     early = iter(iter_stiffness_map(r, A, r.nominal_stiffness, **kw))
     first = next(early)
     early.close()  # a consumer that stops early ends the pool
     np.testing.assert_array_equal(first["K"], whole.K[:64])
+
+
+def test_singular_raise_pinv_and_mask():
+    """One ``singular=`` vocabulary: ``"mask"`` (the default on stacks) counts the singular row
+    with NaN, ``"raise"`` stops at it naming its row of theta, the condition number and the real
+    limit, ``"pinv"`` flags it and keeps the pseudo-inverse stiffness of the single API."""
+    r = robot("ur5")
+    G = grid_angles(r, [GridAxis("wrist_2_joint", -0.5, 0.5, 5)])  # row 2: wrist_2 = 0
+    with pytest.raises(sp.SingularConfigurationError, match="row 2 of theta") as err:
+        stiffness_map(r, G, r.nominal_stiffness, LOAD, singular="raise")
+    assert err.value.limit == 1e8 and err.value.condition_number > 1e8
+    regular = stiffness_map(r, G[[0, 1, 3, 4]], r.nominal_stiffness, LOAD, singular="raise")
+    assert not regular.singular.any() and regular.policy == "raise"
+    pinv = stiffness_map(r, G, r.nominal_stiffness, LOAD, singular="pinv")
+    np.testing.assert_array_equal(pinv.singular, [False, False, True, False, False])
+    ref = sp.cartesian_stiffness(r, pinv.Q[2], r.nominal_stiffness, LOAD, singular="pinv")
+    assert ref.singular
+    np.testing.assert_allclose(pinv.K[2], ref.K, rtol=0, atol=1e-9 * np.abs(ref.K).max())
+    mask = stiffness_map(r, G, r.nominal_stiffness, LOAD)
+    assert mask.policy == "mask" and np.isnan(mask.K[2]).all()
+    # the regular rows do not depend on the policy
+    np.testing.assert_array_equal(pinv.K[[0, 1, 3, 4]], mask.K[[0, 1, 3, 4]])
+    np.testing.assert_array_equal(regular.K, mask.K[[0, 1, 3, 4]])
+    with pytest.raises(sp.InvalidInputError, match="singular"):
+        stiffness_map(r, G, 1e4, singular="ignore")
+
+
+@pytest.mark.process
+def test_a_singular_row_in_a_worker_raises_in_the_caller():
+    """The error of a worker process reaches the caller as the same exception (it carries extra
+    constructor arguments, which plain pickling between processes would lose)."""
+    r = robot("ur5")
+    A = sample_angles(r, 300, seed=1)
+    A[250, r.joint_names.index("wrist_2_joint")] = 0.0
+    with pytest.raises(sp.SingularConfigurationError, match="row 250 of theta") as err:
+        stiffness_map(r, A, r.nominal_stiffness, LOAD, singular="raise", workers=2,
+                      chunk_size=64)
+    assert err.value.limit == 1e8
+
+
+@pytest.mark.parametrize("mapping", ["ct", "cct", "ect", "symmetric"])
+def test_every_mapping_of_table_ii_is_the_single_api_row_by_row(mapping):
+    """The map accepts the mappings of the core (options.MAPPINGS), with ECT's c and the
+    symmetric term S shared by all rows, and gives cartesian_stiffness's K row by row."""
+    r = robot("panda")
+    A = sample_angles(r, 12, seed=4)
+    rng = np.random.default_rng(0)
+    B = rng.normal(size=(r.nv, r.nv))
+    extra = {"ect": {"c": [0.01, 0.02, -0.01, 0.0, 0.1, 0.0]},
+             "symmetric": {"S": 50.0 * (B @ B.T)}}.get(mapping, {})
+    wm = stiffness_map(r, A, r.nominal_stiffness, LOAD, mapping=mapping, **extra)
+    assert wm.mapping == mapping
+    for i in np.flatnonzero(~wm.singular):
+        ref = sp.cartesian_stiffness(r, wm.Q[i], r.nominal_stiffness, LOAD, mapping=mapping,
+                                     **extra)
+        np.testing.assert_allclose(wm.K[i], ref.K, rtol=0, atol=1e-9 * np.abs(ref.K).max())
+    with pytest.raises(sp.InvalidInputError, match="c is required"):
+        stiffness_map(r, A, 1e4, LOAD, mapping="ect")
+    with pytest.raises(sp.InvalidInputError, match="mapping"):
+        stiffness_map(r, A, 1e4, LOAD, mapping="vjm")
+
+
+def test_an_evaluator_replaces_the_mapping():
+    r = robot("ur5")
+    with pytest.raises(sp.InvalidInputError, match="evaluator replaces the mapping"):
+        stiffness_map(r, sample_angles(r, 3), 1e4, mapping="ct",
+                      evaluator=sp.cartesian_stiffness_batch)
+
+
+def test_the_map_is_frozen_and_its_summary_a_dict():
+    import dataclasses
+
+    r = robot("ur5")
+    wm = stiffness_map(r, sample_angles(r, 10, seed=2), r.nominal_stiffness, LOAD)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        wm.K = None
+    with pytest.raises(ValueError, match="read-only"):
+        wm.K[0, 0, 0] = 1.0
+    assert wm.k_theta.shape == (r.nv, r.nv)  # the matrix, as in every result
+    s = wm.summary()
+    assert isinstance(s, dict) and s["samples"] == 10
+    assert set(s["worst_k_min"]) >= {"sample", "theta", "tip_position", "k_min"}
+
+
+def test_the_csv_holds_the_exact_numbers():
+    """17 significant digits (stiffness_pin.textio.CSV_FORMAT): reading the file back gives the
+    map's float64 values exactly; mm and mrad are 1e3 times the SI values."""
+    r = robot("ur5")
+    wm = stiffness_map(r, sample_angles(r, 25, seed=6), r.nominal_stiffness, LOAD)
+    lines = wm.csv_text().splitlines()
+    names = lines[0].split(",")
+    table = np.array([[float(x) for x in ln.split(",")] for ln in lines[1:]])
+    col = {n: table[:, names.index(n)] for n in names}
+    np.testing.assert_array_equal(table, wm.columns()[1])
+    np.testing.assert_array_equal(col["k_min"], wm.k_min)
+    np.testing.assert_array_equal(col["shoulder_pan_joint"], wm.theta[:, 0])
+    np.testing.assert_array_equal(col["tip_z"], wm.tip_position[:, 2])
+    np.testing.assert_allclose(col["deflection_mm"],
+                               1000.0 * np.linalg.norm(wm.deflection[:, :3], axis=1),
+                               rtol=1e-15)
+    np.testing.assert_allclose(col["rotation_z_mrad"], 1000.0 * wm.deflection[:, 5], rtol=1e-15)

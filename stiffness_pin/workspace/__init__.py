@@ -1,32 +1,59 @@
-"""Workspace stiffness maps: the CCT stiffness (32) over many configurations.
+"""Workspace stiffness maps: the CCT stiffness ([G] (32)) over many configurations.
 
-:mod:`.sampling` makes the configuration sets, :mod:`.sweep` evaluates them in chunks (in worker
-processes, or on a Dask cluster with :mod:`.dask_backend`), :mod:`.table` turns the results into
-CSV rows.
+:mod:`.sampling` makes the sets of joint coordinates, :mod:`.sweep` evaluates them in chunks (in
+worker processes, or on a Dask cluster with :mod:`.dask_backend`), :mod:`.table` turns the
+results into CSV rows. :mod:`.options` (the family's defaults) and :mod:`.errors`
+(:class:`ClusterError`) import neither Pinocchio nor Dask.
+
+The names load on first use (PEP 562), so that ``stiffness-pin --help`` and the ``map`` parser
+import none of the numerical modules; the ``TYPE_CHECKING`` block lists them for IDEs and type
+checkers.
 """
 
-from ..frames import change_wrench_frame
-from .sampling import GridAxis, configurations_from_angles, grid_angles, sample_angles
-from .sweep import (
-    CHUNK_SIZE,
-    MapStream,
-    MapSummary,
-    WorkspaceMap,
-    iter_stiffness_map,
-    stiffness_map,
-)
-from .table import CSV_FORMAT, format_csv_rows, map_columns
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from .errors import ClusterError
+from .options import CHUNK_SIZE, DASK_CONNECT_TIMEOUT
+
+if TYPE_CHECKING:  # pragma: no cover - for IDEs and type checkers only
+    from .sampling import GridAxis, configurations_from_angles, grid_angles, sample_angles
+    from .sweep import MapStream, MapSummary, WorkspaceMap, iter_stiffness_map, stiffness_map
+    from .table import map_columns
+
+_LAZY = {
+    "sampling": ("GridAxis", "configurations_from_angles", "grid_angles", "sample_angles"),
+    "sweep": ("MapStream", "MapSummary", "WorkspaceMap", "iter_stiffness_map", "stiffness_map"),
+    "table": ("map_columns",),
+}
+_LAZY_NAMES = {name: module for module, names in _LAZY.items() for name in names}
+
+
+def __getattr__(name: str):
+    import importlib
+
+    module = _LAZY_NAMES.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY_NAMES))
+
 
 __all__ = [
     "CHUNK_SIZE",
-    "CSV_FORMAT",
+    "DASK_CONNECT_TIMEOUT",
+    "ClusterError",
     "GridAxis",
     "MapStream",
     "MapSummary",
     "WorkspaceMap",
-    "change_wrench_frame",
     "configurations_from_angles",
-    "format_csv_rows",
     "grid_angles",
     "iter_stiffness_map",
     "map_columns",

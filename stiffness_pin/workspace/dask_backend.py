@@ -27,12 +27,11 @@ from contextlib import contextmanager
 
 import numpy as np
 
-from ..errors import AnalysisError, ClusterError, InvalidInputError, RobotModelError
-from ..options import DASK_CONNECT_TIMEOUT
+from ..errors import AnalysisError, InvalidInputError, RobotModelError
 from ..robot import Robot, build_robot
+from .errors import ClusterError
+from .options import DASK_CONNECT_TIMEOUT
 
-#: seconds to wait for a scheduler (or a local cluster) before giving up
-CONNECT_TIMEOUT = DASK_CONNECT_TIMEOUT  # its home is ..options (the CLI's --help reads it)
 #: robots cached per worker thread (a long-lived worker serves many runs)
 _CACHE_SIZE = 8
 _LOCAL = threading.local()
@@ -98,9 +97,9 @@ def worker_robot(recipe: dict) -> Robot:
 def _run_chunks(evaluate: Callable, recipe: dict, job, group) -> list[dict]:
     robot = worker_robot(recipe)
     parts = []
-    for start, angles in group:  # each chunk on its own: the bytes do not depend on the group
-        part = evaluate(robot, job, angles, start)
-        part.pop("angles", None)  # the client has them
+    for start, theta in group:  # each chunk on its own: the bytes do not depend on the group
+        part = evaluate(robot, job, theta, start)
+        part.pop("theta", None)  # the client has them
         parts.append(part)
     return parts
 
@@ -121,8 +120,8 @@ def map_chunks(client, robot: Robot, evaluate: Callable, job,
                chunks: Sequence[tuple[int, np.ndarray]],
                progress: Callable[[int], None] | None = None, *,
                chunks_per_task: int | None = None) -> list[dict]:
-    """``[evaluate(robot, job, angles, start) for start, angles in chunks]`` on the cluster of
-    ``client``, in chunk order (without the ``"angles"`` entries): :func:`iter_chunks` collected.
+    """``[evaluate(robot, job, theta, start) for start, theta in chunks]`` on the cluster of
+    ``client``, in chunk order (without the ``"theta"`` entries): :func:`iter_chunks` collected.
     """
     return list(iter_chunks(client, robot, evaluate, job, chunks, progress,
                             chunks_per_task=chunks_per_task))
@@ -132,8 +131,8 @@ def iter_chunks(client, robot: Robot, evaluate: Callable, job,
                 chunks: Sequence[tuple[int, np.ndarray]],
                 progress: Callable[[int], None] | None = None, *,
                 chunks_per_task: int | None = None) -> Iterator[dict]:
-    """``evaluate(robot, job, angles, start)`` for each of ``chunks`` on the cluster of ``client``,
-    yielded in chunk order (without the ``"angles"`` entries) as soon as the next one is back.
+    """``evaluate(robot, job, theta, start)`` for each of ``chunks`` on the cluster of ``client``,
+    yielded in chunk order (without the ``"theta"`` entries) as soon as the next one is back.
 
     A task evaluates ``chunks_per_task`` consecutive chunks one by one (default: enough tasks
     for 8 per thread of the cluster, at most 8 chunks a task), which divides Dask's per-task
@@ -171,7 +170,7 @@ def iter_chunks(client, robot: Robot, evaluate: Callable, job,
         for n_back, fut in enumerate(running, 1):
             i, _ = inflight.pop(fut.key)
             held[i] = parts = _result(client, fut)
-            done += sum(part["q"].shape[0] for part in parts)
+            done += sum(part["Q"].shape[0] for part in parts)
             if progress:
                 progress(done)
             while next_group in held:
@@ -223,7 +222,7 @@ def _one_line(exc: BaseException) -> str:
 
 @contextmanager
 def dask_client(address: str, *, workers: int = 1,
-                timeout: float = CONNECT_TIMEOUT) -> Iterator:
+                timeout: float = DASK_CONNECT_TIMEOUT) -> Iterator:
     """A ``distributed.Client`` for ``map``: ``address="local"`` starts a ``LocalCluster`` of
     ``workers`` processes with one thread each on 127.0.0.1 (closed on exit); any other address
     (``tcp://HOST:PORT``) is a running scheduler, reached (and with at least one worker) within

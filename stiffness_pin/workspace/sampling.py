@@ -1,4 +1,5 @@
-"""Configuration sets for workspace maps: uniform samples inside the joint limits and grids."""
+"""Sets of joint coordinates ``theta`` (N, nv) for workspace maps: uniform samples inside the
+joint limits and grids, and their Pinocchio configurations ``Q`` (N, nq)."""
 
 from __future__ import annotations
 
@@ -12,6 +13,8 @@ from ..errors import InvalidInputError
 from ..robot import Robot
 from ..validation import as_vector
 
+__all__ = ["GridAxis", "configurations_from_angles", "grid_angles", "sample_angles"]
+
 
 def _finite_limits(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
     lo, hi = robot.angle_limits()
@@ -19,7 +22,7 @@ def _finite_limits(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
 
 
 def sample_angles(robot: Robot, n: int, seed: int | None = 0) -> np.ndarray:
-    """``n`` joint-angle vectors (n, nv) drawn uniformly inside the joint limits.
+    """``n`` rows of joint coordinates ``theta`` (n, nv) drawn uniformly inside the joint limits.
 
     Unbounded (continuous) joints are drawn in [−π, π]. The draw is
     ``default_rng(seed).uniform(lo, hi, (n, nv))``: the same numbers, in the same order, as ``n``
@@ -44,8 +47,8 @@ class GridAxis:
 def grid_angles(robot: Robot, axes: Sequence[GridAxis], base=None) -> np.ndarray:
     """The Cartesian product of the ``axes`` (first axis slowest), other joints at ``base``.
 
-    ``base`` is a joint-angle vector (nv); default: the angles of ``robot.q0``.
-    Returns (Π count_i, nv) joint-angle vectors.
+    ``base`` is a vector of joint coordinates (nv); default: those of ``robot.q0``.
+    Returns the joint coordinates ``theta`` (Π count_i, nv).
     """
     names = robot.joint_names
     base = (robot.angles_from_configuration(robot.q0) if base is None
@@ -76,9 +79,10 @@ def grid_angles(robot: Robot, axes: Sequence[GridAxis], base=None) -> np.ndarray
     return out
 
 
-def configurations_from_angles(robot: Robot, angles: np.ndarray) -> np.ndarray:
-    """``q = integrate(neutral, angles)`` row by row (the identity without continuous joints)."""
+def configurations_from_angles(robot: Robot, theta: np.ndarray) -> np.ndarray:
+    """The configurations ``Q`` (N, nq) of the joint coordinates ``theta`` (N, nv):
+    ``q = integrate(neutral, θ)`` row by row (the identity without continuous joints)."""
     if robot.nq == robot.nv:
-        return np.array(angles, dtype=float)
+        return np.array(theta, dtype=float)
     neutral = pin.neutral(robot.model)
-    return np.array([pin.integrate(robot.model, neutral, a) for a in angles])
+    return np.array([pin.integrate(robot.model, neutral, a) for a in theta])

@@ -1,30 +1,39 @@
-"""Workspace stiffness maps: the CCT stiffness (32) under a load, over many configurations.
+"""Workspace stiffness maps: the CCT stiffness of [G] (32) under a load, over many configurations.
 
-A map evaluates, for each configuration ``q_i`` of a set (uniform samples inside the joint limits,
-or a grid over chosen joints), with ``F_i`` the load expressed in the analysis frame:
+A map evaluates, for each row ``θ_i`` of a set of joint coordinates (uniform samples inside the
+joint limits, or a grid over chosen joints), at the configuration ``q_i = integrate(neutral,
+θ_i)``, with ``F_i`` the load carried into the analysis frame:
 
-- ``K_C = J⁻ᵀ (K_θ − K_g) J⁻¹`` (32), or for a redundant arm (``n > m``) the compliance form
-  ``C = J (K_θ − K_g)⁻¹ Jᵀ``, ``K_C = C⁻¹`` (same as :func:`stiffness_pin.cartesian_stiffness`);
+- the Cartesian stiffness of the chosen mapping of [G] Table II, by default CCT
+  ``K_C = J⁻ᵀ (K_θ − K_g) J⁻¹`` ([G] (32)), or for a redundant arm (``n > m``) the compliance
+  form ``C = J (K_θ − K_g)⁻¹ Jᵀ``, ``K_C = C⁻¹``: row by row the numbers of
+  :func:`stiffness_pin.cartesian_stiffness` (it is
+  :func:`stiffness_pin.batch.cartesian_stiffness_batch` on each chunk);
 - the tip deflection ``δx = C F`` (translation in mm, rotation in mrad); in the spatial frame
   the linear part of ``δx`` is that of the point at the world origin, so the tip point's
-  translation is reported, ``δp = δv + δθ × p`` (:func:`tip_translation`);
+  translation is reported, ``δp = δv + δθ × p`` (:func:`~stiffness_pin.frames.tip_translation`);
 - the force-only principal translational stiffnesses, the eigenvalues of the symmetric part of
   ``(C_tt)⁻¹`` (``C_tt`` the translational block of the compliance: the tip free to rotate, as
   :attr:`StiffnessResult.principal_stiffnesses`): the smallest with its unit direction (in the
   axes of the analysis frame), and the largest;
-- the condition number of ``J`` and the tip position in the world.
+- the 2-norm condition number of ``J`` (:func:`stiffness_pin.screening.condition_numbers`) and
+  the tip position in the world.
 
-Configurations where ``J`` (or ``K_θ − K_g``, or ``K_C``) is too ill-conditioned to invert are
-flagged ``singular`` with NaN results; they are counted, never raised.
+The load follows the one rule of the package (docs/conventions.md, "Loads"): ``wrench`` is given
+in ``wrench_frame``, by default ``"world_aligned"`` (a force at the tip point in world axes, a
+payload's weight), and carried at every configuration into the analysis ``frame`` (default
+``"body"``), so ``stiffness_map`` and ``stiffness-pin map`` give the numbers of
+:func:`~stiffness_pin.cartesian_stiffness` for the same ``F``.
+
+Singular configurations (``J``, ``K_θ − K_g``, ``C`` or ``C_tt`` too ill-conditioned to invert,
+or ``cond₂(J) > max_condition``) follow ``singular``: ``"mask"`` (the default for a sweep) flags
+them in ``singular`` with NaN results and counts them; ``"pinv"`` keeps the pseudo-inverse
+results and flags them; ``"raise"`` stops at the first with
+:class:`~stiffness_pin.errors.SingularConfigurationError` naming its row of ``theta``.
 
 The batched linear algebra runs on fixed-size chunks of configurations whatever the number of
-worker processes, so ``workers=N`` returns bit-for-bit the arrays of ``workers=1``.
-
-The load is given once. As everywhere in the Python API it is by default expressed in the frame of
-``J`` (the analysis ``frame``), so the same ``F`` gives the same ``K_C`` as
-:func:`~stiffness_pin.cartesian_stiffness`; with ``wrench_frame`` (e.g. ``"world_aligned"``: world
-axes at the tip point, a payload's weight, the CLI's default) it is re-expressed at every
-configuration in ``frame`` (:func:`stiffness_pin.frames.change_wrench_frame_arrays`).
+worker processes, so ``workers=N`` (or a Dask cluster) returns bit-for-bit the arrays of
+``workers=1``.
 """
 
 from __future__ import annotations
@@ -34,119 +43,159 @@ import os
 import signal
 from collections import deque
 from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field, fields
 from itertools import islice
-from typing import Literal
 
 import numpy as np
 
 from ..batch import cartesian_stiffness_batch
-from ..errors import InvalidInputError
-from ..frames import FRAMES, change_wrench_frame_arrays, tip_placements, tip_translation
-from ..kinematics import SPACE_DIM, Frame, Space, task_frame
-from ..mappings import MAX_CONDITION
+from ..errors import InvalidInputError, SingularConfigurationError
+from ..frames import check_wrench_frame, tip_placements, tip_translation
+from ..kinematics import task_frame
+from ..options import (
+    FRAME,
+    MAPPINGS,
+    MAX_CONDITION,
+    SPACE_DIM,
+    SPACES,
+    WRENCH_FRAME,
+    Frame,
+    Mapping,
+    Singular,
+    Space,
+)
 from ..robot import Robot
+from ..screening import condition_number
+from ..textio import format_csv_rows, milli
 from ..validation import (
     as_float_array,
     as_stiffness_matrix,
     as_vector,
+    check_bool,
+    check_frame,
     check_max_condition,
     check_option,
+    check_singular,
 )
 from .dask_backend import check_client, iter_chunks
+from .options import CHUNK_SIZE
 from .sampling import configurations_from_angles
-from .table import COLUMN_SOURCES, format_csv_rows, map_columns
+from .table import COLUMN_SOURCES, map_columns
 
-WorkspaceMapping = Literal["cct", "ct"]
-#: configurations per batched linear-algebra call (fixed, so results do not depend on workers)
-CHUNK_SIZE = 2048
+__all__ = ["CHUNK_SIZE", "MapStream", "MapSummary", "WorkspaceMap", "iter_stiffness_map",
+           "stiffness_map"]
+
+#: the per-row arrays of a map (the keys of each chunk part), in the order of the dataclass
+ROW_ARRAYS = ("Q", "tip_position", "wrench", "K", "deflection", "condition_number", "singular",
+              "singular_jacobian", "k_min", "k_min_direction", "k_max")
 
 
 # -- the map ---------------------------------------------------------------------------------
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, kw_only=True)
 class MapSettings:
-    """What a map was run with: the robot and tip, the frame, space and mapping, the load as given
-    and the frame it was given in, ``K_θ`` and ``max_condition``."""
+    """What a map was run with: the robot and tip, the frame, space and mapping (with ECT's ``c``
+    and the symmetric term ``S`` of [G] Table II), the load as given and the frame it was given
+    in, ``K_θ`` (the matrix), link weights, ``max_condition`` and the ``singular=`` option
+    (``policy``)."""
 
     robot: str
     tip: str
-    joint_names: list[str]
+    joint_names: tuple[str, ...]
     frame: str
     space: str
     mapping: str
-    wrench_given: np.ndarray
+    wrench_given: np.ndarray  # (m,) the load as given, in wrench_frame
     wrench_frame: str
-    k_theta: np.ndarray
+    k_theta: np.ndarray       # (nv, nv)
     max_condition: float
+    policy: str = "mask"
+    gravity: bool = False
+    c: np.ndarray | None = None
+    S: np.ndarray | None = None
 
 
-@dataclass(frozen=True)
+def _settings(source) -> dict:
+    return {f.name: getattr(source, f.name) for f in fields(MapSettings)}
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
 class WorkspaceMap(MapSettings):
-    """Per-configuration results of :func:`stiffness_map` (N configurations, task dimension m).
+    """Per-configuration results of :func:`stiffness_map` (N configurations, task dimension m);
+    frozen, its arrays read-only.
 
-    Arrays are NaN on ``singular`` rows (except ``angles``, ``q``, ``tip_position`` and
-    ``condition_number``). Units: SI (m, rad, N, N·m); ``deflection_mm``/``rotation_mrad`` as named.
+    Arrays are NaN on ``singular`` rows with ``policy="mask"`` (except ``theta``, ``Q``,
+    ``tip_position``, ``wrench`` and ``condition_number``). Units: SI (m, rad, N, N·m);
+    ``deflection_mm``/``rotation_mrad`` as named.
     """
 
-    angles: np.ndarray            # (N, nv) joint coordinates
-    q: np.ndarray                 # (N, nq) Pinocchio configurations
+    theta: np.ndarray             # (N, nv) joint coordinates
+    Q: np.ndarray                 # (N, nq) Pinocchio configurations
     tip_position: np.ndarray      # (N, 3) world
     wrench: np.ndarray            # (N, m) the load in the analysis frame
     K: np.ndarray                 # (N, m, m) Cartesian stiffness
     deflection: np.ndarray        # (N, m) δx = C F
-    condition_number: np.ndarray  # (N,) of J
+    condition_number: np.ndarray  # (N,) 2-norm, of J
     singular: np.ndarray          # (N,) bool
-    singular_jacobian: np.ndarray  # (N,) bool: J itself too ill-conditioned
+    singular_jacobian: np.ndarray  # (N,) bool: cond₂(J) > max_condition
     k_min: np.ndarray             # (N,) smallest force-only translational stiffness, (C_tt)⁻¹
     k_min_direction: np.ndarray   # (N, t) its unit direction, t = 3 (2 on planar)
     k_max: np.ndarray             # (N,) largest force-only translational stiffness
-    extras: dict = field(default_factory=dict, repr=False)
+    #: the CSV rows as the workers formatted them, chunk by chunk (``csv=True``)
+    csv_rows: tuple[str, ...] | None = field(default=None, repr=False)
+
+    def __post_init__(self):
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
 
     @property
     def n(self) -> int:
-        return self.angles.shape[0]
+        """The number of configurations N."""
+        return self.theta.shape[0]
 
     @property
     def translation_deflection(self) -> np.ndarray:
         """The tip point's translation (m) under the load: 3 components (2 on planar), in the
-        axes of ``frame`` (world axes for spatial; see :func:`tip_translation`)."""
+        axes of ``frame`` (world axes for spatial; see
+        :func:`~stiffness_pin.frames.tip_translation`)."""
         return tip_translation(self.deflection, self.tip_position, self.frame, self.space)
 
     @property
     def deflection_mm(self) -> np.ndarray:
         """``‖δp‖`` in mm."""
-        return 1e3 * np.linalg.norm(self.translation_deflection, axis=1)
+        return milli(np.linalg.norm(self.translation_deflection, axis=1))
 
     @property
     def rotation_mrad(self) -> np.ndarray | None:
-        """``‖δθ‖`` in mrad (se3 only)."""
+        """``‖δθ‖`` in mrad (se3 only, else ``None``)."""
         if self.space != "se3":
             return None
-        return 1e3 * np.linalg.norm(self.deflection[:, 3:], axis=1)
+        return milli(np.linalg.norm(self.deflection[:, 3:], axis=1))
 
     def summary(self) -> dict:
-        """Min, median, max of the main quantities over the regular samples, and the worst ones."""
-        scalars = {"singular": self.singular, "singular_jacobian": self.singular_jacobian,
-                   "k_min": self.k_min, "k_max": self.k_max, "deflection_mm": self.deflection_mm,
-                   "condition_number": self.condition_number}
-        if self.rotation_mrad is not None:
-            scalars["rotation_mrad"] = self.rotation_mrad
+        """Min, median, max of the main quantities over the regular samples, and the worst ones
+        (plain numbers and lists: what ``map --format json`` prints under ``summary``)."""
+        scalars = _row_scalars(self.singular, self.singular_jacobian, self.k_min, self.k_max,
+                               self.deflection, self.tip_position, self.condition_number,
+                               self.frame, self.space)
         return _summary(scalars, self._row)
 
     def _row(self, i: int) -> dict:
-        return {"sample": i, "angles": self.angles[i], "tip_position": self.tip_position[i],
-                "k_min": float(self.k_min[i]), "k_min_direction": self.k_min_direction[i],
-                "deflection_mm": float(self.deflection_mm[i]),
-                "condition_number": float(self.condition_number[i])}
+        return _row_details(i, self.theta[i], self.tip_position[i], self.k_min[i],
+                            self.k_min_direction[i], self.deflection_mm[i],
+                            self.condition_number[i])
 
     def columns(self) -> tuple[list[str], np.ndarray]:
         """CSV columns (names and an (N, c) float array), one row per configuration."""
         arrays = {k: getattr(self, k) for k in COLUMN_SOURCES}
-        return map_columns(arrays, self.joint_names, self.space, self.frame, start=0)
+        return map_columns(arrays, list(self.joint_names), self.space, self.frame, start=0)
 
     def csv_text(self) -> str:
-        """The CSV file: a header row, then one row per configuration (``CSV_FORMAT``)."""
+        """The CSV file: a header row, then one row per configuration
+        (:data:`stiffness_pin.textio.CSV_FORMAT`)."""
         return "".join(self._csv_parts())
 
     def write_csv(self, fh) -> None:
@@ -156,21 +205,23 @@ class WorkspaceMap(MapSettings):
 
     def _csv_parts(self):
         names = map_columns({k: getattr(self, k)[:1] for k in COLUMN_SOURCES},
-                            self.joint_names, self.space, self.frame, 0)[0]
+                            list(self.joint_names), self.space, self.frame, 0)[0]
         yield ",".join(names) + "\n"
-        if "csv" in self.extras:  # formatted by the workers, chunk by chunk
-            yield from self.extras["csv"]
+        if self.csv_rows is not None:  # formatted by the workers, chunk by chunk
+            yield from self.csv_rows
         else:
             yield format_csv_rows(self.columns()[1])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, kw_only=True)
 class MapStream(MapSettings):
     """A map being computed (:func:`iter_stiffness_map`): the run's settings and, on iteration,
-    each chunk's arrays in chunk order (once)."""
+    each chunk's arrays in chunk order (once): a dict with the per-row fields of
+    :class:`WorkspaceMap` (``Q``, ``tip_position``, ``wrench``, ``K``, …; not ``theta``, which
+    the stream holds) and ``"csv"`` (the chunk's CSV rows) with ``csv=True``."""
 
-    angles: np.ndarray  # (N, nv) all the joint coordinates (the chunks' rows, in order)
-    csv: bool
+    theta: np.ndarray = field(repr=False)  # (N, nv) all the joint coordinates
+    csv: bool = False
     parts: Iterator[dict] = field(repr=False)
 
     def __iter__(self) -> Iterator[dict]:
@@ -178,24 +229,44 @@ class MapStream(MapSettings):
 
     def csv_header(self, part: dict) -> str:
         """The CSV's header row (as :meth:`WorkspaceMap.csv_text`), from any chunk ``part``."""
-        one = {k: part[k][:1] for k in COLUMN_SOURCES if k != "angles"}
-        one["angles"] = self.angles[:1]
-        return ",".join(map_columns(one, self.joint_names, self.space, self.frame, 0)[0]) + "\n"
+        one = {k: part[k][:1] for k in COLUMN_SOURCES if k != "theta"}
+        one["theta"] = self.theta[:1]
+        return ",".join(map_columns(one, list(self.joint_names), self.space, self.frame,
+                                    0)[0]) + "\n"
 
     def collect(self) -> WorkspaceMap:
         """Every chunk joined: the :class:`WorkspaceMap` of :func:`stiffness_map`."""
         parts = list(self.parts)
-        csv_parts = [p.pop("csv") for p in parts] if self.csv else None
-        cat = {k: np.concatenate([p[k] for p in parts]) for k in parts[0] if k != "angles"}
-        settings = {f.name: getattr(self, f.name) for f in fields(MapSettings)}
-        return WorkspaceMap(**settings, angles=self.angles.copy(),
-                            extras={"csv": csv_parts} if self.csv else {}, **cat)
+        csv_rows = tuple(p.pop("csv") for p in parts) if self.csv else None
+        joined = {k: np.concatenate([p[k] for p in parts]) for k in ROW_ARRAYS}
+        return WorkspaceMap(**_settings(self), theta=self.theta.copy(), csv_rows=csv_rows,
+                            **joined)
+
+
+def _row_scalars(singular, singular_jacobian, k_min, k_max, deflection, tip_position,
+                 condition_number, frame: str, space: str) -> dict[str, np.ndarray]:
+    """The per-row scalars the summary is built from (of a whole map or of one chunk)."""
+    d_mm = milli(np.linalg.norm(tip_translation(deflection, tip_position, frame, space), axis=1))
+    scalars = {"singular": singular, "singular_jacobian": singular_jacobian, "k_min": k_min,
+               "k_max": k_max, "deflection_mm": d_mm, "condition_number": condition_number}
+    if space == "se3":
+        scalars["rotation_mrad"] = milli(np.linalg.norm(deflection[:, 3:], axis=1))
+    return scalars
+
+
+def _row_details(i: int, theta, tip_position, k_min, k_min_direction, deflection_mm,
+                 condition_number) -> dict:
+    """The summary's description of row ``i`` (copies: a view would keep its chunk alive)."""
+    return {"sample": int(i), "theta": np.array(theta), "tip_position": np.array(tip_position),
+            "k_min": float(k_min), "k_min_direction": np.array(k_min_direction),
+            "deflection_mm": float(deflection_mm), "condition_number": float(condition_number)}
 
 
 class MapSummary:
     """:meth:`WorkspaceMap.summary` built chunk by chunk (:meth:`add` each part of a
     :class:`MapStream` in order), keeping only the per-row scalars it needs (about 42 bytes a
-    row) and the details of each chunk's softest and most deflected rows."""
+    row) and the details of each chunk's softest and most deflected rows. An accumulator, not a
+    result: :meth:`summary` returns the (plain) dict."""
 
     def __init__(self, stream: MapStream):
         self._stream = stream
@@ -204,16 +275,13 @@ class MapSummary:
         self._start = 0
 
     def add(self, part: dict) -> None:
+        """Count the chunk ``part`` (the next one of the stream)."""
         st = self._stream
-        sing, k_min = part["singular"], part["k_min"]
-        d_mm = 1e3 * np.linalg.norm(tip_translation(part["deflection"], part["tip_position"],
-                                                    st.frame, st.space), axis=1)
-        scalars = {"singular": sing, "singular_jacobian": part["singular_jacobian"],
-                   "k_min": k_min, "k_max": part["k_max"], "deflection_mm": d_mm,
-                   "condition_number": part["condition_number"]}
-        if st.space == "se3":
-            scalars["rotation_mrad"] = 1e3 * np.linalg.norm(part["deflection"][:, 3:], axis=1)
-        n, end = st.angles.shape[0], self._start + sing.shape[0]
+        scalars = _row_scalars(part["singular"], part["singular_jacobian"], part["k_min"],
+                               part["k_max"], part["deflection"], part["tip_position"],
+                               part["condition_number"], st.frame, st.space)
+        sing, k_min, d_mm = scalars["singular"], scalars["k_min"], scalars["deflection_mm"]
+        n, end = st.theta.shape[0], self._start + sing.shape[0]
         for key, v in scalars.items():  # preallocated: no joining (and doubling) at the end
             if key not in self._scalars:
                 self._scalars[key] = np.empty(n, dtype=np.asarray(v).dtype)
@@ -223,14 +291,10 @@ class MapSummary:
             idx = np.flatnonzero(ok)
             for i in (int(idx[np.argmin(k_min[ok])]), int(idx[np.argmax(d_mm[ok])])):
                 g = self._start + i
-                self._rows[g] = {
-                    "sample": g, "angles": st.angles[g],
-                    "tip_position": np.array(part["tip_position"][i]),  # copies: views would
-                    "k_min": float(k_min[i]),                           # keep the chunk alive
-                    "k_min_direction": np.array(part["k_min_direction"][i]),
-                    "deflection_mm": float(d_mm[i]),
-                    "condition_number": float(part["condition_number"][i])}
-        self._start += sing.shape[0]
+                self._rows[g] = _row_details(g, st.theta[g], part["tip_position"][i], k_min[i],
+                                             part["k_min_direction"][i], d_mm[i],
+                                             part["condition_number"][i])
+        self._start = end
 
     def summary(self) -> dict:
         """The summary of the rows added so far (of :meth:`WorkspaceMap.summary`)."""
@@ -239,14 +303,18 @@ class MapSummary:
 
 
 def _summary(scalars: dict[str, np.ndarray], row: Callable[[int], dict]) -> dict:
-    """:meth:`WorkspaceMap.summary` from the per-row scalars (``singular``, ``singular_jacobian``,
-    ``k_min``, ``k_max``, ``deflection_mm``, ``condition_number``, optional ``rotation_mrad``);
-    ``row(i)`` gives the details of row ``i`` (the softest and the most deflected)."""
+    """:meth:`WorkspaceMap.summary` from the per-row scalars of :func:`_row_scalars`;
+    ``row(i)`` gives the details of row ``i`` (the softest and the most deflected).
+
+    ``k_min_not_positive`` counts the regular rows whose smallest force-only stiffness is not
+    positive: the symmetric part of ``(C_tt)⁻¹`` has an eigenvalue ``≤ 0`` there (the load
+    softens the arm until a force meets no restoring stiffness in some direction).
+    """
     singular, k_min = scalars["singular"], scalars["k_min"]
     ok = ~singular
     out: dict = {"samples": int(singular.shape[0]), "singular": int(singular.sum()),
                  "singular_jacobian": int(scalars["singular_jacobian"].sum()),
-                 "not_positive_definite": int(np.sum(ok & (k_min <= 0)))}
+                 "k_min_not_positive": int(np.sum(ok & (k_min <= 0)))}
     for key in ("k_min", "k_max", "deflection_mm", "condition_number", "rotation_mrad"):
         if key not in scalars:
             continue
@@ -263,15 +331,20 @@ def _summary(scalars: dict[str, np.ndarray], row: Callable[[int], dict]) -> dict
     return out
 
 
-@dataclass(frozen=True)
+# -- one chunk -------------------------------------------------------------------------------
+
+@dataclass(frozen=True, eq=False)
 class _Job:
     frame: str
     space: str
     mapping: str
     k_theta: np.ndarray
-    wrench: np.ndarray
+    wrench: np.ndarray  # (m,) as given, in wrench_frame
     wrench_frame: str
     max_condition: float
+    singular: str
+    c: np.ndarray | None = None
+    S: np.ndarray | None = None
     csv: bool = False
     joint_names: tuple[str, ...] = ()
     gravity: bool = False
@@ -279,70 +352,148 @@ class _Job:
     evaluator: Callable | None = None
 
 
-def _evaluate_chunk(robot: Robot, job: _Job, angles: np.ndarray,
+def _evaluate_chunk(robot: Robot, job: _Job, theta: np.ndarray,
                     start: int = 0) -> dict[str, np.ndarray]:
-    """Everything of :class:`WorkspaceMap` for one chunk of joint-angle rows (the rows
+    """Everything of :class:`WorkspaceMap` for one chunk of joint-coordinate rows (the rows
     ``start, …`` of the whole set), and its CSV rows when the job asks for them.
 
-    The stiffness itself is :func:`stiffness_pin.batch.cartesian_stiffness_batch` with
-    ``singular="mask"``: row by row the numbers of :func:`cartesian_stiffness`.
+    The stiffness itself is :func:`stiffness_pin.batch.cartesian_stiffness_batch` (or the job's
+    evaluator) with the job's ``singular``: row by row the numbers of
+    :func:`~stiffness_pin.cartesian_stiffness`; the batch also carries the wrench from
+    ``wrench_frame`` into ``frame`` at each row (``result.wrench``).
     """
-    N = angles.shape[0]
-    m = SPACE_DIM[job.space]
-    Q = configurations_from_angles(robot, angles)
-    R, p = tip_placements(robot, Q)
-    # the load in the analysis frame, at every configuration
-    if job.space == "se3" and job.wrench_frame != job.frame:
-        F = change_wrench_frame_arrays(np.broadcast_to(job.wrench, (N, 6)), R, p,
-                                       job.wrench_frame, job.frame)
-    else:
-        F = np.broadcast_to(job.wrench, (N, m)).copy()
+    N = theta.shape[0]
+    Q = configurations_from_angles(robot, theta)
+    _, p = tip_placements(robot, Q)
     evaluate = cartesian_stiffness_batch if job.evaluator is None else job.evaluator
-    res = evaluate(robot, Q, job.k_theta, F, mapping=job.mapping, frame=job.frame,
-                   space=job.space, max_condition=job.max_condition, singular="mask",
-                   gravity=job.gravity)
-    K = res.K
-    C = res.compliance  # J (K_θ − K_g)⁻¹ Jᵀ, screened: NaN where it does not exist
-    bad = res.singular | np.isnan(C).any(axis=(1, 2))
-    cond = res.condition_number
+    mapping = {} if job.evaluator is not None else {"mapping": job.mapping, "c": job.c,
+                                                     "S": job.S}
+    try:
+        res = evaluate(robot, Q, job.k_theta, job.wrench, wrench_frame=job.wrench_frame,
+                       frame=job.frame, space=job.space, gravity=job.gravity,
+                       max_condition=job.max_condition, singular=job.singular, **mapping)
+        C = res.compliance  # J (K_θ − K_g)⁻¹ Jᵀ, screened: NaN where it does not exist
+        # force-only principal stiffnesses, eigenvalues of the symmetric part of (C_tt)⁻¹ (the
+        # results' one home, quantities.py); NaN where C_tt fails its screening
+        w, V = res.principal_stiffnesses, res.principal_directions
+    except SingularConfigurationError as exc:
+        raise _at_row(exc, start) from None
+    F = np.asarray(res.wrench, dtype=float)
+    cond = res.condition_number  # 2-norm, of J (screening.condition_numbers)
     bad_j = ~(cond <= job.max_condition)
-    bad |= bad_j
+    no_c = ~np.isfinite(C).all(axis=(1, 2))
+    no_w = ~np.isfinite(w).all(axis=1)
+    bad = np.asarray(res.singular, dtype=bool) | bad_j | no_c | no_w
+    if job.singular == "raise" and bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        if bad_j[i]:
+            what, c_i = "the task Jacobian J", float(cond[i])
+        elif no_c[i]:
+            what, c_i = "the Cartesian compliance C", _cond(C[i])
+        else:
+            t = w.shape[1]
+            what, c_i = "the translational block C_tt of the Cartesian compliance", \
+                _cond(C[i][:t, :t])
+        raise _singular_row(start + i, what, c_i, job.max_condition)
     defl = np.einsum("nij,nj->ni", C, F)
-    # force-only principal stiffnesses, eigenvalues of the symmetric part of (C_tt)⁻¹ (the
-    # results' one home, quantities.py); NaN where C_tt fails its screening: singular too
-    w, V = res.principal_stiffnesses, res.principal_directions
-    bad |= ~np.isfinite(w).all(axis=1)
-    d = np.where(bad[:, None], 1.0, V[:, :, 0])
+    d = np.where(no_w[:, None], 1.0, V[:, :, 0])
     # a direction is defined up to sign: make its largest component positive (deterministic)
     sign = np.sign(d[np.arange(N), np.argmax(np.abs(d), axis=1)])
     d = d * np.where(sign == 0, 1.0, sign)[:, None]
-    K = K.copy()
+    K = np.array(res.K, dtype=float)
+    masked = bad if job.singular == "mask" else no_w  # pinv keeps the pseudo-inverse results
     for arr in (K, defl, w, d):
-        arr[bad] = np.nan
-    out = {"angles": angles, "q": Q, "tip_position": p, "wrench": F, "K": K, "deflection": defl,
+        arr[masked] = np.nan
+    out = {"Q": Q, "tip_position": p, "wrench": F, "K": K, "deflection": defl,
            "condition_number": cond, "singular": bad, "singular_jacobian": bad_j,
            "k_min": w[:, 0], "k_min_direction": d, "k_max": w[:, -1]}
     if job.csv:  # formatting costs as much as the mechanics: do it where the rows are made
-        cols = map_columns(out, list(job.joint_names), job.space, job.frame, start)[1]
+        cols = map_columns({**out, "theta": theta}, list(job.joint_names), job.space, job.frame,
+                           start)[1]
         out["csv"] = format_csv_rows(cols)
     return out
 
 
+def _cond(M: np.ndarray) -> float:
+    return condition_number(M) if np.isfinite(M).all() else float("inf")
+
+
+def _singular_row(row: int, what: str, cond: float, limit: float) -> SingularConfigurationError:
+    return SingularConfigurationError(
+        f"row {row} of theta: {what} is singular or ill-conditioned (condition number "
+        f"{cond:.3g}, limit max_condition={limit:.3g}); pass singular='mask' (the default of "
+        "a map) or 'pinv'", cond, limit)
+
+
+def _at_row(exc: SingularConfigurationError, start: int) -> SingularConfigurationError:
+    """The batch's error for its row ``r`` of the chunk as the map's row ``start + r``."""
+    row, detail = getattr(exc, "row", None), getattr(exc, "detail", None)
+    if row is None or detail is None:
+        return exc
+    return SingularConfigurationError(f"row {start + row} of theta: {detail}",
+                                      exc.condition_number, exc.limit)
+
+
+def _portable_chunk(robot: Robot, job: _Job, theta: np.ndarray, start: int = 0) -> dict:
+    """:func:`_evaluate_chunk` for another process (a pool worker, a Dask worker): a singular
+    row comes back as data (``"error"``), since an exception with extra constructor arguments
+    does not survive the pickling between processes."""
+    try:
+        return _evaluate_chunk(robot, job, theta, start)
+    except SingularConfigurationError as exc:
+        return {"error": (str(exc), exc.condition_number, exc.limit),
+                "Q": np.empty((0, robot.nq))}
+
+
+def _checked(parts: Iterator[dict]) -> Iterator[dict]:
+    """The parts of an executor, raising a chunk's ``"error"`` (:func:`_portable_chunk`) here;
+    closing this generator closes the executor's (which ends its pool or cancels its futures)."""
+    try:
+        for part in parts:
+            if "error" in part:
+                raise SingularConfigurationError(*part["error"])
+            yield part
+    finally:
+        parts.close()
+
+
+# -- executors -------------------------------------------------------------------------------
+
 # worker-process state (set once per process by the pool initializer, inherited under fork)
 _WORKER: dict = {}
+_HELD = (signal.SIGINT, signal.SIGTERM)
 
 
-def _init_worker(robot: Robot, job: _Job, angles: np.ndarray) -> None:
+def _init_worker(robot: Robot, job: _Job, theta: np.ndarray) -> None:
     # Ctrl-C reaches the whole process group: the parent stops the pool, the workers stay
-    # quiet; SIGTERM (the pool's terminate, or a kill) ends a worker without a traceback
+    # quiet; SIGTERM (the pool's terminate, or a kill) ends a worker without a traceback. The
+    # signals were blocked across the fork (_signals_held): set the handlers, then unblock.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    _WORKER["robot"], _WORKER["job"], _WORKER["angles"] = robot, job, angles
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _HELD)
+    _WORKER["robot"], _WORKER["job"], _WORKER["theta"] = robot, job, theta
+
+
+@contextmanager
+def _signals_held():
+    """SIGINT and SIGTERM blocked while the pool forks its workers (and starts its threads): a
+    worker gets them only once :func:`_init_worker` has set its own handlers, and the parent gets
+    a Ctrl-C of that moment when the pool exists (to terminate it), not lost, not in a worker
+    still running the parent's handlers."""
+    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - not POSIX
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def _run_chunk(task: tuple[int, int]) -> dict[str, np.ndarray]:
     start, stop = task
-    return _evaluate_chunk(_WORKER["robot"], _WORKER["job"], _WORKER["angles"][start:stop],
+    return _portable_chunk(_WORKER["robot"], _WORKER["job"], _WORKER["theta"][start:stop],
                            start)
 
 
@@ -352,7 +503,7 @@ def _pool_context():
     return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
 
 
-def _iter_locally(robot: Robot, job: _Job, angles: np.ndarray, chunks: list, workers: int,
+def _iter_locally(robot: Robot, job: _Job, theta: np.ndarray, chunks: list, workers: int,
                   progress: Callable[[int], None] | None) -> Iterator[dict[str, np.ndarray]]:
     """The chunks in this process (``workers=1``) or a process pool, yielded in chunk order as
     each is done (the pool is terminated if the consumer stops early)."""
@@ -366,128 +517,193 @@ def _iter_locally(robot: Robot, job: _Job, angles: np.ndarray, chunks: list, wor
                 progress(done)
             yield part
         return
-    # The workers get the angles once (inherited under fork) and each task is two row indices,
-    # at most 2 per worker in flight: the pool's task pipe never fills, so terminating the pool
-    # (a consumer that stops early, Ctrl-C, SIGTERM) cannot block on a half-sent task, as it
-    # could with imap's eager queue of whole chunks.
+    # The workers get the coordinates once (inherited under fork) and each task is two row
+    # indices, at most 2 per worker in flight: the pool's task pipe never fills, so terminating
+    # the pool (a consumer that stops early, Ctrl-C, SIGTERM) cannot block on a half-sent task,
+    # as it could with imap's eager queue of whole chunks.
     bounds = iter([(start, start + ch.shape[0]) for start, ch in chunks])
-    with _pool_context().Pool(workers, initializer=_init_worker,
-                              initargs=(robot, job, angles)) as pool:
+    pool = None
+    try:
+        with _signals_held():
+            pool = _pool_context().Pool(workers, initializer=_init_worker,
+                                        initargs=(robot, job, theta))
         pending = deque(pool.apply_async(_run_chunk, (b,)) for b in islice(bounds, 2 * workers))
         while pending:
             part = pending.popleft().get()
             for b in islice(bounds, 1):
                 pending.append(pool.apply_async(_run_chunk, (b,)))
-            done += part["q"].shape[0]
+            done += part["Q"].shape[0]
             if progress:
                 progress(done)
             yield part
+    finally:
+        if pool is not None:
+            pool.terminate()
 
 
-def stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
-                  wrench_frame: Frame | None = None, frame: Frame = "body",
-                  space: Space | None = None, mapping: WorkspaceMapping = "cct",
-                  max_condition: float = MAX_CONDITION, workers: int = 1,
-                  chunk_size: int = CHUNK_SIZE,
-                  progress: Callable[[int], None] | None = None,
-                  csv: bool = False, client=None, gravity: bool = False,
-                  evaluator: Callable | None = None) -> WorkspaceMap:
-    """The CCT stiffness (32) under ``wrench`` at each row of ``angles`` (N, nv).
+# -- the API ---------------------------------------------------------------------------------
+
+def stiffness_map(robot: Robot, theta, k_theta, wrench=None, *,
+                  wrench_frame: Frame = WRENCH_FRAME, frame: Frame = FRAME,
+                  space: Space | None = None, mapping: Mapping = "cct", c=None, S=None,
+                  gravity: bool = False, max_condition: float = MAX_CONDITION,
+                  singular: Singular = "mask", progress: Callable[[int], None] | None = None,
+                  workers: int = 1, chunk_size: int = CHUNK_SIZE, csv: bool = False,
+                  client=None, evaluator: Callable | None = None) -> WorkspaceMap:
+    """The Cartesian stiffness (CCT, [G] (32), by default) under ``wrench`` at each row of
+    ``theta``: :func:`iter_stiffness_map` collected.
 
     Parameters
     ----------
-    angles:
-        Joint coordinates, one row per configuration (see :func:`sample_angles`,
-        :func:`grid_angles`); mapped to configurations with ``pin.integrate`` from neutral.
+    robot:
+        The :class:`~stiffness_pin.Robot`.
+    theta:
+        Joint coordinates (N, nv), one row per configuration (see :func:`sample_angles`,
+        :func:`grid_angles`); mapped to configurations ``Q`` (N, nq) with ``pin.integrate``
+        from neutral.
     k_theta:
         ``K_θ``: scalar, length-nv vector or (nv, nv) matrix (N·m/rad, N/m).
     wrench:
-        The load ``[f; m]`` (se3, length 6) in ``wrench_frame``; on the translation (3) and
-        planar (2) spaces, the task force in world axes. ``None``: no load.
+        One load for every row: ``[f; m]`` (length 6) on se3, in ``wrench_frame``; on the
+        translation (3) and planar (2) spaces the task force in world axes. ``None``: no load.
     wrench_frame:
-        The frame ``wrench`` is given in; default ``None``: the analysis frame (the frame of J).
+        The frame ``wrench`` is given in (default ``"world_aligned"``: the tip point, world
+        axes, a payload's weight); carried into ``frame`` at every configuration. Outside se3
+        it must be ``"world_aligned"``.
     frame, space:
-        The analysis frame and task space (default space: the robot's ``default_space``).
-    mapping:
-        ``"cct"`` (32) or ``"ct"`` (no ``K_g``), for comparison.
-    workers:
-        Worker processes; the results do not depend on it (chunks of ``chunk_size`` rows).
+        The analysis frame (default ``"body"``) and task space (default ``None``: the robot's
+        ``default_space``).
+    mapping, c, S:
+        The mapping of [G] Table II, as in :func:`~stiffness_pin.cartesian_stiffness`: ``"cct"``
+        ([G] (32), default), ``"ct"`` (no ``K_g``), ``"ect"`` ([G] (58), with ``c`` of length
+        m shared by all rows) or ``"symmetric"`` ([G] (51), with ``S`` (nv, nv) shared).
+    gravity:
+        Count the link weights: ``K_C = J⁻ᵀ (K_θ − K_g + ∂g/∂q) J⁻¹`` (``"cct"`` and
+        ``"ect"``, as :func:`~stiffness_pin.cartesian_stiffness`).
+    max_condition:
+        The largest accepted condition number (of ``J``, of each inverted matrix); ``inf``:
+        no limit.
+    singular:
+        ``"mask"`` (default: counted, NaN results), ``"pinv"`` (pseudo-inverses, flagged) or
+        ``"raise"`` (the first singular row stops the map).
     progress:
         Called with the number of configurations done after each chunk.
+    workers:
+        Worker processes; the results do not depend on it (chunks of ``chunk_size`` rows).
+    chunk_size:
+        Rows per chunk (default :data:`~stiffness_pin.workspace.options.CHUNK_SIZE`).
     csv:
-        Also format the CSV rows chunk by chunk (in the workers); see :meth:`WorkspaceMap.csv_text`.
+        Also format the CSV rows chunk by chunk (in the workers); see
+        :meth:`WorkspaceMap.csv_text`.
     client:
         A ``distributed.Client``: run the same chunks as Dask futures on its cluster instead of
         local processes (``workers`` is then ignored); the results are identical
-        (:mod:`stiffness_pin.workspace.dask_backend`). The workers build the robot from its URDF
-        text (``robot.build_recipe``).
-    gravity:
-        Count the link weights: ``K_C = J⁻ᵀ (K_θ − K_g + ∂g/∂q) J⁻¹`` (``"cct"`` only; see
-        :func:`stiffness_pin.cartesian_stiffness`).
+        (:mod:`stiffness_pin.workspace.dask_backend`). The workers build the robot from its
+        URDF text (``robot.build_recipe``).
     evaluator:
-        Another batched stiffness with the keywords and result of
-        :func:`~stiffness_pin.batch.cartesian_stiffness_batch` (picklable for ``workers > 1``
+        Another batched stiffness with the positionals ``(robot, Q, k_theta, wrench)``, the
+        options ``wrench_frame, frame, space, gravity, max_condition, singular`` and the result
+        of :func:`~stiffness_pin.batch.cartesian_stiffness_batch` (picklable for ``workers > 1``
         and Dask), e.g. ``functools.partial(stiffness_pin.flexible.vjm_stiffness_batch,
-        links=…, passive=…)`` for flexible links (Table III).
+        links=…, passive=…)`` for flexible links ([G] Table III); it replaces the mapping
+        (``mapping`` must be ``"cct"``).
+
+    Returns
+    -------
+    WorkspaceMap
+
+    Raises
+    ------
+    InvalidInputError
+        A wrong shape, a non-finite value, an unknown option, ``wrench_frame`` other than
+        ``"world_aligned"`` outside se3, a space with more task coordinates than joints.
+    SingularConfigurationError
+        With ``singular="raise"``, at the first singular row (its row of ``theta``).
+    ClusterError
+        With ``client``: a cluster that cannot run the map.
     """
-    return iter_stiffness_map(robot, angles, k_theta, wrench, wrench_frame=wrench_frame,
-                              frame=frame, space=space, mapping=mapping,
-                              max_condition=max_condition, workers=workers,
-                              chunk_size=chunk_size, progress=progress, csv=csv, client=client,
-                              gravity=gravity, evaluator=evaluator).collect()
+    return iter_stiffness_map(robot, theta, k_theta, wrench, wrench_frame=wrench_frame,
+                              frame=frame, space=space, mapping=mapping, c=c, S=S,
+                              gravity=gravity, max_condition=max_condition, singular=singular,
+                              progress=progress, workers=workers, chunk_size=chunk_size,
+                              csv=csv, client=client, evaluator=evaluator).collect()
 
 
-def iter_stiffness_map(robot: Robot, angles, k_theta, wrench=None, *,
-                       wrench_frame: Frame | None = None, frame: Frame = "body",
-                       space: Space | None = None, mapping: WorkspaceMapping = "cct",
-                       max_condition: float = MAX_CONDITION, workers: int = 1,
-                       chunk_size: int = CHUNK_SIZE,
-                       progress: Callable[[int], None] | None = None,
-                       csv: bool = False, client=None, gravity: bool = False,
+def _positive_int(name: str, value) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise InvalidInputError(f"{name} must be a positive integer; got {value!r}")
+    return int(value)
+
+
+def iter_stiffness_map(robot: Robot, theta, k_theta, wrench=None, *,
+                       wrench_frame: Frame = WRENCH_FRAME, frame: Frame = FRAME,
+                       space: Space | None = None, mapping: Mapping = "cct", c=None, S=None,
+                       gravity: bool = False, max_condition: float = MAX_CONDITION,
+                       singular: Singular = "mask",
+                       progress: Callable[[int], None] | None = None, workers: int = 1,
+                       chunk_size: int = CHUNK_SIZE, csv: bool = False, client=None,
                        evaluator: Callable | None = None) -> MapStream:
-    """:func:`stiffness_map` as a stream: the same arguments (checked here, before any work),
-    and a :class:`MapStream` whose iteration yields each chunk's arrays (a dict with the keys
-    of :class:`WorkspaceMap`'s per-row arrays, the chunk's ``"csv"`` rows with ``csv=True``) in
-    chunk order, as soon as the next chunk is done. Memory then does not grow with N beyond the
-    angles; :meth:`MapStream.collect` gives the :class:`WorkspaceMap` of :func:`stiffness_map`.
+    """:func:`stiffness_map` as a stream: the same arguments (checked here, before any work).
+
+    Returns
+    -------
+    MapStream
+        Its iteration yields each chunk's arrays (a dict with the per-row fields of
+        :class:`WorkspaceMap`, and the chunk's ``"csv"`` rows with ``csv=True``) in chunk
+        order, as soon as the next chunk is done. Memory then does not grow with N beyond the
+        joint coordinates; :meth:`MapStream.collect` gives the :class:`WorkspaceMap` of
+        :func:`stiffness_map`.
+
+    Raises
+    ------
+    InvalidInputError, SingularConfigurationError, ClusterError
+        As :func:`stiffness_map` (a singular row or a cluster failure while iterating).
     """
-    space = robot.default_space if space is None else space
+    from ..mappings import check_gravity_mapping, mapping_parameters
+
+    space = robot.default_space if space is None else check_option("space", space, SPACES)
+    frame = check_frame("frame", frame)
+    wrench_frame = check_wrench_frame(wrench_frame, space)
     tf = task_frame(frame, space)
-    wrench_frame = tf if wrench_frame is None else check_option("wrench_frame", wrench_frame,
-                                                                  FRAMES)
-    check_option("mapping", mapping, ("cct", "ct"))
+    mapping = check_option("mapping", mapping, MAPPINGS)
+    if evaluator is not None and mapping != "cct":
+        raise InvalidInputError(
+            f"evaluator replaces the mapping (e.g. the virtual-joint stiffness of [G] Table III, "
+            f"a load mapping): mapping must be 'cct'; got {mapping!r}")
+    singular = check_singular(singular)
+    gravity = check_gravity_mapping(gravity, mapping)
     n, m = robot.nv, SPACE_DIM[space]
     if n < m:
         raise InvalidInputError(
             f"{robot.name} has {n} joints for {m} task coordinates of space {space!r}: no finite "
             "Cartesian stiffness to map; choose a smaller space ('translation' or 'planar')")
-    if space != "se3" and wrench_frame != "world_aligned":
+    coords = as_float_array("theta", theta)
+    if coords.ndim != 2 or coords.shape[1] != n or coords.shape[0] < 1:
         raise InvalidInputError(
-            f"on space {space!r} the load is a force in world axes: wrench_frame must be "
-            f"'world_aligned'; got {wrench_frame!r}")
-    Q = as_float_array("angles", angles)
-    if Q.ndim != 2 or Q.shape[1] != n or Q.shape[0] < 1:
-        raise InvalidInputError(
-            f"angles must be an (N, nv={n}) array of joint coordinates; got shape {Q.shape}")
-    if not np.all(np.isfinite(Q)):
-        raise InvalidInputError("angles must contain only finite numbers (found NaN or inf)")
+            f"theta must be an (N, nv={n}) array of joint coordinates; got shape {coords.shape}")
+    if not np.all(np.isfinite(coords)):
+        raise InvalidInputError("theta must contain only finite numbers (found NaN or inf)")
     Kt = as_stiffness_matrix("k_theta", k_theta, n)
-    F = np.zeros(m) if wrench is None else as_vector("wrench", wrench, m)
-    if not (isinstance(workers, (int, np.integer)) and workers >= 1):
-        raise InvalidInputError(f"workers must be a positive integer; got {workers!r}")
-    if not (isinstance(chunk_size, (int, np.integer)) and chunk_size >= 1):
-        raise InvalidInputError(f"chunk_size must be a positive integer; got {chunk_size!r}")
+    load = np.zeros(m) if wrench is None else as_vector("wrench", wrench, m)
+    cv, Sm = mapping_parameters(mapping, c, S, n, m)
+    workers = _positive_int("workers", workers)
+    chunk_size = _positive_int("chunk_size", chunk_size)
     max_condition = check_max_condition(max_condition)
-    if gravity and mapping != "cct":
-        raise InvalidInputError(f"gravity=True needs the mapping 'cct'; got {mapping!r}")
-    job = _Job(tf, space, mapping, Kt, F, wrench_frame, float(max_condition), bool(csv),
-               tuple(robot.joint_names), bool(gravity), evaluator)
-    chunks = [(i, Q[i:i + chunk_size]) for i in range(0, Q.shape[0], chunk_size)]
+    csv = check_bool("csv", csv)
+    if progress is not None and not callable(progress):
+        raise InvalidInputError(f"progress must be callable or None; got {progress!r}")
+    job = _Job(tf, space, mapping, Kt, load, wrench_frame, float(max_condition), singular, cv,
+               Sm, csv, tuple(robot.joint_names), gravity, evaluator)
+    chunks = [(i, coords[i:i + chunk_size]) for i in range(0, coords.shape[0], chunk_size)]
     if client is not None:
-        parts = iter_chunks(check_client(client), robot, _evaluate_chunk, job, chunks, progress)
+        parts = _checked(iter_chunks(check_client(client), robot, _portable_chunk, job, chunks,
+                                     progress))
     else:
-        parts = _iter_locally(robot, job, Q, chunks, workers, progress)
-    return MapStream(robot=robot.name, tip=robot.tip, joint_names=robot.joint_names,
-                     frame=tf, space=space, mapping=mapping, wrench_given=F,
+        parts = _checked(_iter_locally(robot, job, coords, chunks, workers, progress))
+    return MapStream(robot=robot.name, tip=robot.tip, joint_names=tuple(robot.joint_names),
+                     frame=tf, space=space, mapping=mapping, wrench_given=load,
                      wrench_frame=wrench_frame, k_theta=Kt, max_condition=float(max_condition),
-                     angles=Q, csv=bool(csv), parts=parts)
+                     policy=singular, gravity=gravity, c=cv, S=Sm, theta=coords, csv=csv,
+                     parts=parts)
+
+

@@ -1,7 +1,9 @@
 """``stiffness-pin map ROBOT``: a workspace stiffness map (CSV, optional .npz, a summary).
 
-The computation is :func:`stiffness_pin.workspace.stiffness_map`; this module parses the options,
-writes the files atomically and prints the summary.
+The computation is :func:`stiffness_pin.workspace.stiffness_map` (the same numbers for the same
+``--wrench``: the load is read in ``--wrench-frame``, default world_aligned, as everywhere); this
+module parses the options with the shared registrations of :mod:`..arguments`, writes the files
+atomically and prints the summary.
 """
 
 from __future__ import annotations
@@ -17,28 +19,36 @@ from pathlib import Path
 
 import numpy as np
 
-from ...errors import InvalidInputError, UsageError
+from ...errors import InvalidInputError
+from ...options import SPACE_DIM
+from ...quantities import is_positive_definite
 
 # The numerical modules are imported inside the functions that use them, for start-up
-# time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
-from ...options import DASK_CONNECT_TIMEOUT as CONNECT_TIMEOUT
-from ...options import FRAMES, MAX_CONDITION, SPACE_DIM
-from ...quantities import is_positive_definite
+# time: registering the parser (stiffness-pin --help) imports no Pinocchio, scipy or Dask.
+from ...workspace.options import DASK_CONNECT_TIMEOUT
 from ..arguments import (
-    WRENCH_FRAME,
+    add_configuration_arguments,
     add_format_argument,
+    add_frame_argument,
+    add_joint_stiffness_argument,
+    add_mapping_argument,
     add_robot_arguments,
+    add_solve_arguments,
+    add_space_argument,
     add_stiffness_check_argument,
+    add_wrench_arguments,
     angular_coordinates,
     coordinate_units,
     parse_configuration,
     parse_floats,
     parse_grid_axes,
     parse_joint_stiffness,
+    parse_matrix_option,
     parse_max_condition,
     robot_from_args,
     shown,
 )
+from ..errors import UsageError
 from ..links import add_flexible_arguments, map_flexible
 from ..output import (
     JSON_ORDER,
@@ -60,13 +70,13 @@ MAX_GRID = 10_000_000
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "map", help="workspace stiffness map: CCT stiffness under a load over many configurations",
-        description="Evaluate the CCT stiffness (32) of ROBOT under a tip load at N "
-        "configurations drawn uniformly inside the joint limits (seeded), or on a grid over "
-        "chosen joints (the others at --q). For each: tip position, condition number of J, "
-        "tip deflection (mm, mrad), the smallest force-only translational stiffness (of "
-        "(C_tt)^-1, the tip free to rotate) and its direction, and the largest. Writes a CSV (and "
-        ".npz with --npz) atomically and prints a summary. Singular configurations are counted "
-        "and reported, never fatal.",
+        description="Evaluate the Cartesian stiffness (CCT, [G] (32), by default) of ROBOT under "
+        "a tip load at N configurations drawn uniformly inside the joint limits (seeded), or on "
+        "a grid over chosen joints (the others at --q). For each: tip position, condition "
+        "number of J, tip deflection (mm, mrad), the smallest force-only translational "
+        "stiffness (of (C_tt)^-1, the tip free to rotate) and its direction, and the largest. "
+        "Writes a CSV (and .npz with --npz) atomically and prints a summary. Singular "
+        "configurations are counted and reported (--singular mask, the default of a map).",
         epilog="Example: stiffness-pin map panda -n 100000 --wrench 0,0,-50,0,0,0 --workers 2 "
         "-o panda_map.csv")
     add_robot_arguments(p)
@@ -75,30 +85,19 @@ def register(subparsers) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of the samples (default 0)")
     p.add_argument("--grid", action="append", default=[], metavar="JOINT=LO:HI:COUNT",
                    help="grid over a joint (repeat for more joints; the first is the slowest); "
-                   "the other joints stay at --q")
-    p.add_argument("--q", default="q0", metavar="Q",
-                   help="the fixed joints of a grid: 'q0' (default), 'random[:SEED]' or nv "
-                   "comma-separated joint coordinates")
-    p.add_argument("--degrees", action="store_true",
-                   help="--grid bounds and --q in degrees (the CSV stays in rad)")
-    p.add_argument("--joint-stiffness", metavar="K",
-                   help="K_θ: scalar, nv values, or a .npy/.csv/.json matrix file; default: the "
-                   "robot's nominal stiffness")
-    p.add_argument("--wrench", metavar="F",
-                   help="the load fx,fy,fz,mx,my,mz (N, N·m) on se3, or fx,fy,fz / fx,fy on "
-                   "translation / planar; default: no load")
-    p.add_argument("--wrench-frame", choices=FRAMES, default=WRENCH_FRAME,
-                   help="frame of --wrench (default world_aligned: a fixed load in world axes, "
-                   "re-expressed in --frame at each configuration)")
-    p.add_argument("--mapping", choices=("cct", "ct"), default="cct",
-                   help="cct (default, (32)) or ct (no geometric stiffness) for comparison")
-    p.add_argument("--frame", choices=FRAMES, default="body",
-                   help="frame of J and K_C (default body); directions are in its axes")
-    p.add_argument("--space", choices=tuple(SPACE_DIM), default=None,
-                   help="task space (default: the robot's default)")
-    p.add_argument("--max-condition", type=float, default=MAX_CONDITION, metavar="X",
-                   help=f"condition number above which a sample is singular "
-                   f"(default {MAX_CONDITION:g})")
+                   "the other joints stay at --q (--degrees: bounds in degrees)")
+    add_configuration_arguments(p, "--q")
+    add_joint_stiffness_argument(p)
+    add_wrench_arguments(p)
+    add_frame_argument(p)
+    add_space_argument(p)
+    add_mapping_argument(p)
+    p.add_argument("--c", metavar="C", help="ECT vector c of [G] (58) (m comma-separated "
+                   "values), for --mapping ect")
+    p.add_argument("--S", metavar="S", dest="S", help="the symmetric term S of [G] (51) (a "
+                   "scalar, nv values or a matrix file), for --mapping symmetric")
+    add_solve_arguments(p)
+    p.set_defaults(singular="mask")  # a sweep counts its singular samples
     p.add_argument("-o", "--output", metavar="FILE.csv", default=None,
                    help="CSV file to write (default: none, the summary only; '-' is the same)")
     p.add_argument("--npz", metavar="FILE.npz", help="also write all arrays (including K_C) "
@@ -111,8 +110,9 @@ def register(subparsers) -> None:
                    help="run the chunks on Dask distributed: 'local' (a LocalCluster of --workers "
                    "processes, one thread each, on 127.0.0.1) or a running scheduler's "
                    "tcp://HOST:PORT; the files are byte-identical to the process pool's")
-    p.add_argument("--dask-timeout", type=float, default=CONNECT_TIMEOUT, metavar="S",
-                   help=f"seconds to wait for the Dask scheduler (default {CONNECT_TIMEOUT:g})")
+    p.add_argument("--dask-timeout", type=float, default=DASK_CONNECT_TIMEOUT, metavar="S",
+                   help=f"seconds to wait for the Dask scheduler (default "
+                   f"{DASK_CONNECT_TIMEOUT:g})")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.add_argument("--plot", metavar="FILE.png",
                    help="draw the tip positions coloured by --color, the softest samples marked; "
@@ -126,7 +126,8 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def _angles(args: argparse.Namespace, robot) -> tuple[np.ndarray, dict]:
+def _theta(args: argparse.Namespace, robot) -> tuple[np.ndarray, dict]:
+    """The joint coordinates of the run (N, nv) and how they were chosen."""
     from ...workspace import GridAxis, grid_angles, sample_angles
     if args.grid:
         if args.samples is not None:
@@ -142,10 +143,10 @@ def _angles(args: argparse.Namespace, robot) -> tuple[np.ndarray, dict]:
             raise UsageError(f"--grid: {total} configurations is too many (limit {MAX_GRID})")
         check_map_size(robot, total, "--grid", keep_all=_keeps_all(args))
         try:
-            angles = grid_angles(robot, axes, base)
+            theta = grid_angles(robot, axes, base)
         except InvalidInputError as exc:
             raise UsageError(f"--grid: {exc}") from None
-        return angles, {"kind": "grid", "axes": [a.__dict__ for a in axes], "base": base,
+        return theta, {"kind": "grid", "axes": [a.__dict__ for a in axes], "base": base,
                         "base_source": label}
     n = 1000 if args.samples is None else args.samples
     if not 1 <= n <= MAX_SAMPLES:
@@ -156,6 +157,22 @@ def _angles(args: argparse.Namespace, robot) -> tuple[np.ndarray, dict]:
     check_map_size(robot, n, "-n/--samples", keep_all=_keeps_all(args))
     return sample_angles(robot, n, args.seed), {"kind": "uniform", "samples": n,
                                                  "seed": args.seed}
+
+
+def _mapping_terms(args: argparse.Namespace, robot, m: int):
+    """``--c`` and ``--S`` for ``--mapping ect`` / ``symmetric`` (each only with its mapping)."""
+    c = None if args.c is None else parse_floats(args.c, "--c", m)
+    S = None if args.S is None else parse_matrix_option(robot, args.S, "--S")
+    if c is not None and args.mapping != "ect":
+        raise UsageError("--c is the ECT vector of [G] (58): give it with --mapping ect")
+    if S is not None and args.mapping != "symmetric":
+        raise UsageError("--S is the symmetric term of [G] (51): give it with --mapping "
+                         "symmetric")
+    if args.mapping == "ect" and c is None:
+        raise UsageError(f"--mapping ect needs --c (the ECT vector, {m} comma-separated values)")
+    if args.mapping == "symmetric" and S is None:
+        raise UsageError("--mapping symmetric needs --S (a symmetric matrix, scalar or vector)")
+    return c, S
 
 
 def run(args: argparse.Namespace) -> int:
@@ -181,20 +198,22 @@ def run(args: argparse.Namespace) -> int:
     Kt, k_label = parse_joint_stiffness(robot, args.joint_stiffness,
                                         allow_indefinite=args.allow_indefinite)
     wrench = None if args.wrench is None else parse_floats(args.wrench, "--wrench", m)
+    c, S = _mapping_terms(args, robot, m)
     gravity, evaluator, flexible = map_flexible(args, robot)  # --gravity, --links, --passive
-    angles, sampling = _angles(args, robot)
-    progress = Progress(angles.shape[0], f"map {robot.name}", quiet=args.quiet, min_total=5000)
+    theta, sampling = _theta(args, robot)
+    progress = Progress(theta.shape[0], f"map {robot.name}", quiet=args.quiet, min_total=5000)
     cluster = (dask_client(args.dask, workers=args.workers, timeout=args.dask_timeout)
                if args.dask else contextlib.nullcontext())
     keep_all = npz_path is not None or plot_path is not None  # these need every row in memory
     try:
         with cluster as client:
-            # explicit: the API's default is the frame of J, the command's is --wrench-frame's
+            # the API's defaults are the command's: the same F gives the same numbers
             stream = iter_stiffness_map(
-                robot, angles, Kt, wrench, wrench_frame=args.wrench_frame, frame=args.frame,
-                space=space, mapping=args.mapping, max_condition=args.max_condition,
-                workers=args.workers, progress=progress.update, csv=csv_path is not None,
-                client=client, gravity=gravity, evaluator=evaluator)
+                robot, theta, Kt, wrench, wrench_frame=args.wrench_frame, frame=args.frame,
+                space=space, mapping=args.mapping, c=c, S=S, gravity=gravity,
+                max_condition=args.max_condition, singular=args.singular,
+                progress=progress.update, workers=args.workers, csv=csv_path is not None,
+                client=client, evaluator=evaluator)
             wmap = stream.collect() if keep_all else None
             summary = _write_streamed(stream, csv_path) if wmap is None else wmap.summary()
     finally:
@@ -202,7 +221,7 @@ def run(args: argparse.Namespace) -> int:
     if wmap is not None:
         _write_in_memory(wmap, (csv_path, npz_path, plot_path), robot, sampling, args.color)
     report = _meta(stream, robot, sampling)
-    report["gravity"], report["flexible"] = gravity, flexible
+    report["flexible"] = flexible
     report.update(joint_stiffness_source=k_label,
                   joint_stiffness_positive_definite=is_positive_definite(Kt),
                   summary=summary,
@@ -269,7 +288,7 @@ def _write_npz(path: Path, wmap, robot, sampling: dict) -> None:
     """``--npz``: every array of the map (K_C included) and the run's conventions as ``meta``."""
     with open(path, "wb") as fh:
         np.savez(
-            fh, angles=wmap.angles, q=wmap.q, tip_position=wmap.tip_position,
+            fh, theta=wmap.theta, Q=wmap.Q, tip_position=wmap.tip_position,
             wrench=wmap.wrench, K=wmap.K, deflection=wmap.deflection,
             condition_number=wmap.condition_number, singular=wmap.singular,
             k_min=wmap.k_min, k_min_direction=wmap.k_min_direction, k_max=wmap.k_max,
@@ -289,13 +308,23 @@ def _check_dask(args: argparse.Namespace) -> None:
 def _meta(wmap, robot, sampling: dict) -> dict:
     return {"command": "map", "robot": robot.name, "source": robot.source, "tip": robot.tip,
             "joint_names": wmap.joint_names, "locked": robot.locked, "frame": wmap.frame,
-            "space": wmap.space, "mapping": wmap.mapping, "order": JSON_ORDER,
-            "wrench_given": wmap.wrench_given, "wrench_frame": wmap.wrench_frame,
-            "joint_stiffness": wmap.k_theta, "max_condition": wmap.max_condition,
-            "sampling": sampling,
-            "units": {"angles": "rad (revolute), m (prismatic)", "tip_position": "m",
+            "space": wmap.space, "mapping": wmap.mapping, "c": wmap.c, "S": wmap.S,
+            "order": JSON_ORDER, "wrench_given": wmap.wrench_given,
+            "wrench_frame": wmap.wrench_frame, "load": _load_words(wmap.wrench_frame),
+            "joint_stiffness": wmap.k_theta, "gravity": wmap.gravity,
+            "max_condition": wmap.max_condition, "policy": wmap.policy, "sampling": sampling,
+            "units": {"theta": "rad (revolute), m (prismatic)", "tip_position": "m",
                       "deflection_mm": "mm", "rotation_mrad": "mrad", "k_min": "N/m",
                       "k_max": "N/m", "wrench": "N, N·m"}}
+
+
+def _load_words(wrench_frame: str) -> str:
+    """How the load is read (docs/conventions.md, "Loads"): a map is linear in each
+    configuration, so the frame only says in which axes ``--wrench`` is written."""
+    return {"world_aligned": "a force at the tip point in world axes (a weight, a tool force)",
+            "body": "in the tip frame's axes (turns with the tip from one configuration to the "
+                    "next)",
+            "spatial": "in world axes, the moment about the world origin"}[wrench_frame]
 
 
 def _print_summary(r: dict, units: str = "rad") -> None:
@@ -303,13 +332,14 @@ def _print_summary(r: dict, units: str = "rad") -> None:
     how = (f"{s['samples']} uniform samples (seed {r['sampling']['seed']})"
            if r["sampling"]["kind"] == "uniform" else f"grid of {s['samples']} configurations")
     print(f"map          {r['robot']}, tip {r['tip']}: {how}")
-    print(f"load         {format_vector(r['wrench_given'], '.6g')} in {r['wrench_frame']}; "
-          f"mapping {r['mapping']}, frame {r['frame']}, space {r['space']}")
+    print(f"load         {format_vector(r['wrench_given'], '.6g')} in {r['wrench_frame']} "
+          f"({r['load']}); mapping {r['mapping']}, frame {r['frame']}, space {r['space']}")
     print(f"singular     {s['singular']} of {s['samples']} (J itself: "
           f"{s['singular_jacobian']}; K_θ - K_g, C or K_C to invert: "
-          f"{s['singular'] - s['singular_jacobian']}; max_condition {r['max_condition']:g})"
-          + (f"; not positive definite: {s['not_positive_definite']}"
-             if s["not_positive_definite"] else ""))
+          f"{s['singular'] - s['singular_jacobian']}; max_condition {r['max_condition']:g}, "
+          f"--singular {r['policy']})"
+          + (f"; k_min not positive: {s['k_min_not_positive']}"
+             if s["k_min_not_positive"] else ""))
     rows = [("k_min (N/m)", "k_min"), ("k_max (N/m)", "k_max"),
             ("deflection (mm)", "deflection_mm"), ("rotation (mrad)", "rotation_mrad"),
             ("condition number", "condition_number")]
@@ -326,7 +356,7 @@ def _print_summary(r: dict, units: str = "rad") -> None:
             print(f"{label}: sample {w['sample']}, k_min = {w['k_min']:.5g} N/m along "
                   f"{format_vector(w['k_min_direction'], '.3f')} ({r['frame']} axes), "
                   f"deflection {w['deflection_mm']:.4g} mm, cond {w['condition_number']:.4g}")
-            print(f"  angles {format_vector(w['angles'], '.4f')} {units}, "
+            print(f"  theta {format_vector(w['theta'], '.4f')} {units}, "
                   f"tip {format_vector(w['tip_position'], '.4f')} m")
     print()
     if not r["joint_stiffness_positive_definite"]:
