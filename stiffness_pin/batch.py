@@ -189,6 +189,7 @@ def _validated(robot: Robot, Q, k_theta, wrench, wrench_frame, mapping, frame, s
     return tf, max_condition, Q, Kt, F, cv, Sm
 
 
+# long: the validated options, the preallocated outputs and the chunked hot loop in one frame
 def cartesian_stiffness_batch(robot: Robot, Q, k_theta, wrench=None, *,
                               wrench_frame: Frame = WRENCH_FRAME, frame: Frame = FRAME,
                               space: Space | None = None, mapping: Mapping = "cct", c=None,

@@ -25,15 +25,13 @@ Moore–Penrose pseudo-inverses (singular values below ``1/max_condition`` of th
 from __future__ import annotations
 
 import os
-from typing import Literal, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
+from .options import MAPPINGS, Mapping  # noqa: F401 (re-exported)
+from .options import Singular as SingularPolicy
 from .screening import kappa1, screened_solve, singular_error, solve_rows
-
-Mapping = Literal["ct", "cct", "ect", "symmetric"]
-SingularPolicy = Literal["raise", "pinv", "mask"]
-MAPPINGS = ("ct", "cct", "ect", "symmetric")
 
 WHAT_J = "the Jacobian"
 WHAT_A = "K_θ − K_g (compliance form)"
@@ -185,7 +183,7 @@ def congruence_stiffness(J: np.ndarray, A: np.ndarray, *, max_condition: float,
             _redo_rows(J, A, K, C, bad, max_condition=max_condition, singular=singular,
                        hint=hint, row_offset=row_offset)
         return Congruence(K, C, bad)
-    return _congruence_numpy(J, A, max_condition=max_condition, singular=singular,
+    return congruence_numpy(J, A, max_condition=max_condition, singular=singular,
                              certified=certified, hint=hint, row_offset=row_offset)
 
 
@@ -213,12 +211,12 @@ def _redo_rows(J, A, K, C, bad, *, max_condition, singular, hint, row_offset) ->
     """Recompute the rows ``bad`` of a kernel's result with the numpy path, in place: the
     ``singular`` policy, and with ``"raise"`` the error naming the first failing row."""
     idx = np.flatnonzero(bad)
-    sub = _congruence_numpy(J[idx], A[idx], max_condition=max_condition,
+    sub = congruence_numpy(J[idx], A[idx], max_condition=max_condition,
                             singular="mask" if singular == "raise" else singular, hint=hint,
                             row_offset=None)
     if singular == "raise" and _any(sub.bad):
         i = int(idx[np.argmax(sub.bad)])
-        _congruence_numpy(J[i:i + 1], A[i:i + 1], max_condition=max_condition, singular="raise",
+        congruence_numpy(J[i:i + 1], A[i:i + 1], max_condition=max_condition, singular="raise",
                           hint=hint, row_offset=_row(row_offset, i))
     K[idx] = sub.K
     if C is not None:
@@ -226,10 +224,11 @@ def _redo_rows(J, A, K, C, bad, *, max_condition, singular, hint, row_offset) ->
     bad[idx] = sub.bad
 
 
-def _congruence_numpy(J: np.ndarray, A: np.ndarray, *, max_condition: float,
-                      singular: SingularPolicy = "raise", certified: np.ndarray | None = None,
-                      hint: str = "", row_offset: int | None = 0) -> Congruence:
-    """:func:`congruence_stiffness` with numpy (and LAPACK for a stack of one)."""
+def congruence_numpy(J: np.ndarray, A: np.ndarray, *, max_condition: float,
+                     singular: SingularPolicy = "raise", certified: np.ndarray | None = None,
+                     hint: str = "", row_offset: int | None = 0) -> Congruence:
+    """:func:`congruence_stiffness` with numpy (and LAPACK for a stack of one): the path the
+    optional numba kernel is tested equal to."""
     B, m, n = J.shape
     if m == n:
         return _square(J, A, max_condition, singular, hint, row_offset)

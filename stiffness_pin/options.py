@@ -30,6 +30,9 @@ Singular = Literal["raise", "pinv", "mask"]
 
 #: the mappings of Table II of [G]
 MAPPINGS = ("ct", "cct", "ect", "symmetric")
+#: the mappings whose joint stiffness identification fits ([G] Sec. VII-C): CT and CCT (ECT's c
+#: and the symmetric S are further unknowns the deflection data do not separate)
+IDENTIFIED_MAPPINGS = ("ct", "cct")
 #: what a solve does with a singular or too ill-conditioned matrix (docs: conventions)
 SINGULAR = ("raise", "pinv", "mask")
 

@@ -59,7 +59,7 @@ def test_kernel_equals_numpy(m, n, singular):
     rng = np.random.default_rng(10 * m + n)
     J, A = _stack(rng, 64, m, n, singular_rows=(3, 40))
     J[7] *= 1e-6  # ill-conditioned but regular: screened out at max_condition = 1e4
-    ref = cg._congruence_numpy(J, A, max_condition=1e4, singular=singular)
+    ref = cg.congruence_numpy(J, A, max_condition=1e4, singular=singular)
     K, C, bad = kernels.congruence_rows(J, A, None, 1e4)
     np.testing.assert_array_equal(bad, ref.bad)
     assert bad[3] and bad[40]
@@ -84,7 +84,7 @@ def test_certified_rows_skip_the_screening_of_A():
     K, C, bad = kernels.congruence_rows(J, A, certified, 1e8)
     assert bad[5] and bad.sum() == 1
     certified[5] = True  # the caller vouches for A: only C is screened
-    ref = cg._congruence_numpy(J, A, max_condition=1e8, singular="mask", certified=certified)
+    ref = cg.congruence_numpy(J, A, max_condition=1e8, singular="mask", certified=certified)
     K2, C2, bad2 = kernels.congruence_rows(J, A, certified, 1e8)
     np.testing.assert_array_equal(bad2, ref.bad)
     _assert_rows_close(K2[~bad2], ref.K[~bad2])

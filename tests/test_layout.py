@@ -3,7 +3,8 @@
 - The core (the modules directly in ``stiffness_pin/``) imports no family, not even through the
   top-level package (``from stiffness_pin import vjm_stiffness`` or ``sp.flexible`` inside a core
   module); a family (``studies``, ``identification``, ``control``, ``workspace``, ``flexible``,
-  ``plots``) imports the core and no CLI (the studies may use every family); only ``cli`` imports
+  ``plots``, ``reports``) imports the core and no CLI (the studies and the reports may use every
+  family); only ``cli`` imports
   from every layer.
 - Private names stay in their module: no module imports a private name from another module or
   reads ``module._x`` of another of our modules, and neither do the tests and benchmarks.
@@ -31,7 +32,7 @@ import stiffness_pin as sp
 
 PACKAGE = Path(sp.__file__).resolve().parent
 ROOT = PACKAGE.parent
-FAMILIES = ("studies", "identification", "control", "workspace", "flexible", "plots")
+FAMILIES = ("studies", "reports", "identification", "control", "workspace", "flexible", "plots")
 MAX_FUNCTION_LINES = 60
 MAX_MODULE_LINES = 600
 
@@ -122,7 +123,8 @@ def test_imports_follow_the_layers(path):
         if layer == "core":
             assert target == "core", f"{path.name}:{node.lineno} core imports {module}"
         elif layer != "cli":
-            assert target in ("core", layer) or (layer == "studies" and target in FAMILIES), (
+            everything = layer in ("studies", "reports") and target in FAMILIES
+            assert target in ("core", layer) or everything, (
                 f"{path.name}:{node.lineno} family {layer} imports {module}")
         private = [n for n in names if n.startswith("_") and not n.startswith("__")]
         assert not private, f"{path.name}:{node.lineno} imports private {private} from {module}"
@@ -397,3 +399,15 @@ def test_the_catalog_module_is_not_shadowed():
 
     module = importlib.import_module("stiffness_pin.robot_catalog")
     assert callable(sp.catalog) and sp.catalog is module.catalog
+
+
+def test_every_subpackage_is_packaged():
+    """pyproject lists the packages explicitly: a new family missing there is absent from the
+    wheel (the source checkout would not show it)."""
+    tomllib = pytest.importorskip("tomllib")  # Python 3.11+
+
+    listed = set(tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())["tool"]
+                 ["setuptools"]["packages"])
+    found = {".".join(("stiffness_pin", *p.parent.relative_to(PACKAGE).parts))
+             for p in PACKAGE.rglob("__init__.py") if "robots" not in p.parts}
+    assert found - listed == set(), f"not in pyproject's packages: {sorted(found - listed)}"

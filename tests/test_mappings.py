@@ -392,10 +392,10 @@ def test_results_are_frozen(rng):
 
 
 def test_analysis_report_is_the_mapping():
-    """The library's report (stiffness_pin.analysis.analyze, what ``analyze`` prints) holds the
-    K of cartesian_stiffness for the same inputs, the wrench as given and in the result frame,
-    and the deflection C F."""
-    from stiffness_pin.analysis import analyze
+    """The library's report (stiffness_pin.reports.analyze.analyze, what ``analyze`` prints)
+    holds the K of cartesian_stiffness for the same inputs, the wrench as given and in the
+    result frame, and the deflection C F."""
+    from stiffness_pin.reports.analyze import analyze
 
     r = robot("ur5")
     F = np.array([5.0, 0.0, -200.0, 0.0, 1.0, 0.0])

@@ -78,7 +78,7 @@ def test_numeric_modulus_and_two_angles(capsys):
     (["--theta", "a,b"], "--theta: expected comma-separated numbers"),
     (["--angles", "0.5,1"], "--angles"),
     (["--max-condition", "0.5"], "--max-condition must be a number >= 1"),
-    (["--l2", "nan"], "--l2: must be finite"),
+    (["--l2", "nan"], "--l2: values must be finite"),
     (["--section", "rect:0.04,0.02", "--length", "0.02"], "K11 = K22"),  # L = h/2
 ])
 def test_bad_input_is_one_line_exit_2(capsys, argv, fragment):

@@ -34,7 +34,7 @@ from ..congruence import compliance_from, geometric_stiffness_from, joint_matrix
 from ..equilibrium import static_equilibrium, tip_displacement
 from ..errors import ConvergenceError, DataError, InvalidInputError, SingularConfigurationError
 from ..kinematics import SPACE_DIM, SPACE_ROWS, SPACES, compute_kinematics, task_frame
-from ..options import MAX_CONDITION, Frame, Space
+from ..options import IDENTIFIED_MAPPINGS, MAX_CONDITION, Frame, Space
 from ..quantities import is_positive_definite, symmetric_part
 from ..robot import Robot
 from ..screening import solve_screened
@@ -58,7 +58,7 @@ from .spd import (
 
 #: the mappings a deflection model can use (a subset of options.MAPPINGS)
 DeflectionMapping = Literal["ct", "cct"]
-DEFLECTION_MAPPINGS = ("ct", "cct")
+DEFLECTION_MAPPINGS = IDENTIFIED_MAPPINGS
 Structure = Literal["diagonal", "full"]
 Method = Literal["lm", "trf"]
 

@@ -83,7 +83,7 @@ def chol_dK(theta: np.ndarray, d: int) -> np.ndarray:
     """(p, d, d): ``∂K/∂θ_p`` for ``K = L Lᵀ``: ``dL Lᵀ + L dLᵀ``."""
     L = chol_factor(theta, d)
     G = _chol_dL(theta, d) @ L.T
-    return G + G.transpose(0, 2, 1)
+    return 2.0 * symmetric_part(G)
 
 
 def nearest_positive_definite(K: np.ndarray, *, floor: float = 1e-8) -> np.ndarray:

@@ -1,6 +1,6 @@
 """``stiffness-pin analyze ROBOT``: the Cartesian stiffness at one configuration under a wrench.
 
-The report is computed by the library (:func:`stiffness_pin.analysis.analyze`: K_C of CT, CCT
+The report is computed by the library (:func:`stiffness_pin.reports.analyze.analyze`: K_C of CT, CCT
 [G] (32), ECT [G] (57)/(58) or the symmetric mapping [G] (51), its parts, the skew residual
 against [G] (44)–(47), the principal stiffnesses, the eigenscrews, the centre of stiffness, the
 deflection, the condition number of J); this command parses the options and formats the report
@@ -134,7 +134,7 @@ def _inputs(args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
-    from ...analysis import analyze
+    from ...reports.analyze import analyze
 
     if args.output is not None:  # "" is an error, not "no file"
         check_output_path(args.output, "--output")

@@ -32,6 +32,8 @@ from ..arguments import (
     add_frame_argument,
     add_space_argument,
     add_wrench_arguments,
+    integer_type,
+    number_type,
     parse_configuration,
     parse_floats,
     shown,
@@ -92,7 +94,7 @@ def _add_law_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _add_excitation_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--duration", type=float, default=None, metavar="S",
+    p.add_argument("--duration", type=number_type("--duration"), default=None, metavar="S",
                    help=f"simulated time, s (default {DEFAULT_DURATION:g}, or the cycle time + "
                    "2 s with --cycle)")
     add_wrench_arguments(p)
@@ -101,35 +103,38 @@ def _add_excitation_arguments(p: argparse.ArgumentParser) -> None:
                    "TAU sin(2 pi f t); write --torque=-5,0 when the first value is negative "
                    "(likewise --wrench=, --q0=, --start=); --wrench is the amplitude of F "
                    "sin(2 pi f t)")
-    p.add_argument("--frequency", type=float, default=DEFAULT_FREQUENCY, metavar="HZ",
+    p.add_argument("--frequency", type=number_type("--frequency"),
+                   default=DEFAULT_FREQUENCY, metavar="HZ",
                    help=f"frequency of --wrench/--torque, Hz (default {DEFAULT_FREQUENCY:g})")
     add_frame_argument(p)
     add_space_argument(p)
 
 
 def _add_cycle_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--cycle", type=float, metavar="A",
+    p.add_argument("--cycle", type=number_type("--cycle"), metavar="A",
                    help="drive joints --joints around a closed cycle of amplitude A rad with a "
                    "guiding hand (PD on the reference) instead of the default wrench")
     p.add_argument("--joints", default="1,2", metavar="I,J",
                    help="the two joints (1-based) of --cycle (default 1,2)")
-    p.add_argument("--period", type=float, default=4.0, metavar="S",
+    p.add_argument("--period", type=number_type("--period"), default=4.0, metavar="S",
                    help="time per cycle, s (default 4)")
-    p.add_argument("--cycles", type=int, default=1, metavar="N",
+    p.add_argument("--cycles", type=integer_type("--cycles"), default=1, metavar="N",
                    help="number of cycles (default 1)")
     p.add_argument("--reverse", action="store_true", help="run the cycle the other way round")
-    p.add_argument("--hand-stiffness", type=float, default=200.0, metavar="K",
+    p.add_argument("--hand-stiffness", type=number_type("--hand-stiffness"),
+                   default=200.0, metavar="K",
                    help="stiffness of the guiding hand, N·m/rad (default 200)")
-    p.add_argument("--hand-damping", type=float, default=1.0, metavar="D",
+    p.add_argument("--hand-damping", type=number_type("--hand-damping"), default=1.0, metavar="D",
                    help="damping of the guiding hand, N·m·s/rad (default 1)")
 
 
 def _add_output_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--rtol", type=float, default=DEFAULT_RTOL,
+    p.add_argument("--rtol", type=number_type("--rtol"), default=DEFAULT_RTOL,
                    help=f"solve_ivp (DOP853) relative tolerance (default {DEFAULT_RTOL:g})")
-    p.add_argument("--atol", type=float, default=None,
+    p.add_argument("--atol", type=number_type("--atol"), default=None,
                    help="absolute tolerance (default: equal to --rtol)")
-    p.add_argument("--samples", type=int, default=401, help="output samples (default 401)")
+    p.add_argument("--samples", type=integer_type("--samples"),
+                   default=401, help="output samples (default 401)")
     p.add_argument("--plot", metavar="FILE",
                    help="write the energy curves (.png, .pdf or .svg; needs matplotlib)")
     p.add_argument("--format", choices=("table", "json"), default="table",

@@ -21,7 +21,7 @@ from ...errors import AnalysisError, DataError
 
 # The numerical modules are imported inside the functions that use them, for start-up
 # time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
-from ...options import FRAMES, MAX_CONDITION, WRENCH_FRAME
+from ...options import FRAMES, IDENTIFIED_MAPPINGS, MAX_CONDITION, WRENCH_FRAME
 from ..arguments import (
     add_format_argument,
     add_frame_argument,
@@ -69,7 +69,7 @@ def register(subparsers) -> None:
         "df_y,df_z -> planar_yz, else planar).")
     add_robot_arguments(j)
     j.add_argument("data", metavar="DATA.csv", help="the samples, one per row")
-    add_mapping_argument(j, choices=("ct", "cct"))
+    add_mapping_argument(j, choices=IDENTIFIED_MAPPINGS)
     j.add_argument("--structure", choices=("diagonal", "full"), default="diagonal",
                    help="diagonal K_θ (default) or a full SPD matrix")
     j.add_argument("--method", choices=("lm", "trf"), default="lm",

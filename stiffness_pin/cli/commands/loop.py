@@ -35,6 +35,8 @@ from ..arguments import (
     add_solve_arguments,
     add_space_argument,
     add_wrench_arguments,
+    integer_type,
+    number_type,
     parse_floats,
     parse_lock,
     parse_matrix_option,
@@ -86,11 +88,11 @@ def register(subparsers) -> None:
     add_solve_arguments(p)
     p.add_argument("--all", action="store_true",
                    help="run every (K, mapping) combination of Fig. 5 (two-link, stewart)")
-    p.add_argument("--steps", type=int, default=PAPER_STEPS,
+    p.add_argument("--steps", type=integer_type("--steps"), default=PAPER_STEPS,
                    help=f"steps around the loop ({PAPER_STEPS})")
     p.add_argument("--motion", choices=("t3", "se3"),
                    help="stewart: translation (70) or spatial motion (71) (default se3)")
-    p.add_argument("--radius", type=float,
+    p.add_argument("--radius", type=number_type("--radius"),
                    help=f"robot: circle radius in m (default {LOOP_RADIUS:g})")
     p.add_argument("--plane", choices=("xy", "yz", "zx"),
                    help="robot: plane of the circle, world axes (default xy, or the plane of a "

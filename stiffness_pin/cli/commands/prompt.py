@@ -14,7 +14,7 @@ from ...studies.options import PROMPT_FY as DEFAULT_FY
 from ...studies.options import PROMPT_L1 as L1
 from ...studies.options import PROMPT_L2 as L2
 from ...studies.options import PROMPT_THETA
-from ..arguments import parse_floats, parse_max_condition, shown
+from ..arguments import NUMBER, number_type, parse_floats, parse_max_condition, shown
 from ..errors import UsageError
 from ..output import format_vector, print_json
 
@@ -31,8 +31,10 @@ def register(subparsers) -> None:
         "K_theta of [P] (4), the joint rotation of [P] (10) and the tuning of [P] Sec. 4. Then "
         "compare with the direct solve of [P] (1) under the payload alone and with the "
         "CCT-consistent solve of [P] (9). SI units.")
-    p.add_argument("--l1", type=float, default=L1, help=f"length of link 1, m (default {L1})")
-    p.add_argument("--l2", type=float, default=L2, help=f"length of link 2, m (default {L2})")
+    p.add_argument("--l1", type=number_type("--l1"),
+                   default=L1, help=f"length of link 1, m (default {L1})")
+    p.add_argument("--l2", type=number_type("--l2"),
+                   default=L2, help=f"length of link 2, m (default {L2})")
     p.add_argument("--theta", default=",".join(f"{v:g}" for v in PROMPT_THETA),
                    help="joint angles theta1,theta2[,theta3] (rad, or deg with --degrees; "
                    "default 1.21,-1.09,0; --theta is the same option)")
@@ -43,9 +45,9 @@ def register(subparsers) -> None:
     p.add_argument("--section", default="solid:0.03",
                    help="link cross-section, metres: solid:D, hollow:D,d or rect:H,W "
                    "(H along y; default solid:0.03)")
-    p.add_argument("--length", type=float, default=None,
+    p.add_argument("--length", type=number_type("--length"), default=None,
                    help="beam length L of [P] (1), m (default l1, as in Appendix I)")
-    p.add_argument("--Fy", dest="Fy", type=float, default=DEFAULT_FY,
+    p.add_argument("--Fy", dest="Fy", type=number_type("--Fy"), default=DEFAULT_FY,
                    help=f"payload F_y, N (default {DEFAULT_FY})")
     p.add_argument("--table", action="store_true",
                    help="print instead the comparison table over the configurations (θ1, θ2) = "
@@ -141,11 +143,7 @@ def analyse(args: argparse.Namespace) -> dict:
 
 
 def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
+    return NUMBER.fullmatch(text.strip()) is not None
 
 
 def _print_table(out: dict) -> None:

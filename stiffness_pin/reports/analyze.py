@@ -19,16 +19,25 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .errors import InvalidInputError, SingularConfigurationError
-from .frames import check_wrench_frame, tip_translation, wrench_in_frame
-from .kinematics import task_frame
-from .mappings import cartesian_stiffness, resolve_space
-from .options import FRAME, MAPPINGS, MAX_CONDITION, SPACE_DIM, WRENCH_FRAME, Frame, Singular, Space
-from .properties import skew_identity, skew_residual
-from .robot import Robot
-from .screws import center_of_stiffness, eigenscrews
-from .textio import milli
-from .validation import as_stiffness_matrix, as_vector, check_option
+from ..errors import InvalidInputError, SingularConfigurationError
+from ..frames import check_wrench_frame, tip_translation, wrench_in_frame
+from ..kinematics import task_frame
+from ..mappings import cartesian_stiffness, resolve_space
+from ..options import (
+    FRAME,
+    MAPPINGS,
+    MAX_CONDITION,
+    SPACE_DIM,
+    WRENCH_FRAME,
+    Frame,
+    Singular,
+    Space,
+)
+from ..properties import skew_identity, skew_residual
+from ..robot import Robot
+from ..screws import center_of_stiffness, eigenscrews
+from ..textio import milli
+from ..validation import as_stiffness_matrix, as_vector, check_option
 
 __all__ = ["REPORT_ORDER", "UNITS", "analyze", "screw_report", "stiffness_report", "vjm_report"]
 
@@ -97,7 +106,7 @@ def analyze(robot: Robot, q, k_theta, wrench=None, *, wrench_frame: Frame = WREN
     F = wrench_in_frame(given, M.rotation, M.translation, wrench_frame, tf, space)
     results, skipped = {}, {}
     if links is not None or tuple(passive) or gravity:
-        from .flexible import vjm_stiffness  # scipy.optimize: only when asked, for start-up
+        from ..flexible import vjm_stiffness  # scipy.optimize: only when asked, for start-up
 
         res = vjm_stiffness(robot, q, k_theta, given, wrench_frame=wrench_frame, frame=tf,
                             space=space, links=links, passive=passive, gravity=gravity,
