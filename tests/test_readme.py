@@ -55,7 +55,7 @@ def test_equation_map_names_exist():
     import stiffness_pin as sp
 
     section = _section("Equation map")
-    names = set(re.findall(r"`([a-z_]+(?:\.[A-Za-z_]+)?)(?:\(|`)", section))
+    names = set(re.findall(r"`([a-z_]+(?:\.[A-Za-z_]+)*)(?:\(|`)", section))
     assert len(names) > 20
     for name in names:
         obj = sp
