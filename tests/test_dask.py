@@ -3,6 +3,9 @@
 Every cluster here listens on 127.0.0.1 only and is stopped by the test that starts it. The maps
 are small (a few chunks of 2048 configurations): what is checked is the identity of the bytes, the
 retry, the errors and the clean-up, not the speed (benchmarks/test_bench_dask.py, the README).
+Every test starts processes (``process`` marker: ``pytest -m "not process"`` skips them in the
+inner loop, CI runs all) and waits for events (workers registered, the first progress line of a
+map), never for a fixed time.
 """
 
 from __future__ import annotations
@@ -23,15 +26,17 @@ import pinocchio as pin
 import psutil
 import pytest
 
-from stiffness_pin import ClusterError, InvalidInputError, RobotModelError, load_robot
+from stiffness_pin import InvalidInputError, RobotModelError, load_robot
 from stiffness_pin.cli.app import main
-from stiffness_pin.workspace import CHUNK_SIZE, sample_angles, stiffness_map
+from stiffness_pin.workspace import CHUNK_SIZE, ClusterError, sample_angles, stiffness_map
 from stiffness_pin.workspace.dask_backend import dask_client, map_chunks
+
+pytestmark = pytest.mark.process
 
 HOST = "127.0.0.1"
 N = 5000  # 3 chunks of the CLI, the last one partial
 MAP = ["map", "panda", "-n", str(N), "--seed", "3", "--wrench", "0,0,-50,0,0,0", "--quiet"]
-ARRAYS = ("q", "tip_position", "wrench", "K", "deflection", "condition_number", "singular",
+ARRAYS = ("Q", "tip_position", "wrench", "K", "deflection", "condition_number", "singular",
           "singular_jacobian", "k_min", "k_min_direction", "k_max")
 
 
@@ -121,13 +126,13 @@ def kinova():
 @pytest.mark.parametrize("chunk_size", [512, 64])
 def test_api_client_gives_the_arrays_of_the_pool(scheduler, kinova, chunk_size):
     """6 chunks: one a task; 47 chunks on 2 threads: two a task (fewer futures, same bytes)."""
-    angles = sample_angles(kinova, 3000, 1)
+    theta = sample_angles(kinova, 3000, 1)
     kw = {"wrench": [5.0, -3.0, -40.0, 0.5, 0.0, 1.0], "wrench_frame": "world_aligned",
           "frame": "world_aligned", "chunk_size": chunk_size, "csv": True}
-    ref = stiffness_map(kinova, angles, kinova.nominal_stiffness, **kw)
+    ref = stiffness_map(kinova, theta, kinova.nominal_stiffness, **kw)
     done: list[int] = []
     with distributed.Client(scheduler, timeout=30, set_as_default=False) as client:
-        got = stiffness_map(kinova, angles, kinova.nominal_stiffness, client=client,
+        got = stiffness_map(kinova, theta, kinova.nominal_stiffness, client=client,
                             progress=done.append, **kw)
     for key in ARRAYS:
         assert np.array_equal(getattr(got, key), getattr(ref, key), equal_nan=True), key
@@ -141,7 +146,8 @@ def test_api_client_checks_its_arguments(scheduler, kinova):
     with pytest.raises(InvalidInputError, match="client must be a distributed.Client"):
         stiffness_map(kinova, sample_angles(kinova, 3, 0), 1e4, client=scheduler)
     robot = load_robot("kinova")
-    robot.build_recipe = None  # e.g. a model assembled in Python: no URDF text to send
+    # a Robot assembled in Python (no build recipe): no URDF text to send
+    robot = type(robot)(robot.name, robot.model, robot.tip)
     with distributed.Client(scheduler, timeout=30, set_as_default=False) as client, \
             pytest.raises(InvalidInputError, match="load_robot or build_robot"):
         stiffness_map(robot, sample_angles(robot, 3, 0), 1e4, client=client)
@@ -157,7 +163,7 @@ def test_a_model_changed_after_loading_is_refused_by_the_workers(scheduler):
         stiffness_map(robot, sample_angles(robot, 10, 0), robot.nominal_stiffness, client=client)
 
 
-def _evaluate_elsewhere(robot, job, angles, start):  # pragma: no cover - never runs
+def _evaluate_elsewhere(robot, job, theta, start):  # pragma: no cover - never runs
     raise AssertionError("the workers cannot import this test module")
 
 
@@ -171,9 +177,9 @@ def test_a_worker_without_the_code_is_a_cluster_error(scheduler, kinova):
 
 def test_a_dead_worker_is_replaced_and_the_map_is_unchanged():
     robot = load_robot("panda")
-    angles = sample_angles(robot, 6 * CHUNK_SIZE, 2)
+    theta = sample_angles(robot, 6 * CHUNK_SIZE, 2)
     kw = {"wrench": [0, 0, -50, 0, 0, 0], "wrench_frame": "world_aligned", "csv": True}
-    ref = stiffness_map(robot, angles, robot.nominal_stiffness, **kw)
+    ref = stiffness_map(robot, theta, robot.nominal_stiffness, **kw)
     killed: dict = {}
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host=HOST,
                                   dashboard_address=f"{HOST}:0", silence_logs=50) as cluster, \
@@ -189,7 +195,7 @@ def test_a_dead_worker_is_replaced_and_the_map_is_unchanged():
                 killed.update(worker=busy[0], keys=client.processing()[busy[0]])
                 os.kill(pids[busy[0]], signal.SIGKILL)
 
-        got = stiffness_map(robot, angles, robot.nominal_stiffness, client=client,
+        got = stiffness_map(robot, theta, robot.nominal_stiffness, client=client,
                             progress=kill_a_busy_worker, **kw)
         assert killed["keys"], "no worker was busy when the first chunk came back"
         assert pids[killed["worker"]] not in client.run(os.getpid).values()

@@ -6,9 +6,12 @@ range). Each bad input must give its exit code, one line on stderr starting with
 ``stiffness-pin`` and naming the problem, no traceback, no Python warning, nothing on stdout and
 no file left behind; the good ones (spec-valid files yourdfpy rejects, a joint and a link with
 the same name, a one-joint chain, values with a minus sign, output onto a symlink, a device or a
-file with its own mode) must work and give the right numbers. Four cases run as real processes:
-a 600-joint chain under a 2 GB address-space limit, SIGTERM in the middle of writing
-``map --workers 2 -o out.csv``, a closed stdout, and progress with stderr on a pipe.
+file with its own mode) must work and give the right numbers. Some cases run as real processes
+(marked ``process``: ``pytest -m "not process"`` skips them in the inner loop, CI runs all): a
+600-joint chain under a 2 GB address-space limit, SIGTERM in the middle of writing
+``map --workers 2 -o out.csv``, Ctrl-C of a parallel map, a closed stdout, and progress with
+stderr on a pipe or a terminal. They wait for events (the child's first progress line, a
+reader registered on a FIFO), never for a fixed time.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ from __future__ import annotations
 import json
 import os
 import resource
+import select
 import signal
 import stat
 import subprocess
@@ -192,7 +196,7 @@ CORPUS = [
     ("branched tree without a tip", ["analyze", "{same_names.urdf}", "--joint-stiffness", "10"],
      {}, 1, ["--tip", "foot", "other"]),
     ("singular configuration names the ways out", ["analyze", "ur5", "--q", "0,0,0,0,0,0"], {},
-     1, ["singular", "--q random:SEED", "--pinv"]),
+     1, ["singular", "--q random:SEED", "--singular pinv"]),
     # joint stiffness
     ("zero K_θ", ["analyze", "ur5", "--joint-stiffness", "0"], {}, 2,
      ["--joint-stiffness", "positive definite", "--allow-indefinite"]),
@@ -421,15 +425,39 @@ def test_output_through_a_symlink_keeps_the_link_and_mode(tmp_path, capfd):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.json", "real.json"]
 
 
+def _fifo_reader(fifo: Path, registered: threading.Event, got: list) -> None:
+    """Open ``fifo`` for reading without waiting for a writer (the open registers the reader:
+    the event the test waits for), then read until the writer closes it (POLLHUP)."""
+    fd = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)
+    registered.set()
+    chunks = []
+    try:
+        poller = select.poll()
+        poller.register(fd, select.POLLIN | select.POLLHUP)
+        while True:
+            poller.poll(60_000)
+            try:
+                data = os.read(fd, 65536)
+            except BlockingIOError:  # woken without data (a writer opened): wait again
+                continue
+            if not data:
+                break  # POLLHUP and nothing left: the writer is done
+            chunks.append(data)
+    finally:
+        os.close(fd)
+    got.append(b"".join(chunks).decode())
+
+
 def test_output_onto_a_fifo_with_a_reader(inputs, capfd):
     """An existing FIFO is written in place, never replaced by a plain file."""
     fifo = inputs["fifo_out.csv"]
-    got = []
-    reader = threading.Thread(target=lambda: got.append(open(fifo).read()))
+    got: list[str] = []
+    registered = threading.Event()
+    reader = threading.Thread(target=_fifo_reader, args=(fifo, registered, got))
     reader.start()
-    time.sleep(0.2)  # the reader opens first: a FIFO without one is refused
+    assert registered.wait(timeout=60)  # a FIFO without a reader is refused: wait for it
     _run_ok(["map", "ur5", "-n", "5", "-o", str(fifo), "--quiet"], capfd)
-    reader.join(timeout=30)
+    reader.join(timeout=60)
     assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
     assert got and got[0].startswith("sample,") and len(got[0].splitlines()) == 6
 
@@ -559,6 +587,7 @@ def _process(argv, cwd=None, **kw):
                           capture_output=True, text=True, timeout=120, **kw)
 
 
+@pytest.mark.process
 def test_600_joint_chain_under_a_memory_limit(inputs):
     """116 KB of URDF took 13.6 GB in createData: refused before, under a 2 GB address space."""
     def limit():
@@ -571,46 +600,55 @@ def test_600_joint_chain_under_a_memory_limit(inputs):
     assert "600 movable joints" in line and "STIFFNESS_PIN_MAX_JOINTS" in line
 
 
-def _map_terminated_while_writing(folder):
-    """Run a 2-worker map, SIGTERM it once its temporary CSV exists; ``None`` when the command
-    had already finished (the write can outrun a test process that a loaded machine
-    deschedules), else ``(returncode, stdout, stderr)``."""
-    p = subprocess.Popen([sys.executable, "-m", "stiffness_pin", "map", "ur5", "-n", "150000",
-                          "--workers", "2", "-o", "out.csv"], cwd=folder,
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+#: a parallel map far longer than the wait for its first chunk (ur5: ~200 chunks of 2048 rows)
+LONG_MAP = ["map", "ur5", "-n", "400000", "--workers", "2", "-o", "out.csv"]
+
+
+def _start_map(folder: Path, *, new_group: bool) -> subprocess.Popen:
+    """``LONG_MAP`` in ``folder`` with its progress forced onto the stderr pipe (the event the
+    tests wait for: the first chunk is back, so the pool runs and the CSV's temporary file is
+    being written)."""
+    env = {**os.environ, "STIFFNESS_PIN_PROGRESS": "1"}
+    return subprocess.Popen([sys.executable, "-m", "stiffness_pin", *LONG_MAP], cwd=folder,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
+                            start_new_session=new_group)
+
+
+def _wait_for_first_chunk(p: subprocess.Popen) -> None:
+    """Read the child's stderr until its progress line appears (it then is mid-map)."""
+    seen = b""
+    while b"map ur5: " not in seen:
+        byte = p.stderr.read(1)
+        assert byte, f"the map ended before its first chunk: {seen!r}"
+        seen += byte
+
+
+def _without_progress(err: bytes) -> str:
+    """stderr without the progress line's pieces (carriage returns and the final newline)."""
+    pieces = err.decode().replace("\r", "\n").split("\n")
+    return "\n".join(x for x in pieces if x.strip() and not x.startswith("map ur5: ")).strip()
+
+
+@pytest.mark.process
+def test_sigterm_mid_write_of_a_parallel_map(tmp_path):
+    """SIGTERM while the CSV's temporary file is being written: exit 143, one line, no worker
+    traceback, no temporary and no output file left."""
+    p = _start_map(tmp_path, new_group=False)
     try:
-        t0 = time.monotonic()
-        while not list(folder.glob(".out.csv.*.tmp")) and p.poll() is None:
-            assert time.monotonic() - t0 < 120
-            time.sleep(0.005)
-        if p.poll() is not None:
-            p.communicate()
-            return None
+        _wait_for_first_chunk(p)
+        assert list(tmp_path.glob(".out.csv.*.tmp")), "the first chunk is back: writing"
         p.send_signal(signal.SIGTERM)
-        out, err = p.communicate(timeout=60)
+        out, err = p.communicate(timeout=120)
     finally:
         if p.poll() is None:
             p.kill()
             p.wait()
-    return None if p.returncode == 0 else (p.returncode, out, err)
+    assert p.returncode == 143, err
+    assert _without_progress(err) == "stiffness-pin: terminated" and out == b""
+    assert list(tmp_path.iterdir()) == []
 
 
-def test_sigterm_mid_write_of_a_parallel_map(tmp_path):
-    """SIGTERM while the CSV's temporary file is being written: exit 143, one line, no worker
-    traceback, no temporary and no output file left."""
-    for attempt in range(3):  # a run that finished before the signal is not the case tested
-        folder = tmp_path / f"run{attempt}"
-        folder.mkdir()
-        outcome = _map_terminated_while_writing(folder)
-        if outcome is not None:
-            break
-    assert outcome is not None, "the map finished before SIGTERM in three attempts"
-    code, out, err = outcome
-    assert code == 143, err
-    assert err.strip() == "stiffness-pin: terminated" and out == ""
-    assert list(folder.iterdir()) == []
-
-
+@pytest.mark.process
 def test_closed_stdout_is_a_usage_error():
     p = subprocess.run(f"{sys.executable} -m stiffness_pin robots >&-", shell=True,
                        capture_output=False, stderr=subprocess.PIPE, text=True, timeout=120)
@@ -618,12 +656,14 @@ def test_closed_stdout_is_a_usage_error():
     assert p.stderr.strip() == "stiffness-pin: error: standard output is closed"
 
 
+@pytest.mark.process
 def test_no_progress_when_stderr_is_a_pipe(tmp_path):
     p = _process(["map", "two-link", "-n", "6000", "-o", "m.csv"], cwd=tmp_path)
     assert p.returncode == 0 and p.stderr == ""
     assert (tmp_path / "m.csv").is_file()
 
 
+@pytest.mark.process
 def test_progress_on_a_terminal(tmp_path):
     """stderr on a pseudo-terminal: the progress line is drawn (and --quiet hides it)."""
     import pty
@@ -653,28 +693,21 @@ def test_progress_on_a_terminal(tmp_path):
     assert code == 0 and err == ""
 
 
-@pytest.mark.skipif(not Path(f"/proc/{os.getpid()}/task/{os.getpid()}/children").exists(),
-                    reason="needs /proc/PID/task/TID/children to see the pool start")
+@pytest.mark.process
 def test_ctrl_c_of_a_parallel_map(tmp_path):
-    """Ctrl-C reaches the whole process group: exit 130, one line, no worker traceback, no
-    temporary file."""
-    p = subprocess.Popen([sys.executable, "-m", "stiffness_pin", "map", "ur5", "-n", "400000",
-                          "--workers", "2", "-o", "out.csv"], cwd=tmp_path,
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                         start_new_session=True)
-    children = Path(f"/proc/{p.pid}/task/{p.pid}/children")
+    """Ctrl-C reaches the whole process group (the map and its pool's workers): exit 130, one
+    line, no worker traceback, no temporary file. The signal goes once the first chunk is back,
+    and a Ctrl-C at any moment of the pool's start is covered by the pool itself (the signals
+    are blocked across its fork until a worker has set its own handlers)."""
+    p = _start_map(tmp_path, new_group=True)
     try:
-        t0 = time.monotonic()
-        while p.poll() is None and len(children.read_text().split()) < 2:  # the pool runs
-            assert time.monotonic() - t0 < 120
-            time.sleep(0.05)
-        time.sleep(0.5)
+        _wait_for_first_chunk(p)
         os.killpg(p.pid, signal.SIGINT)
-        out, err = p.communicate(timeout=60)
+        out, err = p.communicate(timeout=120)
     finally:
         if p.poll() is None:
             os.killpg(p.pid, signal.SIGKILL)
             p.wait()
     assert p.returncode == 130, err
-    assert err.strip() == "stiffness-pin: interrupted" and out == ""
+    assert _without_progress(err) == "stiffness-pin: interrupted" and out == b""
     assert list(tmp_path.iterdir()) == []
