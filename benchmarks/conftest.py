@@ -1,9 +1,14 @@
 """Shared fixtures of the benchmark suite, and the table of measured ratios against the targets.
 
-Run ``pytest benchmarks --benchmark-only``: at the end of the session the medians recorded with
-the ``record`` fixture are turned into the ratios of issue 8 (all measured in the same run, since
-this machine's absolute speed drifts). CI runs the files once with ``--benchmark-disable``: every
-benchmark executes once, no timing, no table.
+The table (the medians recorded with the ``record`` fixture, turned into the ratios of issues 8
+and 14, all measured in the same run since this machine's absolute speed drifts, each with "met"
+or "MISSED") is printed only when asked, so that a plain ``pytest`` (which runs the benchmarks
+once each, timed) prints no target lines::
+
+    pytest benchmarks --benchmark-only --targets      # or: STIFFNESS_PIN_BENCH_TARGETS=1
+
+CI runs the files once with ``--benchmark-disable``: every benchmark executes once, no timing,
+no table.
 
 Other benchmark files can add their figures to the table: ``record("map panda", per=N)`` after
 calling ``benchmark``; only the keys in ``TARGETS`` get a ratio. The helpers below reach test
@@ -174,8 +179,26 @@ def _machine() -> str:
             f"{numpy.__version__}, pin {pin.__version__}")
 
 
+#: the environment variable that asks for the table, like ``--targets``
+TARGETS_ENV = "STIFFNESS_PIN_BENCH_TARGETS"
+
+
+def pytest_addoption(parser):
+    parser.addoption("--targets", action="store_true", default=False,
+                     help="stiffness-pin benchmarks: print the medians and the ratios against "
+                     f"the targets at the end (also {TARGETS_ENV}=1)")
+
+
+def targets_asked(config) -> bool:
+    """Whether the table was asked for: ``--targets`` or ``STIFFNESS_PIN_BENCH_TARGETS=1``."""
+    import os
+
+    return bool(config.getoption("--targets", default=False)) \
+        or os.environ.get(TARGETS_ENV, "") == "1"
+
+
 def pytest_terminal_summary(terminalreporter, exitstatus, config):
-    if not RESULTS:
+    if not RESULTS or not targets_asked(config):
         return
     tr = terminalreporter
     tr.section("stiffness-pin: medians and ratios against the targets of issues 8 and 14")

@@ -26,7 +26,10 @@ from stiffness_pin.workspace import CHUNK_SIZE, sample_angles, stiffness_map
 N = int(os.environ.get("STIFFNESS_PIN_BENCH_DASK_N", "10000"))
 TINY = 256  # one-configuration chunks: the per-task overhead
 LOAD = [0.0, 0.0, -50.0, 0.0, 0.0, 0.0]
-KW = {"wrench_frame": "world_aligned", "csv": True}
+KW = {"csv": True}  # the load in world axes: the default wrench_frame
+
+#: a LocalCluster of worker processes
+pytestmark = pytest.mark.process
 
 
 @pytest.fixture(scope="module")
@@ -42,16 +45,16 @@ def client(request, panda):
                                   silence_logs=50) as cluster, \
             distributed.Client(cluster, set_as_default=False) as c:
         c.wait_for_workers(request.param, timeout=60)
-        robot, angles = panda
+        robot, theta = panda
         # every worker builds (and caches) the robot before the timed rounds
-        stiffness_map(robot, angles[:4096], robot.nominal_stiffness, LOAD, client=c, **KW)
+        stiffness_map(robot, theta[:4096], robot.nominal_stiffness, LOAD, client=c, **KW)
         yield request.param, c
 
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_bench_map_pool(benchmark, record, panda, workers):
-    robot, angles = panda
-    wm = benchmark.pedantic(stiffness_map, args=(robot, angles, robot.nominal_stiffness, LOAD),
+    robot, theta = panda
+    wm = benchmark.pedantic(stiffness_map, args=(robot, theta, robot.nominal_stiffness, LOAD),
                             kwargs={**KW, "workers": workers}, rounds=3, iterations=1)
     assert wm.n == N
     record(f"map pool panda per configuration, workers={workers}", per=N)
@@ -65,10 +68,10 @@ def test_bench_map_dask(benchmark, record, panda, client):
     """Also the CPU per chunk of this process (the client and the LocalCluster's scheduler) and
     of the workers, in ``extra_info`` (``--benchmark-json``)."""
     workers, c = client
-    robot, angles = panda
+    robot, theta = panda
     me, pool = psutil.Process(), [psutil.Process(p) for p in c.run(os.getpid).values()]
     before = _cpu_seconds([me]), _cpu_seconds(pool)
-    wm = benchmark.pedantic(stiffness_map, args=(robot, angles, robot.nominal_stiffness, LOAD),
+    wm = benchmark.pedantic(stiffness_map, args=(robot, theta, robot.nominal_stiffness, LOAD),
                             kwargs={**KW, "client": c}, rounds=3, iterations=1)
     if not benchmark.disabled:  # three rounds ran
         per_chunk = 1e3 / (3 * -(-N // CHUNK_SIZE))
@@ -86,8 +89,8 @@ def test_bench_map_one_row_chunks(benchmark, record, panda, client, where):
     workers, c = client
     if workers != 1:
         pytest.skip("the overhead per chunk is measured on one worker")
-    robot, angles = panda
+    robot, theta = panda
     extra = {"client": c} if where == "dask" else {}
-    benchmark.pedantic(stiffness_map, args=(robot, angles[:TINY], robot.nominal_stiffness, LOAD),
+    benchmark.pedantic(stiffness_map, args=(robot, theta[:TINY], robot.nominal_stiffness, LOAD),
                        kwargs={**KW, "chunk_size": 1, **extra}, rounds=3, iterations=1)
     record(f"map one-row chunks panda per chunk, {where}", per=TINY)

@@ -27,7 +27,7 @@ N = int(os.environ.get("STIFFNESS_PIN_BENCH_MAP_N", "10000"))
 LOAD = [0.0, 0.0, -50.0, 0.0, 0.0, 0.0]  # N, world axes: a 50 N weight at the tip
 
 
-@pytest.mark.parametrize("workers", [1, 2])
+@pytest.mark.parametrize("workers", [1, pytest.param(2, marks=pytest.mark.process)])
 def test_bench_map_command(benchmark, record, tmp_path, workers):
     argv = ["map", "panda", "-n", str(N), "--wrench", ",".join(map(str, LOAD)),
             "--workers", str(workers), "-o", str(tmp_path / "map.csv"), "--quiet"]
@@ -46,9 +46,9 @@ def test_bench_map_api_one_process(benchmark, record):
     """The map alone (no CSV), one process: its per-configuration cost is what compares with
     the bare Pinocchio calls of ``test_bench_core`` (the 2× target of the benchmark issue)."""
     robot = load_robot("panda")
-    angles = sample_angles(robot, N, seed=0)
-    wm = benchmark.pedantic(stiffness_map, args=(robot, angles, robot.nominal_stiffness, LOAD),
-                            kwargs={"wrench_frame": "world_aligned"},  # as the command's load
+    theta = sample_angles(robot, N, seed=0)
+    # the load in world axes (the default wrench_frame), as the command's
+    wm = benchmark.pedantic(stiffness_map, args=(robot, theta, robot.nominal_stiffness, LOAD),
                             rounds=3, iterations=1)
     assert wm.n == N and wm.singular.sum() < N // 100
     record(f"map api panda per configuration N={N}", per=N)

@@ -23,6 +23,9 @@ import time
 
 import pytest
 
+#: every test here runs the command as processes
+pytestmark = pytest.mark.process
+
 N = int(os.environ.get("STIFFNESS_PIN_BENCH_MAP_N", "10000"))
 LOAD = "0,0,-50,0,0,0"
 

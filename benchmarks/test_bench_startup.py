@@ -19,6 +19,10 @@ import sys
 import time
 
 import numpy as np
+import pytest
+
+#: every test here runs the command line as processes
+pytestmark = pytest.mark.process
 
 PYTHON = sys.executable
 #: the installed console script beside this interpreter, else ``python -m stiffness_pin``
@@ -66,7 +70,9 @@ def test_startup_ratios(benchmark, tools):
 
 def test_help_imports_no_numerical_library():
     """The property behind the --help ratio: registering every parser imports neither Pinocchio
-    nor scipy nor a family (checked in a fresh interpreter)."""
+    nor scipy nor the robot module nor a family's computing modules (checked in a fresh
+    interpreter). A family's package (lazy), its ``options`` (the defaults the parsers show) and
+    its ``errors`` may load: they import no numerical library."""
     code = ("import sys, contextlib, io\n"
             "from stiffness_pin.cli.app import main\n"
             "with contextlib.redirect_stdout(io.StringIO()):\n"
@@ -74,10 +80,13 @@ def test_help_imports_no_numerical_library():
             "        main(['--help'])\n"
             "    except SystemExit:\n"
             "        pass\n"
+            "families = ('control', 'studies', 'workspace', 'flexible', 'identification')\n"
+            "light = {f'stiffness_pin.{f}{s}' for f in families\n"
+            "         for s in ('', '.options', '.errors')}\n"
             "heavy = [m for m in sys.modules if m.split('.')[0] in ('pinocchio', 'scipy')\n"
-            "         or m.startswith(('stiffness_pin.control', 'stiffness_pin.studies',\n"
-            "                          'stiffness_pin.workspace', 'stiffness_pin.flexible',\n"
-            "                          'stiffness_pin.robot'))]\n"
+            "         or m.startswith(tuple(f'stiffness_pin.{f}' for f in families))\n"
+            "         and m not in light\n"
+            "         or m.startswith('stiffness_pin.robot')]\n"
             "print(','.join(sorted(heavy)))\n")
     out = subprocess.run([PYTHON, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == ""
