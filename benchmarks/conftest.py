@@ -102,7 +102,7 @@ def configurations(robot, N: int, seed: int = 0) -> np.ndarray:
 
 
 def kg_hessian(robot, q: np.ndarray, F: np.ndarray, frame: str = "body") -> np.ndarray:
-    """K_g of (32) from Pinocchio's kinematic Hessian: one pass, no validation."""
+    """K_g of [G] (32) from Pinocchio's kinematic Hessian: one pass, no validation."""
     model, data, rf, nv = robot.model, robot.data, REFERENCE_FRAMES[frame], robot.nv
     pin.computeJointKinematicHessians(model, data, q)
     H = pin.getFrameKinematicHessian(model, data, robot.tip_id, rf)
@@ -113,7 +113,7 @@ def kg_hessian(robot, q: np.ndarray, F: np.ndarray, frame: str = "body") -> np.n
 
 def kg_finite_differences(robot, q: np.ndarray, F: np.ndarray, frame: str = "body",
                           h: float = 1e-6) -> np.ndarray:
-    """K_g of (32) from central differences of the Jacobian: ``2 nv`` Jacobian evaluations.
+    """K_g of [G] (32) from central differences of the Jacobian: ``2 nv`` Jacobian evaluations.
 
     ``∂J/∂ξ^k ≈ (J(q ⊕ h e_k) − J(q ⊖ h e_k)) / 2h``, each J by one ``computeFrameJacobian``
     (the cheapest single-frame Jacobian); ``⊕`` is ``pin.integrate``, which is plain addition

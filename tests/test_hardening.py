@@ -506,7 +506,7 @@ def test_units_follow_the_joint_types(capfd):
 def test_planar_yz_against_the_closed_form(inputs, capfd):
     """A double pendulum in the world y-z plane (joints about x, links 0.5 and 0.4 m along z):
     tip (y, z) = (−0.5 s1 − 0.4 s12, 0.5 c1 + 0.4 c12), J and ∂J/∂ξ in closed form, K_C of
-    CCT (32) = J⁻ᵀ (K_θ − K_g) J⁻¹ with K_g[:, k] = (∂J/∂ξᵏ)ᵀ F. Round-off only: 1e-12."""
+    CCT [G] (32) = J⁻ᵀ (K_θ − K_g) J⁻¹ with K_g[:, k] = (∂J/∂ξᵏ)ᵀ F. Round-off only: 1e-12."""
     q = np.array([0.3, 0.9])
     F = np.array([1.5, -5.0])
     Kt = np.diag([10.0, 20.0])

@@ -1,9 +1,9 @@
 """Workspace stiffness maps: the CCT stiffness ([G] (32)) over many configurations.
 
 :mod:`.sampling` makes the sets of joint coordinates, :mod:`.sweep` evaluates them in chunks (in
-worker processes, or on a Dask cluster with :mod:`.dask_backend`), :mod:`.table` turns the
-results into CSV rows. :mod:`.options` (the family's defaults) and :mod:`.errors`
-(:class:`ClusterError`) import neither Pinocchio nor Dask.
+worker processes, or on a Dask cluster with :mod:`.dask_backend`) into the results of
+:mod:`.results`, :mod:`.table` turns them into CSV rows. :mod:`.options` (the family's
+defaults) and :mod:`.errors` (:class:`ClusterError`) import neither Pinocchio nor Dask.
 
 The names load on first use (PEP 562), so that ``stiffness-pin --help`` and the ``map`` parser
 import none of the numerical modules; the ``TYPE_CHECKING`` block lists them for IDEs and type
@@ -18,13 +18,15 @@ from .errors import ClusterError
 from .options import CHUNK_SIZE, DASK_CONNECT_TIMEOUT
 
 if TYPE_CHECKING:  # pragma: no cover - for IDEs and type checkers only
+    from .results import MapStream, MapSummary, WorkspaceMap
     from .sampling import GridAxis, configurations_from_angles, grid_angles, sample_angles
-    from .sweep import MapStream, MapSummary, WorkspaceMap, iter_stiffness_map, stiffness_map
+    from .sweep import iter_stiffness_map, stiffness_map
     from .table import map_columns
 
 _LAZY = {
     "sampling": ("GridAxis", "configurations_from_angles", "grid_angles", "sample_angles"),
-    "sweep": ("MapStream", "MapSummary", "WorkspaceMap", "iter_stiffness_map", "stiffness_map"),
+    "results": ("MapStream", "MapSummary", "WorkspaceMap"),
+    "sweep": ("iter_stiffness_map", "stiffness_map"),
     "table": ("map_columns",),
 }
 _LAZY_NAMES = {name: module for module, names in _LAZY.items() for name in names}

@@ -18,7 +18,7 @@ COLUMN_SOURCES = ("theta", "tip_position", "condition_number", "singular", "defl
                   "k_min", "k_min_direction", "k_max")
 
 
-def map_columns(a: dict, joint_names: list[str], space: str, frame: str,
+def map_columns(a: dict, joint_names: list[str], frame: str, space: str,
                 start: int = 0) -> tuple[list[str], np.ndarray]:
     """Column names and values of the CSV for rows ``start, start + 1, …`` of the arrays ``a``
     (the per-row arrays of :class:`~stiffness_pin.workspace.WorkspaceMap`, by attribute name).

@@ -39,9 +39,12 @@ from ..arguments import (
     add_wrench_arguments,
     angular_coordinates,
     coordinate_units,
+    integer_type,
+    number_type,
     parse_configuration,
     parse_floats,
     parse_grid_axes,
+    parse_integer,
     parse_joint_stiffness,
     parse_matrix_option,
     parse_max_condition,
@@ -80,9 +83,11 @@ def register(subparsers) -> None:
         epilog="Example: stiffness-pin map panda -n 100000 --wrench 0,0,-50,0,0,0 --workers 2 "
         "-o panda_map.csv")
     add_robot_arguments(p)
-    p.add_argument("-n", "--samples", type=int, default=None, metavar="N",
+    p.add_argument("-n", "--samples", type=integer_type("-n/--samples", 1, MAX_SAMPLES + 1),
+                   default=None, metavar="N",
                    help="number of uniform random configurations (default 1000)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the samples (default 0)")
+    p.add_argument("--seed", type=integer_type("--seed", 0, 2**63), default=0,
+                   help="seed of the samples (default 0)")
     p.add_argument("--grid", action="append", default=[], metavar="JOINT=LO:HI:COUNT",
                    help="grid over a joint (repeat for more joints; the first is the slowest); "
                    "the other joints stay at --q (--degrees: bounds in degrees)")
@@ -104,13 +109,14 @@ def register(subparsers) -> None:
                    "to this NumPy archive (holds the whole map in memory, about 1-2 kB a "
                    "sample; the CSV and the summary alone are streamed, in memory independent "
                    "of N)")
-    p.add_argument("--workers", type=int, default=1, metavar="N",
+    p.add_argument("--workers", type=integer_type("--workers", 1), default=1, metavar="N",
                    help="worker processes (default 1); results are identical for any N")
     p.add_argument("--dask", metavar="ADDRESS", default=None,
                    help="run the chunks on Dask distributed: 'local' (a LocalCluster of --workers "
                    "processes, one thread each, on 127.0.0.1) or a running scheduler's "
                    "tcp://HOST:PORT; the files are byte-identical to the process pool's")
-    p.add_argument("--dask-timeout", type=float, default=DASK_CONNECT_TIMEOUT, metavar="S",
+    p.add_argument("--dask-timeout", type=number_type("--dask-timeout", lo=0),
+                   default=DASK_CONNECT_TIMEOUT, metavar="S",
                    help=f"seconds to wait for the Dask scheduler (default "
                    f"{DASK_CONNECT_TIMEOUT:g})")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
@@ -397,8 +403,8 @@ def _available_memory() -> int | None:
         with open("/proc/meminfo", encoding="ascii") as fh:
             for line in fh:
                 if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except (OSError, ValueError, IndexError):
+                    return parse_integer(line.split()[1], "MemAvailable") * 1024
+    except (OSError, ValueError, IndexError, UsageError):
         pass
     try:
         return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
