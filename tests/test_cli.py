@@ -35,7 +35,7 @@ RESULT_KEYS = {"mapping", "finite", "note", "K", "symmetric", "skew", "skew_iden
                "skew_residual", "skew_residual_abs", "compliance", "k_g",
                "principal_stiffnesses", "principal_directions", "deflection", "deflection_mm",
                "deflection_norm_mm", "rotation_mrad", "rotation_norm_mrad", "condition_number",
-               "pseudo_inverse", "c", "S", "principal_stiffnesses_rotations_held",
+               "singular", "c", "S", "principal_stiffnesses_rotations_held",
                "principal_directions_rotations_held", "eigenscrews", "center_of_stiffness",
                "screw_note"}
 EIGENSCREW_KEYS = {"stiffness", "pitch", "direction", "point", "rotational_stiffness",
@@ -44,8 +44,9 @@ EIGENSCREW_KEYS = {"stiffness", "pitch", "direction", "point", "rotational_stiff
 MAP_KEYS = {"command", "robot", "source", "tip", "joint_names", "locked", "frame", "space",
             "mapping", "order", "wrench_given", "wrench_frame", "joint_stiffness",
             "joint_stiffness_source", "max_condition", "sampling", "units", "csv", "npz",
-            "summary", "joint_stiffness_positive_definite", "plot", "gravity", "flexible"}
-SUMMARY_KEYS = {"samples", "singular", "singular_jacobian", "not_positive_definite", "k_min",
+            "summary", "joint_stiffness_positive_definite", "plot", "gravity", "flexible",
+            "c", "S", "load", "policy"}
+SUMMARY_KEYS = {"samples", "singular", "singular_jacobian", "k_min_not_positive", "k_min",
                 "k_max", "deflection_mm", "rotation_mrad", "condition_number", "worst_k_min",
                 "worst_deflection"}
 INFO_KEYS = {"robot", "source", "tip", "nq", "nv", "default_space", "joints", "locked", "q0",
@@ -108,7 +109,7 @@ def check_result(res: dict, ref: sp.StiffnessResult, F: np.ndarray, frame: str, 
             tw = np.concatenate([h * d + np.cross(pt, d), d])
             gt = np.concatenate([tw[3:], tw[:3]])
             close(Ks @ tw, e["stiffness"][i] * gt, atol=1e-9 * np.abs(Ks @ tw).max())
-        B = sp.change_reference_point(Ks, res["center_of_stiffness"]["point"])[:3, 3:]
+        B = sp.screws.change_reference_point(Ks, res["center_of_stiffness"]["point"])[:3, 3:]
         assert np.abs(B - B.T).max() < 1e-11 * scale
     else:
         assert res["eigenscrews"] is None and res["center_of_stiffness"] is None
@@ -122,7 +123,7 @@ def check_result(res: dict, ref: sp.StiffnessResult, F: np.ndarray, frame: str, 
     if space == "se3":
         close(res["rotation_mrad"], 1e3 * d[3:], atol=1e-12)
     if space == "se3" and frame in ("body", "spatial"):
-        close(res["skew_residual"], skew_residual(ref.K, F, frame), rtol=1e-9, atol=1e-18)
+        close(res["skew_residual"], skew_residual(ref.K, F, frame=frame), rtol=1e-9, atol=1e-18)
         close(res["skew_identity"], skew_identity(F, frame), atol=1e-14)
     else:
         assert res["skew_residual"] is None
@@ -141,7 +142,9 @@ def test_analyze_quick_start_json_matches_api():
     close(out["wrench"], F, atol=1e-12)
     close(out["q"], r.q0)
     close(out["joint_stiffness"], np.diag(r.nominal_stiffness))
-    ref = sp.cartesian_stiffness(r, r.q0, r.nominal_stiffness, F)
+    # the same F, as the user gives it: world axes by default in the API too (one load rule)
+    ref = sp.cartesian_stiffness(r, r.q0, r.nominal_stiffness, [0, 0, -50, 0, 0, 0])
+    close(ref.wrench, F, atol=1e-12)
     check_result(out["results"]["cct"], ref, F, "body", "se3")
     # CCT on SE(3) obeys (44)/(45): the residual is rounding (‖K‖ ~ 1e6, so ~1e-16 relative)
     assert out["results"]["cct"]["skew_residual"] < 1e-12
@@ -208,8 +211,8 @@ def test_analyze_continuous_joints_spatial_frame_and_wrench_frame():
     assert out["mappings"] == ["ct", "cct"]
     assert "--c" in out["skipped"]["ect"] and "--S" in out["skipped"]["symmetric"]
     for name in ("ct", "cct"):
-        ref = sp.cartesian_stiffness(r, q, r.nominal_stiffness, Fs, mapping=name,
-                                     frame="spatial")
+        ref = sp.cartesian_stiffness(r, q, r.nominal_stiffness, Fb, wrench_frame="body",
+                                     mapping=name, frame="spatial")
         check_result(out["results"][name], ref, Fs, "spatial", "se3", r.tip_position(q))
     assert out["results"]["cct"]["skew_residual"] < 1e-12  # (47) holds for CCT
     assert out["results"]["ct"]["skew_residual"] > 1e-6    # ...and not for CT under a load
@@ -274,14 +277,14 @@ def test_map_workers_give_the_same_csv_and_match_the_api(tmp_path):
                        [0, 0, -50, 0, 0, 0], wrench_frame="world_aligned")  # the CLI's default
     names, table = _read_csv(tmp_path / "one.csv")
     assert table.shape == (2100, len(names))
-    # the CSV keeps ten significant digits (CSV_FORMAT)
+    # the CSV keeps 17 significant digits (textio.CSV_FORMAT: the exact value)
     col = {n: table[:, i] for i, n in enumerate(names)}
     ok = ~wm.singular
     close(col["k_min"][ok], wm.k_min[ok], rtol=1e-9)
     close(col["deflection_mm"][ok], wm.deflection_mm[ok], rtol=1e-9)
     close(col["condition_number"], wm.condition_number, rtol=1e-9)
     close(col["tip_z"], wm.tip_position[:, 2], rtol=1e-9, atol=1e-12)
-    close(col["shoulder_lift_joint"], wm.angles[:, 1], rtol=1e-9)
+    close(col["shoulder_lift_joint"], wm.theta[:, 1], rtol=1e-9)
     s = one["summary"]
     assert s["samples"] == 2100 and s["singular"] == int(wm.singular.sum())
     close(s["k_min"]["min"], np.nanmin(wm.k_min), rtol=1e-12)
@@ -304,9 +307,9 @@ def test_map_urdf_grid_npz_and_table(tmp_path):
     yaw = np.repeat(np.deg2rad([-90, -45, 0, 45, 90]), 3)
     pitch = np.tile(np.deg2rad([-30, 0, 30]), 5)
     # the fixed joint sits at the URDF's default q0: the middle of its limits [0, 0.3] m
-    close(z["angles"], np.c_[yaw, pitch, np.full(15, 0.15)], atol=1e-15)
+    close(z["theta"], np.c_[yaw, pitch, np.full(15, 0.15)], atol=1e-15)
     for i in (0, 7, 14):
-        ref = sp.cartesian_stiffness(r, z["q"][i], [400, 300, 8000], [0, 0, -20],
+        ref = sp.cartesian_stiffness(r, z["Q"][i], [400, 300, 8000], [0, 0, -20],
                                      space="translation")
         close(z["K"][i], ref.K, rtol=1e-12, atol=1e-9)
     meta = json.loads(str(z["meta"]))
@@ -341,7 +344,7 @@ def test_analyze_options_in_process(capsys, tmp_path):
     rl = sp.load_robot("panda", lock={"panda_joint7": 0.3})
     assert out["nv"] == 6 and out["locked"]["panda_joint7"] == 0.3
     F = change_wrench_frame(rl, rl.q0, [0, 0, -50, 0, 0, 0], "world_aligned", "body")
-    ref = sp.cartesian_stiffness(rl, rl.q0, rl.nominal_stiffness, F)
+    ref = sp.cartesian_stiffness(rl, rl.q0, rl.nominal_stiffness, F, wrench_frame="body")
     check_result(out["results"]["cct"], ref, F, "body", "se3")
     # a 3-dof arm on se3 has no finite K_C: the compliance alone, and a note saying so
     out = _json_main(capsys, "analyze", RRP, "--joint-stiffness", "100,100,1000",

@@ -243,15 +243,16 @@ def add_mapping_argument(parser: argparse.ArgumentParser,
                         help="stiffness mapping of Table II of [G] (default cct)")
 
 
-def add_solve_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--max-condition`` and ``--singular``: the one vocabulary of singular solves."""
+def add_solve_arguments(parser: argparse.ArgumentParser, singular: str = "raise") -> None:
+    """``--max-condition`` and ``--singular``: the one vocabulary of singular solves (default
+    ``singular``: raise for one configuration, mask for a sweep, as the API)."""
     parser.add_argument("--max-condition", type=parse_max_condition, default=MAX_CONDITION,
                         metavar="X",
                         help=f"largest accepted condition number (default {MAX_CONDITION:g}; "
                         "inf: no limit)")
-    parser.add_argument("--singular", choices=SINGULAR, default="raise",
-                        help="at a singular configuration: raise (default: fail with the "
-                        "condition number), pinv (pseudo-inverses), mask (NaN, counted)")
+    parser.add_argument("--singular", choices=SINGULAR, default=singular,
+                        help=f"at a singular configuration (default {singular}): raise (fail "
+                        "with the condition number), pinv (pseudo-inverses), mask (NaN, counted)")
 
 
 def add_stiffness_check_argument(parser: argparse.ArgumentParser) -> None:

@@ -101,8 +101,7 @@ def register(subparsers) -> None:
                    "values), for --mapping ect")
     p.add_argument("--S", metavar="S", dest="S", help="the symmetric term S of [G] (51) (a "
                    "scalar, nv values or a matrix file), for --mapping symmetric")
-    add_solve_arguments(p)
-    p.set_defaults(singular="mask")  # a sweep counts its singular samples
+    add_solve_arguments(p, singular="mask")  # a sweep counts its singular samples
     p.add_argument("-o", "--output", metavar="FILE.csv", default=None,
                    help="CSV file to write (default: none, the summary only; '-' is the same)")
     p.add_argument("--npz", metavar="FILE.npz", help="also write all arrays (including K_C) "
