@@ -79,7 +79,7 @@ CORPUS = [
     ("wrench not finite", ["analyze", "ur5", "--wrench", "0,0,inf,0,0,0"], 2,
      ["--wrench", "finite"]),
     ("singular configuration", ["analyze", "ur5", "--q", "0,0,0,0,0,0"], 1,
-     ["singular", "ur5", "condition number", "--pinv"]),
+     ["singular", "ur5", "condition number", "--singular pinv"]),
     ("unwritable output path", ["map", "ur5", "-n", "5", "-o", "{tmp}/no/such/dir/map.csv"], 2,
      ["--output", "does not exist", "map.csv"]),
     ("output path is a folder", ["analyze", "ur5", "-o", "{tmp}"], 2,
