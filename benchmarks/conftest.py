@@ -98,7 +98,7 @@ def configurations(robot, N: int, seed: int = 0) -> np.ndarray:
     angles = rng.uniform(lo, hi, size=(N, robot.nv))
     if robot.nq == robot.nv:  # revolute/prismatic only: q is the joint coordinates themselves
         return angles + pin.neutral(robot.model)
-    return np.array([robot.configuration_from_angles(a) for a in angles])
+    return np.array([robot.configuration_from_theta(a) for a in angles])
 
 
 def kg_hessian(robot, q: np.ndarray, F: np.ndarray, frame: str = "body") -> np.ndarray:

@@ -21,7 +21,7 @@ import psutil
 import pytest
 
 from stiffness_pin import load_robot
-from stiffness_pin.workspace import CHUNK_SIZE, sample_angles, stiffness_map
+from stiffness_pin.workspace import CHUNK_SIZE, sample_theta, stiffness_map
 
 N = int(os.environ.get("STIFFNESS_PIN_BENCH_DASK_N", "10000"))
 TINY = 256  # one-configuration chunks: the per-task overhead
@@ -35,7 +35,7 @@ pytestmark = pytest.mark.process
 @pytest.fixture(scope="module")
 def panda():
     robot = load_robot("panda")
-    return robot, sample_angles(robot, N, seed=0)
+    return robot, sample_theta(robot, N, seed=0)
 
 
 @pytest.fixture(scope="module", params=[1, 2], ids=lambda w: f"dask{w}")

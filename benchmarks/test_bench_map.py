@@ -21,7 +21,7 @@ import pytest
 
 from stiffness_pin import load_robot
 from stiffness_pin.cli.app import main
-from stiffness_pin.workspace import sample_angles, stiffness_map
+from stiffness_pin.workspace import sample_theta, stiffness_map
 
 N = int(os.environ.get("STIFFNESS_PIN_BENCH_MAP_N", "10000"))
 LOAD = [0.0, 0.0, -50.0, 0.0, 0.0, 0.0]  # N, world axes: a 50 N weight at the tip
@@ -46,7 +46,7 @@ def test_bench_map_api_one_process(benchmark, record):
     """The map alone (no CSV), one process: its per-configuration cost is what compares with
     the bare Pinocchio calls of ``test_bench_core`` (the 2× target of the benchmark issue)."""
     robot = load_robot("panda")
-    theta = sample_angles(robot, N, seed=0)
+    theta = sample_theta(robot, N, seed=0)
     # the load in world axes (the default wrench_frame), as the command's
     wm = benchmark.pedantic(stiffness_map, args=(robot, theta, robot.nominal_stiffness, LOAD),
                             rounds=3, iterations=1)

@@ -557,8 +557,8 @@ class Equilibrium(StiffnessQuantities):
         finite = self.K is not None
         out = {
             "q_command": self.q_command, "angles_command":
-                robot.angles_from_configuration(self.q_command),
-            "q": self.q, "angles": robot.angles_from_configuration(self.q),
+                robot.theta_from_configuration(self.q_command),
+            "q": self.q, "theta": robot.theta_from_configuration(self.q),
             "joint_stiffness": self.k_theta, "wrench": self.wrench_given,
             "wrench_frame": self.wrench_frame, "load": self.load, "frame": self.frame,
             "space": self.space, "gravity": self.gravity, "links": sorted(self.links),

@@ -266,14 +266,14 @@ class Robot:
             extra = ""
             if arr.ndim == 1 and arr.shape[0] == self.nv != self.nq:
                 extra = (" (that is nv: this robot has continuous joints; convert joint angles"
-                         " with Robot.configuration_from_angles)")
+                         " with Robot.configuration_from_theta)")
             raise InvalidInputError(
                 f"{name} must be a configuration vector of length nq={self.nq} for "
                 f"{self.name}; got shape {arr.shape}{extra}"
             )
         return check_finite(name, arr.copy())
 
-    def configuration_from_angles(self, theta) -> np.ndarray:
+    def configuration_from_theta(self, theta) -> np.ndarray:
         """Map joint coordinates ``theta`` (one per velocity coordinate) to a configuration ``q``.
 
         ``q = integrate(neutral, theta)``: the identity for revolute and prismatic joints,
@@ -292,8 +292,8 @@ class Robot:
         check_finite("theta", arr)
         return pin.integrate(self.model, pin.neutral(self.model), arr)
 
-    def angles_from_configuration(self, q) -> np.ndarray:
-        """The inverse of :meth:`configuration_from_angles` (continuous angles in (-π, π])."""
+    def theta_from_configuration(self, q) -> np.ndarray:
+        """The inverse of :meth:`configuration_from_theta` (continuous angles in (-π, π])."""
         q = self.check_configuration(q)
         return pin.difference(self.model, pin.neutral(self.model), q)
 
@@ -312,7 +312,7 @@ class Robot:
         lo, hi = self.angle_limits()
         lo = np.where(np.isfinite(lo), lo, -np.pi)
         hi = np.where(np.isfinite(hi), hi, np.pi)
-        return self.configuration_from_angles(rng.uniform(lo, hi))
+        return self.configuration_from_theta(rng.uniform(lo, hi))
 
     # -- geometry --------------------------------------------------------------------------
     def tip_placement(self, q) -> pin.SE3:
@@ -465,7 +465,7 @@ def build_robot(text: str, *, name: str, source: str, tip: str | None = None,
                   nominal_stiffness=nominal_stiffness, default_space=default_space, tcp=offset,
                   build_recipe=recipe)
     if theta0 is not None:
-        return robot.with_q0(robot.configuration_from_angles(theta0))
+        return robot.with_q0(robot.configuration_from_theta(theta0))
     q0, how = default_configuration(robot)
     return robot._evolve(q0=q0, q0_source=how)
 
@@ -531,7 +531,7 @@ def default_configuration(robot: Robot) -> tuple[np.ndarray, str]:
     bounded = np.isfinite(lo) & np.isfinite(hi)
     middle = np.zeros(robot.nv)
     middle[bounded] = 0.5 * (lo[bounded] + hi[bounded])
-    q_mid = robot.configuration_from_angles(middle)
+    q_mid = robot.configuration_from_theta(middle)
     cond_mid = _task_condition(robot, q_mid)
     if cond_mid <= Q0_MAX_CONDITION:
         return q_mid, f"middle of the joint limits, cond(J) = {cond_mid:.4g}"
@@ -572,13 +572,13 @@ def _from_entry(entry: CatalogEntry, tip: str | None, lock, *, tcp=None,
                         theta0=entry.theta0 if as_listed else None,
                         default_space=entry.space, tcp=tcp, max_joints=max_joints)
     if robot.nv == entry.dof:
-        return robot._evolve(q0=robot.configuration_from_angles(entry.theta0),
+        return robot._evolve(q0=robot.configuration_from_theta(entry.theta0),
                              nominal_stiffness=entry.nominal_stiffness, q0_source="q0")
     # extra joints locked or another tip: keep the catalog values of the remaining joints
     keep = [i for i, n in enumerate(_catalog_joint_names(entry)) if n in robot.joint_names]
     if len(keep) == robot.nv:
         return robot._evolve(
-            q0=robot.configuration_from_angles(np.asarray(entry.theta0)[keep]),
+            q0=robot.configuration_from_theta(np.asarray(entry.theta0)[keep]),
             nominal_stiffness=np.asarray(entry.nominal_stiffness)[keep], q0_source="q0")
     return robot
 

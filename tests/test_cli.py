@@ -22,12 +22,12 @@ import stiffness_pin as sp
 from stiffness_pin.cli.app import main
 from stiffness_pin.frames import change_wrench_frame
 from stiffness_pin.properties import skew_identity, skew_residual
-from stiffness_pin.workspace import sample_angles, stiffness_map
+from stiffness_pin.workspace import sample_theta, stiffness_map
 
 DATA = Path(__file__).resolve().parent / "data"
 RRP = DATA / "rrp_arm.urdf"
 ANALYZE_KEYS = {"command", "robot", "source", "tip", "nq", "nv", "joint_names", "locked", "q",
-                "angles", "joint_stiffness", "joint_stiffness_source", "wrench_given",
+                "theta", "joint_stiffness", "joint_stiffness_source", "wrench_given",
                 "wrench_frame", "wrench", "frame", "space", "order", "max_condition",
                 "tip_position", "tip_rotation", "mappings", "results", "skipped", "units",
                 "q_source", "joint_stiffness_positive_definite", "tcp", "flexible"}
@@ -50,7 +50,7 @@ SUMMARY_KEYS = {"samples", "singular", "singular_jacobian", "k_min_not_positive"
                 "k_max", "deflection_mm", "rotation_mrad", "condition_number", "worst_k_min",
                 "worst_deflection"}
 INFO_KEYS = {"robot", "source", "tip", "nq", "nv", "default_space", "joints", "locked", "q0",
-             "q0_angles", "nominal_stiffness", "nominal_stiffness_units", "tip_position_q0",
+             "theta0", "nominal_stiffness", "nominal_stiffness_units", "tip_position_q0",
              "tip_rotation_q0", "units", "root", "candidate_tips", "q0_source"}
 INFO_JOINT_KEYS = {"name", "kind", "type", "nq", "nv", "idx_v", "lower", "upper", "unit", "q0",
                    "limit_note"}
@@ -203,7 +203,7 @@ def test_analyze_continuous_joints_spatial_frame_and_wrench_frame():
                   "--wrench-frame", "body", "--wrench", ",".join(map(str, Fb)),
                   "--mapping", "all")
     r = robot("kinova")
-    q = r.configuration_from_angles(angles)
+    q = r.configuration_from_theta(angles)
     assert len(out["q"]) == 9
     close(out["q"], q, atol=1e-15)
     Fs = change_wrench_frame(r, q, Fb, "body", "spatial")
@@ -273,7 +273,7 @@ def test_map_workers_give_the_same_csv_and_match_the_api(tmp_path):
     assert set(one) == MAP_KEYS and set(one["summary"]) == SUMMARY_KEYS
     assert one["wrench_frame"] == "world_aligned"  # the documented CLI default
     r = robot("ur5")
-    wm = stiffness_map(r, sample_angles(r, 2100, seed=4), r.nominal_stiffness,
+    wm = stiffness_map(r, sample_theta(r, 2100, seed=4), r.nominal_stiffness,
                        [0, 0, -50, 0, 0, 0], wrench_frame="world_aligned")  # the CLI's default
     names, table = _read_csv(tmp_path / "one.csv")
     assert table.shape == (2100, len(names))

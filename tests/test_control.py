@@ -45,7 +45,7 @@ BALANCE_RTOL = 1e-8
 
 def rest_theta(r):
     """θ0 = the robot's q0 in joint coordinates (the controller's default rest point)."""
-    return r.angles_from_configuration(r.q0)
+    return r.theta_from_configuration(r.q0)
 
 
 def k3_shifted(theta):
@@ -60,7 +60,7 @@ def test_gravity_term_equals_rnea_at_zero_velocity_and_acceleration(name, rng):
     r = robot(name)
     for _ in range(5):
         q = r.random_configuration(rng)
-        angles = r.angles_from_configuration(q)
+        angles = r.theta_from_configuration(q)
         ref = pin.rnea(r.model, r.data, q, np.zeros(r.nv), np.zeros(r.nv))
         # same quantity by two Pinocchio algorithms: agreement to rounding (|g| ≤ ~50 N·m)
         np.testing.assert_allclose(gravity_torque(r, angles), ref, rtol=0, atol=1e-10)
@@ -293,7 +293,7 @@ def test_tip_wrench_is_mapped_with_the_jacobian_transpose():
     F = np.array([3.0, -2.0, 4.0, 0.1, 0.2, -0.3])
     a = simulate(c, 0.5, lambda t, theta, v: F, wrench_frame="body", space="se3", samples=11)
     b = simulate(c, 0.5, samples=11, joint_torque=lambda t, theta, v:
-                 task_jacobian(r, r.configuration_from_angles(theta), frame="body",
+                 task_jacobian(r, r.configuration_from_theta(theta), frame="body",
                                space="se3").T @ F)
     np.testing.assert_allclose(a.theta, b.theta, atol=1e-12)
     np.testing.assert_allclose(a.supplied, b.supplied, atol=1e-12)
@@ -302,7 +302,7 @@ def test_tip_wrench_is_mapped_with_the_jacobian_transpose():
     w = simulate(c, 0.5, F, space="se3", samples=11)  # a constant vector is a constant load
 
     def body_of_world(t, theta, v):
-        M = r.tip_placement(r.configuration_from_angles(theta))
+        M = r.tip_placement(r.configuration_from_theta(theta))
         wa = pin.SE3(np.eye(3), M.translation)
         return M.actInv(wa.act(pin.Force(F))).vector
 

@@ -173,7 +173,7 @@ def test_control_wrench_follows_the_load_rule(capsys):
     cli = run_json(capsys, "ur5", "--duration", "0.5", "--wrench", "5,0,-5,0,0,0.5",
                    "--frequency", "0.8", "--damping", "0.3", "--samples", "21")
     ur5 = load_robot("ur5")
-    theta0 = ur5.angles_from_configuration(ur5.q0)
+    theta0 = ur5.theta_from_configuration(ur5.q0)
     K = parse_stiffness_expression(default_stiffness_expression(6), 6, theta0)
     api = simulate(VariableStiffnessController(ur5, K, damping=0.3, theta0=theta0), 0.5,
                    sinusoid(np.array([5, 0, -5, 0, 0, 0.5]), 0.8), samples=21)

@@ -28,7 +28,7 @@ import pytest
 
 from stiffness_pin import InvalidInputError, RobotModelError, load_robot
 from stiffness_pin.cli.app import main
-from stiffness_pin.workspace import CHUNK_SIZE, ClusterError, sample_angles, stiffness_map
+from stiffness_pin.workspace import CHUNK_SIZE, ClusterError, sample_theta, stiffness_map
 from stiffness_pin.workspace.dask_backend import dask_client, map_chunks
 
 pytestmark = pytest.mark.process
@@ -126,7 +126,7 @@ def kinova():
 @pytest.mark.parametrize("chunk_size", [512, 64])
 def test_api_client_gives_the_arrays_of_the_pool(scheduler, kinova, chunk_size):
     """6 chunks: one a task; 47 chunks on 2 threads: two a task (fewer futures, same bytes)."""
-    theta = sample_angles(kinova, 3000, 1)
+    theta = sample_theta(kinova, 3000, 1)
     kw = {"wrench": [5.0, -3.0, -40.0, 0.5, 0.0, 1.0], "wrench_frame": "world_aligned",
           "frame": "world_aligned", "chunk_size": chunk_size, "csv": True}
     ref = stiffness_map(kinova, theta, kinova.nominal_stiffness, **kw)
@@ -144,13 +144,13 @@ def test_api_client_gives_the_arrays_of_the_pool(scheduler, kinova, chunk_size):
 
 def test_api_client_checks_its_arguments(scheduler, kinova):
     with pytest.raises(InvalidInputError, match="client must be a distributed.Client"):
-        stiffness_map(kinova, sample_angles(kinova, 3, 0), 1e4, client=scheduler)
+        stiffness_map(kinova, sample_theta(kinova, 3, 0), 1e4, client=scheduler)
     robot = load_robot("kinova")
     # a Robot assembled in Python (no build recipe): no URDF text to send
     robot = type(robot)(robot.name, robot.model, robot.tip)
     with distributed.Client(scheduler, timeout=30, set_as_default=False) as client, \
             pytest.raises(InvalidInputError, match="load_robot or build_robot"):
-        stiffness_map(robot, sample_angles(robot, 3, 0), 1e4, client=client)
+        stiffness_map(robot, sample_theta(robot, 3, 0), 1e4, client=client)
 
 
 def test_a_model_changed_after_loading_is_refused_by_the_workers(scheduler):
@@ -160,7 +160,7 @@ def test_a_model_changed_after_loading_is_refused_by_the_workers(scheduler):
     robot.model.gravity = pin.Motion(np.array([0.0, 0.0, -1.62, 0.0, 0.0, 0.0]))
     with distributed.Client(scheduler, timeout=30, set_as_default=False) as client, \
             pytest.raises(RobotModelError, match="differs from the client's"):
-        stiffness_map(robot, sample_angles(robot, 10, 0), robot.nominal_stiffness, client=client)
+        stiffness_map(robot, sample_theta(robot, 10, 0), robot.nominal_stiffness, client=client)
 
 
 def _evaluate_elsewhere(robot, job, theta, start):  # pragma: no cover - never runs
@@ -177,7 +177,7 @@ def test_a_worker_without_the_code_is_a_cluster_error(scheduler, kinova):
 
 def test_a_dead_worker_is_replaced_and_the_map_is_unchanged():
     robot = load_robot("panda")
-    theta = sample_angles(robot, 6 * CHUNK_SIZE, 2)
+    theta = sample_theta(robot, 6 * CHUNK_SIZE, 2)
     kw = {"wrench": [0, 0, -50, 0, 0, 0], "wrench_frame": "world_aligned", "csv": True}
     ref = stiffness_map(robot, theta, robot.nominal_stiffness, **kw)
     killed: dict = {}

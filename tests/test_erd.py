@@ -25,7 +25,7 @@ from stiffness_pin.robot_catalog import CATALOG, erd_robot, example_robot_data_d
 
 MOVABLE = {"revolute", "continuous", "prismatic", "planar", "floating"}
 INFO_KEYS = {"robot", "source", "tip", "nq", "nv", "default_space", "joints", "locked", "q0",
-             "q0_angles", "nominal_stiffness", "nominal_stiffness_units", "tip_position_q0",
+             "theta0", "nominal_stiffness", "nominal_stiffness_units", "tip_position_q0",
              "tip_rotation_q0", "units", "root", "candidate_tips", "q0_source"}
 ERD_ROW_KEYS = {"name", "joints", "root", "tip", "candidate_tips", "catalog", "source", "path",
                 "error"}

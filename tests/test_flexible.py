@@ -275,7 +275,7 @@ def test_passive_joint_held_by_gravity_is_stiffened_by_it():
     # a passive shoulder_lift under the arm's own weight: (147) gives it a finite stiffness
     # exactly when ∂g/∂ξ makes the bordered matrix regular; its K_C J_q is no longer zero
     r = robot("ur5")
-    q = r.configuration_from_angles([0, 0.3, 1.0, -1.2, -1.57, 0])  # arm hanging off the base
+    q = r.configuration_from_theta([0, 0.3, 1.0, -1.2, -1.57, 0])  # arm hanging off the base
     unloaded = sp.vjm_stiffness(r, q, r.nominal_stiffness, passive=["shoulder_lift_joint"])
     assert unloaded.zero_stiffness_directions.shape[1] == 1
     weighted = sp.vjm_stiffness(r, q, r.nominal_stiffness, passive=["shoulder_lift_joint"],
@@ -336,7 +336,7 @@ def test_equilibrium_linear_limit_is_the_vjm_deflection():
 
 def test_equilibrium_errors():
     r = robot("two-link")
-    up = r.configuration_from_angles([np.pi / 2, 0.0])
+    up = r.configuration_from_theta([np.pi / 2, 0.0])
     with pytest.raises(UnstableEquilibriumError, match="unstable") as info:
         sp.static_equilibrium(r, up, [10.0, 20.0], [0.0, -200.0], space="planar")
     assert info.value.smallest_eigenvalue < 0
@@ -445,7 +445,7 @@ def test_passive_joints_that_form_a_mechanism_are_refused():
     # wrist_2 at 0: the axes of wrist_1 and wrist_3 are parallel; both passive, their twists
     # are dependent and the bordered matrix of (145) is singular: no finite stiffness
     r = robot("ur5")
-    q = r.configuration_from_angles([0, -1.2, 1.5, -1.9, 0.0, 0.3])
+    q = r.configuration_from_theta([0, -1.2, 1.5, -1.9, 0.0, 0.3])
     with pytest.raises(SingularConfigurationError, match="passive joints wrist_1_joint, "
                        "wrist_3_joint .*mechanism"):
         sp.vjm_stiffness(r, q, r.nominal_stiffness, passive=["wrist_1_joint", "wrist_3_joint"])

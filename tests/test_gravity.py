@@ -89,8 +89,8 @@ def test_a_hanging_link_is_stiffened_and_an_inverted_one_softened():
     # UR5 shoulder_lift: ∂g/∂q of the joint is positive when the arm hangs below its axis
     # and negative when it stands above it (the sign of (147) on rigid links)
     r = robot("ur5")
-    up = r.configuration_from_angles([0, -np.pi / 2, 0, -np.pi / 2, 0, 0])   # arm vertical, up
-    down = r.configuration_from_angles([0, np.pi / 2, 0, -np.pi / 2, 0, 0])  # arm hanging down
+    up = r.configuration_from_theta([0, -np.pi / 2, 0, -np.pi / 2, 0, 0])   # arm vertical, up
+    down = r.configuration_from_theta([0, np.pi / 2, 0, -np.pi / 2, 0, 0])  # arm hanging down
     assert gravity_stiffness(r, up)[1, 1] < 0 < gravity_stiffness(r, down)[1, 1]
 
 

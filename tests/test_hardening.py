@@ -323,7 +323,7 @@ def _run_ok(argv, capfd) -> str:
 def test_values_with_a_minus_sign_as_typed(capfd):
     out = json.loads(_run_ok(["analyze", "ur5", "--q", "-0.5,-1.2,1.5,-1.9,-1.5708,0.3",
                               "--wrench", "-50,0,-1e1,0,0,0", "--format", "json"], capfd))
-    np.testing.assert_allclose(out["angles"], [-0.5, -1.2, 1.5, -1.9, -1.5708, 0.3],
+    np.testing.assert_allclose(out["theta"], [-0.5, -1.2, 1.5, -1.9, -1.5708, 0.3],
                                rtol=0, atol=1e-15)
     assert out["wrench_given"] == [-50.0, 0.0, -10.0, 0.0, 0.0, 0.0]
 
@@ -379,7 +379,7 @@ def test_one_joint_chain(capfd):
 
 def test_default_configuration_of_a_urdf_is_the_middle_of_the_limits():
     r = sp.load_robot(RRP)  # yaw ±2.5, pitch ±1.5, extend [0, 0.3]
-    np.testing.assert_allclose(r.angles_from_configuration(r.q0), [0, 0, 0.15], atol=1e-15)
+    np.testing.assert_allclose(r.theta_from_configuration(r.q0), [0, 0, 0.15], atol=1e-15)
     assert r.q0_source.startswith("middle of the joint limits")
     assert np.linalg.cond(sp.task_jacobian(r, r.q0, space="translation")) < 100
 
@@ -406,7 +406,7 @@ def test_default_configuration_avoids_a_singular_middle():
     pitch joints move the tip alike: J singular. The default is the best of the seeded
     candidates instead, well conditioned."""
     r = build_robot(STRETCHED, name="ypp", source="<ypp>", default_space="translation")
-    middle = r.configuration_from_angles(np.zeros(3))
+    middle = r.configuration_from_theta(np.zeros(3))
     assert np.linalg.cond(sp.task_jacobian(r, middle, space="translation")) > 1e15
     assert "best-conditioned" in r.q0_source
     assert np.linalg.cond(sp.task_jacobian(r, r.q0, space="translation")) < 100
@@ -515,7 +515,7 @@ def test_planar_yz_against_the_closed_form(inputs, capfd):
                               "1.5,-5", "--format", "json"], capfd))
     s1, c1, s12, c12 = np.sin(q[0]), np.cos(q[0]), np.sin(q.sum()), np.cos(q.sum())
     r = sp.load_robot(inputs["pend_yz.urdf"])
-    np.testing.assert_allclose(r.tip_position(r.configuration_from_angles(q))[1:],
+    np.testing.assert_allclose(r.tip_position(r.configuration_from_theta(q))[1:],
                                [-0.5 * s1 - 0.4 * s12, 0.5 * c1 + 0.4 * c12], atol=1e-15)
     J = np.array([[-0.5 * c1 - 0.4 * c12, -0.4 * c12], [-0.5 * s1 - 0.4 * s12, -0.4 * s12]])
     dJ1 = np.array([[0.5 * s1 + 0.4 * s12, 0.4 * s12], [-0.5 * c1 - 0.4 * c12, -0.4 * c12]])

@@ -304,7 +304,7 @@ TWO_K = np.array([10.0, 20.0])
 
 def _two_link_postures(rng, n):
     r = robot("two-link")
-    return np.array([r.configuration_from_angles(rng.uniform([-1.0, 0.4], [1.0, 2.4]))
+    return np.array([r.configuration_from_theta(rng.uniform([-1.0, 0.4], [1.0, 2.4]))
                      for _ in range(n)])
 
 
@@ -488,7 +488,7 @@ def test_the_synthetic_equilibria_are_the_one_static_equilibrium_and_cct_is_its_
     # equilibrium function: dead task force on the planar space)
     rng = np.random.default_rng(14)
     r = robot("two-link")
-    q_ref = r.configuration_from_angles([0.3, 1.2])
+    q_ref = r.configuration_from_theta([0.3, 1.2])
     F = np.array([2.0, -3.0])
     q = sp.static_equilibrium(r, q_ref, TWO_K, F, space="planar").q
     J = sp.task_jacobian(r, q, frame="world_aligned", space="planar")
@@ -511,7 +511,7 @@ def test_the_synthetic_equilibria_are_the_one_static_equilibrium_and_cct_is_its_
                                rtol=1e-9, atol=1e-15)
     # the arm straight up under a 200 N compressive load: τ = 0, so q_ref is an equilibrium,
     # but K_θ − K_g (K_g ~ 200 N · 0.5 m ≫ 10 N·m/rad) is indefinite: buckled, unstable
-    up = r.configuration_from_angles([np.pi / 2, 0.0])
+    up = r.configuration_from_theta([np.pi / 2, 0.0])
     with pytest.raises(UnstableEquilibriumError, match="unstable"):
         sp.static_equilibrium(r, up, TWO_K, np.array([0.0, -200.0]), space="planar")
     assert not hasattr(idf, "static_equilibrium")

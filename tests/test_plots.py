@@ -15,7 +15,7 @@ import pytest
 
 import stiffness_pin as sp
 from stiffness_pin.cli.app import main
-from stiffness_pin.workspace import GridAxis, grid_angles, sample_angles, stiffness_map
+from stiffness_pin.workspace import GridAxis, grid_theta, sample_theta, stiffness_map
 
 pytest.importorskip("matplotlib")
 
@@ -92,7 +92,7 @@ def test_stiffness_figure_draws_the_computed_ellipsoid_and_screws(ur5, tmp_path)
 
 
 def test_workspace_scatter_colours_the_tips_by_k_min_and_marks_the_softest(ur5, tmp_path):
-    wm = stiffness_map(ur5, sample_angles(ur5, 300, 1), ur5.nominal_stiffness, WEIGHT,
+    wm = stiffness_map(ur5, sample_theta(ur5, 300, 1), ur5.nominal_stiffness, WEIGHT,
                        wrench_frame="world_aligned")
     png = tmp_path / "map.png"
     fig = plot_workspace_map(wm, "k_min", png)
@@ -118,7 +118,7 @@ def test_workspace_scatter_colours_the_tips_by_k_min_and_marks_the_softest(ur5, 
 
 def test_workspace_heat_map_over_a_two_joint_grid(ur5):
     axes = [GridAxis("shoulder_lift_joint", -2.0, 0.0, 7), GridAxis("elbow_joint", -2.0, 2.0, 9)]
-    wm = stiffness_map(ur5, grid_angles(ur5, axes), ur5.nominal_stiffness, WEIGHT,
+    wm = stiffness_map(ur5, grid_theta(ur5, axes), ur5.nominal_stiffness, WEIGHT,
                        wrench_frame="world_aligned")
     grid = [(a.joint, np.linspace(a.lower, a.upper, a.count), "rad") for a in axes]
     fig = plot_workspace_map(wm, "k_min", grid=grid)

@@ -176,7 +176,7 @@ def test_property_round_trip_two_link(seed, scale):
     f = rng.normal(size=2) * scale * 0.01  # |f| ~ 1 % of K_θ: K_θ − K_g stays far from singular
     res = sp.cartesian_stiffness(r, q, Kt, f, space="planar")
     # the forward map against the closed form of Sec. VI-A, ~κ(J)² ε ≲ 3e-13 for cond(J) < 50
-    _, _, _, K = two_link_closed_form(r.angles_from_configuration(q), np.diag(Kt), f)
+    _, _, _, K = two_link_closed_form(r.theta_from_configuration(q), np.diag(Kt), f)
     assert np.allclose(res.K, K, rtol=0, atol=1e-11 * np.abs(K).max())
     back = sp.joint_stiffness(r, q, res.K, f, space="planar")
     assert np.allclose(back, Kt, rtol=1e-9, atol=1e-9 * scale)

@@ -46,7 +46,7 @@ def test_every_catalog_robot_loads_with_a_non_singular_q0(name):
     # full rank min(m, n) with a comfortable margin: q0 is far from singularities
     assert s[-1] / s[0] > 1e-2, f"{name}: cond(J(q0)) = {s[0] / s[-1]:.3g}"
     lo, hi = r.angle_limits()
-    theta = r.angles_from_configuration(r.q0)
+    theta = r.theta_from_configuration(r.q0)
     assert np.all(theta >= lo - 1e-12) and np.all(theta <= hi + 1e-12)
 
 
@@ -60,10 +60,10 @@ def test_kinova_has_continuous_joints():
     r = robot("kinova")
     assert (r.nq, r.nv) == (9, 6)
     theta = np.array([0.3, 2.9, 1.3, -2.07, 1.4, 0.0])  # any angles inside the limits
-    q = r.configuration_from_angles(theta)
+    q = r.configuration_from_theta(theta)
     assert q.shape == (9,)
     # (cos, sin) and back by atan2: a few roundings of O(1) numbers
-    assert np.allclose(r.angles_from_configuration(q), theta, rtol=0, atol=1e-15)
+    assert np.allclose(r.theta_from_configuration(q), theta, rtol=0, atol=1e-15)
     # a continuous joint stores (cos θ, sin θ)
     j1 = r.joints[0]
     assert j1.nq == 2 and np.allclose(q[j1.idx_q:j1.idx_q + 2], [np.cos(0.3), np.sin(0.3)],
@@ -77,7 +77,7 @@ def test_random_configurations_respect_limits(rng):
         r = robot(name)
         lo, hi = r.angle_limits()
         for _ in range(20):
-            theta = r.angles_from_configuration(r.random_configuration(rng))
+            theta = r.theta_from_configuration(r.random_configuration(rng))
             finite = np.isfinite(lo)
             assert np.all(theta[finite] >= lo[finite] - 1e-12)
             assert np.all(theta[finite] <= hi[finite] + 1e-12)
@@ -379,7 +379,7 @@ def test_the_top_level_and_its_stub_list_the_same_names():
 def test_no_old_names_at_the_top_level():
     for old in ("prompt", "stewart", "to_paper_order", "from_paper_order", "cross_matrix",
                 "two_link_loop", "fig5_study", "fig7_study", "stewart_loop", "UsageError",
-                "Beam", "sample_angles"):
+                "Beam", "sample_theta"):
         assert not hasattr(sp, old), old
     # the families and the core modules are reached as modules
     assert sp.flexible.Beam and sp.studies.prompt and sp.kinematics.jacobian is sp.jacobian

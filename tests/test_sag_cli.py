@@ -19,7 +19,7 @@ UR5_LINKS = ("shoulder_link", "upper_arm_link", "forearm_link", "wrist_1_link", 
              "wrist_3_link")
 TUBE = {"section": "hollow:0.06,0.05", "material": "aluminium"}
 SAG_KEYS = {"command", "robot", "source", "tip", "joint_names", "q_command", "angles_command",
-            "q", "angles", "joint_stiffness", "joint_stiffness_source", "wrench", "wrench_frame",
+            "q", "theta", "joint_stiffness", "joint_stiffness_source", "wrench", "wrench_frame",
             "load", "frame", "space", "order", "gravity", "links", "passive", "iterations",
             "residual",
             "tip_position_unloaded", "tip_position", "tip_translation", "tip_translation_mm",
@@ -147,7 +147,7 @@ def test_map_gravity_is_the_batched_weighted_cct(capsys):
     assert out["gravity"] is True
     plain = run_json(capsys, "map", "ur5", "-n", "50", "--wrench", "0,0,-50,0,0,0", "--quiet")
     assert plain["gravity"] is False
-    wmap = sp.stiffness_map(robot("ur5"), sp.workspace.sample_angles(robot("ur5"), 50, seed=0),
+    wmap = sp.stiffness_map(robot("ur5"), sp.workspace.sample_theta(robot("ur5"), 50, seed=0),
                             robot("ur5").nominal_stiffness, [0, 0, -50, 0, 0, 0],
                             wrench_frame="world_aligned", gravity=True)
     assert out["summary"]["k_min"]["min"] == pytest.approx(float(np.nanmin(wmap.k_min)),
@@ -163,8 +163,8 @@ def test_map_with_flexible_links_sweeps_the_vjm_stiffness(capsys, links_file):
                    str(links_file), "--quiet")
     assert out["flexible"]["links"] == sorted(UR5_LINKS) and out["summary"]["singular"] == 0
     k_min = []
-    for a in sp.workspace.sample_angles(r, 12, seed=0):
-        q = r.configuration_from_angles(a)
+    for a in sp.workspace.sample_theta(r, 12, seed=0):
+        q = r.configuration_from_theta(a)
         res = sp.vjm_stiffness(r, q, r.nominal_stiffness, [0, 0, -50, 0, 0, 0],
                                links=api_links())  # world_aligned, as the map reads it
         k_min.append(res.principal_stiffnesses[0])

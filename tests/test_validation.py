@@ -74,7 +74,7 @@ def test_other_functions_validate_too(ur5):
     with pytest.raises(sp.InvalidInputError, match=r"K must be a \(6, 6\) matrix"):
         sp.skew_residual(np.eye(3), np.zeros(6))
     with pytest.raises(sp.InvalidInputError, match="theta must be a vector of length nv=6"):
-        ur5.configuration_from_angles(np.zeros(3))
+        ur5.configuration_from_theta(np.zeros(3))
 
 
 def _mappings(robot):

@@ -19,7 +19,7 @@ from stiffness_pin.cli.arguments import parse_grid_axes
 from stiffness_pin.cli.errors import UsageError
 from stiffness_pin.frames import change_wrench_frame, change_wrench_frame_arrays, tip_translation
 from stiffness_pin.options import SPACE_DIM
-from stiffness_pin.workspace import GridAxis, grid_angles, sample_angles, stiffness_map
+from stiffness_pin.workspace import GridAxis, grid_theta, sample_theta, stiffness_map
 
 FRAMES = ("body", "spatial", "world_aligned")
 LOAD = np.array([3.0, -4.0, -50.0, 0.7, -0.2, 0.4])  # N, N·m: a 50 N class tip load
@@ -76,28 +76,28 @@ def test_wrench_frame_change_by_hand_and_power_invariance(rng):
 
 def test_samples_are_the_robot_random_configurations_and_inside_limits():
     r = robot("kinova")  # three continuous joints: drawn in [-π, π]
-    A = sample_angles(r, 40, seed=7)
+    A = sample_theta(r, 40, seed=7)
     rng = np.random.default_rng(7)
-    seq = np.array([r.angles_from_configuration(r.random_configuration(rng)) for _ in range(40)])
+    seq = np.array([r.theta_from_configuration(r.random_configuration(rng)) for _ in range(40)])
     np.testing.assert_allclose(A, seq, atol=1e-12)  # continuous angles round-trip via atan2
     lo, hi = r.angle_limits()
     lo, hi = np.where(np.isfinite(lo), lo, -np.pi), np.where(np.isfinite(hi), hi, np.pi)
     assert np.all((A >= lo) & (A <= hi))
-    np.testing.assert_array_equal(sample_angles(r, 40, seed=7), A)
-    assert not np.array_equal(sample_angles(r, 40, seed=8), A)
+    np.testing.assert_array_equal(sample_theta(r, 40, seed=7), A)
+    assert not np.array_equal(sample_theta(r, 40, seed=8), A)
 
 
 def test_grid_is_the_cartesian_product_with_the_rest_at_base():
     r = robot("ur5")
-    base = r.angles_from_configuration(r.q0)
-    G = grid_angles(r, parse_grid_axes(["shoulder_lift_joint=-2:-1:3", "wrist_3_joint=0:1:2"]))
+    base = r.theta_from_configuration(r.q0)
+    G = grid_theta(r, parse_grid_axes(["shoulder_lift_joint=-2:-1:3", "wrist_3_joint=0:1:2"]))
     assert G.shape == (6, 6)
     # -2:-1:3 is {-2, -1.5, -1} and 0:1:2 is {0, 1}: 3 × 2 rows, the first axis slowest
     np.testing.assert_allclose(G[:, 1], [-2, -2, -1.5, -1.5, -1, -1])
     np.testing.assert_allclose(G[:, 5], [0, 1, 0, 1, 0, 1])
     np.testing.assert_array_equal(G[:, [0, 2, 3, 4]], np.tile(base[[0, 2, 3, 4]], (6, 1)))
     with pytest.raises(sp.InvalidInputError, match="not a movable joint"):
-        grid_angles(r, [GridAxis("nope", 0, 1, 2)])
+        grid_theta(r, [GridAxis("nope", 0, 1, 2)])
     with pytest.raises(UsageError, match="JOINT=LO:HI:COUNT"):  # a CLI flag: exit code 2
         parse_grid_axes(["shoulder_lift_joint=0:1"])
 
@@ -110,12 +110,12 @@ def test_map_rows_equal_cartesian_stiffness(name, space, frame):
     m = SPACE_DIM[space]
     # a small force for the small arms (so101, two-link: K_θ of 10–500 N·m/rad)
     W = LOAD[:m] if space == "se3" else np.array([2.0, -3.0, -5.0])[:m]
-    A = sample_angles(r, 30, seed=3)
+    A = sample_theta(r, 30, seed=3)
     wm = stiffness_map(r, A, r.nominal_stiffness, W, frame=frame, space=space)  # world_aligned
     assert wm.n == 30
     checked = 0
     for i in range(30):
-        q = r.configuration_from_angles(A[i])
+        q = r.configuration_from_theta(A[i])
         F = change_wrench_frame(r, q, W, "world_aligned", frame) if space == "se3" else W
         try:
             ref = sp.cartesian_stiffness(r, q, r.nominal_stiffness, W, frame=frame, space=space)
@@ -154,7 +154,7 @@ def test_the_wrench_is_read_in_world_aligned_axes_by_default_as_everywhere(frame
     # in world_aligned axes unless told otherwise, so the same F gives the same K_C (batched vs
     # single rounding); wrench_frame=frame takes it as already expressed in the frame of J
     r = robot("ur5")
-    A = sample_angles(r, 8, seed=21)
+    A = sample_theta(r, 8, seed=21)
     wm = stiffness_map(r, A, r.nominal_stiffness, LOAD, frame=frame)
     assert wm.wrench_frame == "world_aligned"
     np.testing.assert_array_equal(wm.wrench_given, LOAD)
@@ -178,7 +178,7 @@ def test_map_command_gives_the_numbers_of_stiffness_map_for_the_same_wrench(tmp_
                  "-o", str(csv), "--npz", str(npz), "--quiet"]) == 0
     capfd.readouterr()
     r = robot("ur5")
-    wm = stiffness_map(r, sample_angles(r, 40, seed=5), r.nominal_stiffness, F)
+    wm = stiffness_map(r, sample_theta(r, 40, seed=5), r.nominal_stiffness, F)
     z = np.load(npz)
     for key in ("theta", "Q", "K", "wrench", "deflection", "k_min", "k_max", "singular"):
         np.testing.assert_array_equal(z[key], getattr(wm, key), err_msg=key)
@@ -190,7 +190,7 @@ def test_deflection_is_the_joint_space_equilibrium():
     # K_θ Δξ = J(ξ)ᵀ F by central differences (support.equilibrium_compliance: no mapping, no
     # K_g, accurate to ~(ε|F|/k)^⅔ ≈ 1e-13 relative whatever cond(J))
     r = robot("ur5")
-    A = sample_angles(r, 20, seed=11)
+    A = sample_theta(r, 20, seed=11)
     wm = stiffness_map(r, A, r.nominal_stiffness, LOAD, wrench_frame="body")  # a follower load
     for i in np.flatnonzero(~wm.singular):
         F = wm.wrench[i]
@@ -200,7 +200,7 @@ def test_deflection_is_the_joint_space_equilibrium():
 
 def test_zero_load_cct_is_ct_and_the_load_matters():
     r = robot("panda")
-    A = sample_angles(r, 50, seed=5)
+    A = sample_theta(r, 50, seed=5)
     cct0 = stiffness_map(r, A, r.nominal_stiffness, None)
     ct = stiffness_map(r, A, r.nominal_stiffness, LOAD, mapping="ct")
     cct = stiffness_map(r, A, r.nominal_stiffness, LOAD)
@@ -217,7 +217,7 @@ def test_zero_load_cct_is_ct_and_the_load_matters():
 def test_singular_samples_are_counted_not_raised():
     r = robot("ur5")
     # wrist_2 = 0 aligns the wrist axes: J is singular for every value of the other joints
-    G = grid_angles(r, [GridAxis("wrist_2_joint", -0.5, 0.5, 5)])
+    G = grid_theta(r, [GridAxis("wrist_2_joint", -0.5, 0.5, 5)])
     wm = stiffness_map(r, G, r.nominal_stiffness, LOAD)
     np.testing.assert_array_equal(wm.singular, [False, False, True, False, False])
     assert wm.singular_jacobian[2] and wm.condition_number[2] > 1e8
@@ -232,7 +232,7 @@ def test_singular_samples_are_counted_not_raised():
 @pytest.mark.process
 def test_workers_give_identical_results():
     r = robot("panda")
-    A = sample_angles(r, 700, seed=2)
+    A = sample_theta(r, 700, seed=2)
     one = stiffness_map(r, A, r.nominal_stiffness, LOAD, chunk_size=128, csv=True)
     two = stiffness_map(r, A, r.nominal_stiffness, LOAD, chunk_size=128, workers=2, csv=True)
     for key in ("K", "deflection", "k_min", "k_min_direction", "condition_number", "singular",
@@ -246,7 +246,7 @@ def test_workers_give_identical_results():
 
 def test_map_input_errors():
     r = robot("ur5")
-    A = sample_angles(r, 4, seed=0)
+    A = sample_theta(r, 4, seed=0)
     with pytest.raises(sp.InvalidInputError, match="theta must be an"):
         stiffness_map(r, A[:, :5], 1e4)
     with pytest.raises(sp.InvalidInputError, match="wrench must be a vector of length 6"):
@@ -256,9 +256,9 @@ def test_map_input_errors():
     with pytest.raises(sp.InvalidInputError, match="wrench_frame"):
         stiffness_map(r, A, 1e4, [1, 2, 3], space="translation", wrench_frame="body")
     with pytest.raises(sp.InvalidInputError, match="no finite"):
-        stiffness_map(robot("so101"), sample_angles(robot("so101"), 3), 1e3, space="se3")
+        stiffness_map(robot("so101"), sample_theta(robot("so101"), 3), 1e3, space="se3")
     with pytest.raises(sp.InvalidInputError, match="positive integer"):
-        sample_angles(r, 0)
+        sample_theta(r, 0)
 
 
 def test_tip_translation_is_the_same_physical_motion_in_every_frame():
@@ -266,7 +266,7 @@ def test_tip_translation_is_the_same_physical_motion_in_every_frame():
     # whatever the frame, so the tip point must move the same: body δp rotated to the world,
     # world_aligned δp, and spatial δv + δθ × p all agree (to rounding of cond(J) ≲ 1e3).
     r = robot("ur5")
-    A = sample_angles(r, 25, seed=9)
+    A = sample_theta(r, 25, seed=9)
     maps = {f: stiffness_map(r, A, r.nominal_stiffness, LOAD, frame=f, mapping="ct",
                              wrench_frame="world_aligned") for f in FRAMES}
     ok = ~np.any([m.singular for m in maps.values()], axis=0)
@@ -298,7 +298,7 @@ def test_streamed_map_is_the_collected_map_byte_for_byte(workers, space):
     from stiffness_pin.workspace import MapSummary, iter_stiffness_map
 
     r = robot("ur5")
-    A = sample_angles(r, 300, seed=3)
+    A = sample_theta(r, 300, seed=3)
     A[::7, r.joint_names.index("wrist_2_joint")] = 0.0  # singular rows in every chunk
     A[200:] = A[100:200]  # equal rows in other chunks: the worst row is the first of its ties
     kw = dict(chunk_size=64, workers=workers, csv=True, space=space,
@@ -332,7 +332,7 @@ def test_singular_raise_pinv_and_mask():
     with NaN, ``"raise"`` stops at it naming its row of theta, the condition number and the real
     limit, ``"pinv"`` flags it and keeps the pseudo-inverse stiffness of the single API."""
     r = robot("ur5")
-    G = grid_angles(r, [GridAxis("wrist_2_joint", -0.5, 0.5, 5)])  # row 2: wrist_2 = 0
+    G = grid_theta(r, [GridAxis("wrist_2_joint", -0.5, 0.5, 5)])  # row 2: wrist_2 = 0
     with pytest.raises(sp.SingularConfigurationError, match="row 2 of theta") as err:
         stiffness_map(r, G, r.nominal_stiffness, LOAD, singular="raise")
     assert err.value.limit == 1e8 and err.value.condition_number > 1e8
@@ -357,7 +357,7 @@ def test_a_singular_row_in_a_worker_raises_in_the_caller():
     """The error of a worker process reaches the caller as the same exception (it carries extra
     constructor arguments, which plain pickling between processes would lose)."""
     r = robot("ur5")
-    A = sample_angles(r, 300, seed=1)
+    A = sample_theta(r, 300, seed=1)
     A[250, r.joint_names.index("wrist_2_joint")] = 0.0
     with pytest.raises(sp.SingularConfigurationError, match="row 250 of theta") as err:
         stiffness_map(r, A, r.nominal_stiffness, LOAD, singular="raise", workers=2,
@@ -370,7 +370,7 @@ def test_every_mapping_of_table_ii_is_the_single_api_row_by_row(mapping):
     """The map accepts the mappings of the core (options.MAPPINGS), with ECT's c and the
     symmetric term S shared by all rows, and gives cartesian_stiffness's K row by row."""
     r = robot("panda")
-    A = sample_angles(r, 12, seed=4)
+    A = sample_theta(r, 12, seed=4)
     rng = np.random.default_rng(0)
     B = rng.normal(size=(r.nv, r.nv))
     extra = {"ect": {"c": [0.01, 0.02, -0.01, 0.0, 0.1, 0.0]},
@@ -390,7 +390,7 @@ def test_every_mapping_of_table_ii_is_the_single_api_row_by_row(mapping):
 def test_an_evaluator_replaces_the_mapping():
     r = robot("ur5")
     with pytest.raises(sp.InvalidInputError, match="evaluator replaces the mapping"):
-        stiffness_map(r, sample_angles(r, 3), 1e4, mapping="ct",
+        stiffness_map(r, sample_theta(r, 3), 1e4, mapping="ct",
                       evaluator=sp.cartesian_stiffness_batch)
 
 
@@ -398,7 +398,7 @@ def test_the_map_is_frozen_and_its_summary_a_dict():
     import dataclasses
 
     r = robot("ur5")
-    wm = stiffness_map(r, sample_angles(r, 10, seed=2), r.nominal_stiffness, LOAD)
+    wm = stiffness_map(r, sample_theta(r, 10, seed=2), r.nominal_stiffness, LOAD)
     with pytest.raises(dataclasses.FrozenInstanceError):
         wm.K = None
     with pytest.raises(ValueError, match="read-only"):
@@ -413,7 +413,7 @@ def test_the_csv_holds_the_exact_numbers():
     """17 significant digits (stiffness_pin.textio.CSV_FORMAT): reading the file back gives the
     map's float64 values exactly; mm and mrad are 1e3 times the SI values."""
     r = robot("ur5")
-    wm = stiffness_map(r, sample_angles(r, 25, seed=6), r.nominal_stiffness, LOAD)
+    wm = stiffness_map(r, sample_theta(r, 25, seed=6), r.nominal_stiffness, LOAD)
     lines = wm.csv_text().splitlines()
     names = lines[0].split(",")
     table = np.array([[float(x) for x in ln.split(",")] for ln in lines[1:]])

@@ -314,19 +314,19 @@ def parse_configuration(robot, text: str, degrees: bool = False):
 
     Returns ``(q, angles, label)``: the Pinocchio configuration (nq), the joint coordinates (nv,
     rad/m) and how it was chosen. Continuous joints go through
-    :meth:`Robot.configuration_from_angles`.
+    :meth:`Robot.configuration_from_theta`.
     """
     text = text.strip()
     if text == "q0":
         q = robot.q0.copy()
         source = getattr(robot, "q0_source", "q0")
         label = "q0" if source in ("q0", "given", "neutral") else f"q0: {source}"
-        return q, robot.angles_from_configuration(q), label
+        return q, robot.theta_from_configuration(q), label
     if text == "random" or text.startswith("random:"):
         seed = _seed(text)
         q = robot.random_configuration(np.random.default_rng(seed))
         label = f"random (seed {seed})" if seed is not None else "random (unseeded)"
-        return q, robot.angles_from_configuration(q), label
+        return q, robot.theta_from_configuration(q), label
     if any(NON_FINITE.fullmatch(x.strip()) for x in text.split(",")):
         raise not_finite("--q", text)
     try:
@@ -341,7 +341,7 @@ def parse_configuration(robot, text: str, degrees: bool = False):
         raise too_large("--q", text, 1e6, "rad, m")
     if degrees:
         values = np.where(angular_coordinates(robot), np.deg2rad(values), values)
-    return robot.configuration_from_angles(values), values, "given"
+    return robot.configuration_from_theta(values), values, "given"
 
 
 def _seed(text: str) -> int | None:

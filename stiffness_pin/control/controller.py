@@ -56,7 +56,7 @@ _GL_NODES = 16
 
 def gravity_torque(robot: Robot, theta) -> np.ndarray:
     """``g(θ)`` of [G] (81)/(83) with ``pin.computeGeneralizedGravity`` (= ``rnea(q, 0, 0)``)."""
-    q = robot.configuration_from_angles(as_vector("theta", theta, robot.nv))
+    q = robot.configuration_from_theta(as_vector("theta", theta, robot.nv))
     return pin.computeGeneralizedGravity(robot.model, robot.data, q).copy()
 
 
@@ -185,7 +185,7 @@ class VariableStiffnessController:
     ----------
     robot:
         The robot; every joint must have one velocity coordinate (revolute, prismatic or
-        continuous). θ are joint coordinates (``Robot.angles_from_configuration``), length nv.
+        continuous). θ are joint coordinates (``Robot.theta_from_configuration``), length nv.
     k_theta:
         The field ``K_ctrl(theta) -> (nv, nv)``, the commanded joint stiffness (N·m/rad).
     damping:
@@ -214,7 +214,7 @@ class VariableStiffnessController:
         self.robot = robot
         self.n = robot.nv
         self._k = k_theta
-        self.theta0 = (robot.angles_from_configuration(robot.q0) if theta0 is None
+        self.theta0 = (robot.theta_from_configuration(robot.q0) if theta0 is None
                        else as_vector("theta0", theta0, self.n))
         if callable(damping):
             self._d = damping

@@ -145,7 +145,7 @@ def read_deflection_csv(robot: Robot, path, *, wrench_frame: Frame = WRENCH_FRAM
     """Part B samples from a CSV with the columns of :func:`deflection_columns`.
 
     ``q*`` are joint angles per velocity coordinate (rad; converted with
-    :meth:`Robot.configuration_from_angles`); forces in N, moments in N·m, displacements in m,
+    :meth:`Robot.configuration_from_theta`); forces in N, moments in N·m, displacements in m,
     rotations in rad. On se3 the wrenches (``f0/m0``, ``df/dm``) are given in ``wrench_frame``
     (default world_aligned, the one load rule) and carried into ``frame``, the frame of the
     deflections ``dp/dw`` and of the samples; on translation / planar everything is in world
@@ -164,7 +164,7 @@ def read_deflection_csv(robot: Robot, path, *, wrench_frame: Frame = WRENCH_FRAM
         return np.column_stack([t[c] for c in cols[robot.nv + k * m:robot.nv + (k + 1) * m]])
 
     angles = np.column_stack([t[f"q{i + 1}"] for i in range(robot.nv)])
-    Q = np.array([robot.configuration_from_angles(a) for a in angles])
+    Q = np.array([robot.configuration_from_theta(a) for a in angles])
     preload, load = block(0), block(1)
     if space == "se3" and wrench_frame != tf:
         R, p = tip_placements(robot, Q)
@@ -179,7 +179,7 @@ def write_deflection_csv(robot: Robot, path, samples: DeflectionSamples) -> None
     ``wrench_frame=samples.frame``; numbers in :data:`stiffness_pin.textio.CSV_FORMAT`: exact)."""
     robot = _check_robot(robot)
     cols = deflection_columns(robot.nv, samples.space)
-    angles = np.array([robot.angles_from_configuration(q) for q in samples.q])
+    angles = np.array([robot.theta_from_configuration(q) for q in samples.q])
     data = np.hstack([angles, samples.preload, samples.load, samples.deflection])
     buf = io.StringIO()
     csv.writer(buf, lineterminator="\n").writerow(cols)

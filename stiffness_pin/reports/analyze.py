@@ -52,7 +52,7 @@ UNITS = {
     "deflection": "[m, m, m, rad, rad, rad] (se3) or m",
     "deflection_mm": "mm", "rotation_mrad": "mrad",
     "joint_stiffness": "N·m/rad (revolute), N/m (prismatic)",
-    "angles": "rad (revolute), m (prismatic)", "position": "m",
+    "theta": "rad (revolute), m (prismatic)", "position": "m",
     "principal_stiffnesses": "N/m (force only, (C_tt)^-1; rotations_held: K_C[:3, :3])",
     "eigenscrews": "stiffness N/rad, pitch m/rad, point m (in frame, from its origin), "
                    "rotational_stiffness N·m/rad, translational_stiffness N/m",
@@ -83,7 +83,7 @@ def analyze(robot: Robot, q, k_theta, wrench=None, *, wrench_frame: Frame = WREN
     Returns
     -------
     dict
-        ``robot``, ``q``, ``angles``, ``joint_stiffness``, ``wrench_given`` (in
+        ``robot``, ``q``, ``theta``, ``joint_stiffness``, ``wrench_given`` (in
         ``wrench_frame``), ``wrench`` (in ``frame``), ``frame``, ``space``, the tip placement,
         ``results`` (one :func:`stiffness_report` per mapping) and ``skipped``.
 
@@ -134,7 +134,7 @@ def analyze(robot: Robot, q, k_theta, wrench=None, *, wrench_frame: Frame = WREN
     return {
         "command": "analyze", "robot": robot.name, "source": robot.source, "tip": robot.tip,
         "nq": robot.nq, "nv": robot.nv, "joint_names": robot.joint_names,
-        "locked": robot.locked, "q": q, "angles": robot.angles_from_configuration(q),
+        "locked": robot.locked, "q": q, "theta": robot.theta_from_configuration(q),
         "joint_stiffness": Kt, "wrench_given": given, "wrench_frame": wrench_frame,
         "wrench": F, "frame": tf, "space": space, "order": REPORT_ORDER,
         "max_condition": float(max_condition), "tip_position": M.translation.copy(),

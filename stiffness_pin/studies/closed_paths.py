@@ -104,7 +104,7 @@ def two_link_path(steps: int = PAPER_STEPS, *,
     robot = two_link_robot()
     alpha = circle_alpha(steps)
     targets = circle_points(TWO_LINK_CENTER, TWO_LINK_RADIUS, alpha)
-    q_start = robot.configuration_from_angles(TWO_LINK_THETA0)
+    q_start = robot.configuration_from_theta(TWO_LINK_THETA0)
     return robot_path(robot, alpha, targets, q_start, space="planar", name="two-link (60)",
                       progress=progress)
 

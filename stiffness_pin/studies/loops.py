@@ -249,7 +249,7 @@ def robot_path(robot: Robot, alpha, targets, q_start, *, frame: Frame = "body",
         dtheta = np.diff(qs, axis=0)
     else:
         dtheta = np.array([pin.difference(robot.model, qs[i], qs[i + 1]) for i in range(P - 1)])
-    theta = np.vstack([robot.angles_from_configuration(qs[0]), np.zeros((P - 1, n))])
+    theta = np.vstack([robot.theta_from_configuration(qs[0]), np.zeros((P - 1, n))])
     theta[1:] = theta[0] + np.cumsum(dtheta, axis=0)
     dx = None if space == "se3" else np.diff(np.asarray(targets, dtype=float), axis=0)
     path = path_from_arrays(name or robot.name, alpha, theta, ik.J, ik.dJ, frame=ik.frame,

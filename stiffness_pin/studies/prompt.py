@@ -186,7 +186,7 @@ def task_kinematics(robot: Robot, theta) -> tuple[np.ndarray, np.ndarray]:
     """
     theta = wrist_coordinates(theta)
     robot = _check_arm(robot)
-    q = robot.configuration_from_angles(theta)
+    q = robot.configuration_from_theta(theta)
     rows = list(TASK_ROWS)
     return (jacobian(robot, q, frame="world_aligned")[rows],
             jacobian_derivative(robot, q, frame="world_aligned")[rows])

@@ -19,12 +19,12 @@ from .options import CHUNK_SIZE, DASK_CONNECT_TIMEOUT
 
 if TYPE_CHECKING:  # pragma: no cover - for IDEs and type checkers only
     from .results import MapStream, MapSummary, WorkspaceMap
-    from .sampling import GridAxis, configurations_from_angles, grid_angles, sample_angles
+    from .sampling import GridAxis, configurations_from_theta, grid_theta, sample_theta
     from .sweep import iter_stiffness_map, stiffness_map
     from .table import map_columns
 
 _LAZY = {
-    "sampling": ("GridAxis", "configurations_from_angles", "grid_angles", "sample_angles"),
+    "sampling": ("GridAxis", "configurations_from_theta", "grid_theta", "sample_theta"),
     "results": ("MapStream", "MapSummary", "WorkspaceMap"),
     "sweep": ("iter_stiffness_map", "stiffness_map"),
     "table": ("map_columns",),
@@ -55,10 +55,10 @@ __all__ = [
     "MapStream",
     "MapSummary",
     "WorkspaceMap",
-    "configurations_from_angles",
-    "grid_angles",
+    "configurations_from_theta",
+    "grid_theta",
     "iter_stiffness_map",
     "map_columns",
-    "sample_angles",
+    "sample_theta",
     "stiffness_map",
 ]

@@ -13,7 +13,7 @@ from ..errors import InvalidInputError
 from ..robot import Robot
 from ..validation import as_vector
 
-__all__ = ["GridAxis", "configurations_from_angles", "grid_angles", "sample_angles"]
+__all__ = ["GridAxis", "configurations_from_theta", "grid_theta", "sample_theta"]
 
 
 def _finite_limits(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
@@ -21,7 +21,7 @@ def _finite_limits(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
     return np.where(np.isfinite(lo), lo, -np.pi), np.where(np.isfinite(hi), hi, np.pi)
 
 
-def sample_angles(robot: Robot, n: int, seed: int | None = 0) -> np.ndarray:
+def sample_theta(robot: Robot, n: int, seed: int | None = 0) -> np.ndarray:
     """``n`` rows of joint coordinates ``theta`` (n, nv) drawn uniformly inside the joint limits.
 
     Unbounded (continuous) joints are drawn in [−π, π]. The draw is
@@ -44,14 +44,14 @@ class GridAxis:
     count: int
 
 
-def grid_angles(robot: Robot, axes: Sequence[GridAxis], base=None) -> np.ndarray:
+def grid_theta(robot: Robot, axes: Sequence[GridAxis], base=None) -> np.ndarray:
     """The Cartesian product of the ``axes`` (first axis slowest), other joints at ``base``.
 
     ``base`` is a vector of joint coordinates (nv); default: those of ``robot.q0``.
     Returns the joint coordinates ``theta`` (Π count_i, nv).
     """
     names = robot.joint_names
-    base = (robot.angles_from_configuration(robot.q0) if base is None
+    base = (robot.theta_from_configuration(robot.q0) if base is None
             else as_vector("base", base, robot.nv))
     if not axes:
         raise InvalidInputError("grid needs at least one axis (joint, lower, upper, count)")
@@ -79,7 +79,7 @@ def grid_angles(robot: Robot, axes: Sequence[GridAxis], base=None) -> np.ndarray
     return out
 
 
-def configurations_from_angles(robot: Robot, theta: np.ndarray) -> np.ndarray:
+def configurations_from_theta(robot: Robot, theta: np.ndarray) -> np.ndarray:
     """The configurations ``Q`` (N, nq) of the joint coordinates ``theta`` (N, nv):
     ``q = integrate(neutral, θ)`` row by row (the identity without continuous joints)."""
     if robot.nq == robot.nv:

@@ -85,7 +85,7 @@ from ..validation import (
 from .dask_backend import check_client, iter_chunks
 from .options import CHUNK_SIZE
 from .results import MapStream, WorkspaceMap
-from .sampling import configurations_from_angles
+from .sampling import configurations_from_theta
 from .table import map_columns
 
 __all__ = ["iter_stiffness_map", "stiffness_map"]
@@ -121,7 +121,7 @@ def _evaluate_chunk(robot: Robot, job: _Job, theta: np.ndarray,
     :func:`~stiffness_pin.cartesian_stiffness`; the batch also carries the wrench from
     ``wrench_frame`` into ``frame`` at each row (``result.wrench``).
     """
-    Q = configurations_from_angles(robot, theta)
+    Q = configurations_from_theta(robot, theta)
     _, p = tip_placements(robot, Q)
     evaluate = cartesian_stiffness_batch if job.evaluator is None else job.evaluator
     mapping = {} if job.evaluator is not None else {"mapping": job.mapping, "c": job.c,
@@ -314,8 +314,8 @@ def stiffness_map(robot: Robot, theta, k_theta, wrench=None, *,
     robot:
         The :class:`~stiffness_pin.Robot`.
     theta:
-        Joint coordinates (N, nv), one row per configuration (see :func:`sample_angles`,
-        :func:`grid_angles`); mapped to configurations ``Q`` (N, nq) with ``pin.integrate``
+        Joint coordinates (N, nv), one row per configuration (see :func:`sample_theta`,
+        :func:`grid_theta`); mapped to configurations ``Q`` (N, nq) with ``pin.integrate``
         from neutral.
     k_theta:
         ``K_θ``: scalar, length-nv vector or (nv, nv) matrix (N·m/rad, N/m).

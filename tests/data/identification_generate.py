@@ -61,7 +61,7 @@ def main() -> None:
     _write(HERE / "identification_se3.csv", SE3_COLUMNS, np.hstack([dF, dX]))
 
     two = load_robot("two-link")
-    q = np.array([two.configuration_from_angles(rng.uniform([-1.0, 0.4], [1.0, 2.4]))
+    q = np.array([two.configuration_from_theta(rng.uniform([-1.0, 0.4], [1.0, 2.4]))
                   for _ in range(16)])
     ang = rng.uniform(0.0, 2 * np.pi, 16)
     s = simulate_deflections(two, q, [10.0, 20.0],

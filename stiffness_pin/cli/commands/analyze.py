@@ -232,7 +232,7 @@ def print_table(r: dict, robot, degrees: bool = False) -> None:
 
 def _print_inputs(r: dict, robot, degrees: bool) -> None:
     ang = angular_coordinates(robot)
-    a = np.where(ang, np.rad2deg(r["angles"]) if degrees else r["angles"], r["angles"])
+    a = np.where(ang, np.rad2deg(r["theta"]) if degrees else r["theta"], r["theta"])
     unit = coordinate_units(robot, degrees)
     se3 = r["space"] == "se3"
     print(f"robot        {r['robot']}, tip {r['tip']} (nq = {r['nq']}, nv = {r['nv']})")

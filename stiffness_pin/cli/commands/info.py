@@ -63,7 +63,7 @@ def describe(robot, tree: RobotTree | None = None) -> dict:
     With ``tree``, also ``root`` and ``candidate_tips`` (``name``, ``movable_joints``).
     """
     angular = angular_coordinates(robot)
-    angles = robot.angles_from_configuration(robot.q0)
+    angles = robot.theta_from_configuration(robot.q0)
     M = robot.tip_placement(robot.q0)
     joints = []
     for j in robot.joints:
@@ -80,7 +80,7 @@ def describe(robot, tree: RobotTree | None = None) -> dict:
     return {
         "robot": robot.name, "source": robot.source, "tip": robot.tip,
         "nq": robot.nq, "nv": robot.nv, "default_space": robot.default_space,
-        "joints": joints, "locked": robot.locked, "q0": robot.q0, "q0_angles": angles,
+        "joints": joints, "locked": robot.locked, "q0": robot.q0, "theta0": angles,
         "q0_source": getattr(robot, "q0_source", "neutral"),
         "nominal_stiffness": None if nominal is None else nominal,
         "nominal_stiffness_units": "N·m/rad (revolute), N/m (prismatic)",

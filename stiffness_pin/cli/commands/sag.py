@@ -140,7 +140,7 @@ def print_table(r: dict) -> None:
           f"(|δp| = {r['tip_translation_norm_mm']:.4g} mm, world axes)"
           + (f", δθ = {format_vector(r['tip_rotation_mrad'], '.4g')} mrad "
              f"(|δθ| = {r['tip_rotation_norm_mrad']:.4g} mrad)" if se3 else ""))
-    print(f"q            {format_vector(r['angles'], '.6g')} rad (deformed)")
+    print(f"q            {format_vector(r['theta'], '.6g')} rad (deformed)")
     print(f"joint defl.  {format_vector(milli(r['joint_deflections']), '.4g')} "
           "mrad (mm for prismatic)")
     print(f"torques      {format_vector(r['joint_torques'], '.5g')} N·m (N)")

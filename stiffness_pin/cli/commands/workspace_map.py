@@ -133,7 +133,7 @@ def register(subparsers) -> None:
 
 def _theta(args: argparse.Namespace, robot) -> tuple[np.ndarray, dict]:
     """The joint coordinates of the run (N, nv) and how they were chosen."""
-    from ...workspace import GridAxis, grid_angles, sample_angles
+    from ...workspace import GridAxis, grid_theta, sample_theta
     if args.grid:
         if args.samples is not None:
             raise UsageError("give either -n/--samples or --grid, not both")
@@ -148,7 +148,7 @@ def _theta(args: argparse.Namespace, robot) -> tuple[np.ndarray, dict]:
             raise UsageError(f"--grid: {total} configurations is too many (limit {MAX_GRID})")
         check_map_size(robot, total, "--grid", keep_all=_keeps_all(args))
         try:
-            theta = grid_angles(robot, axes, base)
+            theta = grid_theta(robot, axes, base)
         except InvalidInputError as exc:
             raise UsageError(f"--grid: {exc}") from None
         return theta, {"kind": "grid", "axes": [a.__dict__ for a in axes], "base": base,
@@ -160,7 +160,7 @@ def _theta(args: argparse.Namespace, robot) -> tuple[np.ndarray, dict]:
     if not 0 <= args.seed < 2**63:
         raise UsageError(f"--seed must be an integer in [0, 2**63), got {shown(args.seed)}")
     check_map_size(robot, n, "-n/--samples", keep_all=_keeps_all(args))
-    return sample_angles(robot, n, args.seed), {"kind": "uniform", "samples": n,
+    return sample_theta(robot, n, args.seed), {"kind": "uniform", "samples": n,
                                                  "seed": args.seed}
 
 
