@@ -12,7 +12,7 @@ on first use (PEP 562), so ``stiffness_pin.control.options`` costs no numerical 
 
 from __future__ import annotations
 
-import importlib
+from ..lazy import lazy_names
 
 _MODULES = {"controller", "expressions", "options", "simulation"}
 _NAMES = {
@@ -25,22 +25,6 @@ _NAMES = {
     "simulation": ("ControlRun", "GuidedCycle", "Input", "Method", "simulate", "sinusoid",
                    "smooth_step"),
 }
-_WHERE = {name: module for module, names in _NAMES.items() for name in names}
+__getattr__, __dir__ = lazy_names(__name__, globals(), _NAMES, _MODULES)
 
-
-def __getattr__(name: str):
-    if name in _MODULES:
-        value = importlib.import_module(f".{name}", __name__)
-    elif name in _WHERE:
-        value = getattr(importlib.import_module(f".{_WHERE[name]}", __name__), name)
-    else:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | _MODULES | set(_WHERE))
-
-
-__all__ = sorted(_WHERE)
+__all__ = sorted(n for names in _NAMES.values() for n in names)

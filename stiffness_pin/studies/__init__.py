@@ -6,7 +6,7 @@ are the entry points of :mod:`.prompt` and :mod:`.primer`),
 :mod:`.closed_paths` (the paper's two studies, [G] Figs. 5 and 7; re-exported here),
 :mod:`.stewart` (the platform of [G] Sec. VI-B), :mod:`.prompt` ([P]'s procedure and its
 comparison, with :mod:`.primer`, Hegde's primer value theorem; the link stiffness [P] (1) is in
-:mod:`stiffness_pin.flexible.sections`, also reachable here as ``studies.sections``),
+:mod:`stiffness_pin.flexible.sections`),
 :mod:`.tables` ([G] Tables IV–V), :mod:`.example_fields` (the control fields of [G] Sec. VII-B),
 :mod:`.options` (the defaults of the command line) and :mod:`.errors` ([P]'s exceptions).
 
@@ -16,7 +16,7 @@ neither Pinocchio nor scipy, for the command line's start-up.
 
 from __future__ import annotations
 
-import importlib
+from ..lazy import lazy_names
 
 _MODULES = {"closed_paths", "errors", "example_fields", "loops", "options", "primer", "prompt",
             "stewart", "tables"}
@@ -33,24 +33,6 @@ _NAMES = {
     "prompt": ("appendix_jacobian", "compare_prompt", "comparison_table", "prompt_procedure",
                "wrist_arm"),
 }
-_WHERE = {name: module for module, names in _NAMES.items() for name in names}
+__getattr__, __dir__ = lazy_names(__name__, globals(), _NAMES, _MODULES)
 
-
-def __getattr__(name: str):
-    if name == "sections":
-        value = importlib.import_module("..flexible.sections", __name__)
-    elif name in _MODULES:
-        value = importlib.import_module(f".{name}", __name__)
-    elif name in _WHERE:
-        value = getattr(importlib.import_module(f".{_WHERE[name]}", __name__), name)
-    else:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | _MODULES | {"sections"} | set(_WHERE))
-
-
-__all__ = sorted([*_MODULES, "sections", *_WHERE])
+__all__ = sorted([*_MODULES, *(n for names in _NAMES.values() for n in names)])
