@@ -17,7 +17,22 @@ from __future__ import annotations
 
 
 class StiffnessPinError(Exception):
-    """Base class of every exception raised on purpose by stiffness-pin."""
+    """Base class of every exception raised on purpose by stiffness-pin.
+
+    Every subclass pickles with its attributes (``condition_number``, ``limit``, ...), so an error
+    raised in a worker process reaches the caller whole.
+    """
+
+    def __reduce__(self):
+        return (_rebuild, (type(self), self.args, dict(self.__dict__)))
+
+
+def _rebuild(cls: type, args: tuple, state: dict) -> StiffnessPinError:
+    # the subclasses' __init__ take more than the message: restore the state without calling it
+    error = cls.__new__(cls, *args)
+    Exception.__init__(error, *args)
+    error.__dict__.update(state)
+    return error
 
 
 class InvalidInputError(StiffnessPinError, ValueError):
