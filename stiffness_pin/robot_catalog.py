@@ -73,27 +73,30 @@ def example_robot_data_dir() -> Path:
 
 
 def project_robots_dir() -> Path:
-    """The project's ``robots/`` folder: the resources of the package ``stiffness_pin.robots``.
+    """The project's ``robots/`` folder, found the same way from a checkout and from a wheel.
 
-    The one way to find the project's robot files. ``pyproject.toml`` maps the package
-    ``stiffness_pin.robots`` to the repository's top-level ``robots/`` folder (the layout
-    of README, "Layout"), so the same lookup finds the checkout's folder in a development install
-    (``pip install -e .``) and the copy inside an installed wheel
-    (``tests/test_robot.py::test_an_installed_wheel_finds_its_robot_files`` builds and installs
-    one).
+    ``pyproject.toml`` maps the package ``stiffness_pin.robots`` to the repository's top-level
+    ``robots/`` folder (the layout of the docs' development page): an installed wheel holds it as
+    that package (``tests/test_robot.py`` builds and installs one), a development install maps it
+    there. Code run from a source checkout whose ``stiffness_pin`` is not the installed one (a
+    command started in the repository next to a regular install) finds the package missing and
+    takes the checkout's ``robots/`` beside ``pyproject.toml`` (tested by
+    ``tests/test_robot.py`` from a subprocess in the checkout).
 
     Raises
     ------
     RobotModelError
-        ``stiffness_pin.robots`` is not importable: the package runs from a source tree that was
-        not installed.
+        Neither the package nor a checkout's ``robots/`` folder is there.
     """
     try:
         return Path(str(importlib.resources.files("stiffness_pin.robots")))
     except ModuleNotFoundError:
-        raise RobotModelError(
-            "the project's robot files (package stiffness_pin.robots) are not installed: install "
-            "stiffness-pin (pip install -e . in a source checkout)") from None
+        checkout = Path(__file__).resolve().parent.parent
+        if (checkout / "pyproject.toml").is_file() and (checkout / "robots").is_dir():
+            return checkout / "robots"
+    raise RobotModelError(
+        "the project's robot files (package stiffness_pin.robots) are not installed: install "
+        "stiffness-pin (pip install -e . in a source checkout)")
 
 
 _UR_Q0 = (0.0, -1.2, 1.5, -1.9, -1.5708, 0.3)

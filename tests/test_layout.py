@@ -406,8 +406,11 @@ def test_every_subpackage_is_packaged():
     wheel (the source checkout would not show it)."""
     tomllib = pytest.importorskip("tomllib")  # Python 3.11+
 
-    listed = set(tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())["tool"]
+    root = Path(__file__).resolve().parent.parent  # the checkout (PACKAGE may be installed)
+    listed = set(tomllib.loads((root / "pyproject.toml").read_text())["tool"]
                  ["setuptools"]["packages"])
-    found = {".".join(("stiffness_pin", *p.parent.relative_to(PACKAGE).parts))
-             for p in PACKAGE.rglob("__init__.py") if "robots" not in p.parts}
+    source = root / "stiffness_pin"
+    found = {".".join(("stiffness_pin", *p.parent.relative_to(source).parts))
+             for p in source.rglob("__init__.py")}
+    assert "stiffness_pin.robots" in listed  # mapped from the top-level robots/ folder
     assert found - listed == set(), f"not in pyproject's packages: {sorted(found - listed)}"

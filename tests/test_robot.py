@@ -345,6 +345,21 @@ def test_an_installed_wheel_finds_its_robot_files(tmp_path):
     assert Path(full.stdout.split("\n")[2]) == target / "stiffness_pin/robots/two_link.urdf"
 
 
+
+@pytest.mark.process
+def test_a_source_checkout_finds_its_robot_files():
+    """A command started in the checkout imports the checkout's ``stiffness_pin`` (the folder
+    comes first on ``sys.path``), whatever is installed (a regular install, as CI makes, or a
+    development one): the robot files are the checkout's ``robots/``."""
+    root = Path(__file__).resolve().parent.parent
+    probe = ("import stiffness_pin.robot_catalog as c; print(c.__file__); "
+             "print(c.project_robots_dir())")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         timeout=60, cwd=root, check=True).stdout.split("\n")
+    assert Path(out[0]).is_relative_to(root)
+    assert Path(out[1]).resolve() == root / "robots"
+    assert sorted(p.name for p in Path(out[1]).glob("*.urdf")) == ROBOT_FILES
+
 # --- the top level -------------------------------------------------------------------------------
 
 def _stub_names() -> dict[str, str]:
