@@ -44,6 +44,8 @@ plugins:
             docstring_style: numpy
             show_source: false
             show_root_heading: true
+            heading_level: 3
+            separate_signature: true
             members_order: source
             filters: ["!^_"]
 

@@ -1,13 +1,16 @@
-"""The README is the front door: its Quick start, CI script and API example must stay true."""
+"""The README's Quick start: exactly two commands, and CI runs the second one verbatim.
+
+The README's examples (the command line and the Python one) run in
+``tests/test_docs_examples.py`` with the rest of the site; this file keeps only what that
+mechanism does not check: the Quick start's shape and its tie to ``.ci/run``.
+"""
 
 from __future__ import annotations
 
-import contextlib
-import io
-import re
 from pathlib import Path
 
 import pytest
+from test_docs_examples import blocks
 
 ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
@@ -15,50 +18,27 @@ README = ROOT / "README.md"
 pytestmark = pytest.mark.skipif(not README.exists(), reason="README.md not in this checkout")
 
 
-def _section(title: str) -> str:
-    text = README.read_text(encoding="utf-8")
-    m = re.search(rf"^## {re.escape(title)}\n(.*?)(?=^## |\Z)", text, re.S | re.M)
-    assert m, f"README has no '## {title}' section"
-    return m.group(1)
-
-
-def _commands(block_text: str) -> list[str]:
-    blocks = re.findall(r"```(?:bash|sh|shell|console)?\n(.*?)```", block_text, re.S)
-    return [ln.strip() for b in blocks for ln in b.splitlines()
+def _quick_start_commands() -> list[str]:
+    """The commands of the code blocks between ``## Quick start`` and the next ``## ``."""
+    lines = README.read_text(encoding="utf-8").splitlines()
+    start = lines.index("## Quick start") + 1
+    end = next((i for i in range(start, len(lines)) if lines[i].startswith("## ")), len(lines))
+    inside = [b for b in blocks(README) if start < b.line <= end]
+    assert inside, "the Quick start has no code block"
+    for b in inside:  # they install the package: marked, never run by the examples test
+        assert b.skip_reason, f"README.md:{b.line}: a Quick-start block without <!-- not run -->"
+    return [ln.strip().removeprefix("$ ") for b in inside for ln in b.text.splitlines()
             if ln.strip() and not ln.strip().startswith("#")]
 
 
 def test_quick_start_has_exactly_two_commands():
-    cmds = _commands(_section("Quick start"))
+    cmds = _quick_start_commands()
     assert len(cmds) == 2, cmds
-    assert cmds[0].startswith("pip install .") and "stiffness-pin analyze" in cmds[0]
-    assert "pip install \".[test]\"" in cmds[1] and "pytest" in cmds[1]
+    assert cmds[0].startswith("pip install . ") and "stiffness-pin analyze" in cmds[0]
+    assert cmds[1].startswith('pip install ".[test]"') and "pytest" in cmds[1]
 
 
 def test_ci_runs_the_readme_test_command_verbatim():
-    test_command = _commands(_section("Quick start"))[1]
+    test_command = _quick_start_commands()[1]
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
     assert test_command in [ln.strip() for ln in ci]
-
-
-def test_python_api_example_prints_what_the_readme_shows():
-    section = _section("Python API")
-    code = re.findall(r"```python\n(.*?)```", section, re.S)[0]
-    shown = re.findall(r"```text\n(.*?)```", section, re.S)[0]
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        exec(compile(code, "README-api", "exec"), {})
-    assert out.getvalue().split() == shown.split()
-
-
-def test_equation_map_names_exist():
-    import stiffness_pin as sp
-
-    section = _section("Equation map")
-    names = set(re.findall(r"`([a-z_]+(?:\.[A-Za-z_]+)*)(?:\(|`)", section))
-    assert len(names) > 20
-    for name in names:
-        obj = sp
-        for part in name.split("."):
-            assert hasattr(obj, part), f"README equation map names {name}, which does not exist"
-            obj = getattr(obj, part)
