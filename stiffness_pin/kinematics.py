@@ -1,6 +1,6 @@
 """Frame Jacobians and their derivatives with respect to the joint coordinates, from Pinocchio.
 
-Conventions (README, "Conventions"): rows are ``[v; ω]`` (linear first); columns are velocity
+Conventions (docs/conventions.md): rows are ``[v; ω]`` (linear first); columns are velocity
 coordinates (``nv`` of them, which differs from ``nq`` for continuous joints).
 
 ``frame`` selects the Pinocchio reference frame:

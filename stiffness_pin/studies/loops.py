@@ -14,7 +14,7 @@ least squares with Pinocchio). The joint-based strategy of [G] Sec. VI is then i
   ``W_t = W_{t−1} + f_{t−1}ᵀ dx + ½ dxᵀ K_C dx``, where ``dx`` is the path increment on
   planar/T(3) and ``J dθ`` on SE(3), as in [G] (79a), (79b).
 
-The work uses the force *before* the step (README, "Closed-path studies"): with ``f_t`` after the
+The work uses the force *before* the step (docs/guides/closed-paths.md): with ``f_t`` after the
 update, as printed, the sum would gain a spurious ``Σ dxᵀ K_C dx``. The scheme is first order: the
 closure of a point function (``f_N − f_0`` for an exact field, the net work for a conservative one)
 is an error that halves when the steps double (:func:`convergence`); a non-point function converges

@@ -3,8 +3,8 @@
 Source: [P], "Primer Regulated and Oriented Modeling and Parameter Tuning for Stiffness Modeling in
 Robotics" (equations cited ``[P] (N)``); the geometric paper [G] is "A Geometric Framework for
 Stiffness Mappings of Compliant Robotic Systems on the Special Euclidean Group". Where [P]'s OCR
-text is garbled the reading used is stated where it applies (and listed in the README, section
-"The PROMPT procedure").
+text is garbled the reading used is stated where it applies (and listed in
+docs/guides/prompt.md).
 
 The paper's procedure, for the planar two-link arm with a wrist joint at the tip (Appendix I,
 task coordinates ``(x, y, φ)``) loaded by a known payload ``F_y``:
@@ -226,7 +226,7 @@ def tuning_multipliers(k_theta, delta_theta, tau) -> np.ndarray:
     ``λ_i = ((K_θ Δθ)_i − τ_i) / Δθ_i``. Sign correction: the paper prints
     ``λ_i = (J_ij F − K_θ Δθ) / Δθ``, the opposite sign, which with ``K_θT = K_θ − diag(λ)``
     would double the residual of [P] (9) instead of removing it; its stated goal, [P] (11) with
-    ``K_θT Δθ = Jᵀ F``, is what is implemented (README, section "The PROMPT procedure").
+    ``K_θT Δθ = Jᵀ F``, is what is implemented (docs/guides/prompt.md).
 
     Raises :class:`UntunableError` when some ``Δθ_i`` is zero (relative to max|Δθ|, 1e-12).
     """

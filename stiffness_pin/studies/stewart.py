@@ -2,9 +2,9 @@
 
 Geometry [G] (69), m: base ``O = (0,0,0)``, ``P = (7,0,0)``, ``Q = (3.5,6,0)``; platform at α = 0
 ``r = (10,4,12)``, ``s = (14,8,16)``, ``t = (14.5,1.1,16.5)``. The paper does not give the leg
-pairing; we use the octahedral one ``O–r, O–s, P–s, P–t, Q–t, Q–r`` (stated in the README,
-"Closed-path studies"), which is non-singular along both motions (the tests check the condition
-number; :func:`stewart_path` screens ``J⁻¹`` at every step).
+pairing; we use the octahedral one ``O–r, O–s, P–s, P–t, Q–t, Q–r`` (stated in
+docs/guides/closed-paths.md), which is non-singular along both motions (the tests check the
+condition number; :func:`stewart_path` screens ``J⁻¹`` at every step).
 
 The platform frame has its origin at ``s`` and its axes aligned with the world at α = 0
 (``R(0) = I``); twists and wrenches are in the body (platform) frame, ``[v; ω]`` and ``[f; m]``

@@ -4,7 +4,7 @@ reproduces the Table V procedure with :mod:`stiffness_pin.identification`.
 The measured postures and the 40 samples behind Table IV are not published: the study draws
 samples around Table IV's posture from its identified stiffness, with torque and tracker noise,
 identifies ``K_C`` with the SE(3) structure (87)–(93), and scores held-out predictions with (94)
-(README, "Stiffness identification").
+(docs/guides/identification.md).
 """
 
 from __future__ import annotations

@@ -1,11 +1,13 @@
 """Workspace maps on a Dask distributed cluster: the chunks of :func:`stiffness_map` as futures.
 
-:func:`map_chunks` is the executor that ``stiffness_map(..., client=...)`` uses instead of the
-process pool. It submits the same fixed chunks (the rows ``start, …, start + chunk_size - 1``,
-each evaluated on its own, up to 8 consecutive ones in a task) as futures, a bounded number at a
-time, reports progress as they complete and returns the parts in chunk order, so the map, its CSV
-and its arrays are byte-identical to ``workers=N`` for every N. :func:`dask_client` gives the
-command its client: a ``LocalCluster`` on 127.0.0.1, or a running scheduler.
+:func:`iter_chunks` is the executor that ``stiffness_map(..., client=...)`` and
+``iter_stiffness_map(..., client=...)`` use instead of the process pool. It submits the same fixed
+chunks (the rows ``start, …, start + chunk_size - 1``, each evaluated on its own, up to 8
+consecutive ones in a task) as futures, a bounded number at a time, reports progress as they
+complete and yields the parts in chunk order as soon as the next one is back, so the map, its CSV
+and its arrays are byte-identical to ``workers=N`` for every N (:func:`map_chunks` collects them
+into a list). :func:`dask_client` gives the command its client: a ``LocalCluster`` on
+127.0.0.1, or a running scheduler.
 
 Nothing Pinocchio-specific crosses the wire: each task carries the robot's *recipe* (the URDF text
 and the :func:`~stiffness_pin.robot.build_robot` arguments, ``robot.build_recipe``) with a
