@@ -71,7 +71,7 @@ def _docstrings(obj) -> str:
     return own + "\n" + ((module.__doc__ or "") if module is not None else "")
 
 
-def test_the_page_has_both_tables():
+def test_theory_equation_map_has_both_tables():
     assert len(PAPER_ROWS) >= 30 and len(OTHER_ROWS) >= 5
     for row in PAPER_ROWS:
         assert len(row) == 3 and KEY.match(row[0]), row
@@ -83,7 +83,7 @@ ALL_NAMES = sorted({n for row in PAPER_ROWS for n in _names(row[2])}
 
 
 @pytest.mark.parametrize("name", ALL_NAMES)
-def test_every_name_in_the_map_exists(name):
+def test_theory_every_name_in_the_map_exists(name):
     assert resolve(name) is not None, f"docs/theory/equation-map.md names {name!r}: not found"
 
 
@@ -100,7 +100,7 @@ CITED = [(row[0], name) for row in PAPER_ROWS for name in _names(row[2])]
 
 
 @pytest.mark.parametrize(("citation", "name"), CITED, ids=[f"{c} {n}" for c, n in CITED])
-def test_each_mapped_function_cites_its_equation(citation, name):
+def test_theory_each_mapped_function_cites_its_equation(citation, name):
     key, ref = _citation(citation)
     obj = resolve(name)
     assert obj is not None, name
@@ -110,7 +110,7 @@ def test_each_mapped_function_cites_its_equation(citation, name):
         "implements it")
 
 
-def test_citation_parsing():
+def test_theory_citation_parsing():
     assert _citation("[G] (57)/(58)")[1].search("ECT [G] (57)")
     assert not _citation("[G] (5)")[1].search("(57)")
     assert _citation("[G] (68a)")[1].search("(68a–d)")
