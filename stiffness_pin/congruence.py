@@ -66,7 +66,7 @@ def joint_matrix(mapping: str, k_theta: np.ndarray, k_g: np.ndarray | None = Non
     ``gravity_stiffness`` ``∂g/∂q`` (the link weights, :func:`~stiffness_pin.kinematics.
     gravity_stiffness`) enters the load mappings: ``A = K_θ − K_g + ∂g/∂q``, the tangent of the
     equilibrium ``K_θ (θ − θ0) + g(θ) = Jᵀ F`` (differentiated: ``Jᵀ dF = (K_θ − K_g + ∂g/∂q)
-    dθ``). It is ignored by CT and [G] (51), which carry no load term.
+    dθ``; [G] (147) on rigid links). It is ignored by CT and [G] (51), which carry no load term.
     """
     if mapping == "ct" or (k_g is None and gravity_stiffness is None and mapping != "symmetric"):
         return k_theta

@@ -9,8 +9,9 @@ of overhead per 6×6–7×7 matrix):
 - square ``J`` (``m = n``): ``Jᵀ = P L U`` (partial pivoting), ``κ₁(Jᵀ) = ‖Jᵀ‖₁ ‖J⁻ᵀ‖₁``, then
   ``X = J⁻ᵀ A`` and ``K_C = (J⁻ᵀ Xᵀ)ᵀ = J⁻ᵀ A J⁻¹`` (two solves, never an explicit inverse in the
   product);
-- compliance form (``n > m``): ``A = P L U``, ``X = A⁻¹ Jᵀ``, ``κ₁(A)`` unless the row is
-  certified, ``C = J X``, ``K_C = C⁻¹`` with ``κ₁(C) = ‖C‖₁ ‖K_C‖₁``.
+- compliance form (``n > m``, the CCT [G] (32) as ``C = J A⁻¹ Jᵀ``): ``A = P L U``,
+  ``X = A⁻¹ Jᵀ``, ``κ₁(A)`` unless the row is certified, ``C = J X``, ``K_C = C⁻¹`` with
+  ``κ₁(C) = ‖C‖₁ ‖K_C‖₁``.
 
 A row that fails a screening (or is exactly singular) is only flagged: the caller recomputes it
 with the numpy path, which owns the ``singular`` policies and the error messages. Tested equal

@@ -111,7 +111,8 @@ def jacobian_derivative(robot: Robot, q, *, frame: Frame = "body") -> np.ndarray
 def task_jacobian(robot: Robot, q, *, frame: Frame = "body",
                   space: Space | None = None) -> np.ndarray:
     """The rows of :func:`jacobian` that make the task ``space`` (see module docstring;
-    ``None``: the robot's ``default_space``)."""
+    ``None``: the robot's ``default_space``): the kinematic Jacobian of [G] Table I on the
+    task coordinates."""
     space = robot.default_space if space is None else space
     tf = task_frame(frame, space)
     return jacobian(robot, q, frame=tf)[SPACE_ROWS[space]]
@@ -203,7 +204,8 @@ def gravity_stiffness(robot: Robot, q) -> np.ndarray:
     the torques that hold the links' weights, from the URDF inertias and ``robot.model.gravity``).
     In the equilibrium ``K_θ (θ − θ0) + g(θ) = Jᵀ F`` it adds to the joint stiffness:
     ``Jᵀ dF = (K_θ − K_g + ∂g/∂q) dθ``. A hanging pendulum is stiffened (``∂g/∂q > 0``), an
-    inverted one softened. Symmetric: ``g`` is the gradient of the gravity potential.
+    inverted one softened. Symmetric: ``g`` is the gradient of the gravity potential. It is the
+    weight term of [G] Table III row 6, (147), on rigid links.
     """
     q = robot.check_configuration(q)
     return gravity_stiffness_from(robot, q).copy()

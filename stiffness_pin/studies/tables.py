@@ -1,4 +1,4 @@
-"""Table IV and Table V of the geometric paper (Sec. VII-C), and the synthetic noise study that
+"""[G] Table IV and Table V of the geometric paper (Sec. VII-C), and the synthetic noise study that
 reproduces the Table V procedure with :mod:`stiffness_pin.identification`.
 
 The measured postures and the 40 samples behind Table IV are not published: the study draws
