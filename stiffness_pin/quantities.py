@@ -79,10 +79,12 @@ def orient_directions(d: np.ndarray, axis: int = -1) -> np.ndarray:
 
 def principal_axes(B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Ascending eigenvalues and unit eigenvectors (columns, oriented by
-    :func:`direction_signs`) of the symmetric part of ``B``; matrices of a stack that are not
-    finite (masked rows) give NaN."""
+    :func:`direction_signs`) of the symmetric part of ``B``; a matrix that is not finite (a
+    masked configuration, alone or in a stack) gives NaN."""
     S = symmetric_part(B)
     if S.ndim == 2:
+        if not np.isfinite(S).all():
+            return np.full(S.shape[:-1], np.nan), np.full(S.shape, np.nan)
         w, V = np.linalg.eigh(S)
         return w, orient_directions(V, axis=-2)
     w = np.full(S.shape[:-1], np.nan)
@@ -139,8 +141,12 @@ class StiffnessQuantities:
 
     @property
     def finite(self) -> bool:
-        """False when the arm has fewer joints than task rows: then ``K`` is ``None``."""
-        return self.K is not None
+        """False when no finite stiffness exists: the arm has fewer joints than task rows (``K``
+        is ``None``), or one configuration was masked (``singular="mask"``: ``K`` is NaN).
+        A stack's masked rows are flagged in ``singular`` instead."""
+        if self.K is None:
+            return False
+        return self.K.ndim > 2 or bool(np.isfinite(self.K).all())
 
     @property
     def rcond(self) -> float:
