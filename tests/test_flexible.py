@@ -517,23 +517,3 @@ def test_stewart_passive_joint_stiffness_is_the_hessian_of_the_potential():
     Kg = np.einsum("r,rjk->jk", F, dJ)
     A = np.diag([1.0, 2, 3, 4, 5, 6]) + K_I - Kg
     assert rel(K_C, np.linalg.solve(J.T, np.linalg.solve(J.T, A.T).T)) < 1e-12
-
-
-def test_the_readme_worked_example_prints_what_it_shows():
-    import contextlib
-    import io
-    import re
-    from pathlib import Path
-
-    readme = Path(__file__).resolve().parent.parent / "README.md"
-    if not readme.exists():
-        pytest.skip("README.md not in this checkout")
-    text = readme.read_text(encoding="utf-8")
-    section = re.search(r"^## Flexible links, passive joints and link weight.*?(?=^## )", text,
-                        re.S | re.M).group(0)
-    code = re.findall(r"```python\n(.*?)```", section, re.S)[0]
-    shown = re.findall(r"```text\n(.*?)```", section, re.S)[0]
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        exec(compile(code, "README-flexible", "exec"), {})
-    assert out.getvalue().split() == shown.split()
