@@ -4,6 +4,9 @@ repo_name: stiffness-pin
 docs_dir: docs
 site_dir: site
 strict: true
+# a link to a missing heading fails the strict build too (mkdocs reports it as info by default)
+validation:
+  anchors: warn
 
 theme:
   name: material
