@@ -19,6 +19,9 @@ line registers its parsers without Pinocchio or scipy (``stiffness-pin --help`` 
 checks that it lists exactly ``__all__``, each name where it is defined).
 """
 
+import sys as _sys
+from types import ModuleType as _ModuleType
+
 from .errors import (
     AnalysisError,
     ConvergenceError,
@@ -45,6 +48,7 @@ _LAZY = {
     "properties": ("FieldReport", "check_field", "reorder", "skew_residual", "wrench_from_skew"),
     "screws": ("CenterOfStiffness", "Eigenscrews", "center_of_stiffness", "eigenscrews"),
     "equilibrium": ("Equilibrium", "static_equilibrium"),
+    "inverse_kinematics": ("PoseSolution", "inverse_kinematics"),
     # the families' entry points, results and errors
     "flexible": ("VJMResult", "vjm_stiffness", "vjm_stiffness_batch"),
     "workspace": ("ClusterError", "WorkspaceMap", "stiffness_map"),
@@ -60,6 +64,21 @@ _LAZY = {
 #: the families, reached as subpackages
 _FAMILIES = ("control", "flexible", "identification", "plots", "studies", "workspace")
 _LAZY_NAMES = {name: module for module, names in _LAZY.items() for name in names}
+
+
+class _TopLevel(_ModuleType):
+    """The package's module type: a name of the top level that is also the name of the module
+    defining it (``inverse_kinematics``) stays that function when the module is imported (the
+    import system sets a submodule as an attribute of its package); the module itself is
+    ``sys.modules["stiffness_pin.inverse_kinematics"]``."""
+
+    def __setattr__(self, name: str, value) -> None:
+        if _LAZY_NAMES.get(name) == name and isinstance(value, _ModuleType):
+            return
+        super().__setattr__(name, value)
+
+
+_sys.modules[__name__].__class__ = _TopLevel
 
 
 def __getattr__(name: str):
@@ -96,6 +115,7 @@ __all__ = [
     "geometric_stiffness",
     "jacobian",
     "joint_stiffness",
+    "inverse_kinematics",
     "static_equilibrium",
     "task_jacobian",
     # the properties of a stiffness ([G] Secs. IV-V): paper order, skew part, exactness, screws
@@ -124,6 +144,7 @@ __all__ = [
     "FieldReport",
     "JointIdentification",
     "LoopResult",
+    "PoseSolution",
     "StiffnessResult",
     "VJMResult",
     "WorkspaceMap",

@@ -29,6 +29,8 @@ from .identification import JointIdentification as JointIdentification
 from .identification import identify_joint_stiffness as identify_joint_stiffness
 from .identification import identify_rotational_stiffness as identify_rotational_stiffness
 from .identification import identify_se3_stiffness as identify_se3_stiffness
+from .inverse_kinematics import PoseSolution as PoseSolution
+from .inverse_kinematics import inverse_kinematics as inverse_kinematics
 from .kinematics import jacobian as jacobian
 from .kinematics import task_jacobian as task_jacobian
 from .mappings import StiffnessResult as StiffnessResult
@@ -76,6 +78,7 @@ __all__ = [
     "geometric_stiffness",
     "jacobian",
     "joint_stiffness",
+    "inverse_kinematics",
     "static_equilibrium",
     "task_jacobian",
     "center_of_stiffness",
@@ -101,6 +104,7 @@ __all__ = [
     "FieldReport",
     "JointIdentification",
     "LoopResult",
+    "PoseSolution",
     "StiffnessResult",
     "VJMResult",
     "WorkspaceMap",

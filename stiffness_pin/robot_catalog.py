@@ -147,6 +147,13 @@ CATALOG: dict[str, CatalogEntry] = {
         CatalogEntry("two-link-wrist", "project:two_link_wrist.urdf", "tip",
                      "the two-link arm with a wrist joint at the tip ([P] Appendix I)",
                      (1.21, -1.09, 0.3), (10.0, 20.0, 5.0), space="planar"),
+        # nominal, not identified: round values for the class of a 1.6 m-reach arm whose
+        # Cartesian stiffness is of order 1 N/µm (robots/industrial_6r.urdf states its basis)
+        CatalogEntry("industrial-6r", "project:industrial_6r.urdf", "tool0",
+                     "generic industrial 6R arm, 1.61 m reach to the wrist centre, 223 kg, "
+                     "spherical wrist (not a product model); NOMINAL joint stiffness",
+                     (0.0, 0.3, -0.3, 0.2, 0.9, 0.1),
+                     (1.0e6, 1.5e6, 1.0e6, 2.0e5, 2.0e5, 1.0e5)),
     ]
 }
 

@@ -23,7 +23,7 @@ from stiffness_pin import (
     SingularConfigurationError,
     load_robot,
 )
-from stiffness_pin.inverse_kinematics import inverse_kinematics, inverse_kinematics_path
+from stiffness_pin.inverse_kinematics import inverse_kinematics_path, solve_task_position
 from stiffness_pin.studies import (
     FIG5_CASES,
     TWO_LINK_CENTER,
@@ -415,16 +415,16 @@ def test_wrench_torque_is_virtual_work_in_any_frame(ur5):
 def test_inverse_kinematics_of_one_pose(ur5):
     q_goal = ur5.q0 + np.array([0.1, -0.2, 0.15, 0.05, -0.1, 0.2])
     goal = ur5.tip_placement(q_goal)
-    res = inverse_kinematics(ur5, goal, space="se3")
+    res = solve_task_position(ur5, goal, space="se3")
     reached = ur5.tip_placement(res.q)
     # independent check with Pinocchio's log6 of the remaining error
     assert np.linalg.norm(pin.log6(reached.actInv(goal)).vector) < 1e-11
     assert res.residual < 1e-12 and res.iterations >= 1
     assert res.summary()["space"] == "se3"
-    point = inverse_kinematics(ur5, goal.translation, space="translation")
+    point = solve_task_position(ur5, goal.translation, space="translation")
     assert np.allclose(ur5.tip_placement(point.q).translation, goal.translation, atol=1e-11)
     with pytest.raises(InvalidInputError, match="target must be a pin.SE3"):
-        inverse_kinematics(ur5, [0.1, 0.2, 0.3], space="se3")
+        solve_task_position(ur5, [0.1, 0.2, 0.3], space="se3")
 
 
 def test_circle_on_a_planar_xz_space(ur5):
