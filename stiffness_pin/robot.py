@@ -413,7 +413,7 @@ def build_robot(text: str, *, name: str, source: str, tip: str | None = None,
     file (default :func:`stiffness_pin.urdf.max_joints`).
     """
     tree = check_urdf(text, source, max_joints=max_joints)
-    full = build_pinocchio_model(text, source)
+    full = build_pinocchio_model(text, source, tree)
     if tip is None:
         tip = _default_tip(tree, source)
     fid = _frame_id(full, tip)
@@ -675,7 +675,7 @@ class RobotTree:
 
     def whole_robot(self) -> Robot:
         """The whole model (no joint locked) as a :class:`Robot` whose tip is the root link."""
-        model = build_pinocchio_model(self.text, self.source)
+        model = build_pinocchio_model(self.text, self.source, self.tree)
         return Robot(self.name, model, self.root, source=self.source)
 
 
