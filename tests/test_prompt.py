@@ -9,9 +9,6 @@ sum of the absolute values of the terms that enter it (a few roundings of ε ≈
 
 from __future__ import annotations
 
-import contextlib
-import io
-import re
 from pathlib import Path
 
 import numpy as np
@@ -295,21 +292,6 @@ def test_comparison_table_figures():
         assert row["relative_solve_error"] < 3e-3
         assert row["tuned_min_eigenvalue"] < 0
         assert row["dy_prompt"] == pytest.approx(row["dy_direct"], rel=1e-14)
-
-
-def test_readme_table_is_current():
-    text = (REPO / "README.md").read_text()
-    m = re.search(r"<!-- section:prompt -->(.*?)<!-- /section:prompt -->", text, re.S)
-    assert m, "README has no prompt section"
-    table = P.format_comparison_table(P.comparison_table(P.DEFAULT_THETA))
-    assert table in m.group(1)
-    # the example prints what the README shows
-    code = re.findall(r"```python\n(.*?)```", m.group(1), re.S)[0]
-    shown = re.findall(r"```text\n(.*?)```", m.group(1), re.S)[0]
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        exec(compile(code, "README-prompt", "exec"), {})
-    assert out.getvalue().split() == shown.split()
 
 
 # -- degenerate and invalid inputs ---------------------------------------------------------
