@@ -163,8 +163,15 @@ def singular_error(what: str, M: np.ndarray, max_condition: float, *, row: int |
     """The error for an ill-conditioned ``M``: names ``what`` (and the row of a batch), carries the
     exact 2-norm condition number and the limit."""
     cond = condition_number(M)
-    detail = (f"{what} is singular or ill-conditioned (condition number {cond:.3g}, limit "
-              f"max_condition={max_condition:.3g}){'; ' + hint if hint else ''}")
+    if cond <= max_condition:  # screened out for its scale, not its conditioning: say so
+        scale = float(np.max(np.abs(M))) if np.size(M) else 0.0
+        detail = (f"{what} is singular to working precision: its entries (largest magnitude "
+                  f"{scale:.3g}) are too small or too large for the floating-point range, "
+                  f"although its condition number {cond:.3g} is within max_condition="
+                  f"{max_condition:.3g}{'; ' + hint if hint else ''}")
+    else:
+        detail = (f"{what} is singular or ill-conditioned (condition number {cond:.3g}, limit "
+                  f"max_condition={max_condition:.3g}){'; ' + hint if hint else ''}")
     where = "" if row is None else f"row {row} of Q: "
     err = SingularConfigurationError(where + detail, cond, max_condition)
     err.row, err.detail = row, detail

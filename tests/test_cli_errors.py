@@ -241,3 +241,125 @@ def test_one_wording_for_non_finite_values():
                  lambda: parse_grid_axes(["elbow=0:inf:3"])):
         with pytest.raises(UsageError, match=r"^--\w+: values must be finite \(no NaN or inf\)"):
             call()
+
+
+# -- issue 25: one number grammar, one line, no internal error, no silent acceptance ------------
+
+LONG_CHOICE = "x" * 3000
+
+
+@pytest.fixture
+def links_files(tmp_path):
+    (tmp_path / "dup.json").write_text(
+        '{"forearm_link": {"section": "hollow:0.06,0.05", "material": "steel"}, '
+        '"forearm_link": {"section": "solid:0.05", "material": "steel"}}')
+    (tmp_path / "dup_key.json").write_text(
+        '{"forearm_link": {"section": "solid:0.06", "material": "steel", "material": "al"}}')
+    (tmp_path / "section_underscore.json").write_text(
+        '{"forearm_link": {"section": "hollow:0.06,0_05", "material": "steel"}}')
+    (tmp_path / "e_underscore.json").write_text(
+        '{"forearm_link": {"section": "solid:0.06", "E": "2_00e9", "G": 79e9}}')
+    denormal = [[5e-324 if i == j else 0 for j in range(6)] for i in range(6)]
+    (tmp_path / "denormal.json").write_text('{"forearm_link": ' + str(denormal) + "}")
+    return tmp_path
+
+
+#: (id, argv, exit code, words the one line must contain)
+ISSUE25 = [
+    ("wrench with an inner space", ["analyze", "ur5", "--wrench", "0,0,-5 0,0,0,0"], 2,
+     ["--wrench", "'0,0,-5 0,0,0,0'"]),
+    ("q with an inner space", ["analyze", "ur5", "--q", "1 2,0,0,0,0,0"], 2, ["--q"]),
+    ("underscore in a number", ["analyze", "ur5", "--joint-stiffness", "1_0"], 2,
+     ["--joint-stiffness", "'1_0'"]),
+    ("full-width digits", ["analyze", "ur5", "--joint-stiffness", "\uff11\uff10"], 2,
+     ["--joint-stiffness"]),
+    ("underscore in a grid", ["map", "ur5", "--grid", "elbow_joint=0:1_0:3"], 2, ["--grid"]),
+    ("underscore in a tcp", ["analyze", "ur5", "--tcp", "0,0,1_0"], 2, ["--tcp"]),
+    ("underscore in a lock value", ["analyze", "ur5", "--lock", "elbow_joint=1_0"], 2,
+     ["--lock"]),
+    ("underscore in a count", ["map", "ur5", "-n", "1_0"], 2, ["--samples", "'1_0'"]),
+    ("denormal joint stiffness", ["analyze", "ur5", "--joint-stiffness", "5e-324"], 2,
+     ["--joint-stiffness", "at least 1e-300"]),
+    ("denormal link stiffness", ["analyze", "ur5", "--links", "{tmp}/denormal.json"], 2,
+     ["--links", "forearm_link", "at least 1e-300"]),
+    ("duplicate link in --links", ["analyze", "ur5", "--links", "{tmp}/dup.json"], 2,
+     ["--links", "'forearm_link'", "twice"]),
+    ("duplicate key in a link", ["analyze", "ur5", "--links", "{tmp}/dup_key.json"], 2,
+     ["--links", "'material'", "twice"]),
+    ("underscore in a section", ["analyze", "ur5", "--links", "{tmp}/section_underscore.json"],
+     2, ["section", "0_05"]),
+    ("underscore in E", ["analyze", "ur5", "--links", "{tmp}/e_underscore.json"], 2,
+     ["E", "'2_00e9'"]),
+    ("sag -o ''", ["sag", "ur5", "-o", ""], 2, ["--output", "empty file name"]),
+    ("a long invalid choice", ["analyze", "ur5", "--frame", LONG_CHOICE], 2,
+     ["invalid choice", "…"]),
+    ("a long command", [LONG_CHOICE], 2, ["invalid choice", "…"]),
+    ("long unrecognized arguments", ["robots", LONG_CHOICE], 2, ["unrecognized", "…"]),
+    ("no command", [], 2, ["usage: stiffness-pin", "analyze", "map"]),
+    ("a note before an error is folded", ["analyze", "ur5", "--q", "9,0,0,0,0,0", "--wrench",
+                                          "0,0,1_0"], 2,
+     ["--wrench", "warning: q is outside the joint limits of shoulder_pan_joint"]),
+]
+
+
+@pytest.mark.parametrize("argv,code,words", [c[1:] for c in ISSUE25],
+                         ids=[c[0] for c in ISSUE25])
+def test_issue25_reproducers(argv, code, words, links_files, capfd, monkeypatch):
+    monkeypatch.chdir(links_files)
+    before = sorted(p.name for p in links_files.rglob("*"))
+    argv = [a.replace("{tmp}", str(links_files)) for a in argv]
+    assert main(argv) == code
+    out, err = capfd.readouterr()
+    assert "Traceback" not in err and out == ""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert len(lines[0]) <= 400, lines[0]  # long values cut: no 3000-character echo
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+    assert sorted(p.name for p in links_files.rglob("*")) == before
+
+
+def test_npz_and_csv_to_devices_are_written_without_internal_error(capfd):
+    assert main(["map", "ur5", "-n", "500", "--npz", "/dev/null"]) == 0
+    out, err = capfd.readouterr()
+    assert err == "" and "wrote /dev/null" in out
+
+
+def test_npz_to_a_pipe_is_a_valid_archive():
+    p = subprocess.run([sys.executable, "-m", "stiffness_pin", "map", "ur5", "-n", "20", "--npz",
+                        "/dev/stdout"], capture_output=True, timeout=120)
+    assert p.returncode == 0 and p.stderr == b""
+    import io
+
+    start = p.stdout.index(b"PK\x03\x04")  # the archive, then the summary table
+    with np.load(io.BytesIO(p.stdout[start:])) as d:
+        assert d["theta"].shape == (20, 6)
+
+
+def test_the_world_aligned_note_only_when_the_frame_was_not_asked_for(capfd):
+    assert main(["analyze", "ur5", "--space", "translation", "--frame", "world_aligned"]) == 0
+    assert capfd.readouterr().err == ""
+    assert main(["analyze", "ur5", "--space", "translation", "--frame", "spatial"]) == 0
+    err = capfd.readouterr().err
+    assert err.count("\n") == 1 and "--frame spatial ignored" in err
+
+
+def test_an_unwritable_home_prints_no_matplotlib_line(tmp_path):
+    pytest.importorskip("matplotlib")
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("MPLCONFIGDIR", "XDG_CONFIG_HOME", "XDG_CACHE_HOME")}
+    env["HOME"] = "/proc"  # no folder can be created there, not even by root
+    p = subprocess.run([sys.executable, "-m", "stiffness_pin", "analyze", "ur5", "--plot",
+                        str(tmp_path / "k.png")], capture_output=True, text=True, env=env,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert p.stderr == "" and (tmp_path / "k.png").stat().st_size > 0
+
+
+def test_a_screened_matrix_of_condition_one_is_not_called_ill_conditioned():
+    from stiffness_pin.screening import singular_error
+
+    msg = str(singular_error("K_θ", 5e-324 * np.eye(6), 1e8))
+    assert "singular to working precision" in msg and "ill-conditioned" not in msg
+    assert "ill-conditioned (condition number" in str(singular_error("J", np.diag([1, 1e-12]),
+                                                                     1e8))

@@ -47,6 +47,9 @@ MAX_FILE_BYTES = 64 * 1024 * 1024
 QUOTE_LENGTH = 60
 #: the most points on one grid axis (the product over the axes is checked by the command)
 MAX_GRID_COUNT = 10_000_000
+#: the smallest nonzero magnitude of a number on the command line: below it a value (a
+#: subnormal such as 5e-324) would reach LAPACK as a denormal, whose results are meaningless
+MIN_VALUE = 1e-300
 
 #: the one grammar of a number on the command line: ASCII digits, an optional sign, decimal
 #: point and exponent; no inner spaces, no underscores, no non-ASCII digits (``float()`` would
@@ -72,7 +75,17 @@ def parse_number(text: str, name: str) -> float:
         raise not_finite(name, text)
     if not NUMBER.fullmatch(item):
         raise UsageError(f"{name}: expected a number, got {shown(text)}")
-    return float(item)
+    return check_tiny(float(item), name, text)
+
+
+def check_tiny(value, name: str, text):
+    """Refuse a nonzero magnitude below :data:`MIN_VALUE` (usage error naming ``name``);
+    ``value`` is a number or an array, returned unchanged."""
+    arr = np.abs(np.asarray(value, dtype=float))
+    if np.any((arr > 0) & (arr < MIN_VALUE)):
+        raise UsageError(f"{name}: a nonzero |value| must be at least {MIN_VALUE:g} (smaller "
+                         f"numbers reach the linear algebra as denormals), got {shown(text)}")
+    return value
 
 
 #: the grammar of a whole number (a seed, a count): ASCII digits with an optional sign
@@ -122,7 +135,7 @@ def number_list(text: str, name: str) -> list[float]:
         raise not_finite(name, text)
     if not items or not all(NUMBER.fullmatch(x.strip()) for x in items):
         raise UsageError(f"{name}: expected comma-separated numbers, got {shown(text)}")
-    return [float(x) for x in items]
+    return check_tiny([float(x) for x in items], name, text)
 
 
 def parse_floats(text: str, name: str, size: int | None = None) -> np.ndarray:
@@ -140,10 +153,11 @@ def parse_floats(text: str, name: str, size: int | None = None) -> np.ndarray:
 
 
 def check_magnitude(values: np.ndarray, name: str, text) -> np.ndarray:
-    """Refuse ``|x| >`` :data:`MAX_VALUE` (usage error naming ``name``)."""
+    """Refuse ``|x| >`` :data:`MAX_VALUE` and a nonzero ``|x| <`` :data:`MIN_VALUE` (usage
+    error naming ``name``)."""
     if values.size and float(np.max(np.abs(values))) > MAX_VALUE:
         raise too_large(name, text, MAX_VALUE, "SI units")
-    return values
+    return check_tiny(values, name, text)
 
 
 def parse_tcp(text: str | None) -> np.ndarray | None:

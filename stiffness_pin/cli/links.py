@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import InvalidInputError
-from .arguments import read_input_file, shown
+from .arguments import NON_FINITE, check_tiny, number_list, parse_number, read_input_file, shown
 from .errors import UsageError
 from .output import format_matrix, format_vector
 
@@ -79,6 +79,10 @@ def _beam(name: str, spec: dict, option: str) -> Beam:
     if ("material" in spec) == ("E" in spec):
         raise UsageError(f"{option}: link {shown(name)}: give either \"material\" or \"E\" "
                          "(and \"G\")")
+    where = f"{option}: link {shown(name)}"
+    _section_numbers(spec["section"], f"{where}: section")
+    for key in ("E", "G"):
+        _modulus_text(spec.get(key), f"{where}: {key}")
     try:
         section = parse_section(spec["section"])
         E = spec.get("material", spec.get("E"))
@@ -89,12 +93,52 @@ def _beam(name: str, spec: dict, option: str) -> Beam:
         raise UsageError(f"{option}: link {shown(name)}: {exc}") from None
 
 
+def _section_numbers(section, where: str) -> None:
+    """The numbers of a ``"section"`` string follow the command line's grammar (no ``1_0``)."""
+    if not isinstance(section, str):
+        return  # parse_section says what a section must be
+    _, colon, rest = section.partition(":")
+    if colon and rest.strip():
+        number_list(rest, where)
+
+
+def _modulus_text(value, where: str) -> None:
+    """``E``/``G`` written as a string: a material name, or a number of the grammar; a JSON
+    number: not below the smallest accepted magnitude."""
+    if isinstance(value, str):
+        if NON_FINITE.fullmatch(value.strip()) or any(c.isdigit() for c in value):
+            parse_number(value, where)  # a number: the grammar's (raises its message)
+    elif isinstance(value, (int, float)) and not isinstance(value, bool):
+        check_tiny(value, where, value)
+
+
+class _DuplicateKey(ValueError):
+    pass
+
+
+def _unique_keys(pairs: list) -> dict:
+    """``object_pairs_hook`` of the links file: a key given twice is refused (else the last
+    would win without notice)."""
+    seen: dict = {}
+    for key, value in pairs:
+        if key in seen:
+            raise _DuplicateKey(key)
+        seen[key] = value
+    return seen
+
+
 def read_links_file(path: str, option: str = "--links") -> dict:
     """The ``links`` mapping of a ``--links`` JSON file (module docstring); usage errors name
-    the file and the link."""
+    the file and the link; a key given twice (a link, or a key of a link's object) is refused
+    naming it."""
     text = read_input_file(Path(path), option)
     try:
-        data = json.loads(text)
+        data = json.loads(text, object_pairs_hook=_unique_keys)
+    except _DuplicateKey as exc:
+        raise UsageError(f"{option}: {shown(path, 120)}: key {shown(exc.args[0])} is given "
+                         "twice (a JSON object takes each key once)") from None
+    except RecursionError:
+        raise UsageError(f"{option}: {shown(path, 120)} is nested too deeply") from None
     except json.JSONDecodeError as exc:
         raise UsageError(f"{option}: {shown(path, 120)} is not JSON ({exc.msg}, line "
                          f"{exc.lineno})") from None
@@ -113,6 +157,9 @@ def read_links_file(path: str, option: str = "--links") -> dict:
             if K is None or K.shape != (6, 6) or not np.all(np.isfinite(K)):
                 raise UsageError(f"{option}: link {shown(name)}: a matrix must be 6x6 of "
                                  "finite numbers")
+            nonzero = np.abs(K[K != 0])
+            if nonzero.size:
+                check_tiny(K, f"{option}: link {shown(name)}", f"{nonzero.min():g}")
             links[name] = K
         else:
             raise UsageError(f"{option}: link {shown(name)}: expected an object (a beam) or a "

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import stat
 import sys
 from collections.abc import Callable
@@ -25,6 +26,7 @@ import numpy as np
 
 from ..validation import quoted
 from .errors import UsageError
+from .signals import commit
 
 #: the order of twists and wrenches in every JSON object: ``[v; ω]`` and ``[f; m]``
 JSON_ORDER = "linear-angular"
@@ -41,6 +43,59 @@ def too_large(option: str, text, bound: float, units: str) -> UsageError:
     """``OPTION: |values| must be at most BOUND (UNITS), got '…'``."""
     return UsageError(f"{option}: |values| must be at most {bound:g} ({units}), got "
                       f"{quoted(text)}")
+
+
+#: the longest user value quoted in a message (argparse's own messages included)
+QUOTED_LENGTH = 60
+
+_QUOTED_VALUE = re.compile(r"'(?:[^'\\]|\\.)*'|\"(?:[^\"\\]|\\.)*\"")
+_LONG_WORD = re.compile(rf"\S{{{QUOTED_LENGTH + 1},}}")
+
+
+def cut_values(message: str, limit: int = QUOTED_LENGTH) -> str:
+    """``message`` with every quoted value (``'…'`` or ``"…"``) and every unquoted word longer
+    than ``limit`` characters cut to ``limit`` with an ellipsis: argparse's "invalid choice" and
+    "unrecognized arguments" echo the user's whole value."""
+    def cut_quoted(m: re.Match) -> str:
+        t = m.group(0)
+        return t if len(t) <= limit else t[:limit - 2] + "…" + t[0]
+
+    def cut_word(m: re.Match) -> str:
+        return m.group(0)[:limit - 1] + "…"
+
+    parts = []
+    last = 0
+    for m in _QUOTED_VALUE.finditer(message):
+        parts.append(_LONG_WORD.sub(cut_word, message[last:m.start()]))
+        parts.append(cut_quoted(m))
+        last = m.end()
+    parts.append(_LONG_WORD.sub(cut_word, message[last:]))
+    return "".join(parts)
+
+
+# -- notes: printed after a successful command, folded into the error line otherwise ------------
+
+_NOTES: list[str] = []
+
+
+def note(message: str) -> None:
+    """A note or warning for stderr (``"warning: q is outside the joint limits of …"``): printed
+    once the command has succeeded, or folded into the error line when it fails, so that an
+    error stays one line. Give notes only for what the user did not ask for."""
+    _NOTES.append(" ".join(message.split()))
+
+
+def take_notes() -> list[str]:
+    """The pending notes, cleared."""
+    notes = list(_NOTES)
+    _NOTES.clear()
+    return notes
+
+
+def print_notes() -> None:
+    """Print the pending notes on stderr, one line each (``stiffness-pin: note: …``)."""
+    for text in take_notes():
+        print(f"stiffness-pin: {text}", file=sys.stderr)
 
 
 def to_jsonable(obj):
@@ -93,6 +148,7 @@ def atomic_write(path: str | os.PathLike, write: Callable[[Path], None]) -> Path
         os.close(os.open(tmp_path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
         write(tmp_path)
         os.chmod(tmp_path, mode)  # mkstemp creates 0600
+        commit()  # from here a signal is ignored: the file is replaced and the exit is 0
         os.replace(tmp_path, real)
     except OSError as exc:
         tmp_path.unlink(missing_ok=True)
@@ -104,7 +160,14 @@ def atomic_write(path: str | os.PathLike, write: Callable[[Path], None]) -> Path
 
 
 def _write_directly(target: Path, info: os.stat_result, write: Callable[[Path], None]) -> Path:
-    """Write an existing FIFO or character device in place (``/dev/null``, ``/dev/stdout``)."""
+    """Write an existing FIFO or character device in place (``/dev/null``, ``/dev/stdout``).
+
+    The writer fills a regular file in a private temporary folder (a writer may seek or read
+    back, as a zip archive's does: a device or a pipe cannot), whose bytes are then copied to
+    the target in order; the folder is removed on every exit path."""
+    import shutil
+    import tempfile
+
     keep = None
     if stat.S_ISFIFO(info.st_mode):  # a FIFO without a reader would block forever
         try:
@@ -113,7 +176,11 @@ def _write_directly(target: Path, info: os.stat_result, write: Callable[[Path], 
             raise UsageError(f"cannot write {_shown(target)}: a FIFO with no reader "
                              f"({exc.strerror})") from None
     try:
-        write(target)
+        with tempfile.TemporaryDirectory(prefix="stiffness-pin-") as folder:
+            staged = Path(folder) / "output"
+            write(staged)
+            with open(staged, "rb") as source, open(target, "wb") as sink:
+                shutil.copyfileobj(source, sink, 1 << 20)
     except BrokenPipeError:  # a reader that stopped early (-o /dev/stdout | head): as stdout
         raise
     except OSError as exc:
@@ -178,12 +245,48 @@ def check_output_path(path: str | os.PathLike, option: str = "") -> Path:
     return target
 
 
+def private_matplotlib_config() -> None:
+    """Point ``MPLCONFIGDIR`` at a private temporary folder (removed at exit) when matplotlib's
+    own configuration or cache folder cannot be created or written (an unwritable ``HOME``):
+    matplotlib would otherwise print two lines about a temporary cache on every plot. Call it
+    before matplotlib is imported; a ``MPLCONFIGDIR`` already set is left alone."""
+    if os.environ.get("MPLCONFIGDIR") or "matplotlib" in sys.modules:
+        return
+    try:
+        home = Path.home()
+    except (RuntimeError, KeyError, OSError):
+        home = None
+    folders = []
+    for variable, default in (("XDG_CONFIG_HOME", ".config"), ("XDG_CACHE_HOME", ".cache")):
+        base = os.environ.get(variable) or (None if home is None else str(home / default))
+        folders.append(None if base is None else Path(base) / "matplotlib")
+    if all(f is not None and _writable_folder(f) for f in folders):
+        return
+    import atexit
+    import shutil
+    import tempfile
+
+    folder = tempfile.mkdtemp(prefix="stiffness-pin-mpl-")
+    atexit.register(shutil.rmtree, folder, True)
+    os.environ["MPLCONFIGDIR"] = folder
+
+
+def _writable_folder(folder: Path) -> bool:
+    """Whether ``folder`` exists as a writable folder or can be created (as matplotlib does)."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return False
+    return folder.is_dir() and os.access(folder, os.W_OK | os.X_OK)
+
+
 def check_plot_path(path: str | os.PathLike, option: str = "--plot") -> Path:
     """A ``.png`` file name that :func:`check_output_path` accepts, with matplotlib installed
     (the ``plot`` extra): checked before any work, so a failed plot costs no computation."""
     if Path(path).suffix.lower() != ".png":
-        raise UsageError(f"{option}: expected a .png file name, got {str(path)!r}")
+        raise UsageError(f"{option}: expected a .png file name, got {quoted(path)}")
     target = check_output_path(path, option)
+    private_matplotlib_config()
     from ..plots import require_matplotlib
 
     require_matplotlib()

@@ -52,6 +52,7 @@ from ..output import (
     format_matrix,
     format_vector,
     json_text,
+    note,
 )
 
 #: the section titles of the table (equation numbers of [G])
@@ -108,16 +109,15 @@ def _inputs(args: argparse.Namespace):
     if space != "se3" and args.wrench_frame != "world_aligned":
         raise UsageError(f"--wrench-frame {args.wrench_frame}: on space {space!r} the wrench is a "
                          "force in world axes (world_aligned)")
-    if space != "se3" and args.frame != "body":
-        print(f"stiffness-pin: note: on space {space!r} the frame is world_aligned "
-              f"(--frame {args.frame} ignored)", file=sys.stderr)
+    if space != "se3" and args.frame not in ("body", "world_aligned"):  # body: the default
+        note(f"note: on space {space!r} the frame is world_aligned (--frame {args.frame} "
+             "ignored)")
     q, angles, q_label = parse_configuration(robot, args.q, args.degrees)
     lo, hi = robot.angle_limits()
     outside = [n for n, a, lo_, hi_ in zip(robot.joint_names, angles, lo, hi, strict=True)
                if not lo_ - 1e-9 <= a <= hi_ + 1e-9]
     if outside:
-        print(f"stiffness-pin: warning: q is outside the joint limits of {', '.join(outside)}",
-              file=sys.stderr)
+        note(f"warning: q is outside the joint limits of {', '.join(outside)}")
     Kt, k_label = parse_joint_stiffness(robot, args.joint_stiffness,
                                         allow_indefinite=args.allow_indefinite)
     wrench = None if args.wrench is None else parse_floats(args.wrench, "--wrench", m)

@@ -107,7 +107,7 @@ def sag_report(args: argparse.Namespace) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.output:
+    if args.output is not None:  # -o '' is refused, as by the other commands
         check_output_path(args.output, "--output")
     report = sag_report(args)
     if args.format == "json":
@@ -117,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
         with redirect_stdout(buf):
             print_table(report)
         text = buf.getvalue()
-    if args.output:
+    if args.output is not None:
         atomic_write(args.output, lambda p: p.write_text(text, encoding="utf-8"))
     sys.stdout.write(text)
     return 0
