@@ -14,6 +14,12 @@ interrupted (SIGINT), 143 terminated (SIGTERM). Errors print one line on stderr;
 (before or after the subcommand) shows the traceback. Every exit path removes temporary files and
 stops worker processes quietly; no Python warning reaches the user.
 
+Signals (:mod:`.signals`): the start-up handlers are installed before anything heavy is imported
+(by ``stiffness_pin.cli`` itself; this module imports NumPy only inside :func:`main`); a signal
+during the command is its exit code whatever error it caused on its way (an import it broke, a
+library that turned it into its own exception); and the output contract holds: a non-zero
+exit means that no output file was replaced; once one is replaced the command exits 0.
+
 Values that start with a minus sign are values, not flags (``--q -0.5,0,1``, ``--wrench
 -50,0,0,0,0,0``), as users type them.
 """
@@ -25,24 +31,20 @@ import importlib
 import os
 import pkgutil
 import re
-import signal
 import sys
 import traceback
 import warnings
 from collections.abc import Sequence
 
-import numpy as np
-
 from .. import __version__
 from ..errors import InvalidInputError, RobotModelError, StiffnessPinError
-from . import commands
+from . import commands, signals
 from .errors import UsageError
+from .signals import EXIT_INTERRUPTED, EXIT_TERMINATED, Terminated
 
 EXIT_OK = 0
 EXIT_ANALYSIS = 1
 EXIT_USAGE = 2
-EXIT_INTERRUPTED = 130
-EXIT_TERMINATED = 143
 
 #: the longest error line printed (a message quoting a huge value is cut)
 MAX_MESSAGE = 1000
@@ -61,11 +63,6 @@ class _Parser(argparse.ArgumentParser):
         from .output import cut_values  # argparse echoes whole values: cut them to 60
 
         raise UsageError(f"{self.prog}: {cut_values(message)}")
-
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM in the main process, raised where it lands so that every ``finally`` and
-    cleanup runs (temporary files removed, worker pools terminated)."""
 
 
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
@@ -114,18 +111,32 @@ def exit_code(exc: StiffnessPinError) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``stiffness-pin`` with ``argv`` (default ``sys.argv[1:]``); returns the exit code."""
-    argv = list(sys.argv[1:] if argv is None else argv)
-    debug = "--debug" in argv
-    if sys.stdout is None or sys.stdout.closed:
-        return _fail(UsageError("standard output is closed"), EXIT_USAGE, debug)
-    previous = _catch_sigterm()
+    import numpy as np  # under the start-up handlers: a signal here is _exit with its line
+
+    saved: dict = {}
     try:
-        with warnings.catch_warnings(), np.errstate(all="ignore"):
-            warnings.simplefilter("ignore")  # non-finite results are checked, never warned
-            return _run(argv, debug)
+        try:  # a signal anywhere in here is one line and its exit code
+            signals.command_handlers(saved)
+            argv = list(sys.argv[1:] if argv is None else argv)
+            debug = "--debug" in argv
+            if sys.stdout is None or sys.stdout.closed:
+                return _fail(UsageError("standard output is closed"), EXIT_USAGE, debug)
+            with warnings.catch_warnings(), np.errstate(all="ignore"):
+                warnings.simplefilter("ignore")  # non-finite results are checked, never warned
+                return _run(argv, debug)
+        except KeyboardInterrupt as exc:  # Terminated too, outside _run (its imports, its end)
+            return _stopped(exc)
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        signals.finish(saved)
+
+
+def _stopped(exc: KeyboardInterrupt) -> int:
+    terminated = isinstance(exc, Terminated)
+    try:
+        print(f"stiffness-pin: {'terminated' if terminated else 'interrupted'}", file=sys.stderr)
+    except (OSError, ValueError, AttributeError):
+        pass
+    return EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
 
 
 def _run(argv: list[str], debug: bool) -> int:
@@ -145,12 +156,8 @@ def _run(argv: list[str], debug: bool) -> int:
         return code
     except StiffnessPinError as exc:
         return _fail(exc, exit_code(exc), debug)
-    except Terminated:
-        print("stiffness-pin: terminated", file=sys.stderr)
-        return EXIT_TERMINATED
-    except KeyboardInterrupt:
-        print("stiffness-pin: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except KeyboardInterrupt as exc:  # SIGINT, or SIGTERM (Terminated)
+        return _stopped(exc)
     except BrokenPipeError:
         _silence_stdout()
         return EXIT_OK
@@ -183,39 +190,6 @@ def _input_problem(exc: BaseException) -> str:
     return f"a number is out of range ({exc})"
 
 
-def _catch_sigterm():
-    """Turn SIGTERM into :class:`Terminated` in this process (worker processes forked from it
-    die quietly instead); returns the previous handler, or ``None`` off the main thread."""
-    pid = os.getpid()
-
-    def handler(signum, frame):
-        if os.getpid() != pid:  # a forked worker: die as SIGTERM would, without a traceback
-            _default_sigterm()
-            os.kill(os.getpid(), signal.SIGTERM)
-            return
-        raise Terminated()
-
-    try:
-        previous = signal.signal(signal.SIGTERM, handler)
-    except ValueError:  # not the main thread (an embedding application): leave signals alone
-        return None
-    global _AT_FORK
-    if not _AT_FORK:  # a forked worker gets the default action at once: a Python-level handler
-        os.register_at_fork(after_in_child=_default_sigterm)  # waits for bytecode to run
-        _AT_FORK = True
-    return previous
-
-
-_AT_FORK = False
-
-
-def _default_sigterm() -> None:
-    try:
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    except ValueError:
-        pass
-
-
 def _silence_stdout() -> None:
     """After a closed pipe, point stdout at /dev/null so the exit-time flush stays quiet."""
     try:
@@ -228,6 +202,9 @@ def _silence_stdout() -> None:
 
 def _fail(exc: BaseException, code: int, debug: bool, prefix: str = "",
           cause: BaseException | None = None) -> int:
+    signalled = signals.received()
+    if signalled is not None:  # the error is the signal's doing: its exit, its one line
+        return _stopped(signalled)
     if debug:
         traceback.print_exception(cause or exc)
     msg = " ".join(str(exc).split()) or type(exc).__name__

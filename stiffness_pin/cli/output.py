@@ -26,6 +26,7 @@ import numpy as np
 
 from ..validation import quoted
 from .errors import UsageError
+from .signals import commit
 
 #: the order of twists and wrenches in every JSON object: ``[v; ω]`` and ``[f; m]``
 JSON_ORDER = "linear-angular"
@@ -147,6 +148,7 @@ def atomic_write(path: str | os.PathLike, write: Callable[[Path], None]) -> Path
         os.close(os.open(tmp_path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
         write(tmp_path)
         os.chmod(tmp_path, mode)  # mkstemp creates 0600
+        commit()  # from here a signal is ignored: the file is replaced and the exit is 0
         os.replace(tmp_path, real)
     except OSError as exc:
         tmp_path.unlink(missing_ok=True)
