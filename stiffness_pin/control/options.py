@@ -22,6 +22,18 @@ EXPRESSION_HELP = (
     "'diag(30 + 10*sin(theta2), 20 + 20*cos(theta1))'.")
 #: the largest expression file read (bytes)
 MAX_EXPRESSION_FILE_BYTES = 1024 * 1024
+#: the longest simulated time of one run (s): ``duration``, and for a guided cycle
+#: ``cycles × period`` plus its settling time (``simulate``, ``stiffness-pin control``)
+MAX_DURATION = 1000.0
+#: the most output samples of one run
+MAX_SAMPLES = 100_000
+#: the solver's work is bounded by ``max_evaluations`` (default 2,000,000 right-hand sides);
+#: a run is stopped early, with the cause, once this many evaluations project past the bound
+#: (steps collapsed on a very stiff or singular loop) or the state grows past these bounds
+#: (an unstable loop)
+EARLY_CHECK_EVALUATIONS = 20_000
+MAX_JOINT_SPEED = 1e4  # rad/s (or m/s): far beyond any physical arm
 
-__all__ = ["DEFAULT_ATOL", "DEFAULT_RTOL", "EXPRESSION_HELP", "MAX_EXPRESSION_FILE_BYTES",
+__all__ = ["DEFAULT_ATOL", "DEFAULT_RTOL", "EARLY_CHECK_EVALUATIONS", "EXPRESSION_HELP",
+           "MAX_DURATION", "MAX_EXPRESSION_FILE_BYTES", "MAX_JOINT_SPEED", "MAX_SAMPLES",
            "METHODS"]

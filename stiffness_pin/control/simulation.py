@@ -47,7 +47,15 @@ from .controller import (
     segment_potential,
     segment_torque,
 )
-from .options import DEFAULT_ATOL, DEFAULT_RTOL, METHODS
+from .options import (
+    DEFAULT_ATOL,
+    DEFAULT_RTOL,
+    EARLY_CHECK_EVALUATIONS,
+    MAX_DURATION,
+    MAX_JOINT_SPEED,
+    MAX_SAMPLES,
+    METHODS,
+)
 
 #: an external input: ``f(t, theta, v) -> array`` (a pure function of time ignores both)
 Input = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
@@ -257,10 +265,13 @@ def _check_run_options(duration, samples, method, rtol, atol) -> float:
         duration = float(duration)
     except (TypeError, ValueError):
         raise InvalidInputError(f"duration must be a number of seconds; got {duration!r}") from None
-    if not (np.isfinite(duration) and duration > 0):
-        raise InvalidInputError(f"duration must be a positive number of seconds; got {duration!r}")
-    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
-        raise InvalidInputError(f"samples must be an integer >= 2; got {samples!r}")
+    if not (np.isfinite(duration) and 0 < duration <= MAX_DURATION):
+        raise InvalidInputError(f"duration must be a positive number of seconds, at most "
+                                f"{MAX_DURATION:g}; got {duration!r}")
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or not \
+            2 <= samples <= MAX_SAMPLES:
+        raise InvalidInputError(f"samples must be an integer from 2 to {MAX_SAMPLES}; got "
+                                f"{samples!r}")
     check_option("method", method, METHODS)
     for name, tol in (("rtol", rtol), ("atol", atol)):
         _check_number(name, tol, positive=True)
@@ -317,9 +328,12 @@ def _closed_loop(controller: VariableStiffnessController, external, duration: fl
                 f"the integrator needed more than {max_evaluations} evaluations before "
                 f"t = {t:.6g} s of {duration:g} s: the closed loop is singular or very stiff there",
                 iterations=max_evaluations)
-        if progress is not None and t > reached[0]:
+        if calls[0] % EARLY_CHECK_EVALUATIONS == 0:
+            _check_progress(calls[0], reached[0], duration, max_evaluations)
+        if t > reached[0]:
             reached[0] = t
-            progress(t / duration)
+            if progress is not None:
+                progress(t / duration)
         theta, v, phi = y[:n], y[n:2 * n], y[2 * n:3 * n]
         q = controller.configuration(theta)
         K = controller.stiffness(theta)
@@ -329,6 +343,19 @@ def _closed_loop(controller: VariableStiffnessController, external, duration: fl
         return np.concatenate([v, a, K @ v, [tau_e @ v, v @ D @ v, phi @ v]])
 
     return rhs
+
+
+def _check_progress(calls: int, reached: float, duration: float, limit: int) -> None:
+    """Stop a run whose pace cannot finish within ``limit`` evaluations: after ``calls`` the
+    integrator is at ``reached`` of ``duration``; projected, it would need more than the bound
+    (the steps collapsed: a singular or very stiff loop), so fail now rather than at the cap."""
+    projected = calls * duration / reached if reached > 0 else float("inf")
+    if projected > 2 * limit:
+        raise ConvergenceError(
+            f"the integrator's steps collapsed: {calls} evaluations reached only t = "
+            f"{reached:.6g} s of {duration:g} s (about {projected:.3g} needed, limit {limit}); "
+            "the closed loop is singular or very stiff there (a stiff K_ctrl, a tiny inertia)",
+            iterations=calls)
 
 
 def _storage(controller: VariableStiffnessController, theta: np.ndarray, v: np.ndarray,
@@ -488,8 +515,18 @@ def simulate(controller: VariableStiffnessController, duration: float, wrench=No
     t_eval = np.linspace(0.0, duration, int(samples))
     # an explicit first step: scipy's initial-step guess can probe far off (overflow) when the
     # state scales are disparate (tiny wrist inertias); the step control grows it at once
+    def diverged(t, y):  # on accepted steps only (a rejected trial stage may overshoot)
+        speed = float(np.max(np.abs(y[n:2 * n]))) if n else 0.0
+        return MAX_JOINT_SPEED - speed if np.isfinite(speed) else -1.0
+
+    diverged.terminal = True
     sol = solve_ivp(rhs, (0.0, duration), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
-                    first_step=min(1e-4, duration / 10))
+                    first_step=min(1e-4, duration / 10), events=diverged)
+    if sol.status == 1:
+        raise ConvergenceError(
+            f"the closed loop diverges: a joint speed passed {MAX_JOINT_SPEED:g} rad/s at t = "
+            f"{sol.t_events[0][0]:.6g} s of {duration:g} s (an unstable or indefinite K_ctrl, "
+            "too little damping, or a load it cannot hold)", iterations=int(sol.nfev))
     if not sol.success:
         raise ConvergenceError(f"the integrator failed: {sol.message}", iterations=int(sol.nfev))
     return _run_from_solution(controller, sol, fcheck, (rtol, atol, method), wrench, loads)

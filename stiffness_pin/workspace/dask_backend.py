@@ -20,9 +20,14 @@ here and only when used.
 
 from __future__ import annotations
 
+import atexit
 import hashlib
 import logging
+import os
+import re
+import shutil
 import signal
+import tempfile
 import threading
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
@@ -32,7 +37,7 @@ import numpy as np
 from ..errors import AnalysisError, InvalidInputError, RobotModelError
 from ..robot import Robot, build_robot
 from .errors import ClusterError
-from .options import DASK_CONNECT_TIMEOUT
+from .options import DASK_CONNECT_TIMEOUT, MAX_DASK_TIMEOUT
 
 #: robots cached per worker thread (a long-lived worker serves many runs)
 _CACHE_SIZE = 8
@@ -222,56 +227,220 @@ def _one_line(exc: BaseException) -> str:
 
 # -- clients --------------------------------------------------------------------------------------
 
+#: ``tcp://HOST:PORT`` or ``HOST:PORT``: a host name, an IPv4 address or a bracketed IPv6 one
+_TCP_ADDRESS = re.compile(r"(?:tcp://)?(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9](?:[A-Za-z0-9.-]*[A-Za-z0-9])?)"
+                          r":([0-9]{1,5})")
+
+
+def check_address(address) -> str:
+    """The scheduler address of ``map --dask``: ``"local"``, or a TCP scheduler
+    ``tcp://HOST:PORT`` (``HOST:PORT`` is the same); returned as ``"local"`` or
+    ``tcp://HOST:PORT``. Other schemes (``tls://``, ``ucx://``, ``inproc://``) need security
+    settings or transports the package does not configure: :class:`InvalidInputError`."""
+    if address == "local":
+        return address
+    text = address if isinstance(address, str) else ""
+    m = _TCP_ADDRESS.fullmatch(text)
+    if m is None or not 1 <= int(m.group(2)) <= 65535:
+        scheme = text.split("://", 1)[0] if "://" in text else None
+        why = (f"the {scheme}:// scheme is not supported" if scheme and scheme != "tcp"
+               else "not a scheduler address")
+        raise InvalidInputError(f"address: {why}; expected 'local' or tcp://HOST:PORT (port "
+                                f"1-65535), got {_quoted(address)}")
+    return text if text.startswith("tcp://") else f"tcp://{text}"
+
+
+def check_timeout(timeout) -> float:
+    """``timeout`` in seconds, a number in ``(0, MAX_DASK_TIMEOUT]`` (3600 s), else
+    :class:`InvalidInputError`."""
+    try:
+        t = float(timeout)
+    except (TypeError, ValueError):
+        t = float("nan")
+    if isinstance(timeout, bool) or not 0 < t <= MAX_DASK_TIMEOUT:
+        raise InvalidInputError(f"timeout must be a number of seconds in (0, "
+                                f"{MAX_DASK_TIMEOUT:g}]; got {_quoted(timeout)}")
+    return t
+
+
+def _quoted(value, limit: int = 60) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit - 1] + "…"
+
+
 @contextmanager
 def dask_client(address: str, *, workers: int = 1,
                 timeout: float = DASK_CONNECT_TIMEOUT) -> Iterator:
     """A ``distributed.Client`` for ``map``: ``address="local"`` starts a ``LocalCluster`` of
     ``workers`` processes with one thread each on 127.0.0.1 (closed on exit); any other address
-    (``tcp://HOST:PORT``) is a running scheduler, reached (and with at least one worker) within
-    ``timeout`` seconds, else :class:`ClusterError`."""
+    (``tcp://HOST:PORT``, :func:`check_address`) is a running scheduler, reached (and with at
+    least one worker) within ``timeout`` seconds (at most 3600, :func:`check_timeout`), else
+    :class:`ClusterError`.
+
+    A local cluster keeps its scratch files (``dask-scratch-space``, its lock files, the
+    workers' folders) in a private temporary directory, removed on exit; the cluster and the
+    client are closed here, on every exit (an error, ``KeyboardInterrupt``, a signal), without
+    being interrupted, and a worker process still alive after that is killed: nothing is left
+    for distributed's exit-time ``close_clusters`` (which is unregistered: it printed
+    tracebacks for a cluster interrupted while it started)."""
+    address = check_address(address)
+    timeout = check_timeout(timeout)
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise InvalidInputError(f"workers must be a positive integer; got {workers!r}")
     distributed = _distributed()
-    cluster = None
+    local = address == "local"
+    scratch = tempfile.mkdtemp(prefix="stiffness-pin-dask-") if local else None
+    before = _child_pids()
+    state: dict = {}
+    previous = None
     try:
-        if address == "local":
-            cluster = distributed.LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                # the cluster is private to the command: a failure reaches it as an exception
-                # of its futures, and the workers' own log lines (a heartbeat to the closing
-                # scheduler after Ctrl-C) would only break the one-line contract
-                dashboard_address="127.0.0.1:0", silence_logs=logging.CRITICAL,
-                preload=[__name__])  # dask_setup below, in every worker process
-            address = cluster
-        client = distributed.Client(address, timeout=timeout, set_as_default=False)
-    except (OSError, TimeoutError, ValueError, RuntimeError) as exc:
-        if cluster is not None:
-            cluster.close()
-        where = "start a local Dask cluster" if cluster is not None or address == "local" \
-            else f"reach the Dask scheduler {address} within {timeout:g} s"
-        raise ClusterError(f"cannot {where}: {_one_line(exc)}") from exc
-    previous = _quiet_on_interrupt()
-    try:
-        _wait_for_a_worker(client, address if cluster is None else "local", timeout)
-        yield client
+        if local:
+            import dask
+            import distributed.deploy.spec
+
+            atexit.unregister(distributed.deploy.spec.close_clusters)
+            state["config"] = dask.config.set({"temporary-directory": scratch})
+            state["config"].__enter__()
+        try:
+            if local:
+                # SIGINT blocked in this thread while the cluster starts: the threads it starts
+                # (and the worker processes they spawn) inherit the mask, so a Ctrl-C reaches a
+                # worker neither before its preload ignores it (a KeyboardInterrupt traceback
+                # of its imports) nor after; this process gets it once the cluster is up
+                state["mask"] = _block(signal.SIGINT)
+                state["cluster"] = distributed.LocalCluster(
+                    n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                    # the cluster is private to the command: a failure reaches it as an
+                    # exception of its futures, and the workers' own log lines (a heartbeat to
+                    # the closing scheduler after Ctrl-C) would only break the one-line contract
+                    dashboard_address="127.0.0.1:0", silence_logs=logging.CRITICAL,
+                    local_directory=scratch,
+                    preload=[__name__])  # dask_setup below, in every worker process
+                _unblock(state.pop("mask"))
+            state["client"] = distributed.Client(state.get("cluster", address), timeout=timeout,
+                                                 set_as_default=False)
+        except (OSError, TimeoutError, ValueError, RuntimeError, AssertionError) as exc:
+            where = "start a local Dask cluster" if local \
+                else f"reach the Dask scheduler {address} within {timeout:g} s"
+            raise ClusterError(f"cannot {where}: {_one_line(exc)}") from exc
+        previous = _quiet_on_signals()
+        _wait_for_a_worker(state["client"], address, timeout)
+        yield state["client"]
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-        if previous is not None:
-            signal.signal(signal.SIGINT, previous)
+        _uninterrupted(lambda: _close(state, before, scratch))
+        if previous:
+            _uninterrupted(lambda: [signal.signal(s, h) for s, h in previous.items()])
 
 
-def _quiet_on_interrupt():
-    """Ctrl-C during a run: silence distributed's loggers before the KeyboardInterrupt unwinds,
-    so the transfers it cancels log nothing and the command's one line is all the user sees.
-    Returns the previous SIGINT handler (``None`` outside the main thread)."""
-    def interrupted(signum, frame):
+def _uninterrupted(action) -> None:
+    """``action()`` to its end even if a signal's exception lands meanwhile (run again; the
+    first such exception is raised after)."""
+    caught = None
+    while True:
+        try:
+            action()
+            break
+        except KeyboardInterrupt as exc:
+            caught = caught or exc
+    if caught is not None:
+        raise caught
+
+
+def _block(signum):
+    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - not POSIX
+        return None
+    return signal.pthread_sigmask(signal.SIG_BLOCK, [signum])
+
+
+def _unblock(previous) -> None:
+    if previous is not None:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+def _close(state: dict, before: set, scratch: str | None) -> None:
+    """Close the client and the cluster (each once), kill the worker processes left, remove
+    the scratch directory; safe to run again after an interruption."""
+    if "mask" in state:
+        _unblock(state.pop("mask"))
+    for key in ("client", "cluster"):
+        obj = state.pop(key, None)
+        if obj is not None:
+            try:
+                obj.close(timeout=10)
+            except Exception:  # a scheduler or workers already gone: nothing left to close
+                pass
+    _kill_new_children(before)
+    config = state.pop("config", None)
+    if config is not None:
+        config.__exit__(None, None, None)
+    if scratch is not None:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _child_pids() -> set:
+    try:
+        import psutil
+        return {p.pid for p in psutil.Process().children(recursive=True)}
+    except Exception:  # pragma: no cover - psutil comes with distributed
+        return set()
+
+
+def _kill_new_children(before: set) -> None:
+    """SIGKILL the processes started since ``before`` (a local cluster's workers that its close
+    did not end: a start interrupted by a signal, a close that timed out), and reap them.
+    multiprocessing's resource tracker is not one of them."""
+    try:
+        from multiprocessing import resource_tracker
+
+        import psutil
+    except ImportError:  # pragma: no cover
+        return
+    tracker = getattr(resource_tracker._resource_tracker, "_pid", None)
+    try:
+        procs = [p for p in psutil.Process().children(recursive=True)
+                 if p.pid not in before and p.pid != tracker]
+    except psutil.Error:
+        return
+    for p in procs:
+        try:
+            p.kill()
+        except psutil.Error:
+            pass
+    psutil.wait_procs(procs, timeout=10)
+    for p in procs:  # a multiprocessing child: let it see its end (no zombie)
+        try:
+            os.waitpid(p.pid, os.WNOHANG)
+        except (ChildProcessError, OSError):
+            pass
+
+
+def _quiet_on_signals() -> dict:
+    """SIGINT or SIGTERM during a run: silence distributed's loggers before the exception
+    unwinds, so the transfers it cancels log nothing and the command's one line is all the user
+    sees; then the previous handler runs (the command's: it may ignore the signal once the
+    output is in place), or ``KeyboardInterrupt`` is raised. Returns the previous handlers
+    (empty outside the main thread)."""
+    previous: dict = {}
+
+    def quiet(signum, frame):
         logging.getLogger("distributed").setLevel(logging.CRITICAL + 1)
-        raise KeyboardInterrupt
+        handler = previous.get(signum)
+        if callable(handler):
+            return handler(signum, frame)
+        if handler == signal.SIG_IGN:
+            return None
+        if signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        signal.signal(signum, signal.SIG_DFL)  # SIGTERM without a handler: its default death
+        os.kill(os.getpid(), signum)
+        return None
 
     try:
-        return signal.signal(signal.SIGINT, interrupted)
+        for s in (signal.SIGINT, signal.SIGTERM):
+            previous[s] = signal.signal(s, quiet)
     except ValueError:  # not the main thread: leave the signals alone
-        return None
+        pass
+    return previous
 
 
 def _wait_for_a_worker(client, address: str, timeout: float) -> None:

@@ -13,3 +13,11 @@ CHUNK_SIZE = 2048
 
 #: ``map --dask``: seconds to wait for a scheduler (or a local cluster) and for its first worker
 DASK_CONNECT_TIMEOUT = 10.0
+
+#: ``map --dask`` / ``dask_client``: the longest accepted wait (seconds) for a scheduler and for
+#: its first worker (a larger value, or inf, is refused up front: a run must end)
+MAX_DASK_TIMEOUT = 3600.0
+
+#: the addresses ``map --dask`` accepts: ``local`` (a LocalCluster on 127.0.0.1) and a TCP
+#: scheduler, ``tcp://HOST:PORT`` or ``HOST:PORT`` (tls://, ucx://, inproc:// are not supported)
+DASK_SCHEMES = ("local", "tcp")

@@ -43,17 +43,17 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import pickle
 import signal
 from collections import deque
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
-from itertools import islice
 
 import numpy as np
 
 from ..batch import cartesian_stiffness_batch
-from ..errors import InvalidInputError, SingularConfigurationError
+from ..errors import AnalysisError, InvalidInputError, SingularConfigurationError
 from ..frames import check_wrench_frame, tip_placements
 from ..kinematics import task_frame
 from ..options import (
@@ -215,28 +215,36 @@ def _checked(parts: Iterator[dict]) -> Iterator[dict]:
 
 # -- executors -------------------------------------------------------------------------------
 
-# worker-process state (set once per process by the pool initializer, inherited under fork)
-_WORKER: dict = {}
+# The local executor: worker processes forked from this one, each with its own pipe. Nothing is
+# shared between two processes but a pipe with one reader and one writer, so no process can die
+# holding a lock another one waits for: multiprocessing.Pool's shared result queue could (a
+# worker killed by a SIGTERM to the process group while writing a result left its write lock
+# taken, and Pool.terminate then waited on it forever). Teardown is os.kill and waitpid, both
+# bounded. The contract:
+#
+# - workers ignore SIGINT (a terminal's Ctrl-C reaches the whole process group: the parent
+#   stops them) and die of SIGTERM without a traceback (a batch scheduler's kill of the group);
+# - the parent stops them with SIGKILL on any exception (KeyboardInterrupt, Terminated, an error,
+#   the consumer closing the stream) and reaps them before the exception propagates; a second
+#   signal during the teardown does not interrupt it;
+# - a worker whose parent is gone gets EOF or EPIPE on its pipe and exits (at most one chunk
+#   later), so no process outlives the map.
+
 _HELD = (signal.SIGINT, signal.SIGTERM)
 
+#: chunks in flight per worker (each task is two row indices: a pipe never fills with tasks)
+_PER_WORKER = 2
 
-def _init_worker(robot: Robot, job: _Job, theta: np.ndarray) -> None:
-    # Ctrl-C reaches the whole process group: the parent stops the pool, the workers stay
-    # quiet; SIGTERM (the pool's terminate, or a kill) ends a worker without a traceback. The
-    # signals were blocked across the fork (_signals_held): set the handlers, then unblock.
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    if hasattr(signal, "pthread_sigmask"):
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, _HELD)
-    _WORKER["robot"], _WORKER["job"], _WORKER["theta"] = robot, job, theta
+
+class WorkerLost(AnalysisError):
+    """A local worker process of the map died (killed from outside: the OOM killer, a signal)."""
 
 
 @contextmanager
 def _signals_held():
-    """SIGINT and SIGTERM blocked while the pool forks its workers (and starts its threads): a
-    worker gets them only once :func:`_init_worker` has set its own handlers, and the parent gets
-    a Ctrl-C of that moment when the pool exists (to terminate it), not lost, not in a worker
-    still running the parent's handlers."""
+    """SIGINT and SIGTERM blocked in this thread while the workers are forked: a worker gets them
+    only once :func:`_worker_main` has set its own handlers, and the parent gets a signal of that
+    moment once every started worker is on its list (to be stopped), not lost."""
     if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - not POSIX
         yield
         return
@@ -247,10 +255,35 @@ def _signals_held():
         signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
-def _run_chunk(task: tuple[int, int]) -> dict[str, np.ndarray]:
-    start, stop = task
-    return _portable_chunk(_WORKER["robot"], _WORKER["job"], _WORKER["theta"][start:stop],
-                           start)
+def _worker_main(conn, inherited, robot: Robot, job: _Job, theta: np.ndarray) -> None:
+    """A worker: evaluate the chunks ``(start, stop)`` read from ``conn`` until EOF or ``None``,
+    sending each result (or the exception it raised) back."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _HELD)
+    for other in inherited:  # the parent's ends (its own included): EOF when the parent dies
+        other.close()
+    while True:
+        try:
+            task = conn.recv()
+        except (EOFError, OSError):
+            return
+        if task is None:
+            return
+        start, stop = task
+        try:
+            part = _portable_chunk(robot, job, theta[start:stop], start)
+        except Exception as exc:  # sent back and raised by the parent
+            part = {"exception": exc}
+        try:
+            try:
+                conn.send(part)
+            except (pickle.PicklingError, TypeError, AttributeError) as exc:  # before a byte
+                conn.send({"exception": AnalysisError(f"map worker: {type(exc).__name__}: "
+                                                      f"{exc}")})
+        except (BrokenPipeError, OSError):  # the parent is gone
+            return
 
 
 def _pool_context():
@@ -259,10 +292,52 @@ def _pool_context():
     return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
 
 
+def _each_uninterrupted(items, action) -> None:
+    """``action(item)`` for every item even if a signal's exception (KeyboardInterrupt,
+    Terminated) lands meanwhile; the first such exception is raised at the end."""
+    caught = None
+    for item in items:
+        while True:
+            try:
+                action(item)
+                break
+            except KeyboardInterrupt as exc:
+                caught = caught or exc
+    if caught is not None:
+        raise caught
+
+
+def _kill(proc) -> None:
+    if proc.pid is not None and proc.exitcode is None:
+        try:
+            os.kill(proc.pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+
+
+def _stop_workers(procs: list, conns: list, *, graceful: bool) -> None:
+    """End the workers: closing their pipes ends them when idle (``graceful``); else (or after
+    5 s) SIGKILL. Every worker is reaped before this returns."""
+    _each_uninterrupted(conns, lambda c: c.close())
+    if graceful:
+        _each_uninterrupted(procs, lambda p: p.join(5))
+    _each_uninterrupted(procs, _kill)
+    _each_uninterrupted(procs, lambda p: p.join())
+
+
+def _died(proc) -> WorkerLost:
+    code = proc.exitcode
+    how = (f"killed by signal {-code} ({signal.Signals(-code).name})" if code is not None
+           and code < 0 else f"exit code {code}")
+    hint = " (out of memory? use fewer --workers)" if code == -signal.SIGKILL else ""
+    return WorkerLost(f"a worker process of the map died: {how}{hint}")
+
+
 def _iter_locally(robot: Robot, job: _Job, theta: np.ndarray, chunks: list, workers: int,
                   progress: Callable[[int], None] | None) -> Iterator[dict[str, np.ndarray]]:
-    """The chunks in this process (``workers=1``) or a process pool, yielded in chunk order as
-    each is done (the pool is terminated if the consumer stops early)."""
+    """The chunks in this process (``workers=1``) or in worker processes, yielded in chunk order
+    as each is done (the workers are stopped if the consumer stops early, on a signal, on an
+    error)."""
     done = 0
     workers = min(int(workers), len(chunks), os.cpu_count() or 1) if len(chunks) > 1 else 1
     if workers == 1:
@@ -273,28 +348,61 @@ def _iter_locally(robot: Robot, job: _Job, theta: np.ndarray, chunks: list, work
                 progress(done)
             yield part
         return
-    # The workers get the coordinates once (inherited under fork) and each task is two row
-    # indices, at most 2 per worker in flight: the pool's task pipe never fills, so terminating
-    # the pool (a consumer that stops early, Ctrl-C, SIGTERM) cannot block on a half-sent task,
-    # as it could with imap's eager queue of whole chunks.
-    bounds = iter([(start, start + ch.shape[0]) for start, ch in chunks])
-    pool = None
+    from multiprocessing.connection import wait
+
+    bounds = [(start, start + ch.shape[0]) for start, ch in chunks]
+    ctx = _pool_context()
+    procs: list = []
+    conns: list = []
+    graceful = False
     try:
-        with _signals_held():
-            pool = _pool_context().Pool(workers, initializer=_init_worker,
-                                        initargs=(robot, job, theta))
-        pending = deque(pool.apply_async(_run_chunk, (b,)) for b in islice(bounds, 2 * workers))
-        while pending:
-            part = pending.popleft().get()
-            for b in islice(bounds, 1):
-                pending.append(pool.apply_async(_run_chunk, (b,)))
-            done += part["Q"].shape[0]
-            if progress:
-                progress(done)
-            yield part
+        with _signals_held():  # every forked worker is on the lists before a signal lands
+            for _ in range(workers):
+                mine, theirs = ctx.Pipe(duplex=True)
+                proc = ctx.Process(target=_worker_main, daemon=True,
+                                   args=(theirs, (*conns, mine), robot, job, theta))
+                try:
+                    proc.start()
+                finally:
+                    theirs.close()
+                procs.append(proc)
+                conns.append(mine)
+        assigned = [deque() for _ in procs]  # chunk indices sent to each worker, in order
+        held: dict[int, dict] = {}           # parts back before an earlier one
+        next_task = next_part = 0
+        window = _PER_WORKER * workers       # chunks sent and not yet yielded, at most
+        while next_part < len(bounds):
+            for w, queue in enumerate(assigned):
+                while (len(queue) < _PER_WORKER and next_task < len(bounds)
+                       and next_task < next_part + window):
+                    conns[w].send(bounds[next_task])
+                    queue.append(next_task)
+                    next_task += 1
+            busy = [w for w, queue in enumerate(assigned) if queue]
+            ready = set(wait([conns[w] for w in busy] + [procs[w].sentinel for w in busy]))
+            for w in busy:
+                if conns[w] in ready:
+                    try:
+                        part = conns[w].recv()
+                    except (EOFError, OSError):
+                        procs[w].join(5)
+                        raise _died(procs[w]) from None
+                    if "exception" in part:
+                        raise part["exception"]
+                    held[assigned[w].popleft()] = part
+                elif procs[w].sentinel in ready:
+                    procs[w].join(5)
+                    raise _died(procs[w])
+            while next_part in held:
+                part = held.pop(next_part)
+                next_part += 1
+                done += part["Q"].shape[0]
+                if progress:
+                    progress(done)
+                yield part
+        graceful = True
     finally:
-        if pool is not None:
-            pool.terminate()
+        _stop_workers(procs, conns, graceful=graceful)
 
 
 # -- the API ---------------------------------------------------------------------------------

@@ -13,7 +13,6 @@ import contextlib
 import json
 import math
 import os
-import re
 import sys
 from pathlib import Path
 
@@ -25,7 +24,7 @@ from ...quantities import is_positive_definite
 
 # The numerical modules are imported inside the functions that use them, for start-up
 # time: registering the parser (stiffness-pin --help) imports no Pinocchio, scipy or Dask.
-from ...workspace.options import DASK_CONNECT_TIMEOUT
+from ...workspace.options import DASK_CONNECT_TIMEOUT, MAX_DASK_TIMEOUT
 from ..arguments import (
     add_configuration_arguments,
     add_format_argument,
@@ -112,12 +111,16 @@ def register(subparsers) -> None:
                    help="worker processes (default 1); results are identical for any N")
     p.add_argument("--dask", metavar="ADDRESS", default=None,
                    help="run the chunks on Dask distributed: 'local' (a LocalCluster of --workers "
-                   "processes, one thread each, on 127.0.0.1) or a running scheduler's "
-                   "tcp://HOST:PORT; the files are byte-identical to the process pool's")
+                   "processes, one thread each, on 127.0.0.1, at most one per core unless "
+                   "--oversubscribe) or a running scheduler's tcp://HOST:PORT (or HOST:PORT; "
+                   "no other scheme); the files are byte-identical to the process pool's")
     p.add_argument("--dask-timeout", type=number_type("--dask-timeout", lo=0),
                    default=DASK_CONNECT_TIMEOUT, metavar="S",
-                   help=f"seconds to wait for the Dask scheduler (default "
-                   f"{DASK_CONNECT_TIMEOUT:g})")
+                   help=f"seconds to wait for the Dask scheduler and its first worker, in (0, "
+                   f"{MAX_DASK_TIMEOUT:g}] (default {DASK_CONNECT_TIMEOUT:g})")
+    p.add_argument("--oversubscribe", action="store_true",
+                   help="with --dask local: start --workers processes even beyond the number of "
+                   "cores (the default caps them at the core count, as the process pool does)")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.add_argument("--plot", metavar="FILE.png",
                    help="draw the tip positions coloured by --color, the softest samples marked; "
@@ -207,7 +210,7 @@ def run(args: argparse.Namespace) -> int:
     gravity, evaluator, flexible = map_flexible(args, robot)  # --gravity, --links, --passive
     theta, sampling = _theta(args, robot)
     progress = Progress(theta.shape[0], f"map {robot.name}", quiet=args.quiet, min_total=5000)
-    cluster = (dask_client(args.dask, workers=args.workers, timeout=args.dask_timeout)
+    cluster = (dask_client(args.dask, workers=_dask_workers(args), timeout=args.dask_timeout)
                if args.dask else contextlib.nullcontext())
     keep_all = npz_path is not None or plot_path is not None  # these need every row in memory
     try:
@@ -302,12 +305,31 @@ def _write_npz(path: Path, wmap, robot, sampling: dict) -> None:
 
 
 def _check_dask(args: argparse.Namespace) -> None:
-    if args.dask is not None and args.dask != "local" and not re.fullmatch(
-            r"(tcp|tls|inproc|ucx)://\S+|[^\s:/]+:\d+", args.dask):
-        raise UsageError(f"--dask: expected 'local' or a scheduler address tcp://HOST:PORT, "
-                         f"got {shown(args.dask)}")
-    if not args.dask_timeout > 0:
-        raise UsageError(f"--dask-timeout must be positive, got {args.dask_timeout}")
+    """``--dask``, ``--dask-timeout`` and ``--oversubscribe``, before any work: the schemes of
+    :func:`~stiffness_pin.workspace.dask_backend.check_address` (``local``, TCP), a timeout in
+    (0, 3600] s."""
+    from ...workspace.dask_backend import check_address
+
+    if args.dask is not None:
+        try:
+            args.dask = check_address(args.dask)
+        except InvalidInputError:
+            scheme = args.dask.split("://", 1)[0] if "://" in args.dask else None
+            why = (f"the {scheme[:20]}:// scheme is not supported" if scheme and scheme != "tcp"
+                   else "not a scheduler address")
+            raise UsageError(f"--dask: {why}; expected 'local' or tcp://HOST:PORT, got "
+                             f"{shown(args.dask)}") from None
+    if not 0 < args.dask_timeout <= MAX_DASK_TIMEOUT:
+        raise UsageError(f"--dask-timeout: expected seconds in (0, {MAX_DASK_TIMEOUT:g}], got "
+                         f"{shown(args.dask_timeout)}")
+    if args.oversubscribe and args.dask != "local":
+        raise UsageError("--oversubscribe is for --dask local (the process pool and a running "
+                         "scheduler have their own number of workers)")
+
+
+def _dask_workers(args: argparse.Namespace) -> int:
+    """``--workers`` for ``--dask local``: at most the core count, unless ``--oversubscribe``."""
+    return args.workers if args.oversubscribe else min(args.workers, os.cpu_count() or 1)
 
 
 def _meta(wmap, robot, sampling: dict) -> dict:
