@@ -75,6 +75,7 @@ nav:
   - Reference:
       - Command line: reference/cli.md
       - Exit codes and files: reference/exit-codes.md
+      - URDF files: reference/urdf.md
       - JSON output: reference/json.md
       - Python API: reference/api.md
   - Performance: performance.md

@@ -672,7 +672,7 @@ def _differs(a, b, scale: float | None = None) -> bool:
 
 
 def _shown_numbers(values) -> str:
-    return "(" + ", ".join(f"{float(v):.12g}" for v in values) + ")"
+    return "(" + ", ".join(f"{float(v):.9g}" for v in values) + ")"
 
 
 def check_built_model(model, tree: UrdfTree, source: str) -> None:
@@ -762,8 +762,8 @@ def _compare_joint(model, oMf, q, j: JointInfo, body, joint_frame, joint_ids, so
     for attr, read, built_value in checks:
         if _differs(read, built_value):
             raise RobotModelError(
-                f"{where} limit {attr}: the check read {read:.12g}, Pinocchio built "
-                f"{float(built_value):.12g} (urdfdom read the file differently)")
+                f"{where} limit {attr}: the check read {read:.9g}, Pinocchio built "
+                f"{float(built_value):.9g} (urdfdom read the file differently)")
 
 
 def _spatial_inertia(info: InertialInfo | None):
@@ -827,7 +827,7 @@ def _compare_inertias(model, frames, tree: UrdfTree, body, joint_frame, joint_id
         where = f"{source}: link {_cut(link)} inertial"
         if _differs(m0, m1, scale):
             raise RobotModelError(
-                f"{where} mass: the check read {m0:.12g} kg, Pinocchio built {m1:.12g} kg "
+                f"{where} mass: the check read {m0:.9g} kg, Pinocchio built {m1:.9g} kg "
                 "(urdfdom read the <inertial> differently)")
         if _differs(h0, h1, scale):
             c = np.asarray(h1) / m1 if m1 else np.zeros(3)

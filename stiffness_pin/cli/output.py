@@ -303,5 +303,6 @@ def format_matrix(M: np.ndarray, indent: str = "  ", width: int = 12,
 
 
 def format_vector(v, fmt: str = ".5g") -> str:
-    """``[a, b, …]`` with each number in ``fmt``."""
-    return "[" + ", ".join(f"{float(x):{fmt}}" for x in np.ravel(v)) + "]"
+    """``[a, b, …]`` with each number in ``fmt`` (``None``, a JSON null, prints as nan)."""
+    return "[" + ", ".join(f"{float('nan') if x is None else float(x):{fmt}}"
+                           for x in np.ravel(np.asarray(v, dtype=object))) + "]"

@@ -300,11 +300,15 @@ def _print_result(name: str, res: dict, r: dict) -> None:
 
 
 def _print_principal(res: dict, frame: str) -> None:
-    print("principal translational stiffnesses (N/m), force only (C_tt)^-1, the tip free to "
-          "rotate: " + format_vector(res["principal_stiffnesses"], ".6g"))
-    V = np.asarray(res["principal_directions"])
-    print(f"  directions ({frame} axes): "
-          + ", ".join(format_vector(V[:, i], ".3f") for i in range(V.shape[1])))
+    if res["principal_stiffnesses"] is None:  # no finite compliance to invert (near-singular)
+        print("principal translational stiffnesses (N/m), force only (C_tt)^-1: none (C_tt "
+              "cannot be inverted here)")
+    else:
+        print("principal translational stiffnesses (N/m), force only (C_tt)^-1, the tip free "
+              "to rotate: " + format_vector(res["principal_stiffnesses"], ".6g"))
+        V = np.asarray(res["principal_directions"], dtype=float)
+        print(f"  directions ({frame} axes): "
+              + ", ".join(format_vector(V[:, i], ".3f") for i in range(V.shape[1])))
     if res["principal_stiffnesses_rotations_held"] is not None:
         print("principal translational stiffnesses (N/m), rotations held, K_C[:3, :3]: "
               + format_vector(res["principal_stiffnesses_rotations_held"], ".6g"))
