@@ -131,7 +131,8 @@ OPTIONS = {r["name"]: r for r in TABLE if not r["positional"]}
 
 
 def test_the_table_is_read():
-    assert [n for n in POSITIONAL] == ["robot", "q", "Q", "theta", "k_theta", "k_cart", "wrench"]
+    assert [n for n in POSITIONAL] == ["robot", "q", "Q", "theta", "pose", "poses", "k_theta",
+                                                        "k_cart", "wrench"]
     assert {"wrench_frame", "frame", "space", "mapping", "max_condition", "singular", "gravity",
             "links", "passive"} <= set(OPTIONS)
     assert OPTIONS["wrench_frame"]["defaults"] == ["world_aligned"]
