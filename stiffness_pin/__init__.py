@@ -19,9 +19,6 @@ line registers its parsers without Pinocchio or scipy (``stiffness-pin --help`` 
 checks that it lists exactly ``__all__``, each name where it is defined).
 """
 
-import sys as _sys
-from types import ModuleType as _ModuleType
-
 from .errors import (
     AnalysisError,
     ConvergenceError,
@@ -48,7 +45,7 @@ _LAZY = {
     "properties": ("FieldReport", "check_field", "reorder", "skew_residual", "wrench_from_skew"),
     "screws": ("CenterOfStiffness", "Eigenscrews", "center_of_stiffness", "eigenscrews"),
     "equilibrium": ("Equilibrium", "static_equilibrium"),
-    "inverse_kinematics": ("PoseSolution", "inverse_kinematics"),
+    "ik": ("PoseSolution", "inverse_kinematics"),
     # the families' entry points, results and errors
     "flexible": ("VJMResult", "vjm_stiffness", "vjm_stiffness_batch"),
     "workspace": ("ClusterError", "WorkspaceMap", "stiffness_map"),
@@ -60,25 +57,12 @@ _LAZY = {
     "studies.errors": ("DegenerateInputError", "EqualStiffnessError", "UntunableError",
                        "ZeroAdapterDenominatorError", "ZeroCoefficientError"),
     "control": ("VariableStiffnessController",),
+    "taskspace": ("PathStiffness", "PoseStiffness", "path_stiffness", "pose_stiffness"),
 }
 #: the families, reached as subpackages
-_FAMILIES = ("control", "flexible", "identification", "plots", "studies", "workspace")
+_FAMILIES = ("control", "flexible", "identification", "plots", "reports", "studies", "taskspace",
+             "workspace")
 _LAZY_NAMES = {name: module for module, names in _LAZY.items() for name in names}
-
-
-class _TopLevel(_ModuleType):
-    """The package's module type: a name of the top level that is also the name of the module
-    defining it (``inverse_kinematics``) stays that function when the module is imported (the
-    import system sets a submodule as an attribute of its package); the module itself is
-    ``sys.modules["stiffness_pin.inverse_kinematics"]``."""
-
-    def __setattr__(self, name: str, value) -> None:
-        if _LAZY_NAMES.get(name) == name and isinstance(value, _ModuleType):
-            return
-        super().__setattr__(name, value)
-
-
-_sys.modules[__name__].__class__ = _TopLevel
 
 
 def __getattr__(name: str):
@@ -130,6 +114,8 @@ __all__ = [
     "identify_rotational_stiffness",
     "identify_se3_stiffness",
     "integrate_closed_path",
+    "path_stiffness",
+    "pose_stiffness",
     "prompt_procedure",
     "stiffness_map",
     "vjm_stiffness",
@@ -144,7 +130,9 @@ __all__ = [
     "FieldReport",
     "JointIdentification",
     "LoopResult",
+    "PathStiffness",
     "PoseSolution",
+    "PoseStiffness",
     "StiffnessResult",
     "VJMResult",
     "WorkspaceMap",

@@ -6,7 +6,9 @@ from . import control as control
 from . import flexible as flexible
 from . import identification as identification
 from . import plots as plots
+from . import reports as reports
 from . import studies as studies
+from . import taskspace as taskspace
 from . import workspace as workspace
 from .batch import BatchStiffnessResult as BatchStiffnessResult
 from .batch import cartesian_stiffness_batch as cartesian_stiffness_batch
@@ -29,8 +31,8 @@ from .identification import JointIdentification as JointIdentification
 from .identification import identify_joint_stiffness as identify_joint_stiffness
 from .identification import identify_rotational_stiffness as identify_rotational_stiffness
 from .identification import identify_se3_stiffness as identify_se3_stiffness
-from .inverse_kinematics import PoseSolution as PoseSolution
-from .inverse_kinematics import inverse_kinematics as inverse_kinematics
+from .ik import PoseSolution as PoseSolution
+from .ik import inverse_kinematics as inverse_kinematics
 from .kinematics import jacobian as jacobian
 from .kinematics import task_jacobian as task_jacobian
 from .mappings import StiffnessResult as StiffnessResult
@@ -60,6 +62,10 @@ from .studies.errors import ZeroCoefficientError as ZeroCoefficientError
 from .studies.loops import LoopResult as LoopResult
 from .studies.loops import integrate_closed_path as integrate_closed_path
 from .studies.prompt import prompt_procedure as prompt_procedure
+from .taskspace import PathStiffness as PathStiffness
+from .taskspace import PoseStiffness as PoseStiffness
+from .taskspace import path_stiffness as path_stiffness
+from .taskspace import pose_stiffness as pose_stiffness
 from .workspace import ClusterError as ClusterError
 from .workspace import WorkspaceMap as WorkspaceMap
 from .workspace import stiffness_map as stiffness_map
@@ -91,6 +97,8 @@ __all__ = [
     "identify_rotational_stiffness",
     "identify_se3_stiffness",
     "integrate_closed_path",
+    "path_stiffness",
+    "pose_stiffness",
     "prompt_procedure",
     "stiffness_map",
     "vjm_stiffness",
@@ -104,7 +112,9 @@ __all__ = [
     "FieldReport",
     "JointIdentification",
     "LoopResult",
+    "PathStiffness",
     "PoseSolution",
+    "PoseStiffness",
     "StiffnessResult",
     "VJMResult",
     "WorkspaceMap",
@@ -126,6 +136,8 @@ __all__ = [
     "flexible",
     "identification",
     "plots",
+    "reports",
     "studies",
+    "taskspace",
     "workspace",
 ]

@@ -11,7 +11,6 @@ against the forward kinematics first.
 from __future__ import annotations
 
 import pickle
-import sys
 
 import numpy as np
 import pinocchio as pin
@@ -345,13 +344,11 @@ def test_bad_options_are_named(ur5, options, match):
         sp.inverse_kinematics(ur5, ur5.tip_placement(ur5.q0), **options)
 
 
-def test_the_top_level_name_is_the_function_after_the_module_is_imported():
-    import stiffness_pin.inverse_kinematics  # noqa: F401  (the import sets no module attribute)
+def test_the_top_level_names_are_the_module_s():
+    import stiffness_pin.ik as module
 
-    module = sys.modules["stiffness_pin.inverse_kinematics"]
     assert sp.inverse_kinematics is module.inverse_kinematics
     assert sp.PoseSolution is module.PoseSolution
-    assert callable(sp.inverse_kinematics)
 
 
 # -- the industrial arm -----------------------------------------------------------------------

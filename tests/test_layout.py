@@ -32,7 +32,8 @@ import stiffness_pin as sp
 
 PACKAGE = Path(sp.__file__).resolve().parent
 ROOT = PACKAGE.parent
-FAMILIES = ("studies", "reports", "identification", "control", "workspace", "flexible", "plots")
+FAMILIES = ("studies", "reports", "identification", "control", "workspace", "flexible", "plots",
+            "taskspace")
 MAX_FUNCTION_LINES = 60
 MAX_MODULE_LINES = 600
 

@@ -23,7 +23,7 @@ from stiffness_pin import (
     SingularConfigurationError,
     load_robot,
 )
-from stiffness_pin.inverse_kinematics import inverse_kinematics_path, solve_task_position
+from stiffness_pin.ik import inverse_kinematics_path, solve_task_position
 from stiffness_pin.studies import (
     FIG5_CASES,
     TWO_LINK_CENTER,

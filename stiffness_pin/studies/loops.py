@@ -2,7 +2,7 @@
 
 The tip (or platform) follows a closed path ``x(α)``, ``α ∈ [0, 2π]``, in ``steps`` steps. At each
 path point the joint coordinates ``θ`` come from inverse kinematics
-(:func:`stiffness_pin.inverse_kinematics.inverse_kinematics_path`, warm-started Newton / damped
+(:func:`stiffness_pin.ik.inverse_kinematics_path`, warm-started Newton / damped
 least squares with Pinocchio). The joint-based strategy of [G] Sec. VI is then integrated, step
 ``t`` going from point ``t−1`` to point ``t`` with every matrix taken at point ``t−1``:
 
@@ -43,7 +43,7 @@ from ..congruence import (
 )
 from ..errors import InvalidInputError, SingularConfigurationError
 from ..frames import check_wrench_frame
-from ..inverse_kinematics import inverse_kinematics_path
+from ..ik import inverse_kinematics_path
 from ..kinematics import compute_kinematics, task_frame
 from ..mappings import mapping_parameters
 from ..options import (
@@ -228,7 +228,7 @@ def robot_path(robot: Robot, alpha, targets, q_start, *, frame: Frame = "body",
 
     ``J`` and ``dJ`` come from Pinocchio's frame Jacobian and kinematic Hessian in the task frame
     of ``space`` (``frame`` on se3, world_aligned otherwise;
-    :func:`~stiffness_pin.inverse_kinematics.inverse_kinematics_path`). On the positional spaces
+    :func:`~stiffness_pin.ik.inverse_kinematics_path`). On the positional spaces
     ``dx`` is the increment of the target positions ([G] (68a)); on se3 it is ``J dθ`` ([G]
     (79a)). ``progress(i)`` is called with the number of points solved (about every 1 %).
 

@@ -31,6 +31,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ConvergenceError, InvalidInputError
+from ..ik import inverse_kinematics
 from ..options import MAX_CONDITION, WRENCH_FRAME, Frame
 from ..robot import Robot
 from ..validation import (
@@ -47,7 +48,6 @@ from .pose import (
     check_free_axis,
     check_samples,
     compliance_block,
-    inverse_kinematics,
     joint_limit_margin,
     loaded_deflection,
     phi_grid,

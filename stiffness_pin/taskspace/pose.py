@@ -23,7 +23,6 @@ best one has the smallest ``c``, ties broken by the larger distance to the joint
 
 from __future__ import annotations
 
-import importlib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -36,6 +35,7 @@ from ..errors import (
     SingularConfigurationError,
     UnstableEquilibriumError,
 )
+from ..ik import inverse_kinematics
 from ..kinematics import task_jacobian
 from ..mappings import cartesian_stiffness
 from ..options import MAX_CONDITION, WRENCH_FRAME, Frame
@@ -57,13 +57,6 @@ BRANCH_STEP = 1.0
 ROTATION_TOL = 1e-9
 #: the failures that make a candidate infeasible (IK, a singular Jacobian, a buckled arm)
 CANDIDATE_ERRORS = (ConvergenceError, SingularConfigurationError, UnstableEquilibriumError)
-
-
-def inverse_kinematics(robot, pose, **options):
-    """The package's inverse kinematics (:func:`stiffness_pin.inverse_kinematics`), looked up on
-    each call: the one solver of poses."""
-    module = importlib.import_module("stiffness_pin.inverse_kinematics")
-    return module.inverse_kinematics(robot, pose, **options)
 
 
 # -- inputs ---------------------------------------------------------------------------------------
