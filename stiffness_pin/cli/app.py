@@ -59,6 +59,14 @@ class _Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NEGATIVE_VALUE  # argparse's hook for "-1" values
 
+    def parse_args(self, args=None, namespace=None):  # each unrecognized value quoted, cut
+        parsed, extras = self.parse_known_args(args, namespace)
+        if extras:
+            from ..validation import quoted
+
+            self.error("unrecognized arguments: " + " ".join(quoted(a) for a in extras))
+        return parsed
+
     def error(self, message: str):  # one line, exit 2, as argparse does, without the usage dump
         from .output import cut_values  # argparse echoes whole values: cut them to 60
 

@@ -189,7 +189,7 @@ def _command_line(rng: random.Random, folder: str) -> list[str]:
         elif roll < 0.82:
             argv += ["--tcp", ",".join(_number_text(rng) for _ in range(3))]
         elif roll < 0.9 and argv[0] in ("analyze", "sag", "map"):
-            argv += ["-o", os.path.join(folder, rng.choice(["out.json", "", "sub/", "x" * 300]))]
+            argv += ["-o", rng.choice(["out.json", "", "sub/", "x" * 300, "out.csv"])]  # in cwd
         else:
             argv += [rng.choice(["--max-condition", "--lock", "--tip"]),
                      rng.choice([_number_text(rng), "elbow_joint=" + _number_text(rng),
@@ -211,14 +211,16 @@ def _check_command_line(argv: list[str], folder, capfd) -> None:
         lines = err.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("stiffness-pin"), (what, err)
         assert len(lines[0]) <= 1000, (what, lines[0][:200])
-        for value in argv:  # a user's value is quoted cut to 60 characters
-            assert len(value) <= 60 or value[:61] not in lines[0], (what, lines[0][:200])
+        for i, value in enumerate(argv):  # a value is quoted cut to 60 characters, a path 120
+            limit = 120 if i and argv[i - 1] == "-o" else 60
+            assert len(value) <= limit or value[:limit + 1] not in lines[0], (what, lines[0][:200])
         assert out == "", what
         assert sorted(os.listdir(folder)) == before, (what, os.listdir(folder))
     else:
         for option in ("--joint-stiffness",):  # what the CLI accepted is of its grammar
             if option in argv:
-                value = argv[argv.index(option) + 1].strip()
+                last = len(argv) - 1 - argv[::-1].index(option)  # argparse keeps the last
+                value = argv[last + 1].strip()
                 assert _CLI_NUMBER.fullmatch(value), (what, value)
         for name in os.listdir(folder):
             if name not in before:
