@@ -150,7 +150,12 @@ def finish(saved: dict) -> None:
     """``main`` is returning: in a command process the signals are ignored from here (the exit
     code is chosen); in a program that called ``main`` the previous handlers come back."""
     _STATE["committed"] = True
-    if _STATE["early"]:
+    if _STATE["early"]:  # SIG_IGN, not a Python handler: the interpreter's finalization resets
+        for s in _SIGNALS:  # those to SIG_DFL, and a signal then (Dask's threads joining)
+            try:  # killed the process with the file in place
+                signal.signal(s, signal.SIG_IGN)
+            except (ValueError, OSError):
+                pass
         return
     for s, previous in saved.items():
         try:

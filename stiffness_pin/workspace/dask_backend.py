@@ -303,11 +303,11 @@ def dask_client(address: str, *, workers: int = 1,
             state["config"].__enter__()
         try:
             if local:
-                # SIGINT blocked in this thread while the cluster starts: the threads it starts
-                # (and the worker processes they spawn) inherit the mask, so a Ctrl-C reaches a
-                # worker neither before its preload ignores it (a KeyboardInterrupt traceback
-                # of its imports) nor after; this process gets it once the cluster is up
-                state["mask"] = _block(signal.SIGINT)
+                # the worker processes get /dev/null as their stderr: a Ctrl-C of the process
+                # group before their preload ignores it printed a KeyboardInterrupt traceback
+                # of their imports (their failures reach this process as exceptions anyway);
+                # this process has its stderr back as soon as they are started
+                state["stderr"] = _stderr_to_devnull()
                 state["cluster"] = distributed.LocalCluster(
                     n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                     # the cluster is private to the command: a failure reaches it as an
@@ -316,7 +316,7 @@ def dask_client(address: str, *, workers: int = 1,
                     dashboard_address="127.0.0.1:0", silence_logs=logging.CRITICAL,
                     local_directory=scratch,
                     preload=[__name__])  # dask_setup below, in every worker process
-                _unblock(state.pop("mask"))
+                _restore_stderr(state.pop("stderr"))
             state["client"] = distributed.Client(state.get("cluster", address), timeout=timeout,
                                                  set_as_default=False)
         except (OSError, TimeoutError, ValueError, RuntimeError, AssertionError) as exc:
@@ -346,22 +346,32 @@ def _uninterrupted(action) -> None:
         raise caught
 
 
-def _block(signum):
-    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - not POSIX
+def _stderr_to_devnull() -> int | None:
+    """Point file descriptor 2 at /dev/null; returns a copy of the previous one."""
+    try:
+        saved = os.dup(2)
+    except OSError:
         return None
-    return signal.pthread_sigmask(signal.SIG_BLOCK, [signum])
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 2)
+        os.close(devnull)
+    except OSError:
+        pass
+    return saved
 
 
-def _unblock(previous) -> None:
-    if previous is not None:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+def _restore_stderr(saved: int | None) -> None:
+    if saved is not None:
+        os.dup2(saved, 2)
+        os.close(saved)
 
 
 def _close(state: dict, before: set, scratch: str | None) -> None:
     """Close the client and the cluster (each once), kill the worker processes left, remove
     the scratch directory; safe to run again after an interruption."""
-    if "mask" in state:
-        _unblock(state.pop("mask"))
+    if "stderr" in state:
+        _restore_stderr(state.pop("stderr"))
     for key in ("client", "cluster"):
         obj = state.pop(key, None)
         if obj is not None:
