@@ -236,15 +236,16 @@ def test_fuzz_command_lines(chunk, tmp_path, capfd, monkeypatch):
         _check_command_line(_command_line(rng, str(tmp_path)), str(tmp_path), capfd)
 
 
-def test_fuzz_urdf_through_the_commands(tmp_path, capfd):
+def test_fuzz_urdf_through_the_commands(tmp_path, capfd, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # a short path: messages quote a URDF path up to 200 characters
     rng = random.Random(SEED + 7)
     path = tmp_path / "mutated.urdf"
     for _ in range(30):
         text, words, what = _mutated_urdf(rng)
         path.write_text(text)
-        command = rng.choice([["info", str(path)],
-                              ["analyze", str(path), "--joint-stiffness", "1e4"],
-                              ["sag", str(path), "--tip", "tool0", "--joint-stiffness", "1e4",
+        command = rng.choice([["info", path.name],
+                              ["analyze", path.name, "--joint-stiffness", "1e4"],
+                              ["sag", path.name, "--tip", "tool0", "--joint-stiffness", "1e4",
                                "--gravity"]])
         _check_command_line(command, str(tmp_path), capfd)
 
