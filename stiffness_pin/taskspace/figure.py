@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..textio import milli
+
 #: the strategies' colours and labels
 STYLE = {"fixed": ("tab:red", "fixed φ = 0"), "pointwise": ("tab:orange", "pointwise best φ"),
          "planned": ("tab:blue", "planned (dynamic programme)")}
@@ -21,7 +23,7 @@ def plot_path(result, path, *, title: str = "") -> None:
     top, bottom = fig.subplots(2, 1, sharex=True)
     for name, s in result.strategies.items():
         color, label = STYLE[name]
-        d = 1e3 * np.linalg.norm(s.deflection, axis=1)
+        d = milli(np.linalg.norm(s.deflection, axis=1))
         top.plot(d, color=color, label=f"{label}: max {np.nanmax(d):.3g} mm, mean "
                  f"{np.nanmean(d):.3g} mm", lw=1.6)
         bottom.plot(np.degrees(s.phi), ".", color=color, ms=3.5, label=label)

@@ -40,6 +40,7 @@ from ..kinematics import task_jacobian
 from ..mappings import cartesian_stiffness
 from ..options import MAX_CONDITION, WRENCH_FRAME, Frame
 from ..robot import Robot
+from ..screening import condition_number
 from ..validation import (
     as_float_array,
     as_stiffness_matrix,
@@ -177,7 +178,7 @@ def compliance_block(robot: Robot, q, k_theta, W, *, links=None, gravity: bool =
                                   max_condition=max_condition)
         return res.compliance[:3, :3], res.condition_number
     J = task_jacobian(robot, q, frame="world_aligned", space="se3")
-    cond = float(np.linalg.cond(J))
+    cond = condition_number(J)
     if not cond <= max_condition:
         raise SingularConfigurationError(
             f"the tool Jacobian's condition number {cond:.3g} exceeds max_condition "

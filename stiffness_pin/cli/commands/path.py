@@ -19,10 +19,10 @@ import numpy as np
 from ..arguments import (
     add_robot_arguments,
     number_type,
+    parse_integer,
     parse_joint_stiffness,
     read_input_file,
     robot_from_args,
-    shown,
 )
 from ..errors import UsageError
 from ..output import atomic_write, check_output_path, check_plot_path, json_text
@@ -71,9 +71,7 @@ def register(subparsers) -> None:
 def _branch(text: str | None):
     if text is None or text == "any":
         return text
-    if not text.strip().isdigit():
-        raise UsageError(f"--branch: expected an integer >= 0 or 'any', got {shown(text)}")
-    return int(text)
+    return parse_integer(text, "--branch", lo=0)
 
 
 def _loads(args: argparse.Namespace, points: int) -> np.ndarray:
