@@ -66,6 +66,7 @@ nav:
       - Closed paths: guides/closed-paths.md
       - PROMPT: guides/prompt.md
       - Variable-stiffness control: guides/control.md
+      - Tool poses and paths (machining): guides/tasks.md
   - Theory:
       - The mappings (Table II): theory/mappings.md
       - The SE(3) skew structure: theory/skew.md
