@@ -5,7 +5,8 @@ every object with ``additionalProperties: false``, so an undocumented key or a m
 here. The cases below run each command in-process on inputs chosen so that every optional branch
 of its output appears (with and without a load, each mapping, se3/translation/planar, flexible
 links, link weights, passive and locked joints, a tool offset, singular configurations, branched
-trees, ...). A new command with ``--format json`` fails :func:`test_every_json_command_has_a_schema`
+trees, a free tool axis, one force per path point, an infeasible strategy, compensation, ...). A
+new command with ``--format json`` fails :func:`test_every_json_command_has_a_schema_and_cases`
 until it has a schema and cases.
 """
 
@@ -26,6 +27,20 @@ DATA = ROOT / "tests" / "data"
 LINKS = str(ROOT / "docs" / "ur5_tube_links.json")
 RRP = str(DATA / "rrp_arm.urdf")
 LOAD = ["--wrench", "0,0,-50,0,0,0"]
+#: the tool of the task-space examples (docs/guides/tasks.md) and a target pointing it along x
+TCP = ["--tcp", "0,0,0.1,0,1.5707963267948966,0"]
+TOOL_X = "0,1.5707963267948966,0"
+
+#: the input files of the cases, written into the scratch folder "{tmp}" before each run: three
+#: poses of the worked example, one force per pose, and two poses near the edge of the UR5's
+#: reach with the tool vertical, where φ = 0 is out of reach (the fixed strategy infeasible)
+INPUTS = {
+    "poses.csv": "x,y,z,roll,pitch,yaw\n" + "".join(
+        f"0.5,{y},0.25,{TOOL_X}\n" for y in ("0.01", "0.0299259", "0.0498518")),
+    "forces.csv": "fx,fy,fz\n0,-200,-100\n0,-150,-100\n10,-200,-100\n",
+    "edge.csv": "x,y,z,roll,pitch,yaw\n0.8,0.01,0.2,3.141592653589793,0,0\n"
+                "0.8,0.03,0.2,3.141592653589793,0,0\n",
+}
 
 #: schema name (the command path joined by "-") -> the argument lists run with --format json;
 #: "{tmp}" is replaced by a scratch folder
@@ -111,6 +126,27 @@ CASES: dict[str, list[list[str]]] = {
         ["two-link", "--duration", "0.1", "--torque", "1,0", "--plot", "{tmp}/energy.png"],
         ["ur5", "--duration", "0.1", "--wrench", "5,0,-5,0,0,0.5", "--frame", "spatial"],
     ],
+    "pose": [
+        ["ur5", *TCP, "--xyz", "0.5,0.01,0.25", "--rpy", TOOL_X, "--force", "-200,0,-100"],
+        ["ur5", *TCP, "--xyz", "0.5,0.01,0.25", "--rpy", "0,90,0", "--degrees", "--force",
+         "-200,0,-100", "--free-axis", "z", "--samples", "2"],
+        ["ur5", *TCP, "--xyz", "0.5,0.01,0.25", "--rpy", TOOL_X, "--force", "-200,0,-100,0,0,1",
+         "--free-axis", "y", "--samples", "2", "--gravity", "--links", LINKS,
+         "--joint-stiffness", "1e5", "--max-condition", "inf"],
+        ["panda", "--lock", "panda_joint7=0.3", "--xyz", "0.4,0,0.45", "--rpy",
+         "3.141592653589793,0,0.4856", "--force", "0,0,-50"],
+    ],
+    "path": [
+        ["ur5", "{tmp}/poses.csv", *TCP, "--force", "0,-200,-100", "--free-axis", "z",
+         "--samples", "2"],
+        ["ur5", "{tmp}/poses.csv", *TCP, "--forces", "{tmp}/forces.csv", "--branch", "any",
+         "--gravity", "--links", LINKS],
+        ["ur5", "{tmp}/poses.csv", *TCP, "--force", "0,-200,-100,0,0,1", "--free-axis", "z",
+         "--samples", "2", "--compensate", "--smoothness", "0", "-o", "{tmp}/path.csv",
+         "--plot", "{tmp}/path.png"],
+        ["ur5", "{tmp}/edge.csv", *TCP, "--force", "0,-200,-100", "--free-axis", "z",
+         "--samples", "4", "--branch", "0"],
+    ],
 }
 
 #: the robots --all listing loads every example-robot-data URDF (a few seconds): run once
@@ -145,9 +181,11 @@ def run_json(capsys, name: str, argv: list[str], tmp_path: Path) -> dict:
         return json.loads(json.dumps(_OUTPUTS[key]))  # a copy
     cached = not any("{tmp}" in a for a in argv)
     argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
+    for file, text in INPUTS.items():
+        (tmp_path / file).write_text(text, encoding="utf-8")
     command = name.split("-") if name.startswith("identify") else [name]
-    code = main([*command, *argv,
-                 "--format", "json", *(["--quiet"] if name in ("loop", "control") else [])])
+    quiet = ["--quiet"] if name in ("loop", "control", "path") else []
+    code = main([*command, *argv, "--format", "json", *quiet])
     out = capsys.readouterr()
     assert code == 0, f"{name} {' '.join(argv)}: exit {code}\n{out.err}"
     if cached:
