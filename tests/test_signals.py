@@ -43,7 +43,12 @@ def _command(*argv: str) -> list[str]:
 def _lines(err: bytes) -> list[str]:
     """stderr's lines without the progress line and ``-X importtime``'s lines."""
     pieces = err.decode(errors="replace").replace("\r", "\n").split("\n")
-    return [x for x in pieces if x.strip() and not x.startswith(("map ur5: ", "import time:"))]
+    return [x for x in pieces if x.strip() and not x.startswith("import time:")
+            and not _PROGRESS.fullmatch(x.strip())]
+
+
+#: a progress line (forced onto the pipe by STIFFNESS_PIN_PROGRESS=1), or a piece of one
+_PROGRESS = re.compile(r"(map|control|loop) [\w.-]+:\s*\d*(/\d*( \(\d*%?\)?)?)?")
 
 
 def _signal_group_and_check(folder: Path, argv: list[str], sig: int, delay: float, *,
@@ -51,7 +56,7 @@ def _signal_group_and_check(folder: Path, argv: list[str], sig: int, delay: floa
     """Run ``argv`` in ``folder`` (``out.csv`` holding :data:`PREVIOUS`) in its own process
     group, send ``sig`` to the group ``delay`` s after the start (or after the first chunk is
     back), and check the contract. Returns the exit code."""
-    out = folder / "out.csv"
+    out = folder / next((a for a in argv if a.startswith("out.")), "out.csv")
     out.write_text(PREVIOUS)
     env = {**os.environ, "STIFFNESS_PIN_PROGRESS": "1", **(env or {})}
     p = subprocess.Popen(_command(*argv), cwd=folder, stdout=subprocess.PIPE,
@@ -92,16 +97,29 @@ def _signal_group_and_check(folder: Path, argv: list[str], sig: int, delay: floa
         assert code in (0, expected), (code, err[-2000:])
         assert b"Traceback" not in err, err[-3000:]
     if code == -sig:
-        assert out.read_text() == PREVIOUS
+        assert out.read_bytes() == PREVIOUS.encode()
     elif code == 0:
-        assert lines == [] and out.read_text().startswith("sample,"), lines
+        assert lines == [] and _complete(out), lines
     else:
         assert lines == [f"stiffness-pin: {'terminated' if expected == 143 else 'interrupted'}"]
-        assert out.read_text() == PREVIOUS
-    assert sorted(x.name for x in folder.iterdir() if x.name != "tmp") == ["out.csv"]
+        assert out.read_bytes() == PREVIOUS.encode()
+    assert sorted(x.name for x in folder.iterdir() if x.name != "tmp") == [out.name]
     _, alive = psutil.wait_procs(children, timeout=20)
     assert alive == [], f"processes left: {alive}"
     return code
+
+
+def _complete(path: Path) -> bool:
+    """A whole output file: a CSV map (header to the last line), a JSON object, a PNG."""
+    data = path.read_bytes()
+    if path.suffix == ".png":
+        return data.startswith(b"\x89PNG") and data.endswith(b"IEND\xaeB`\x82")
+    if data.startswith(b"{"):
+        import json
+        json.loads(data)
+        return True
+    return data.startswith(b"sample,") and data.endswith(b"\n") or (
+        data != PREVIOUS.encode() and data.endswith(b"\n"))
 
 
 def _frames_of_the_command(err: bytes) -> list[str]:
