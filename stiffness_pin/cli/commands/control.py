@@ -23,7 +23,7 @@ import numpy as np
 
 # The numerical modules are imported inside the functions that use them, for start-up
 # time: registering the parser (stiffness-pin --help) imports no Pinocchio or scipy.
-from ...control.options import DEFAULT_RTOL, EXPRESSION_HELP
+from ...control.options import DEFAULT_RTOL, EXPRESSION_HELP, MAX_DURATION, MAX_SAMPLES
 from ...errors import InvalidInputError
 from ...options import SPACE_DIM
 from ...validation import as_stiffness_matrix
@@ -134,7 +134,7 @@ def _add_output_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--atol", type=number_type("--atol"), default=None,
                    help="absolute tolerance (default: equal to --rtol)")
     p.add_argument("--samples", type=integer_type("--samples"),
-                   default=401, help="output samples (default 401)")
+                   default=401, help=f"output samples (default 401, at most {MAX_SAMPLES})")
     p.add_argument("--plot", metavar="FILE",
                    help="write the energy curves (.png, .pdf or .svg; needs matplotlib)")
     p.add_argument("--format", choices=("table", "json"), default="table",
@@ -198,8 +198,8 @@ def _coordinates(robot, text: str, option: str, degrees: bool) -> np.ndarray:
         raise UsageError(str(exc).replace("--q:", f"{option}:", 1)) from None
 
 
-#: the longest simulated time of one run (s)
-MAX_DURATION = 1000.0
+#: the settling time after a guided cycle (s): the default duration is cycles × period + this
+SETTLE_TIME = 2.0
 
 
 def _positive(value: float | None, option: str) -> None:
@@ -236,10 +236,15 @@ def _check_options(args: argparse.Namespace) -> None:
     if args.hand_damping is not None and not (np.isfinite(args.hand_damping)
                                               and args.hand_damping >= 0):
         raise UsageError(f"--hand-damping: must be non-negative, got {args.hand_damping}")
-    if args.samples < 2:
-        raise UsageError(f"--samples: at least 2, got {args.samples}")
+    if not 2 <= args.samples <= MAX_SAMPLES:
+        raise UsageError(f"--samples: from 2 to {MAX_SAMPLES}, got {args.samples}")
     if args.cycles < 1:
         raise UsageError(f"--cycles: at least 1, got {args.cycles}")
+    if args.cycle is not None and args.duration is None \
+            and args.cycles * args.period + SETTLE_TIME > MAX_DURATION:
+        raise UsageError(f"--cycles × --period: {args.cycles} cycles of {args.period:g} s "
+                         f"(+{SETTLE_TIME:g} s to settle) exceed the {MAX_DURATION:g} s bound of "
+                         "the simulated time; fewer cycles or a shorter --period")
     if args.cycle is not None and not (np.isfinite(args.cycle) and args.cycle > 0):
         raise UsageError(f"--cycle: the amplitude must be a positive number of rad, "
                          f"got {args.cycle}")
@@ -323,7 +328,7 @@ def run(args: argparse.Namespace) -> int:
         args, n, space, theta0 if start is None else start)
     duration = args.duration
     if duration is None:
-        duration = hand.cycle_time + 2.0 if hand is not None else DEFAULT_DURATION
+        duration = hand.cycle_time + SETTLE_TIME if hand is not None else DEFAULT_DURATION
     atol = args.rtol if args.atol is None else args.atol
 
     bar = Progress(100, f"control {robot.name}", quiet=args.quiet or args.format == "json")
