@@ -152,10 +152,14 @@ def finish(saved: dict) -> None:
     _STATE["committed"] = True
     if _STATE["early"]:  # SIG_IGN, not a Python handler: the interpreter's finalization resets
         for s in _SIGNALS:  # those to SIG_DFL, and a signal then (Dask's threads joining)
-            try:  # killed the process with the file in place
-                signal.signal(s, signal.SIG_IGN)
-            except (ValueError, OSError):
-                pass
+            while True:  # killed the process with the file in place
+                try:
+                    signal.signal(s, signal.SIG_IGN)
+                    break
+                except KeyboardInterrupt:  # a pending signal's handler (the exit is chosen)
+                    continue
+                except (ValueError, OSError):
+                    break
         return
     for s, previous in saved.items():
         try:

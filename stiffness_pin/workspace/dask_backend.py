@@ -326,6 +326,9 @@ def dask_client(address: str, *, workers: int = 1,
         previous = _quiet_on_signals()
         _wait_for_a_worker(state["client"], address, timeout)
         yield state["client"]
+    except BaseException:  # a signal, an error: what the cluster logs on its way down (a
+        _silence_logs()    # nanny interrupted while it started, its unretrieved task) is noise
+        raise
     finally:
         _uninterrupted(lambda: _close(state, before, scratch))
         if previous:
@@ -424,6 +427,11 @@ def _kill_new_children(before: set) -> None:
             pass
 
 
+def _silence_logs() -> None:
+    for name in ("distributed", "asyncio", "tornado"):
+        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+
+
 def _quiet_on_signals() -> dict:
     """SIGINT or SIGTERM during a run: silence distributed's loggers before the exception
     unwinds, so the transfers it cancels log nothing and the command's one line is all the user
@@ -433,7 +441,7 @@ def _quiet_on_signals() -> dict:
     previous: dict = {}
 
     def quiet(signum, frame):
-        logging.getLogger("distributed").setLevel(logging.CRITICAL + 1)
+        _silence_logs()
         handler = previous.get(signum)
         if callable(handler):
             return handler(signum, frame)
