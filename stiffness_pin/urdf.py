@@ -1,3 +1,5 @@
+# long: one concept, read together: the structure check, urdfdom's number grammar and the
+# differential check of the model Pinocchio built
 """Reading and checking URDF files before Pinocchio sees them.
 
 Pinocchio's parser accepts some files that describe no kinematic tree (and yourdfpy's
@@ -614,7 +616,7 @@ _GENERIC_LOG = ("joint xml is not initialized correctly", "failed to build tree"
 _LOG_ELEMENT = re.compile(r"\b(joint|link|material)\s*\[([^\]]*)\]", re.IGNORECASE)
 
 
-def _first_log_error(log: str) -> str | None:
+def first_log_error(log: str) -> str | None:
     """The first element urdfdom's log complains about, in one line: ``joint 'j': what (why)``."""
     errors = []
     for line in log.splitlines():
@@ -648,7 +650,7 @@ def build_pinocchio_model(text: str, source: str, tree: UrdfTree | None = None):
             model = pin.buildModelFromXML(text)
         except Exception as exc:
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-            where = _first_log_error(log())
+            where = first_log_error(log())
             raise RobotModelError(
                 f"{source}: Pinocchio cannot build the model"
                 + (f": {where}" if where else f" ({_cut(first, 200)[1:-1]})")) from None

@@ -296,8 +296,8 @@ def test_local_workers_are_capped_at_the_core_count(monkeypatch):
     from stiffness_pin.cli.commands import workspace_map
 
     monkeypatch.setattr(os, "cpu_count", lambda: 2)
-    assert workspace_map._dask_workers(Namespace(workers=6, oversubscribe=False)) == 2
-    assert workspace_map._dask_workers(Namespace(workers=6, oversubscribe=True)) == 6
+    assert workspace_map.dask_workers(Namespace(workers=6, oversubscribe=False)) == 2
+    assert workspace_map.dask_workers(Namespace(workers=6, oversubscribe=True)) == 6
 
 
 @pytest.mark.process

@@ -24,10 +24,10 @@ from stiffness_pin.robot import resolve_source
 from stiffness_pin.urdf import (
     SMALLEST_NUMBER,
     URDF_NUMBER,
-    _first_log_error,
     build_pinocchio_model,
     check_built_model,
     check_urdf,
+    first_log_error,
 )
 
 UR5_PATH = resolve_source("ur5")[1]
@@ -301,10 +301,10 @@ def test_first_log_error_reads_urdfdoms_log():
            "Error:   Malformed parent origin element for joint [elbow_joint]\n"
            "         at line 508 in /project/urdfdom/urdf_parser/src/joint.cpp\n"
            "Error:   joint xml is not initialized correctly\n")
-    assert _first_log_error(log) == ("joint 'elbow_joint': Unable to parse component [2_5] to a "
+    assert first_log_error(log) == ("joint 'elbow_joint': Unable to parse component [2_5] to a "
                                      "double (while parsing a vector value)")
-    assert _first_log_error("") is None
-    assert _first_log_error("Error: joint xml is not initialized correctly\n") is None
+    assert first_log_error("") is None
+    assert first_log_error("Error: joint xml is not initialized correctly\n") is None
 
 
 def test_every_example_robot_data_file_is_built_as_read():

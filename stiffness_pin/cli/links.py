@@ -112,31 +112,24 @@ def _modulus_text(value, where: str) -> None:
         check_tiny(value, where, value)
 
 
-class _DuplicateKey(ValueError):
-    pass
-
-
-def _unique_keys(pairs: list) -> dict:
-    """``object_pairs_hook`` of the links file: a key given twice is refused (else the last
-    would win without notice)."""
-    seen: dict = {}
-    for key, value in pairs:
-        if key in seen:
-            raise _DuplicateKey(key)
-        seen[key] = value
-    return seen
-
-
 def read_links_file(path: str, option: str = "--links") -> dict:
     """The ``links`` mapping of a ``--links`` JSON file (module docstring); usage errors name
     the file and the link; a key given twice (a link, or a key of a link's object) is refused
     naming it."""
     text = read_input_file(Path(path), option)
+
+    def unique_keys(pairs: list) -> dict:
+        # object_pairs_hook: a key given twice is refused (else the last would win unseen)
+        seen: dict = {}
+        for key, value in pairs:
+            if key in seen:
+                raise UsageError(f"{option}: {shown(path, 120)}: key {shown(key)} is given "
+                                 "twice (a JSON object takes each key once)")
+            seen[key] = value
+        return seen
+
     try:
-        data = json.loads(text, object_pairs_hook=_unique_keys)
-    except _DuplicateKey as exc:
-        raise UsageError(f"{option}: {shown(path, 120)}: key {shown(exc.args[0])} is given "
-                         "twice (a JSON object takes each key once)") from None
+        data = json.loads(text, object_pairs_hook=unique_keys)
     except RecursionError:
         raise UsageError(f"{option}: {shown(path, 120)} is nested too deeply") from None
     except json.JSONDecodeError as exc:

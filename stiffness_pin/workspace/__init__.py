@@ -15,7 +15,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ..lazy import lazy_names
-from .errors import ClusterError
+from .errors import ClusterError, WorkerLost
 from .options import CHUNK_SIZE, DASK_CONNECT_TIMEOUT
 
 if TYPE_CHECKING:  # pragma: no cover - for IDEs and type checkers only
@@ -36,6 +36,7 @@ __all__ = [
     "CHUNK_SIZE",
     "DASK_CONNECT_TIMEOUT",
     "ClusterError",
+    "WorkerLost",
     "GridAxis",
     "MapStream",
     "MapSummary",

@@ -83,6 +83,7 @@ from ..validation import (
     check_singular,
 )
 from .dask_backend import check_client, iter_chunks
+from .errors import WorkerLost
 from .options import CHUNK_SIZE
 from .results import MapStream, WorkspaceMap
 from .sampling import configurations_from_theta
@@ -236,10 +237,6 @@ _HELD = (signal.SIGINT, signal.SIGTERM)
 _PER_WORKER = 2
 
 
-class WorkerLost(AnalysisError):
-    """A local worker process of the map died (killed from outside: the OOM killer, a signal)."""
-
-
 @contextmanager
 def _signals_held():
     """SIGINT and SIGTERM blocked in this thread while the workers are forked: a worker gets them
@@ -333,6 +330,7 @@ def _died(proc) -> WorkerLost:
     return WorkerLost(f"a worker process of the map died: {how}{hint}")
 
 
+# long: the local executor's loop: start, feed, collect and tear down the workers in one frame
 def _iter_locally(robot: Robot, job: _Job, theta: np.ndarray, chunks: list, workers: int,
                   progress: Callable[[int], None] | None) -> Iterator[dict[str, np.ndarray]]:
     """The chunks in this process (``workers=1``) or in worker processes, yielded in chunk order

@@ -210,7 +210,7 @@ def run(args: argparse.Namespace) -> int:
     gravity, evaluator, flexible = map_flexible(args, robot)  # --gravity, --links, --passive
     theta, sampling = _theta(args, robot)
     progress = Progress(theta.shape[0], f"map {robot.name}", quiet=args.quiet, min_total=5000)
-    cluster = (dask_client(args.dask, workers=_dask_workers(args), timeout=args.dask_timeout)
+    cluster = (dask_client(args.dask, workers=dask_workers(args), timeout=args.dask_timeout)
                if args.dask else contextlib.nullcontext())
     keep_all = npz_path is not None or plot_path is not None  # these need every row in memory
     try:
@@ -327,7 +327,7 @@ def _check_dask(args: argparse.Namespace) -> None:
                          "scheduler have their own number of workers)")
 
 
-def _dask_workers(args: argparse.Namespace) -> int:
+def dask_workers(args: argparse.Namespace) -> int:
     """``--workers`` for ``--dask local``: at most the core count, unless ``--oversubscribe``."""
     return args.workers if args.oversubscribe else min(args.workers, os.cpu_count() or 1)
 
