@@ -9,6 +9,9 @@ Modeling and Parameter Tuning for Stiffness Modeling in Robotics".
 from __future__ import annotations
 
 import functools
+import importlib.util
+import sys
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -174,3 +177,18 @@ def two_link_closed_form(xi, k_theta, f=(0.0, 0.0), c=None):
         A = A - J.T @ np.outer(c, J.T @ np.asarray(f, dtype=float))
     K = adjJ.T @ A @ adjJ / (L1 * L2 * np.sin(x2)) ** 2
     return J, Kg, C, K
+
+
+#: the checkout (tests may import the installed package, whose folder is elsewhere)
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def load_file_module(path: Path, name: str):
+    """The Python file ``path`` (a docs script, a conftest) imported as module ``name``: the
+    scripts of ``docs/scripts/`` are not a package. Registered in ``sys.modules`` (dataclasses
+    resolve their module by name)."""
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module

@@ -6,19 +6,17 @@ must be regenerated (``python docs/scripts/cli_reference.py``) in the same chang
 
 from __future__ import annotations
 
-import importlib.util
 import re
 from pathlib import Path
+
+from support import load_file_module
 
 ROOT = Path(__file__).resolve().parent.parent
 SCRIPT = ROOT / "docs" / "scripts" / "cli_reference.py"
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("cli_reference", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_file_module(SCRIPT, "cli_reference")
 
 
 def test_the_committed_page_is_the_rendering_of_the_parsers():

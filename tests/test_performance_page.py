@@ -8,19 +8,17 @@ it by hand. Refresh both with ``python docs/scripts/benchmark_table.py --run``.
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
+
+from support import load_file_module
 
 ROOT = Path(__file__).resolve().parent.parent
 SCRIPT = ROOT / "docs" / "scripts" / "benchmark_table.py"
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("benchmark_table", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_file_module(SCRIPT, "benchmark_table")
 
 
 def test_the_committed_table_is_the_rendering_of_the_committed_run():
@@ -48,10 +46,7 @@ def test_every_target_of_the_suite_is_in_the_run():
 
     sys.path.insert(0, str(ROOT / "benchmarks"))
     try:
-        spec = importlib.util.spec_from_file_location("bench_conftest",
-                                                      ROOT / "benchmarks" / "conftest.py")
-        conftest = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(conftest)
+        conftest = load_file_module(ROOT / "benchmarks" / "conftest.py", "bench_conftest")
     finally:
         sys.path.pop(0)
     script = _script()

@@ -8,13 +8,12 @@ numbers (to their printed digits) and the observations of [G] Sec. VI on the sam
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
+from support import load_file_module
 
 from stiffness_pin import studies
 from stiffness_pin.studies import closed_paths, stewart, tables
@@ -24,11 +23,7 @@ SCRIPT = ROOT / "docs" / "scripts" / "reproductions.py"
 
 
 def _load_script():
-    spec = importlib.util.spec_from_file_location("docs_reproductions", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses resolve their module by name
-    spec.loader.exec_module(module)
-    return module
+    return load_file_module(SCRIPT, "docs_reproductions")
 
 
 @pytest.fixture(scope="module")
