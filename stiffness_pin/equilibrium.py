@@ -81,7 +81,7 @@ from .quantities import (
     is_symmetric_matrix,
     symmetric_part,
 )
-from .robot import Robot
+from .robot import Robot, build_robot
 from .screening import solve_screened
 from .textio import milli
 from .validation import (
@@ -212,10 +212,13 @@ def diagonal_scaling(A: np.ndarray) -> np.ndarray:
 
 def chain_links(robot: Robot) -> dict[str, int]:
     """The URDF links on the chain from the root to the tip: name → the joint id moving it."""
-    model = robot.model
+    return _chain(robot.model, robot.tip_id)
+
+
+def _chain(model: pin.Model, tip_id: int) -> dict[str, int]:
     out: dict[str, int] = {}
     seen = set()
-    f = robot.tip_id
+    f = tip_id
     while f not in seen:
         seen.add(f)
         frame = model.frames[f]
@@ -227,14 +230,15 @@ def chain_links(robot: Robot) -> dict[str, int]:
     return out
 
 
-def _distal(robot: Robot, joint: int) -> tuple[str, pin.SE3, int | None]:
-    """The distal end of the body of ``joint``: (name, placement in the joint's frame, child)."""
-    model = robot.model
-    children = [k for k in range(1, model.njoints) if model.parents[k] == joint]
+def _distal(model: pin.Model, tip_id: int, joint: int) -> tuple[str, pin.SE3, int | None]:
+    """The distal end of the body of ``joint``: (name, placement in the joint's frame, child),
+    the child joint on the chain to the tip (or the tip frame)."""
+    support = set(model.supports[model.frames[tip_id].parentJoint])
+    children = [k for k in range(1, model.njoints) if model.parents[k] == joint and k in support]
     if children:
         k = children[0]
         return model.names[k], model.jointPlacements[k], k
-    tip = model.frames[robot.tip_id]
+    tip = model.frames[tip_id]
     return tip.name, tip.placement, None
 
 
@@ -322,54 +326,99 @@ def _add_joint_like(new: pin.Model, model: pin.Model, i: int, parent: int,
     return jid
 
 
-def augmented_model(robot: Robot, springs: dict[int, str]) -> tuple[pin.Model, dict[int, int],
+# long: one pass over the joints (springs inserted, locked joints merged) and one over the frames
+def augmented_model(robot: Robot, springs: dict[int, str],
+                    locked: dict[int, pin.SE3] | None = None) -> tuple[pin.Model, dict[int, int],
                                                                       dict[str, int]]:
     """A copy of ``robot.model`` with a virtual spring chain at the distal end of the body of
-    each joint id in ``springs`` (joint id → link name). Returns the model, the joint id map and
-    the last virtual joint of each link."""
-    model = robot.model
+    each joint id in ``springs`` (joint id → link name), and the joints in ``locked`` (joint id
+    → its motion at the locked value) merged into their parent body (what
+    ``pin.buildReducedModel`` does, after the springs are in place). Returns the model, the
+    joint id map (a locked joint maps to the body it is merged into) and the last virtual
+    joint of each link."""
+    model, tip_id = robot.model, robot.tip_id
+    locked = locked or {}
     new = pin.Model()
     new.name = model.name
     new.gravity = pin.Motion(model.gravity)
     new.inertias[0] = model.inertias[0]
     jmap, ends = {0: 0}, {}
+    pre = {0: pin.SE3.Identity()}  # joint id → its frame in the frame of jmap[id]
     for i in range(1, model.njoints):
-        parent, placement = jmap[model.parents[i]], model.jointPlacements[i]
-        if model.parents[i] in springs:
-            link = springs[model.parents[i]]
+        pj = model.parents[i]
+        parent, placement = jmap[pj], pre[pj] * model.jointPlacements[i]
+        if pj in springs and _distal(model, tip_id, pj)[2] == i:
+            link = springs[pj]
             parent = ends[link] = _add_virtual_chain(new, parent, placement, link)
             placement = pin.SE3.Identity()
-        jmap[i] = _add_joint_like(new, model, i, parent, placement)
-    tip_joint = model.frames[robot.tip_id].parentJoint
+        if i in locked:
+            jmap[i], pre[i] = parent, placement * locked[i]
+            new.appendBodyToJoint(parent, model.inertias[i], pre[i])
+        else:
+            jmap[i], pre[i] = _add_joint_like(new, model, i, parent, placement), pin.SE3.Identity()
+    tip_joint = model.frames[tip_id].parentJoint
     if tip_joint in springs and springs[tip_joint] not in ends:  # the last link: at the tip
         link = springs[tip_joint]
         ends[link] = _add_virtual_chain(new, jmap[tip_joint],
-                                        model.frames[robot.tip_id].placement, link)
+                                        pre[tip_joint] * model.frames[tip_id].placement, link)
     for fid in range(1, len(model.frames)):
         f = model.frames[fid]
-        parent, placement = jmap[f.parentJoint], f.placement
-        if fid == robot.tip_id and f.parentJoint in springs and \
-                _distal(robot, f.parentJoint)[2] is None:
+        parent, placement = jmap[f.parentJoint], pre[f.parentJoint] * f.placement
+        kind = f.type
+        if kind == pin.FrameType.JOINT and model.getJointId(f.name) in locked:
+            kind = pin.FrameType.FIXED_JOINT
+        if fid == tip_id and f.parentJoint in springs and \
+                _distal(model, tip_id, f.parentJoint)[2] is None:
             parent, placement = ends[springs[f.parentJoint]], pin.SE3.Identity()
-        new.addFrame(pin.Frame(f.name, parent, f.parentFrame, placement, f.type, f.inertia),
+        new.addFrame(pin.Frame(f.name, parent, f.parentFrame, placement, kind, f.inertia),
                      False)
     return new, jmap, ends
 
 
+def _unlocked(robot: Robot) -> tuple[Robot, dict[int, pin.SE3]]:
+    """The robot the springs are placed on, and the joints to lock after placing them: the
+    robot itself, or, when joints on its chain were locked (their links merged into one body
+    of the reduced model), the chain rebuilt with them movable (``robot.build_recipe``) and
+    those joints (id → motion at the locked value), so that every link keeps its segment."""
+    recipe = robot.build_recipe
+    if not robot.locked or recipe is None:
+        return robot, {}
+    args = {"name": recipe["name"], "source": recipe["source"], "tip": recipe["tip"],
+            "default_space": recipe["default_space"], "tcp": recipe["tcp"],
+            "max_joints": recipe["max_joints"]}
+    free = build_robot(recipe["text"], lock=(), **args)
+    on_chain = [n for n in robot.locked if n in free.joint_names]
+    if not on_chain:
+        return robot, {}
+    off = {n: v for n, v in recipe["lock"].items() if n not in on_chain}
+    free = build_robot(recipe["text"], lock=off, theta0=np.zeros(free.nv), **args)
+    model = free.model
+    q = pin.neutral(model)
+    for n in on_chain:
+        jm = model.joints[model.getJointId(n)]
+        if jm.nq == 1:
+            q[jm.idx_q] = robot.locked[n]
+    data = model.createData()
+    pin.forwardKinematics(model, data, q)
+    ids = [model.getJointId(n) for n in on_chain]
+    return free, {i: model.jointPlacements[i].inverse() * data.liMi[i] for i in ids}
+
+
 def _build(robot: Robot, links, passive) -> FlexibleArm:
-    resolved = _resolve_links(robot, links)
+    source, locked = _unlocked(robot) if links else (robot, {})
+    resolved = _resolve_links(source, links)
     passive = _resolve_passive(robot, passive)
-    model = robot.model
+    model = source.model
     specs = []
     for name, j, value in resolved:
-        distal, placement, _ = _distal(robot, j)
+        distal, placement, _ = _distal(model, source.tip_id, j)
         segment = np.array(placement.translation)
         specs.append((name, j, distal, segment,
                       _link_stiffness(name, value, segment, np.array(placement.rotation))))
-    new, jmap, ends = augmented_model(robot, {j: name for name, j, *_ in specs})
+    new, _, _ = augmented_model(source, {j: name for name, j, *_ in specs}, locked)
     ov, oq = [], []
     for jt in robot.joints:
-        jm = new.joints[jmap[model.getJointId(jt.name)]]
+        jm = new.joints[new.getJointId(jt.name)]
         ov.extend(range(jm.idx_v, jm.idx_v + jm.nv))
         oq.extend(range(jm.idx_q, jm.idx_q + jm.nq))
     q0 = np.zeros(new.nq)
@@ -377,8 +426,8 @@ def _build(robot: Robot, links, passive) -> FlexibleArm:
     aug = Robot(robot.name, new, robot.tip, q0, source=robot.source, locked=robot.locked,
                 nominal_stiffness=robot.nominal_stiffness, default_space=robot.default_space)
     flex = tuple(FlexibleLink(name, model.names[j], distal, segment, K,
-                              np.arange(new.joints[ends[name]].idx_v - 5,
-                                        new.joints[ends[name]].idx_v + 1))
+                              np.arange(new.joints[new.getJointId(f"{name}_RZ")].idx_v - 5,
+                                        new.joints[new.getJointId(f"{name}_RZ")].idx_v + 1))
                  for name, j, distal, segment, K in specs)
     pv = [v for jt in robot.joints if jt.name in passive
           for v in ov[jt.idx_v:jt.idx_v + jt.nv]]

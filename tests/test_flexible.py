@@ -517,3 +517,51 @@ def test_stewart_passive_joint_stiffness_is_the_hessian_of_the_potential():
     Kg = np.einsum("r,rjk->jk", F, dJ)
     A = np.diag([1.0, 2, 3, 4, 5, 6]) + K_I - Kg
     assert rel(K_C, np.linalg.solve(J.T, np.linalg.solve(J.T, A.T).T)) < 1e-12
+
+
+# -- locked joints on the chain (issue 22 item 1) -------------------------------------------------
+
+STIFF = 1e12  # the reference's spring on the joint that the locked model locks
+
+
+@pytest.mark.parametrize("gravity", [False, True])
+def test_locked_joint_on_the_chain_keeps_every_link_beam(gravity):
+    # the UR5 with wrist_3 locked at 0.3 and all six links flexible, against the unlocked UR5
+    # with the same links and a joint spring of 1e12 on wrist_3 (an independent path: no joint
+    # merged). The difference is the compliance 1/1e12 of that joint seen through K:
+    # |K_lock − K_ref| ≲ ‖K‖² / 1e12 (first order), so the bound is 10 ‖K‖₂² / 1e12 / ‖K‖_max
+    locked = sp.load_robot("ur5", lock={"wrist_3_joint": 0.3})
+    free = robot("ur5")
+    links = {lk: Beam(TUBE, "aluminium") for lk in UR5_LINKS}
+    theta = np.array([0.4, -1.0, 1.2, -1.6, -1.2])
+    k = np.r_[np.full(5, 1e5), STIFF]
+    a = sp.vjm_stiffness(locked, theta, 1e5, F_TEST, links=links, gravity=gravity)
+    b = sp.vjm_stiffness(free, np.r_[theta, 0.3], k, F_TEST, links=links, gravity=gravity)
+    norm = np.linalg.norm(a.K, 2)
+    assert a.links == b.links and len(a.links) == 6
+    assert np.abs(a.K - b.K).max() <= 10 * norm * norm / STIFF
+    ea = sp.static_equilibrium(locked, theta, 1e5, F_TEST, links=links, gravity=gravity)
+    eb = sp.static_equilibrium(free, np.r_[theta, 0.3], k, F_TEST, links=links, gravity=gravity)
+    assert np.abs(ea.K - eb.K).max() <= 10 * norm * norm / STIFF
+    # the tip moves by at most |M| / 1e12 more in the reference (the wrist_3 torque)
+    assert np.abs(ea.tip_translation - eb.tip_translation).max() < 1e-9
+    arm = flexible_arm(locked, links)
+    w2 = next(lk for lk in arm.links if lk.name == "wrist_2_link")
+    assert w2.distal == "wrist_3_joint" and w2.length == pytest.approx(0.09465)
+
+
+def test_talos_arm_with_its_gripper_locked():
+    tip = "gripper_left_motor_double_link"
+    locked = sp.load_robot("erd:talos/talos_left_arm", tip=tip, lock=["gripper_left_joint"])
+    free = sp.load_robot("erd:talos/talos_left_arm", tip=tip)
+    assert "gripper_left_joint" not in locked.joint_names
+    names = ("arm_left_3_link", "arm_left_4_link", "arm_left_7_link")
+    links = {n: Beam(TUBE, "aluminium") for n in names}
+    a = sp.vjm_stiffness(locked, locked.q0, 1e4, F_TEST, links=links, gravity=True)
+    b = sp.vjm_stiffness(free, np.r_[locked.q0, 0.0], np.r_[np.full(6, 1e4), STIFF], F_TEST,
+                         links=links, gravity=True)
+    norm = np.linalg.norm(a.K, 2)
+    assert np.abs(a.K - b.K).max() <= 10 * norm * norm / STIFF
+    # arm_left_7_link's beam runs to the locked gripper joint, not beyond
+    seg = {lk.name: lk.distal for lk in flexible_arm(locked, links).links}
+    assert seg["arm_left_7_link"] == "gripper_left_joint"

@@ -240,3 +240,20 @@ def test_bad_input_is_one_line_and_no_file(capsys, tmp_path, argv, code, words):
     assert len(err.splitlines()) == 1 and "Traceback" not in err
     assert words in err
     assert not target.exists()
+
+
+@pytest.mark.parametrize("command", ["analyze", "sag"])
+def test_lock_composes_with_links(capsys, command):
+    # the issue: `analyze ur5 --lock wrist_3_joint --links docs/ur5_tube_links.json` refused
+    # shoulder_link as "not on the chain"; now the API's result on the locked robot
+    out = run_json(capsys, command, "ur5", "--lock", "wrist_3_joint", "--links",
+                   "docs/ur5_tube_links.json", "--gravity")
+    r = sp.load_robot("ur5", lock=["wrist_3_joint"])
+    links = {lk: Beam(hollow_circular_section(0.06, 0.05), "aluminium") for lk in UR5_LINKS}
+    if command == "sag":
+        eq = sp.static_equilibrium(r, r.q0, r.nominal_stiffness, links=links, gravity=True)
+        assert rel(np.array(out["tip_translation"]), eq.tip_translation) < 1e-9
+        assert sorted(out["links"]) == sorted(UR5_LINKS)
+    else:
+        vjm = sp.vjm_stiffness(r, r.q0, r.nominal_stiffness, links=links, gravity=True)
+        assert rel(np.array(out["results"]["vjm"]["K"]), vjm.K) < 1e-9
