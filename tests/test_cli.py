@@ -46,9 +46,9 @@ MAP_KEYS = {"command", "robot", "source", "tip", "joint_names", "locked", "frame
             "joint_stiffness_source", "max_condition", "sampling", "units", "csv", "npz",
             "summary", "joint_stiffness_positive_definite", "plot", "gravity", "flexible",
             "c", "S", "load", "policy"}
-SUMMARY_KEYS = {"samples", "singular", "singular_jacobian", "k_min_not_positive", "k_min",
+SUMMARY_KEYS = {"samples", "singular", "singular_jacobian", "not_positive_definite", "k_min",
                 "k_max", "deflection_mm", "rotation_mrad", "condition_number", "worst_k_min",
-                "worst_deflection"}
+                "worst_deflection", "filters"}
 INFO_KEYS = {"robot", "source", "tip", "nq", "nv", "default_space", "joints", "locked", "q0",
              "theta0", "nominal_stiffness", "nominal_stiffness_units", "tip_position_q0",
              "tip_rotation_q0", "units", "root", "candidate_tips", "q0_source"}

@@ -77,6 +77,7 @@ CASES: dict[str, list[list[str]]] = {
         ["ur5", "-n", "10", *LOAD, "--mapping", "ect", "--c", "0.1,0.2,0.3,0,0,0"],
         ["ur5", "-n", "10", *LOAD, "--mapping", "ct", "--singular", "raise"],
         ["ur5", "-n", "10", *LOAD, "--mapping", "symmetric", "--S", "100"],
+        ["ur5", "-n", "30", *LOAD, "--floor", "0", "--collision"],
         ["ur5", "-n", "10", "--space", "translation", "--wrench", "0,0,-50", "--tcp", "0,0,0.1"],
         ["ur5", "-n", "10", *LOAD, "--links", LINKS, "--gravity"],
         ["panda", "-n", "10", *LOAD, "--gravity", "--lock", "panda_joint7"],

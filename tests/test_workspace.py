@@ -426,3 +426,105 @@ def test_the_csv_holds_the_exact_numbers():
                                1000.0 * np.linalg.norm(wm.deflection[:, :3], axis=1),
                                rtol=1e-15)
     np.testing.assert_allclose(col["rotation_z_mrad"], 1000.0 * wm.deflection[:, 5], rtol=1e-15)
+
+
+# -- issue 22 item 9: the statistics of stable samples, the floor and self-collision filters ---
+
+def test_map_statistics_leave_out_the_unstable_samples_and_count_them():
+    # a soft arm under a heavy load: most samples buckle (K_C indefinite). The count and the
+    # statistics are recomputed here from K itself, the stable rows only.
+    r = robot("ur5")
+    wm = stiffness_map(r, sample_theta(r, 200, seed=3), 100.0, [0, 0, -400, 0, 0, 0])
+    s = wm.summary()
+    K = np.asarray(wm.K)
+    sym_min = np.full(wm.n, np.nan)
+    ok = ~wm.singular
+    sym_min[ok] = np.linalg.eigvalsh(0.5 * (K[ok] + K[ok].transpose(0, 2, 1)))[:, 0]
+    unstable = ok & (sym_min <= 0)
+    stable = ok & ~unstable
+    assert 0 < unstable.sum() < wm.n and s["not_positive_definite"] == int(unstable.sum())
+    assert np.all(unstable[wm.k_min <= 0] | wm.singular[wm.k_min <= 0])  # k_min ≤ 0: unstable
+    assert s["deflection_mm"]["max"] == pytest.approx(wm.deflection_mm[stable].max(), rel=1e-12)
+    assert s["k_min"]["min"] == pytest.approx(wm.k_min[stable].min(), rel=1e-12)
+    assert s["k_min"]["min"] > 0
+    assert stable[s["worst_k_min"]["sample"]] and stable[s["worst_deflection"]["sample"]]
+    # the streamed summary (the CLI's) agrees with the in-memory one
+    stream = sp.workspace.iter_stiffness_map(r, sample_theta(r, 200, seed=3), 100.0,
+                                             [0, 0, -400, 0, 0, 0])
+    acc = sp.workspace.MapSummary(stream)
+    for part in stream:
+        acc.add(part)
+    streamed = acc.summary()
+    assert streamed["not_positive_definite"] == s["not_positive_definite"]
+    assert streamed["worst_deflection"]["sample"] == s["worst_deflection"]["sample"]
+
+
+def _ur5_pin():
+    """The UR5 built by Pinocchio from its URDF, without stiffness_pin (the reference)."""
+    from stiffness_pin.robot_catalog import example_robot_data_dir
+
+    erd = example_robot_data_dir()
+    urdf = erd / "ur_description" / "urdf" / "ur5_robot.urdf"
+    model = pin.buildModelFromUrdf(str(urdf))
+    geom = pin.buildGeomFromUrdf(model, str(urdf), pin.COLLISION,
+                                 package_dirs=[str(erd.parent.parent)])
+    geom.addAllCollisionPairs()
+    pin.removeCollisionPairs(model, geom, str(erd / "ur_description" / "srdf" / "ur5.srdf"))
+    return model, geom
+
+
+def test_floor_and_collision_filters_count_on_a_ur5_map(capsys):
+    r = robot("ur5")
+    theta = sample_theta(r, 300, seed=0)
+    model, geom = _ur5_pin()
+    data, gdata = model.createData(), pin.GeometryData(geom)
+    low, hit = [], []
+    for q in theta:  # revolute joints with limits: q = theta; the base link on z = 0 is kept
+        pin.framesForwardKinematics(model, data, q)
+        low.append(min(data.oMf[i].translation[2] for i, f in enumerate(model.frames)
+                       if f.type == pin.FrameType.BODY) < 0.0)
+        hit.append(pin.computeCollisions(model, data, geom, gdata, q, True))
+    low, hit = np.array(low), np.array(hit)
+    assert 0 < low.sum() < 300 and 0 < (hit & ~low).sum()
+    np.testing.assert_array_equal(sp.workspace.below_floor(r, theta, 0.0), low)
+    np.testing.assert_array_equal(sp.workspace.self_colliding(r, theta), hit)
+    assert sp.workspace.collision_pairs_source(r).endswith("ur5.srdf")
+    # the command: the same counts in the JSON summary and the table, the rest mapped
+    import json
+
+    assert main(["map", "ur5", "-n", "300", "--floor", "0", "--collision",
+                 "--format", "json"]) == 0
+    f = json.loads(capsys.readouterr().out)["summary"]
+    assert f["filters"] == {"drawn": 300, "floor": 0.0, "below_floor": int(low.sum()),
+                            "collision": True, "self_colliding": int((hit & ~low).sum()),
+                            "collision_pairs": sp.workspace.collision_pairs_source(r)}
+    assert f["samples"] == int((~low & ~hit).sum())
+    assert main(["map", "ur5", "-n", "300", "--floor", "0", "--collision"]) == 0
+    out = capsys.readouterr().out
+    assert (f"dropped      {low.sum()} below the floor z = 0 m; {(hit & ~low).sum()} "
+            f"self-colliding (pairs: SRDF ur5.srdf): {f['samples']} of 300 mapped") in out
+    assert main(["map", "ur5", "-n", "5", "--floor", "9"]) == 2
+    assert "every one of the 5 configurations was dropped" in capsys.readouterr().err
+
+
+def test_collision_pairs_without_an_srdf_leave_out_the_adjacent_links(tmp_path):
+    # two boxes on a revolute joint, touching at the joint: adjacent, so never a collision;
+    # a third link two joints away that reaches back into the first one is one
+    box = '<collision><geometry><box size="0.1 0.1 1"/></geometry>' \
+          '<origin xyz="0 0 0.5"/></collision>'
+    urdf = f"""<robot name="bars">
+  <link name="base">{box}</link><link name="a">{box}</link><link name="b">{box}</link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="a"/>
+    <origin xyz="0 0 1"/><axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/>
+  </joint>
+  <joint name="j2" type="revolute"><parent link="a"/><child link="b"/>
+    <origin xyz="0 0 0.6"/><axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/>
+  </joint>
+</robot>"""
+    path = tmp_path / "urdf" / "bars.urdf"
+    path.parent.mkdir()
+    path.write_text(urdf)
+    r = sp.load_robot(path, tip="b")
+    assert sp.workspace.collision_pairs_source(r) == "adjacent links"
+    # straight: only adjacent links touch; folded back (j2 = 3.1 rad) b reaches into base
+    assert list(sp.workspace.self_colliding(r, [[0.0, 0.0], [0.0, 3.1]])) == [False, True]

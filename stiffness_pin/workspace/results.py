@@ -111,11 +111,12 @@ class WorkspaceMap(MapSettings):
         return milli(np.linalg.norm(self.deflection[:, 3:], axis=1))
 
     def summary(self) -> dict:
-        """Min, median, max of the main quantities over the regular samples, and the worst ones
+        """Min, median, max of the main quantities over the regular, stable samples (not singular,
+        ``K`` positive definite), and the worst ones
         (plain numbers and lists: what ``map --format json`` prints under ``summary``)."""
         scalars = _row_scalars(self.singular, self.singular_jacobian, self.k_min, self.k_max,
                                self.deflection, self.tip_position, self.condition_number,
-                               self.frame, self.space)
+                               self.frame, self.space, self.K)
         return _summary(scalars, self._row)
 
     def _row(self, i: int) -> dict:
@@ -179,14 +180,27 @@ class MapStream(MapSettings):
 
 
 def _row_scalars(singular, singular_jacobian, k_min, k_max, deflection, tip_position,
-                 condition_number, frame: str, space: str) -> dict[str, np.ndarray]:
+                 condition_number, frame: str, space: str, K) -> dict[str, np.ndarray]:
     """The per-row scalars the summary is built from (of a whole map or of one chunk)."""
     d_mm = milli(np.linalg.norm(tip_translation(deflection, tip_position, frame, space), axis=1))
     scalars = {"singular": singular, "singular_jacobian": singular_jacobian, "k_min": k_min,
-               "k_max": k_max, "deflection_mm": d_mm, "condition_number": condition_number}
+               "k_max": k_max, "deflection_mm": d_mm, "condition_number": condition_number,
+               "not_positive_definite": _not_positive_definite(K)}
     if space == "se3":
         scalars["rotation_mrad"] = milli(np.linalg.norm(deflection[:, 3:], axis=1))
     return scalars
+
+
+def _not_positive_definite(K) -> np.ndarray:
+    """``(N,)`` bool: rows whose ``K`` (its symmetric part) has an eigenvalue ``≤ 0``: an
+    unstable (buckled) tangent stiffness. NaN rows (masked singular ones) are not counted."""
+    K = np.asarray(K, dtype=float)
+    out = np.zeros(K.shape[0], dtype=bool)
+    finite = np.isfinite(K).all(axis=(1, 2))
+    if finite.any():
+        Kf = K[finite]
+        out[finite] = np.linalg.eigvalsh(0.5 * (Kf + np.swapaxes(Kf, 1, 2)))[:, 0] <= 0
+    return out
 
 
 def _row_details(i: int, theta, tip_position, k_min, k_min_direction, deflection_mm,
@@ -199,7 +213,7 @@ def _row_details(i: int, theta, tip_position, k_min, k_min_direction, deflection
 
 class MapSummary:
     """:meth:`WorkspaceMap.summary` built chunk by chunk (:meth:`add` each part of a
-    :class:`MapStream` in order), keeping only the per-row scalars it needs (about 42 bytes a
+    :class:`MapStream` in order), keeping only the per-row scalars it needs (about 43 bytes a
     row) and the details of each chunk's softest and most deflected rows. An accumulator, not a
     result: :meth:`summary` returns the (plain) dict."""
 
@@ -214,14 +228,14 @@ class MapSummary:
         st = self._stream
         scalars = _row_scalars(part["singular"], part["singular_jacobian"], part["k_min"],
                                part["k_max"], part["deflection"], part["tip_position"],
-                               part["condition_number"], st.frame, st.space)
+                               part["condition_number"], st.frame, st.space, part["K"])
         sing, k_min, d_mm = scalars["singular"], scalars["k_min"], scalars["deflection_mm"]
         n, end = st.theta.shape[0], self._start + sing.shape[0]
         for key, v in scalars.items():  # preallocated: no joining (and doubling) at the end
             if key not in self._scalars:
                 self._scalars[key] = np.empty(n, dtype=np.asarray(v).dtype)
             self._scalars[key][self._start:end] = v
-        ok = ~sing
+        ok = ~sing & ~scalars["not_positive_definite"]
         if ok.any():  # the summary's worst rows are the first of their chunk: keep those
             idx = np.flatnonzero(ok)
             for i in (int(idx[np.argmin(k_min[ok])]), int(idx[np.argmax(d_mm[ok])])):
@@ -241,15 +255,18 @@ def _summary(scalars: dict[str, np.ndarray], row: Callable[[int], dict]) -> dict
     """:meth:`WorkspaceMap.summary` from the per-row scalars of :func:`_row_scalars`;
     ``row(i)`` gives the details of row ``i`` (the softest and the most deflected).
 
-    ``k_min_not_positive`` counts the regular rows whose smallest force-only stiffness is not
-    positive: the symmetric part of ``(C_tt)⁻¹`` has an eigenvalue ``≤ 0`` there (the load
-    softens the arm until a force meets no restoring stiffness in some direction).
+    ``not_positive_definite`` counts the regular rows whose Cartesian stiffness ``K`` (its
+    symmetric part) is not positive definite: an unstable, buckled equilibrium, where the load
+    softens the arm until a displacement meets no restoring stiffness (a ``k_min ≤ 0`` among
+    them). These rows are left out of the statistics and of the worst samples, as the singular
+    ones are: the statistics describe the stable samples.
     """
     singular, k_min = scalars["singular"], scalars["k_min"]
-    ok = ~singular
+    unstable = ~singular & scalars["not_positive_definite"]
+    ok = ~singular & ~unstable
     out: dict = {"samples": int(singular.shape[0]), "singular": int(singular.sum()),
                  "singular_jacobian": int(scalars["singular_jacobian"].sum()),
-                 "k_min_not_positive": int(np.sum(ok & (k_min <= 0)))}
+                 "not_positive_definite": int(unstable.sum())}
     for key in ("k_min", "k_max", "deflection_mm", "condition_number", "rotation_mrad"):
         if key not in scalars:
             continue

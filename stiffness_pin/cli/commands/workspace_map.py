@@ -90,6 +90,14 @@ def register(subparsers) -> None:
     p.add_argument("--grid", action="append", default=[], metavar="JOINT=LO:HI:COUNT",
                    help="grid over a joint (repeat for more joints; the first is the slowest); "
                    "the other joints stay at --q (--degrees: bounds in degrees)")
+    p.add_argument("--floor", type=number_type("--floor"), default=None, metavar="Z",
+                   help="drop the configurations with a link origin below the plane z = Z (m, "
+                   "world frame); counted in the summary; the rows are numbered after the "
+                   "filters")
+    p.add_argument("--collision", action="store_true",
+                   help="drop the self-colliding configurations (the URDF's collision geometry, "
+                   "pairs excluded by the robot's SRDF when example-robot-data ships one, else "
+                   "the adjacent links); counted in the summary")
     add_configuration_arguments(p, "--q")
     add_joint_stiffness_argument(p)
     add_wrench_arguments(p)
@@ -167,6 +175,32 @@ def _theta(args: argparse.Namespace, robot) -> tuple[np.ndarray, dict]:
                                                  "seed": args.seed}
 
 
+def _filtered(args: argparse.Namespace, robot, theta: np.ndarray) -> tuple[np.ndarray, dict]:
+    """``--floor`` and ``--collision``: the configurations kept and what was dropped (the
+    collision check runs on those above the floor only)."""
+    from ...workspace import below_floor, collision_pairs_source, self_colliding
+
+    drawn = theta.shape[0]
+    out = {"drawn": drawn, "floor": args.floor, "below_floor": None,
+           "collision": bool(args.collision), "self_colliding": None, "collision_pairs": None}
+    if args.floor is not None:
+        low = below_floor(robot, theta, args.floor)
+        out["below_floor"] = int(low.sum())
+        theta = theta[~low]
+    if args.collision:
+        hit = self_colliding(robot, theta) if theta.shape[0] else np.zeros(0, dtype=bool)
+        out["self_colliding"] = int(hit.sum())
+        out["collision_pairs"] = collision_pairs_source(robot)
+        theta = theta[~hit]
+    if theta.shape[0] == 0:
+        raise InvalidInputError(
+            f"every one of the {drawn} configurations was dropped ("
+            + ", ".join(f"{out[k]} {w}" for k, w in (("below_floor", "below the floor"),
+                                                    ("self_colliding", "self-colliding"))
+                        if out[k] is not None) + "): nothing to map")
+    return theta, out
+
+
 def _mapping_terms(args: argparse.Namespace, robot, m: int):
     """``--c`` and ``--S`` for ``--mapping ect`` / ``symmetric`` (each only with its mapping)."""
     c = None if args.c is None else parse_floats(args.c, "--c", m)
@@ -209,6 +243,7 @@ def run(args: argparse.Namespace) -> int:
     c, S = _mapping_terms(args, robot, m)
     gravity, evaluator, flexible = map_flexible(args, robot)  # --gravity, --links, --passive
     theta, sampling = _theta(args, robot)
+    theta, filters = _filtered(args, robot, theta)
     progress = Progress(theta.shape[0], f"map {robot.name}", quiet=args.quiet, min_total=5000)
     cluster = (dask_client(args.dask, workers=dask_workers(args), timeout=args.dask_timeout)
                if args.dask else contextlib.nullcontext())
@@ -227,9 +262,11 @@ def run(args: argparse.Namespace) -> int:
     finally:
         progress.close()
     if wmap is not None:
-        _write_in_memory(wmap, (csv_path, npz_path, plot_path), robot, sampling, args.color)
+        _write_in_memory(wmap, (csv_path, npz_path, plot_path), robot, sampling, args.color,
+                         filtered=filters["drawn"] != theta.shape[0])
     report = _meta(stream, robot, sampling)
     report["flexible"] = flexible
+    summary["filters"] = filters
     report.update(joint_stiffness_source=k_label,
                   joint_stiffness_positive_definite=is_positive_definite(Kt),
                   summary=summary,
@@ -266,8 +303,10 @@ def _write_streamed(stream, csv_path: Path | None) -> dict:
     return summary.summary()
 
 
-def _write_in_memory(wmap, paths: tuple, robot, sampling: dict, color: str) -> None:
-    """``--npz`` / ``--plot`` (and the CSV with them) from the whole map held in memory."""
+def _write_in_memory(wmap, paths: tuple, robot, sampling: dict, color: str, *,
+                     filtered: bool = False) -> None:
+    """``--npz`` / ``--plot`` (and the CSV with them) from the whole map held in memory
+    (``filtered``: rows were dropped, so a grid is drawn as tip positions, not a heat map)."""
     csv_path, npz_path, plot_path = paths
     if csv_path is not None:
         def write_csv(p: Path) -> None:
@@ -277,15 +316,16 @@ def _write_in_memory(wmap, paths: tuple, robot, sampling: dict, color: str) -> N
     if npz_path is not None:
         atomic_write(npz_path, lambda p: _write_npz(p, wmap, robot, sampling))
     if plot_path is not None:
-        atomic_write(plot_path, lambda p: _plot(p, wmap, robot, sampling, color))
+        atomic_write(plot_path, lambda p: _plot(p, wmap, robot, sampling, color, filtered))
 
 
-def _plot(path: Path, wmap, robot, sampling: dict, color: str) -> None:
-    """The ``--plot`` figure: a heat map for a grid over two joints, else the tip positions."""
+def _plot(path: Path, wmap, robot, sampling: dict, color: str, filtered: bool = False) -> None:
+    """The ``--plot`` figure: a heat map for a grid over two joints (all of it kept), else the
+    tip positions."""
     from ...plots import plot_workspace_map
 
     grid = None
-    if sampling["kind"] == "grid" and len(sampling["axes"]) == 2:
+    if sampling["kind"] == "grid" and len(sampling["axes"]) == 2 and not filtered:
         unit = dict(zip(robot.joint_names, angular_coordinates(robot), strict=True))
         grid = [(a["joint"], np.linspace(a["lower"], a["upper"], a["count"]),
                  "rad" if unit[a["joint"]] else "m") for a in sampling["axes"]]
@@ -356,17 +396,28 @@ def _load_words(wrench_frame: str) -> str:
 
 def _print_summary(r: dict, units: str = "rad") -> None:
     s = r["summary"]
-    how = (f"{s['samples']} uniform samples (seed {r['sampling']['seed']})"
-           if r["sampling"]["kind"] == "uniform" else f"grid of {s['samples']} configurations")
+    drawn = s["filters"]["drawn"]
+    how = (f"{drawn} uniform samples (seed {r['sampling']['seed']})"
+           if r["sampling"]["kind"] == "uniform" else f"grid of {drawn} configurations")
     print(f"map          {r['robot']}, tip {r['tip']}: {how}")
+    f = s["filters"]
+    if f["floor"] is not None or f["collision"]:
+        dropped = []
+        if f["floor"] is not None:
+            dropped.append(f"{f['below_floor']} below the floor z = {f['floor']:g} m")
+        if f["collision"]:
+            dropped.append(f"{f['self_colliding']} self-colliding (pairs: "
+                           f"{_pairs_words(f['collision_pairs'])})")
+        print(f"dropped      {'; '.join(dropped)}: {s['samples']} of {f['drawn']} mapped")
     print(f"load         {format_vector(r['wrench_given'], '.6g')} in {r['wrench_frame']} "
           f"({r['load']}); mapping {r['mapping']}, frame {r['frame']}, space {r['space']}")
     print(f"singular     {s['singular']} of {s['samples']} (J itself: "
           f"{s['singular_jacobian']}; K_θ - K_g, C or K_C to invert: "
           f"{s['singular'] - s['singular_jacobian']}; max_condition {r['max_condition']:g}, "
-          f"--singular {r['policy']})"
-          + (f"; k_min not positive: {s['k_min_not_positive']}"
-             if s["k_min_not_positive"] else ""))
+          f"--singular {r['policy']})")
+    if s["not_positive_definite"]:
+        print(f"unstable     {s['not_positive_definite']} of {s['samples']}: K_C not positive "
+              "definite (buckled under the load), left out of the statistics below")
     rows = [("k_min (N/m)", "k_min"), ("k_max (N/m)", "k_max"),
             ("deflection (mm)", "deflection_mm"), ("rotation (mrad)", "rotation_mrad"),
             ("condition number", "condition_number")]
@@ -392,6 +443,12 @@ def _print_summary(r: dict, units: str = "rad") -> None:
         print("wrote " + ", ".join(x for x in (r["csv"], r["npz"], r["plot"]) if x))
     else:
         print("no file written (-o FILE.csv writes the CSV, --npz FILE.npz the arrays)")
+
+
+def _pairs_words(source: str) -> str:
+    """The excluded collision pairs in words: the SRDF's file name, or adjacent links."""
+    return (f"SRDF {Path(source.removeprefix('srdf:')).name}" if source.startswith("srdf:")
+            else source)
 
 
 def _keeps_all(args: argparse.Namespace) -> bool:
