@@ -2,8 +2,18 @@
 
 from __future__ import annotations
 
+import signal
+
 import numpy as np
 import pytest
+
+# A test run started in the background of a non-interactive shell (`pytest ... &`, as some CI
+# runners do) inherits SIGINT ignored, and an ignored signal stays ignored across exec: the
+# commands the process tests start would then never see their Ctrl-C before the package installs
+# its handlers. Give this process Python's own handler, so every child starts with the default
+# action, as from a terminal.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture
