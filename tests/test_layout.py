@@ -30,8 +30,9 @@ import pytest
 
 import stiffness_pin as sp
 
-PACKAGE = Path(sp.__file__).resolve().parent
-ROOT = PACKAGE.parent
+#: the checkout: the rules are read on its sources (the tests may import an installed copy)
+ROOT = Path(__file__).resolve().parent.parent
+PACKAGE = ROOT / "stiffness_pin"
 FAMILIES = ("studies", "reports", "identification", "control", "workspace", "flexible", "plots",
             "taskspace")
 MAX_FUNCTION_LINES = 60
@@ -39,7 +40,7 @@ MAX_MODULE_LINES = 600
 
 SOURCES = sorted(p for p in PACKAGE.rglob("*.py") if "robots" not in p.relative_to(PACKAGE).parts)
 #: the tests and benchmarks, which use the public API only
-CLIENTS = sorted([*(ROOT / "tests").glob("*.py"), *(ROOT / "benchmarks").glob("*.py")])
+CLIENTS = sorted([*(ROOT / "tests").rglob("*.py"), *(ROOT / "benchmarks").rglob("*.py")])
 
 
 def _dotted(path: Path) -> str:
