@@ -393,3 +393,38 @@ def test_analyze_world_aligned_frame_has_no_skew_identity(capsys):
     check_result(out["results"]["cct"], ref, F, "world_aligned", "se3")
     assert main(["analyze", "ur5", "--frame", "world_aligned", "--wrench", "0,0,-50,0,0,0"]) == 0
     assert "no SE(3) identity in the world_aligned frame" in capsys.readouterr().out
+
+
+# -- issue 22 item 10: analyze --gravity labels its deflection and reports the total sag --------
+
+def test_analyze_gravity_reports_the_incremental_deflection_and_the_total_sag():
+    r = robot("ur5")
+    F = [0.0, 0.0, -200.0, 0.0, 0.0, 0.0]
+    args = ("analyze", "ur5", "--wrench", "0,0,-200,0,0,0", "--gravity", "--frame",
+            "world_aligned")
+    res = ok_json(*args)["results"]["vjm"]
+    assert res["deflection_what"].startswith("incremental")
+    eq = sp.static_equilibrium(r, r.q0, r.nominal_stiffness, F, frame="world_aligned",
+                               gravity=True)
+    close(res["sag"]["tip_translation_mm"], 1e3 * eq.tip_translation, rtol=1e-9)
+    close(res["sag"]["tip_rotation_mrad"], 1e3 * eq.tip_rotation, rtol=1e-9)
+    assert res["sag_note"] == ""
+    # the two differ by the weights' own sag: in the linear limit (joints 1000× stiffer), the
+    # total sag is the weights' sag alone plus the incremental deflection under the wrench
+    stiff = 1e3 * np.asarray(r.nominal_stiffness)
+    k = ",".join(f"{x:.17g}" for x in stiff)
+    lin = ok_json(*args, "--joint-stiffness", k)["results"]["vjm"]
+    weights = sp.static_equilibrium(r, r.q0, stiff, None, frame="world_aligned", gravity=True)
+    assert np.linalg.norm(weights.tip_translation) > 0.1 * 1e-3 * lin["deflection_norm_mm"]
+    close(lin["sag"]["tip_translation_mm"],
+          1e3 * weights.tip_translation + np.asarray(lin["deflection_mm"]), rtol=2e-3,
+          atol=2e-3 * lin["sag"]["tip_translation_norm_mm"])
+    table = run_cli(*args).stdout
+    assert "(the deflection above is incremental: C F under the wrench alone" in table
+    shown = ", ".join(format(x, ".4g") for x in res["sag"]["tip_translation_mm"])
+    assert f"total sag    δp = [{shown}] mm" in table
+    # without the weights: no sag block, the deflection is the whole displacement
+    flex = ok_json("analyze", "ur5", "--wrench", "0,0,-200,0,0,0", "--links",
+                   str(Path(__file__).resolve().parent.parent / "docs" / "ur5_tube_links.json")
+                   )["results"]["vjm"]
+    assert flex["sag"] is None and flex["sag_note"].startswith("no link weights")

@@ -114,6 +114,9 @@ def analyze(robot: Robot, q, k_theta, wrench=None, *, wrench_frame: Frame = WREN
         free = res.zero_stiffness_directions.shape[1] > 0
         results["vjm"] = vjm_report(
             res, None if free else stiffness_report(res, M.translation))
+        results["vjm"].update(total_sag(robot, q, k_theta, given, wrench_frame=wrench_frame,
+                                        frame=tf, space=space, links=links, passive=passive,
+                                        gravity=gravity, max_condition=max_condition))
         mappings = ()
     Kt = None
     for name in mappings:
@@ -210,6 +213,50 @@ def screw_report(K: np.ndarray) -> dict:
                 "rotational_stiffnesses": c.rotational_stiffnesses,
                 "rotational_axes": c.rotational_axes, "coupling": c.coupling,
                 "coupling_axes": c.coupling_axes}}
+
+
+#: what ``deflection`` is with the link weights, and what ``sag`` is (the labels of the report)
+DEFLECTION_WITH_WEIGHTS = ("incremental: C F under the wrench alone, linear at q (the weights "
+                           "enter through their stiffness; their own sag is in the total sag)")
+DEFLECTION_WITHOUT_WEIGHTS = ("the deflection C F under the wrench, linear at q (the displacement "
+                              "from the unloaded pose)")
+SAG_WHAT = ("total: the tip's displacement from the weightless, unloaded pose under the link "
+            "weights and the wrench (the static equilibrium, world axes)")
+
+
+def total_sag(robot: Robot, q, k_theta, wrench=None, *, wrench_frame: Frame = WRENCH_FRAME,
+              frame: Frame = FRAME, space: Space | None = None, links=None, passive=(),
+              gravity: bool = False, max_condition: float = MAX_CONDITION) -> dict:
+    """The ``deflection_what``, ``sag`` and ``sag_note`` keys of a virtual-joint report.
+
+    The deflection of a stiffness report is incremental (``C F`` under the wrench at ``q``, the
+    weights entering only through their stiffness ``∂g/∂q``); with ``gravity`` the total
+    displacement of the tip from the weightless, unloaded pose ``q`` is the static equilibrium
+    under the weights and the wrench (:func:`stiffness_pin.equilibrium.static_equilibrium`,
+    the same options): ``sag`` holds its ``tip_translation`` (mm) and ``tip_rotation`` (mrad,
+    rotation vector), world axes, and Newton's ``iterations``. ``None`` without ``gravity`` or
+    when no stable equilibrium is found (``sag_note`` says why). ``deflection_what`` labels the
+    report's deflection.
+    """
+    from ..equilibrium import static_equilibrium  # scipy: only with the weights
+    from ..errors import ConvergenceError, UnstableEquilibriumError
+
+    if not gravity:
+        return {"deflection_what": DEFLECTION_WITHOUT_WEIGHTS, "sag": None,
+                "sag_note": "no link weights (--gravity)"}
+    try:
+        eq = static_equilibrium(robot, q, k_theta, wrench, wrench_frame=wrench_frame,
+                                frame=frame, space=space, links=links, passive=passive,
+                                gravity=True, max_condition=max_condition)
+    except (ConvergenceError, UnstableEquilibriumError, SingularConfigurationError) as exc:
+        return {"deflection_what": DEFLECTION_WITH_WEIGHTS, "sag": None,
+                "sag_note": f"no total sag: {exc}"}
+    sag = {"what": SAG_WHAT, "tip_translation_mm": milli(eq.tip_translation),
+           "tip_translation_norm_mm": milli(float(np.linalg.norm(eq.tip_translation))),
+           "tip_rotation_mrad": milli(eq.tip_rotation),
+           "tip_rotation_norm_mrad": milli(float(np.linalg.norm(eq.tip_rotation))),
+           "iterations": int(eq.iterations)}
+    return {"deflection_what": DEFLECTION_WITH_WEIGHTS, "sag": sag, "sag_note": ""}
 
 
 def vjm_report(res, base: dict | None) -> dict:

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from ..frames import tip_translation
+from ..quantities import is_positive_definite, symmetric_part
 from ..textio import format_csv_rows, milli
 from .table import COLUMN_SOURCES, map_columns
 
@@ -192,15 +193,14 @@ def _row_scalars(singular, singular_jacobian, k_min, k_max, deflection, tip_posi
 
 
 def _not_positive_definite(K) -> np.ndarray:
-    """``(N,)`` bool: rows whose ``K`` (its symmetric part) has an eigenvalue ``≤ 0``: an
-    unstable (buckled) tangent stiffness. NaN rows (masked singular ones) are not counted."""
+    """``(N,)`` bool: rows whose ``K`` has a symmetric part that is not positive definite
+    (:func:`~stiffness_pin.quantities.is_positive_definite`): an unstable (buckled) tangent
+    stiffness. NaN rows (masked singular ones) are not counted."""
     K = np.asarray(K, dtype=float)
-    out = np.zeros(K.shape[0], dtype=bool)
     finite = np.isfinite(K).all(axis=(1, 2))
-    if finite.any():
-        Kf = K[finite]
-        out[finite] = np.linalg.eigvalsh(0.5 * (Kf + np.swapaxes(Kf, 1, 2)))[:, 0] <= 0
-    return out
+    S = symmetric_part(K)
+    return np.array([bool(f) and not is_positive_definite(S[i]) for i, f in enumerate(finite)],
+                    dtype=bool)
 
 
 def _row_details(i: int, theta, tip_position, k_min, k_min_direction, deflection_mm,

@@ -225,6 +225,8 @@ def print_table(r: dict, robot, degrees: bool = False) -> None:
             print_flexible(res)
         if res["compliance"] is not None or name != "vjm":
             _print_result(name, res, r)
+        if name == "vjm":
+            _print_sag(res)
     for name, why in r["skipped"].items():
         print()
         print(f"== {name}: skipped, {why} ==")
@@ -297,6 +299,23 @@ def _print_result(name: str, res: dict, r: dict) -> None:
                  f"(|δθ| = {res['rotation_norm_mrad']:.4g} mrad)")
     print(line)
     print(f"condition number of J: {res['condition_number']:.4g}")
+
+
+def _print_sag(res: dict) -> None:
+    """With the link weights: what the deflection above is, and the total sag."""
+    if not res["gravity"]:
+        return
+    if res["compliance"] is not None:
+        print(f"  (the deflection above is {res['deflection_what']})")
+    sag = res["sag"]
+    if sag is None:
+        print(f"total sag    none ({res['sag_note']})")
+        return
+    print(f"total sag    δp = {format_vector(sag['tip_translation_mm'], '.4g')} mm (|δp| = "
+          f"{sag['tip_translation_norm_mm']:.4g} mm), δθ = "
+          f"{format_vector(sag['tip_rotation_mrad'], '.4g')} mrad (|δθ| = "
+          f"{sag['tip_rotation_norm_mrad']:.4g} mrad), world axes")
+    print(f"  ({sag['what']}; {sag['iterations']} Newton steps)")
 
 
 def _print_principal(res: dict, frame: str) -> None:
