@@ -531,7 +531,11 @@ class Equilibrium(StiffnessQuantities):
 
     Attributes as every stiffness result (docs/conventions.md): ``K`` the tangent Cartesian
     stiffness at the equilibrium in ``frame`` (module docstring; ``None`` when the model has
-    fewer coordinates than task rows, ``note`` says why), ``compliance``, ``J`` (m × n, the
+    fewer coordinates than task rows, or at a singular pose where the tangent compliance is
+    rank-deficient or more ill-conditioned than ``max_condition``, ``note`` says why),
+    ``compliance`` (exists at every stable equilibrium), ``rigid_directions`` (m × r, an
+    orthonormal basis of the twists in ``frame`` along which the tip cannot move to first
+    order: no finite stiffness there; empty when ``K`` exists), ``J`` (m × n, the
     task Jacobian of the augmented model at the deformed state in ``frame``), ``k_theta`` the
     robot's joint stiffness (nv, nv), ``k_g`` the geometric stiffness (32) of the wrench in
     ``frame`` on the augmented coordinates, ``k_gravity`` ``∂g/∂ξ`` (``None`` without weights),
@@ -584,10 +588,13 @@ class Equilibrium(StiffnessQuantities):
     singular: bool = False
     mapping: str = "cct"
     max_condition: float = MAX_CONDITION
+    rigid_directions: np.ndarray | None = field(default=None, repr=False)
 
     @cached_property
     def compliance(self) -> np.ndarray:
-        """``C = J T⁻¹ Jᵀ`` (m×m) with ``T = k_augmented − k_g + k_gravity`` (screened)."""
+        """``C = J T⁻¹ Jᵀ`` (m×m) with ``T = k_augmented − k_g + k_gravity`` (screened); it
+        exists at a stable equilibrium also where the pose is singular (``K`` is ``None``
+        there, ``C`` rank-deficient along ``rigid_directions``)."""
         T = _tangent(self.k_augmented, self.k_g, self.k_gravity)
         s = diagonal_scaling(T)
         return compliance_from((self.J * s)[None], (s[:, None] * T * s)[None],
@@ -625,6 +632,8 @@ class Equilibrium(StiffnessQuantities):
             "link_deflections": self.link_deflections,
             "tangent": {"equation": self.equation, "frame": self.frame, "wrench": self.wrench,
                         "K": self.K, "compliance": self.compliance, "note": self.note,
+                        "rigid_directions": None if self.rigid_directions is None
+                        else self.rigid_directions.T,
                         "principal_stiffnesses": self.principal_stiffnesses if finite else None,
                         "principal_directions": self.principal_directions if finite else None},
             "max_condition": self.max_condition, "units": SUMMARY_UNITS,
@@ -652,12 +661,37 @@ def _passive_clause(arm: FlexibleArm) -> str:
             "the weights must hold them)" if arm.passive else "")
 
 
-def _unstable(T: np.ndarray, arm: FlexibleArm) -> UnstableEquilibriumError:
+#: the stability rule's round-off band: the scaled tangent's smallest eigenvalue below
+#: ``−STABILITY_RTOL`` is a negative stiffness (unstable), within ``±STABILITY_RTOL`` a zero one
+STABILITY_RTOL = 1e-12
+
+
+def scaled_lowest_eigenvalue(T: np.ndarray) -> float:
+    """The smallest eigenvalue of ``½ (D T D + (D T D)ᵀ)``, ``D`` the :func:`diagonal_scaling`
+    of ``T`` (a unit diagonal on the elastic coordinates: a unitless figure, not moved by
+    nearly rigid links). The one stability rule of :func:`static_equilibrium` and
+    :func:`stiffness_pin.flexible.vjm_stiffness`: below ``−STABILITY_RTOL`` the tangent
+    ``K − K_g + ∂g/∂q`` has a negative stiffness, the state is unstable
+    (:class:`UnstableEquilibriumError`), however small that eigenvalue is before scaling."""
+    d = diagonal_scaling(T)
+    return float(np.linalg.eigvalsh(symmetric_part(d[:, None] * T * d))[0])
+
+
+def unstable_error(T: np.ndarray, passive: tuple[str, ...] = (),
+                   where: str = "the loaded equilibrium") -> UnstableEquilibriumError:
+    """The :class:`UnstableEquilibriumError` of an indefinite tangent ``T`` (its smallest
+    eigenvalue, unscaled and scaled, in the message)."""
     lowest = float(np.linalg.eigvalsh(symmetric_part(T))[0])  # for the message: the figure
+    clause = (f" (the passive joints {', '.join(passive)} carry no stiffness: the load and "
+              "the weights must hold them)" if passive else "")
     return UnstableEquilibriumError(
-        "the loaded equilibrium is unstable (the symmetric part of K − K_g + ∂g/∂q is not "
-        f"positive definite, smallest eigenvalue {lowest:.3g}): the arm buckles, the load is "
-        "too large for its stiffness" + _passive_clause(arm), lowest)
+        f"{where} is unstable (the symmetric part of K − K_g + ∂g/∂q is not positive definite, "
+        f"smallest eigenvalue {lowest:.3g}, {scaled_lowest_eigenvalue(T):.3g} scaled to a unit "
+        "diagonal): the arm buckles, the load is too large for its stiffness" + clause, lowest)
+
+
+def _unstable(T: np.ndarray, arm: FlexibleArm, where: str = "the loaded equilibrium"):
+    return unstable_error(T, arm.passive, where)
 
 
 def _newton(arm: FlexibleArm, K, q_ref, d, F, lf, rows, gravity, tol, max_iter, max_condition):
@@ -674,13 +708,16 @@ def _newton(arm: FlexibleArm, K, q_ref, d, F, lf, rows, gravity, tol, max_iter, 
         residual = float(np.linalg.norm(r))
         scale = max(1.0, float(np.linalg.norm(Kd)), float(np.linalg.norm(r - Kd)))
         if residual <= tol * scale:
-            if not is_positive_definite(symmetric_part(T)):
+            if scaled_lowest_eigenvalue(T) < -STABILITY_RTOL or \
+                    not is_positive_definite(symmetric_part(T)):
                 raise _unstable(T, arm)
             return qa, d, it, residual
         s = diagonal_scaling(T)
         try:
             step = s * solve_screened(s[:, None] * T * s, s * r, what, max_condition)
         except SingularConfigurationError as exc:
+            if scaled_lowest_eigenvalue(T) < -STABILITY_RTOL:  # negative, not zero: buckled
+                raise _unstable(T, arm, f"the state at Newton step {it}") from None
             raise ConvergenceError(f"static equilibrium did not converge: {exc}",
                                    iterations=it, residual=residual) from None
         d = d - step
@@ -707,21 +744,47 @@ def _equation(arm: FlexibleArm, F: np.ndarray, gravity: bool) -> str:
     return "(147)" if gravity else "(142)" if F.any() else "(145)"
 
 
+#: relative size under which a singular value of the tangent compliance counts as zero
+RIGID_RTOL = 1e-10
+
+
 def _tangent_in_frame(arm, K, qa, F, lf, tf, space, gravity, max_condition):
-    """``(F_tf, J, K_g, ∂g/∂ξ, K_C, note)`` at the deformed ``qa``, in the result frame ``tf``."""
+    """``(F_tf, J, K_g, ∂g/∂ξ, K_C, note, rigid)`` at the deformed ``qa``, in the result frame
+    ``tf``; at a singular pose ``K_C`` is ``None``, ``note`` says why and ``rigid`` holds the
+    directions without a finite stiffness (the null space of the tangent compliance)."""
     aug = arm.augmented
     M = aug.tip_placement(qa)
     F_tf = wrench_in_frame(F, M.rotation, M.translation, lf, tf, space)
     J, Kg, dg, _ = _load_terms(aug, qa, F_tf, tf, SPACE_ROWS[space], gravity)
     T = _tangent(K, Kg, dg)
     s = diagonal_scaling(T)
-    out = congruence_stiffness((J * s)[None], (s[:, None] * T * s)[None],
-                               max_condition=max_condition, row_offset=None,
-                               hint="the tangent of the equilibrium (augmented model)")
-    note = "" if out.K is not None else (
-        f"the model has {J.shape[1]} coordinates for {J.shape[0]} task coordinates of space "
-        f"{space!r}: no finite Cartesian stiffness in every direction (choose a smaller space)")
-    return F_tf, J, Kg, dg, None if out.K is None else out.K[0], note
+    none = np.zeros((J.shape[0], 0))
+    if J.shape[1] < J.shape[0]:
+        return F_tf, J, Kg, dg, None, (
+            f"the model has {J.shape[1]} coordinates for {J.shape[0]} task coordinates of "
+            f"space {space!r}: no finite Cartesian stiffness in every direction (choose a "
+            "smaller space)"), none
+    try:
+        out = congruence_stiffness((J * s)[None], (s[:, None] * T * s)[None],
+                                   max_condition=max_condition, row_offset=None,
+                                   hint="the tangent of the equilibrium (augmented model)")
+        return F_tf, J, Kg, dg, out.K[0], "", none
+    except SingularConfigurationError:  # a singular pose: the compliance exists, K does not
+        C = compliance_from((J * s)[None], (s[:, None] * T * s)[None], max_condition=np.inf,
+                            row_offset=None)[0][0]
+        C = symmetric_part(C)
+        w, V = np.linalg.eigh(C)
+        rigid = V[:, w <= RIGID_RTOL * max(float(w[-1]), 0.0)].copy()
+        cond = float(w[-1] / w[0]) if w[0] > 0 else np.inf
+        if rigid.shape[1] == 0 and cond <= max_condition:
+            return F_tf, J, Kg, dg, symmetric_part(np.linalg.inv(C)), "", none
+        note = (f"no finite tangent stiffness within the limit (condition number of the "
+                f"tangent compliance {cond:.3g}, limit max_condition={max_condition:.3g}: "
+                + (f"a singular pose, the tip cannot move to first order along "
+                   f"{rigid.shape[1]} direction(s), rigid_directions" if rigid.shape[1] else
+                   "a direction held only weakly") +
+                "); the equilibrium and the tangent compliance are reported")
+        return F_tf, J, Kg, dg, None, note, rigid
 
 
 # long: validation of every input, the solve, and the result's fields
@@ -788,8 +851,8 @@ def static_equilibrium(robot: Robot, q, k_theta, wrench=None, *,
                                            robot.check_configuration(q_start, "q_start"))
     qa, d, iterations, residual = _newton(arm, K, q_ref, d, F, lf, rows, gravity, tol,
                                           max_iter, max_condition)
-    F_tf, J, Kg, dg, KC, note = _tangent_in_frame(arm, K, qa, F, lf, tf, space, gravity,
-                                                  max_condition)
+    F_tf, J, Kg, dg, KC, note, rigid = _tangent_in_frame(arm, K, qa, F, lf, tf, space,
+                                                         gravity, max_condition)
     M0, M1 = robot.tip_placement(q), arm.augmented.tip_placement(qa)
     return Equilibrium(
         K=KC, J=J, k_theta=Kt, k_g=Kg, k_gravity=dg, wrench=F_tf, q=arm.robot_configuration(qa),
@@ -803,4 +866,4 @@ def static_equilibrium(robot: Robot, q, k_theta, wrench=None, *,
         coordinates=tuple(arm.coordinate_names), links=tuple(lk.name for lk in arm.links),
         passive=arm.passive, gravity=gravity, equation=_equation(arm, F, gravity),
         iterations=iterations, residual=residual, arm=arm, note=note,
-        max_condition=max_condition)
+        max_condition=max_condition, rigid_directions=rigid)

@@ -212,6 +212,11 @@ def test_load_blocks_are_finite_differences_of_jt_f(frame, gravity):
     qa = arm.augmented_configuration(
         q, {lk: 1e-3 * rng.standard_normal(6) for lk in UR5_LINKS[:3]})
     F = 20 * rng.standard_normal(6)
+    # (142)/(147) need a balanced passive joint: F corrected along J_q so that J_qᵀ F = g_q
+    Jq = sp.jacobian(arm.augmented, qa, frame=frame)[:, arm.passive_v[0]]
+    g_q = (pin.computeGeneralizedGravity(arm.augmented.model, arm.augmented.model.createData(),
+                                         qa)[arm.passive_v[0]] if gravity else 0.0)
+    F = F - Jq * (Jq @ F - g_q) / (Jq @ Jq)
     res = vjm_at(arm, qa, np.diag(r.nominal_stiffness), F, gravity=gravity,
                                  frame=frame, space="se3", max_condition=1e8)
     fd = _fd_load_term(arm.augmented, qa, F, frame, gravity)
@@ -273,9 +278,20 @@ def test_gravity_follows_the_robot_model():
 
 def test_passive_joint_held_by_gravity_is_stiffened_by_it():
     # a passive shoulder_lift under the arm's own weight: (147) gives it a finite stiffness
-    # exactly when ∂g/∂ξ makes the bordered matrix regular; its K_C J_q is no longer zero
+    # exactly when ∂g/∂ξ makes the bordered matrix regular; its K_C J_q is no longer zero. The
+    # pose: the shoulder_lift angle where the weights leave no torque on it (bisection; the arm
+    # hangs below the axis there, g' > 0), since (147) linearises at an equilibrium
     r = robot("ur5")
-    q = r.configuration_from_theta([0, 0.3, 1.0, -1.2, -1.57, 0])  # arm hanging off the base
+
+    def pose(t):
+        return r.configuration_from_theta([0, t, 1.0, -1.2, -1.57, 0])
+
+    lo, hi = 1.0, 1.5  # g(1.0) < 0 < g(1.5)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if pin.computeGeneralizedGravity(r.model, r.data,
+                                                            pose(mid))[1] < 0 else (lo, mid)
+    q = pose(0.5 * (lo + hi))
     unloaded = sp.vjm_stiffness(r, q, r.nominal_stiffness, passive=["shoulder_lift_joint"])
     assert unloaded.zero_stiffness_directions.shape[1] == 1
     weighted = sp.vjm_stiffness(r, q, r.nominal_stiffness, passive=["shoulder_lift_joint"],
@@ -565,3 +581,109 @@ def test_talos_arm_with_its_gripper_locked():
     # arm_left_7_link's beam runs to the locked gripper joint, not beyond
     seg = {lk.name: lk.distal for lk in flexible_arm(locked, links).links}
     assert seg["arm_left_7_link"] == "gripper_left_joint"
+
+
+# -- loaded passive joints (issue 22 item 7) ------------------------------------------------------
+
+def _passive_elbow_case(sign=1.0):
+    """The UR5 with tube links, a passive elbow and 1271 N at the tip along the line from the
+    elbow axis's origin to the tip (``sign=-1``: towards it): Jᵀ W has no elbow component."""
+    r = robot("ur5")
+    q = np.array([0.4, -1.0, 1.2, -1.6, -1.2, 0.8])
+    pin.framesForwardKinematics(r.model, r.data, q)
+    d = r.data.oMf[r.tip_id].translation - r.data.oMi[r.model.getJointId("elbow_joint")].translation
+    W = np.r_[sign * 1271.0 * d / np.linalg.norm(d), 0.0, 0.0, 0.0]
+    return r, q, W, {lk: Beam(TUBE, "aluminium") for lk in UR5_LINKS}
+
+
+def _fd_compliance(arm, q, k_theta, W, h):
+    """Central differences of re-solved equilibria (an independent Newton with a
+    finite-difference tangent on the augmented model): the springs' rest chosen so that ``q``
+    with zero link deflection is the equilibrium under ``W`` (what (142) linearises at), the tip
+    displacement ``[δp; log(R Rᵀ₀)]`` in world axes under ``W ± h e_i`` (h N, h/10 N·m)."""
+    model = arm.augmented.model
+    data, tip = model.createData(), arm.augmented.tip_id
+    K = arm.stiffness(k_theta)
+    qref = arm.augmented_configuration(q)
+
+    def jac(qa):
+        return pin.computeFrameJacobian(model, data, qa, tip, pin.LOCAL_WORLD_ALIGNED)
+
+    rest = np.linalg.pinv(K) @ (-(jac(qref).T @ W))
+
+    def residual(d, F):
+        return K @ (d - rest) - jac(pin.integrate(model, qref, d)).T @ F
+
+    def tip_pose(F):
+        d = np.zeros(model.nv)
+        for _ in range(30):
+            res = residual(d, F)
+            if np.linalg.norm(res) < 1e-10:
+                break
+            T = np.column_stack([(residual(d + 1e-7 * e, F) - residual(d - 1e-7 * e, F)) / 2e-7
+                                 for e in np.eye(model.nv)])
+            d = d - np.linalg.solve(T, res)
+        pin.framesForwardKinematics(model, data, pin.integrate(model, qref, d))
+        return data.oMf[tip].translation.copy(), data.oMf[tip].rotation.copy()
+
+    _, R0 = tip_pose(W)
+    C = np.empty((6, 6))
+    for i in range(6):
+        step = h if i < 3 else h / 10
+        pp, Rp = tip_pose(W + step * np.eye(6)[i])
+        pm, Rm = tip_pose(W - step * np.eye(6)[i])
+        C[:3, i] = (pp - pm) / (2 * step)
+        C[3:, i] = (pin.log3(Rp @ R0.T) - pin.log3(Rm @ R0.T)) / (2 * step)
+    return C
+
+
+def test_loaded_passive_joint_is_not_refused_when_the_load_holds_it():
+    # the issue's reproducer: 1271 N that puts no torque on the passive elbow (the load's
+    # geometric stiffness holds it). The screening used to measure the bordered matrix in mixed
+    # units (compliances 1e-6 against load stiffnesses 1e3: "condition 1.6e8, a mechanism")
+    # while cond(K) is 581; now it is scaled and the default limit passes
+    r, q, W, links = _passive_elbow_case()
+    res = sp.vjm_stiffness(r, q, r.nominal_stiffness, W, links=links, passive=["elbow_joint"],
+                           frame="world_aligned")
+    assert np.linalg.cond(res.K) < 1e3 and res.zero_stiffness_directions.shape[1] == 0
+    arm = flexible_arm(r, links, ["elbow_joint"])
+    Kt = np.diag(r.nominal_stiffness)
+    # truncation O(h²) estimated from two steps (error(h) ≈ (C(2h) − C(h))/3), plus the
+    # Newton floor (residual 1e-10 N over a 0.1 N step: ~1e-9 relative)
+    K1 = np.linalg.inv(_fd_compliance(arm, q, Kt, W, 0.1))
+    K2 = np.linalg.inv(_fd_compliance(arm, q, Kt, W, 0.2))
+    assert rel(K1, res.K) <= 2 * rel(K1, K2) / 3 + 1e-8
+    assert rel(K1, res.K) < 1e-6
+
+
+def test_unbalanced_passive_joint_is_an_error_naming_it():
+    r, q, W, links = _passive_elbow_case()
+    W = W + np.array([0.0, 0.0, -50.0, 0.0, 0.0, 0.0])  # now a torque on the elbow
+    with pytest.raises(InvalidInputError, match=r"wrench: .*torque of -?\d.* on the passive "
+                       r"joint elbow_joint: no equilibrium"):
+        sp.vjm_stiffness(r, q, r.nominal_stiffness, W, links=links, passive=["elbow_joint"],
+                         frame="world_aligned")
+
+
+@pytest.mark.parametrize("size", [1.0, 1e-6])
+def test_a_negative_tangent_stiffness_is_unstable_in_both_solvers(size):
+    # the same load pushing towards the elbow: its geometric stiffness on the passive elbow is
+    # negative (an inverted pendulum), however small the force (1e-6 of 1271 N: the passive
+    # diagonal −5e-4 N·m/rad). One rule: the scaled tangent's smallest eigenvalue < −1e-12
+    r, q, W, links = _passive_elbow_case(sign=-1.0)
+    W = size * W
+    with pytest.raises(UnstableEquilibriumError) as vjm_err:
+        sp.vjm_stiffness(r, q, r.nominal_stiffness, W, links=links, passive=["elbow_joint"],
+                         frame="world_aligned")
+    with pytest.raises(UnstableEquilibriumError) as eq_err:
+        sp.static_equilibrium(r, q, r.nominal_stiffness, W, links=links, passive=["elbow_joint"])
+    assert vjm_err.value.smallest_eigenvalue < 0 and eq_err.value.smallest_eigenvalue < 0
+    # pulling instead: stable in both, the tangent finite
+    r, q, W, links = _passive_elbow_case(sign=1.0)
+    eq = sp.static_equilibrium(r, q, r.nominal_stiffness, size * W, links=links,
+                               passive=["elbow_joint"], frame="world_aligned")
+    assert np.all(np.isfinite(eq.compliance))
+    if size == 1.0:
+        assert eq.K is not None and np.all(np.isfinite(eq.K))
+    else:  # held by 5e-4 N·m/rad: the compliance's condition is beyond the limit, so no K
+        assert eq.K is None and "max_condition=1e+08" in eq.note

@@ -26,7 +26,7 @@ SAG_KEYS = {"command", "robot", "source", "tip", "joint_names", "q_command", "an
             "tip_translation_norm_mm", "tip_rotation", "tip_rotation_mrad",
             "tip_rotation_norm_mrad", "tip_displacement", "joint_deflections", "joint_torques",
             "link_deflections", "tangent", "max_condition", "units", "q_source"}
-TANGENT_KEYS = {"equation", "frame", "wrench", "K", "compliance", "note",
+TANGENT_KEYS = {"equation", "frame", "wrench", "K", "compliance", "note", "rigid_directions",
                 "principal_stiffnesses", "principal_directions"}
 VJM_KEYS = {"equation", "links", "passive", "gravity", "zero_stiffness_directions",
             "coordinates"}
@@ -257,3 +257,35 @@ def test_lock_composes_with_links(capsys, command):
     else:
         vjm = sp.vjm_stiffness(r, r.q0, r.nominal_stiffness, links=links, gravity=True)
         assert rel(np.array(out["results"]["vjm"]["K"]), vjm.K) < 1e-9
+
+
+def test_sag_at_the_stretched_singular_pose_is_the_linear_hand_calculation(capsys):
+    # the UR5 stretched (q = 0, the worst-case sag) is singular for the Cartesian stiffness,
+    # not for the equilibrium: K_θ δq + g = 0, δq = −K_θ⁻¹ g(0), δp = J δq (world axes, at
+    # the tip) in the linear limit. With k = 1e8 N·m/rad, |δq| ~ 6e-7 rad and the second-order
+    # term is below |δq|² times twice the reach (~1 m): ~7e-13 m against |δp| ~ 6e-7 m
+    import pinocchio as pin
+    r = robot("ur5")
+    k = 1e8
+    out = run_json(capsys, "sag", "ur5", "--q", "0,0,0,0,0,0", "--gravity",
+                   "--joint-stiffness", f"{k:g}")
+    q = np.zeros(r.nq)
+    g = pin.computeGeneralizedGravity(r.model, r.data, q)
+    dq = -g / k
+    J = pin.computeFrameJacobian(r.model, r.data, q, r.tip_id, pin.LOCAL_WORLD_ALIGNED)
+    dp = J @ dq
+    second = np.linalg.norm(dq) ** 2 * 2.0  # |δq|² times twice the reach (m): a bound
+    assert np.linalg.norm(dp[:3]) > 1e-7
+    assert np.abs(np.array(out["tip_translation"]) - dp[:3]).max() <= second
+    assert np.abs(np.array(out["tip_rotation"]) - dp[3:]).max() <= second
+    assert np.abs(np.array(out["joint_deflections"]) - dq).max() <= 1e-3 * np.abs(dq).max()
+    t = out["tangent"]
+    assert t["K"] is None and "singular pose" in t["note"] and len(t["rigid_directions"]) == 1
+    # the compliance exists and leaves the rigid direction immobile
+    C = np.array(t["compliance"])
+    assert np.abs(C @ np.array(t["rigid_directions"][0])).max() <= 1e-9 * np.abs(C).max()
+    # --max-condition is the limit that decides, in the table too (exit 0, no error)
+    assert main(["sag", "ur5", "--q", "0,0,0,0,0,0", "--gravity", "--max-condition",
+                 "1e19"]) == 0
+    text = capsys.readouterr().out
+    assert "limit max_condition=1e+19" in text and "no finite stiffness along" in text

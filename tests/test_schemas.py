@@ -59,7 +59,8 @@ CASES: dict[str, list[list[str]]] = {
         ["ur5", "--q", "0,0,0,0,0,0", "--singular", "pinv"],
         ["ur5", *LOAD, "--joint-stiffness", "1e5,1e5,-5e4,2e4,2e4,2e4", "--allow-indefinite"],
         ["ur5", *LOAD, "--links", LINKS, "--gravity"],
-        ["ur5", *LOAD, "--passive", "elbow_joint"],
+        # balanced: a dead force at a point of the passive axis (world_aligned: no follower)
+        ["ur5", *LOAD, "--passive", "wrist_3_joint", "--frame", "world_aligned"],
         ["ur5", "--wrench", "0,0,-50", "--gravity", "--space", "translation"],
     ],
     "sag": [
@@ -68,6 +69,7 @@ CASES: dict[str, list[list[str]]] = {
         ["ur5", *LOAD, "--wrench-frame", "body", "--frame", "spatial"],
         ["ur5", "--space", "translation", "--wrench", "0,0,-50", "--gravity"],
         [RRP, "--joint-stiffness", "1e4", "--wrench", "0,0,-10,0,0,0"],
+        ["ur5", "--q", "0,0,0,0,0,0", "--gravity"],  # singular pose: compliance, no K
     ],
     "map": [
         ["ur5", "-n", "20"],

@@ -33,10 +33,18 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
+import pinocchio as pin
 
 from ..batch import BatchStiffnessResult, as_wrenches
 from ..congruence import WHAT_K, congruence_stiffness, geometric_stiffness_from, invert_screened
-from ..equilibrium import FlexibleArm, diagonal_scaling, flexible_arm
+from ..equilibrium import (
+    STABILITY_RTOL,
+    FlexibleArm,
+    diagonal_scaling,
+    flexible_arm,
+    scaled_lowest_eigenvalue,
+    unstable_error,
+)
 from ..errors import InvalidInputError, SingularConfigurationError
 from ..frames import check_wrench_frame, tip_placements, wrench_in_frame
 from ..kinematics import (
@@ -78,8 +86,11 @@ class VJMResult(StiffnessQuantities):
     ``mapping`` (``"vjm"``), ``max_condition``, ``note``. Besides: ``k_augmented`` the
     block-diagonal ``K`` of ``J``'s coordinates (zero on passive joints), ``coordinates`` their
     names, ``q_augmented``, ``links``, ``passive``, ``gravity``, ``equation`` (``"(145)"``,
-    ``"(142)"`` or ``"(147)"``) and ``zero_stiffness_directions`` (m × r, the twists along which
-    the passive joints leave the tip free).
+    ``"(142)"`` or ``"(147)"``), ``zero_stiffness_directions`` (m × r, the twists along which
+    the passive joints leave the tip free) and ``stable`` (the tangent ``K − H`` has no negative
+    stiffness: :func:`stiffness_pin.equilibrium.scaled_lowest_eigenvalue` ≥ ``−STABILITY_RTOL``,
+    the rule of :func:`stiffness_pin.static_equilibrium`; :func:`vjm_stiffness` raises
+    :class:`~stiffness_pin.errors.UnstableEquilibriumError` otherwise, the batch keeps the row).
     """
 
     K: np.ndarray
@@ -105,6 +116,7 @@ class VJMResult(StiffnessQuantities):
     max_condition: float = MAX_CONDITION
     c: np.ndarray | None = None
     S: np.ndarray | None = None
+    stable: bool = True
     _compliance: np.ndarray | None = field(default=None, repr=False)
 
     @cached_property
@@ -140,7 +152,7 @@ class VJMResult(StiffnessQuantities):
                 "condition_number": self.condition_number}
 
 
-def _elastic_only(J, H, d, DKD, norms, max_condition, singular):
+def _elastic_only(J, H, d, DKD, norms, max_condition, singular, hint):
     """``K_C = (J A⁻¹ Jᵀ)⁻¹``, ``A = K − H``, on the scaled arrays ``J D``, ``D A D = D K D −
     D H D`` (core congruence); the Neumann bound on ``D H D`` spares the exact screening of
     ``D A D`` in the usual case. Returns ``(K_C, C or None, bad)``."""
@@ -149,7 +161,7 @@ def _elastic_only(J, H, d, DKD, norms, max_condition, singular):
                  if H.any() else np.array([norms[0] * norms[1] * (1 + 1e-9) <= max_condition]))
     out = congruence_stiffness((J * d)[None], (DKD - DH)[None], max_condition=max_condition,
                                singular=singular, row_offset=None, certified=certified,
-                               hint="the elastic coordinates of the virtual-joint model")
+                               hint=hint)
     if out.K is None:
         raise InvalidInputError(
             f"the model has {J.shape[1]} elastic coordinates for {J.shape[0]} task coordinates: "
@@ -182,12 +194,62 @@ def _with_passive(J, A, H, e, p, max_condition, names, singular):
     X1, X2 = X[:, :m], X[:, m:]
     N = np.block([[Je @ X1, Jq + Je @ X2],
                   [Jq.T + H[np.ix_(p, e)] @ X1, H[np.ix_(p, p)] + H[np.ix_(p, e)] @ X2]])
+    s = _bordered_scaling(N, m)
     rhs = np.zeros((N.shape[0], m))
-    rhs[:m] = np.eye(m)
-    Z, bad2 = _solve(N, rhs, f"the bordered matrix of (145)/(142) with the passive joints "
-                     f"{', '.join(names)} (the arm is a mechanism there: no finite stiffness)",
-                     max_condition, singular)
-    return Z[:m], bad1 or bad2
+    rhs[:m] = np.diag(s[:m])
+    Z, bad2 = _solve(s[:, None] * N * s, rhs, f"the bordered matrix of (145)/(142) with the "
+                     f"passive joints {', '.join(names)} (scaled; the arm is a mechanism there: "
+                     "no finite stiffness)", max_condition, singular)
+    return s[:m, None] * Z[:m], bad1 or bad2
+
+
+#: relative size of a passive joint's torque under which it counts as balanced (round-off)
+BALANCE_RTOL = 1e-9
+
+
+def _check_balanced(arm: FlexibleArm, J, F, qa, gravity: bool) -> None:
+    """(142)/(147) linearise at an equilibrium: a passive joint carries no torque, so the load
+    (and the weights) must leave none on it, ``J_qᵀ F − g_q = 0``; otherwise no equilibrium
+    exists at this configuration (:class:`InvalidInputError` naming the joint and the torque)."""
+    Jq = J[:, arm.passive_v]
+    tau = Jq.T @ F
+    scale = np.linalg.norm(Jq, axis=0) * np.linalg.norm(F)
+    if gravity:
+        aug = arm.augmented
+        g = pin.computeGeneralizedGravity(aug.model, aug.data, qa)
+        tau, scale = tau - g[arm.passive_v], scale + np.abs(g).max()  # the weights' size
+    names = [jt.name for jt in arm.robot.joints if jt.name in arm.passive
+             for _ in range(jt.nv)]
+    for name, t, sc in zip(names, tau, scale, strict=True):
+        if abs(t) > BALANCE_RTOL * max(sc, 1e-300) and abs(t) > 0:
+            what = "the wrench and the link weights leave" if gravity else "the wrench leaves"
+            raise InvalidInputError(
+                f"wrench: {what} a torque of {t:.6g} N·m (N if prismatic) on the passive joint "
+                f"{name}: no equilibrium at this configuration (a passive joint carries no "
+                "torque; static_equilibrium lets it move to one)")
+
+
+def _bordered_scaling(N: np.ndarray, m: int) -> np.ndarray:
+    """``d`` for ``diag(d) N diag(d)``, ``N = [[C_θ, B], [Dᵀ, S]]``: the compliance rows at a
+    unit diagonal (m/N against rad/(N·m)), each passive row and column at most of unit size
+    (its ``S_kk`` or its coupling to the scaled compliance rows), so that the screening
+    measures the conditioning of the problem, not the mix of units of compliances (1e-6) and
+    load stiffnesses (1e3). ``N⁻¹ = diag(d) (diag(d) N diag(d))⁻¹ diag(d)``."""
+    d = diagonal_scaling(N[:m, :m])
+    out = np.ones(N.shape[0])
+    out[:m] = d
+    for k in range(m, N.shape[0]):
+        size = max(np.sqrt(abs(N[k, k])), float(np.linalg.norm(d * N[:m, k])),
+                   float(np.linalg.norm(N[k, :m] * d)))
+        out[k] = 1.0 / size if size > 0 else 1.0
+    return out
+
+
+def _hint(arm: FlexibleArm, equation: str) -> str:
+    """The clause that says which stiffness has no finite value (the error's end)."""
+    model = ("the virtual-joint model with the flexible links "
+             + ", ".join(lk.name for lk in arm.links)) if arm.links else "the arm"
+    return f"no finite Cartesian stiffness [G] {equation} of {model} at this configuration"
 
 
 def zero_stiffness_directions(K: np.ndarray) -> np.ndarray:
@@ -215,13 +277,15 @@ def vjm_at(arm: FlexibleArm, qa: np.ndarray, k_theta: np.ndarray, F: np.ndarray,
     dg = gravity_stiffness_from(aug, qa).copy() if gravity else None
     H = Kg if dg is None else Kg - dg
     K, d, DKD, *norms = arm.elastic(k_theta)
+    equation = "(147)" if gravity else "(142)" if loaded else "(145)"
     C = None
     if arm.passive_v.size:
+        _check_balanced(arm, J, F, qa, gravity)
         KC, bad = _with_passive(J, K - H, H, arm.elastic_v, arm.passive_v, max_condition,
                                 arm.passive, singular)
     else:
-        KC, C, bad = _elastic_only(J, H, d, DKD, norms, max_condition, singular)
-    equation = "(147)" if gravity else "(142)" if loaded else "(145)"
+        KC, C, bad = _elastic_only(J, H, d, DKD, norms, max_condition, singular,
+                                   _hint(arm, equation))
     zero = (zero_stiffness_directions(KC) if arm.passive_v.size
             else np.zeros((KC.shape[0], 0)))
     return VJMResult(
@@ -230,7 +294,8 @@ def vjm_at(arm: FlexibleArm, qa: np.ndarray, k_theta: np.ndarray, F: np.ndarray,
         k_augmented=K, q_augmented=qa, coordinates=tuple(arm.coordinate_names),
         links=tuple(lk.name for lk in arm.links), passive=arm.passive, gravity=gravity,
         equation=equation, zero_stiffness_directions=zero, singular=bad,
-        max_condition=max_condition, _compliance=C)
+        max_condition=max_condition, _compliance=C,
+        stable=not (H.any() and scaled_lowest_eigenvalue(K - H) < -STABILITY_RTOL))
 
 
 def _options(robot, space, frame, wrench_frame, gravity, max_condition, singular):
@@ -279,7 +344,13 @@ def vjm_stiffness(robot: Robot, q, k_theta, wrench=None, *, wrench_frame: Frame 
 
     Raises
     ------
-    InvalidInputError, SingularConfigurationError
+    InvalidInputError
+        A bad input, or a load that leaves a torque on a passive joint (no equilibrium there).
+    SingularConfigurationError
+        A singular matrix with ``singular="raise"``.
+    UnstableEquilibriumError
+        The tangent ``K − H`` has a negative stiffness (the rule of
+        :func:`stiffness_pin.static_equilibrium`).
     """
     space, tf, wf, gravity, max_condition, singular = _options(
         robot, space, frame, wrench_frame, gravity, max_condition, singular)
@@ -291,8 +362,13 @@ def vjm_stiffness(robot: Robot, q, k_theta, wrench=None, *, wrench_frame: Frame 
     if F.any() and wf != tf and space == "se3":  # as a stack of one: the rows of the batch
         R, p = tip_placements(robot, q[None])
         F = wrench_in_frame(F[None], R, p, wf, tf, space)[0]
-    return vjm_at(arm, arm.augmented_configuration(q), Kt, F, gravity=gravity, frame=tf,
-                  space=space, max_condition=max_condition, q=q, singular=singular)
+    res = vjm_at(arm, arm.augmented_configuration(q), Kt, F, gravity=gravity, frame=tf,
+                 space=space, max_condition=max_condition, q=q, singular=singular)
+    if not res.stable:
+        raise unstable_error(res.k_augmented - (res.k_g if res.k_gravity is None
+                                                else res.k_g - res.k_gravity),
+                             arm.passive, f"the loaded configuration ({res.equation})")
+    return res
 
 
 # long: the per-row loop with its masking

@@ -153,6 +153,12 @@ def print_table(r: dict) -> None:
     print(f"tangent stiffness at the equilibrium {t['equation']} ({t['frame']} axes):")
     if t["K"] is None:
         print(t["note"])
+        if t.get("rigid_directions"):
+            C = np.asarray(t["compliance"])
+            print(f"tangent compliance ({t['frame']} axes; [[m/N, m/(N·m)], [rad/N, rad/(N·m)]]):")
+            print(format_matrix(C, zero_below=1e-12 * float(np.abs(C).max())))
+            print("no finite stiffness along (twists, linear first): "
+                  + "; ".join(format_vector(d, ".4f") for d in t["rigid_directions"]))
         return
     K = np.asarray(t["K"])
     print(format_matrix(K, zero_below=1e-12 * float(np.abs(K).max())))
