@@ -9,9 +9,9 @@ movable joints off that chain (grippers, other branches) are locked at their neu
 are the joints named in ``lock``; ``tcp=`` adds a tool frame at an offset from the tip.
 
 The default configuration of a URDF robot (:func:`default_configuration`) is the middle of the
-joint limits when J is well conditioned there (cond(J) ≤ :data:`Q0_MAX_CONDITION`), else the
-best-conditioned of that and :data:`Q0_CANDIDATES` configurations drawn with seed 0;
-``robot.q0_source`` says which.
+joint limits when J is well conditioned there (cond(J) ≤ :data:`Q0_MAX_CONDITION`, in every task
+space the arm can serve), else the nearest well-conditioned configuration to it, found by a
+deterministic coordinate descent; ``robot.q0_source`` says which.
 """
 
 from __future__ import annotations
@@ -40,8 +40,6 @@ from .validation import as_float_array, as_vector, check_finite, check_option, q
 
 #: cond(J) up to which the middle of the joint limits is the default configuration of a URDF
 Q0_MAX_CONDITION = 100.0
-#: seeded configurations tried when the middle of the limits is worse conditioned than that
-Q0_CANDIDATES = 32
 
 
 @dataclass(frozen=True)
@@ -379,6 +377,73 @@ def candidate_tips(tree: UrdfTree) -> dict[str, int]:
     return out
 
 
+#: link names of an arm's flange or gripper frame, and of links that are not one (the suggestion)
+_TOOL_WORDS = ("gripper", "tool", "tcp", "flange", "endpoint", "end_effector", "ee_link", "hand")
+#: a joint (or its child link) of a gripper or hand, cut off the chain of an arm's tip
+_FINGER_WORDS = ("finger", "thumb", "knuckle", "gripper", "index", "middle", "ring", "pinky",
+                 "little", "hand_")
+#: the movable joints an arm keeps once its fingers are cut (fewer: the chain is a finger)
+_MIN_ARM_JOINTS = 3
+_NOT_TOOL_WORDS = ("finger", "camera", "sensor", "visual", "range", "accelerometer", "imu",
+                   "laser", "display", "knuckle", "thumb")
+
+
+def _mimic_joints(text: str) -> set[str]:
+    """The joints of the (checked) URDF ``text`` that have a ``<mimic>`` element."""
+    import xml.etree.ElementTree as ET  # the text passed check_urdf: bounded, no entities
+
+    root = ET.fromstring(text)
+    return {j.get("name") for j in root.iter("joint") if j.find("mimic") is not None}
+
+
+def suggested_tip(tree: UrdfTree, text: str) -> tuple[str, int]:
+    """The tip to suggest for a branched tree: the arm's flange or gripper frame, and the
+    movable joints on its chain.
+
+    For each candidate tip (:func:`candidate_tips`) the trailing finger joints of its chain
+    (prismatic or mimic joints, or joints named for a finger or a gripper, and the fixed joints
+    of finger parts: mimic, or named for a finger) are cut off when at least
+    :data:`_MIN_ARM_JOINTS` movable joints stay: the candidate becomes the link they hang from
+    (the gripper's base; the fingers are then off the chain and locked, as every off-chain
+    joint). A hand's fingers stay whole. The suggestion has the most movable joints left, then
+    a name of a flange or gripper frame (``gripper``, ``tool``, ``tcp``, ``flange``, ...; not
+    ``finger``, ``camera``, ``sensor``, ...), then no fingers cut, then the file's order.
+    """
+    mimic = _mimic_joints(text)
+
+    def finger(j: str) -> bool:
+        info = tree.joints[j]
+        names = (j.lower(), info.child.lower())
+        if not JOINT_TYPES[info.type]:  # a fixed finger part (a mimic joint written fixed)
+            return j in mimic or any(w in n for w in ("finger", "thumb", "knuckle")
+                                     for n in names)
+        return (info.type == "prismatic" or j in mimic
+                or any(w in n for w in _FINGER_WORDS for n in names))
+
+    best, best_key = None, None
+    for order, leaf in enumerate(candidate_tips(tree)):
+        chain = tree.chain_joints(leaf)
+        movable = [j for j in chain if JOINT_TYPES[tree.joints[j].type]]
+        k = len(chain)
+        while k > 0 and finger(chain[k - 1]):
+            k -= 1
+        kept = sum(JOINT_TYPES[tree.joints[j].type] for j in chain[:k])
+        if k == len(chain) or kept < _MIN_ARM_JOINTS:  # nothing cut, or a hand's finger
+            k, kept = len(chain), len(movable)
+        cut = len(movable) - kept
+        tip = tree.joints[chain[k]].parent if k < len(chain) else leaf
+        name = tip.lower()
+        words = ((any(w in name for w in _TOOL_WORDS)
+                  and not any(w in name for w in _NOT_TOOL_WORDS))
+                 - any(w in name for w in _NOT_TOOL_WORDS))
+        key = (len(movable) - cut, words, cut == 0, -order)
+        if best_key is None or key > best_key:
+            best, best_key = (tip, len(movable) - cut), key
+    if best is None:
+        raise RobotModelError(f"{tree.name}: no link with a movable joint on its chain")
+    return best
+
+
 def default_tip(tree: UrdfTree) -> str | None:
     """The tip of a chain (a tree with a single candidate tip); ``None`` for a branched tree."""
     tips = candidate_tips(tree)
@@ -522,42 +587,108 @@ def _add_tool_frame(model: pin.Model, tip: str, offset: pin.SE3) -> str:
 def default_configuration(robot: Robot) -> tuple[np.ndarray, str]:
     """The documented default ``q0`` of a URDF robot and how it was chosen.
 
-    The middle of the joint limits (0 for unbounded joints) when cond(J) there, in the robot's
-    default space and the body frame, is at most :data:`Q0_MAX_CONDITION`; otherwise the
-    best-conditioned of that, the neutral configuration and :data:`Q0_CANDIDATES`
-    configurations drawn uniformly in the limits with seed 0.
+    The condition number is that of the task Jacobian (body frame) in each space where the arm
+    can have a finite stiffness (:func:`q0_spaces`): the robot's default space when it has
+    enough joints, and the largest of se3 (6 rows, nv ≥ 6) and translation (3 rows, nv ≥ 3);
+    the largest bounds every smaller space of world-axis rows (the rows of a wide J are a
+    subset: their singular values interlace), so q0 is well conditioned on whatever
+    ``--space`` is asked.
+
+    q0 is the middle of the joint limits (0 for unbounded joints) when cond(J) there is at most
+    :data:`Q0_MAX_CONDITION`. Otherwise it is the nearest well-conditioned configuration to the
+    middle found by a deterministic local search (:func:`_nearest_well_conditioned`): a
+    coordinate descent from the middle, each step moving one joint by a small step (0.05 rad,
+    or 2.5 % of a prismatic joint's range) in the direction that gives the best-conditioned J,
+    the step doubling when no move improves, until cond(J) ≤ :data:`Q0_MAX_CONDITION`. No
+    random draw: the same robot always gets the same q0.
     """
     lo, hi = robot.angle_limits()
     bounded = np.isfinite(lo) & np.isfinite(hi)
     middle = np.zeros(robot.nv)
     middle[bounded] = 0.5 * (lo[bounded] + hi[bounded])
     q_mid = robot.configuration_from_theta(middle)
-    cond_mid = _task_condition(robot, q_mid)
+    spaces = q0_spaces(robot)
+    cond_mid = _task_condition(robot, q_mid, spaces)
+    where = "/".join(spaces)
     if cond_mid <= Q0_MAX_CONDITION:
-        return q_mid, f"middle of the joint limits, cond(J) = {cond_mid:.4g}"
-    rng = np.random.default_rng(0)
-    candidates = [robot.neutral()] + [robot.random_configuration(rng)
-                                      for _ in range(Q0_CANDIDATES)]
-    conds = [_task_condition(robot, q) for q in candidates]
-    best = int(np.argmin(conds))
-    if not conds[best] < cond_mid:
-        return q_mid, f"middle of the joint limits, cond(J) = {cond_mid:.4g}"
-    what = "neutral configuration" if best == 0 else f"seed-0 draw {best} in the limits"
-    return candidates[best], (
-        f"{what}: the best-conditioned of the middle of the limits (cond(J) = {cond_mid:.4g}), "
-        f"the neutral configuration and {Q0_CANDIDATES} seeded draws, cond(J) = "
-        f"{conds[best]:.4g}")
+        return q_mid, f"middle of the joint limits, cond(J) = {cond_mid:.4g} ({where})"
+    theta, cond, steps = _nearest_well_conditioned(robot, middle, spaces)
+    if not cond < cond_mid:
+        return q_mid, f"middle of the joint limits, cond(J) = {cond_mid:.4g} ({where})"
+    moved = np.linalg.norm(theta - middle)
+    reached = ("the nearest well-conditioned configuration" if cond <= Q0_MAX_CONDITION
+               else "the best-conditioned configuration reached")
+    return robot.configuration_from_theta(theta), (
+        f"{reached} to the middle of the joint limits (cond(J) = {cond_mid:.4g} there): a "
+        f"deterministic coordinate descent from the middle, one joint per step towards the "
+        f"best-conditioned J, {steps} steps, |Δθ| = {moved:.3g}; cond(J) = {cond:.4g} ({where})")
 
 
-def _task_condition(robot: Robot, q: np.ndarray) -> float:
-    """cond(J) (2-norm) of the task rows of the default space in the body frame."""
+#: the joint step of the q0 search (rad; prismatic joints: this fraction of the range, at most)
+Q0_STEP = 0.05
+Q0_STEP_FRACTION = 0.025
+#: the steps of the search (each of 2 nv condition numbers), and the step doublings it allows
+Q0_MAX_STEPS = 400
+Q0_MAX_DOUBLINGS = 6
+
+
+def q0_spaces(robot: Robot) -> tuple[str, ...]:
+    """The task spaces whose Jacobian the default q0 must keep well conditioned (see
+    :func:`default_configuration`)."""
+    rows = {s: np.arange(6)[SPACE_ROWS[s]].size for s in SPACES}
+    out = [robot.default_space] if rows[robot.default_space] <= robot.nv else []
+    largest = "se3" if robot.nv >= 6 else "translation" if robot.nv >= 3 else None
+    if largest is not None and largest not in out:
+        out.append(largest)
+    return tuple(out) or (robot.default_space,)
+
+
+def _nearest_well_conditioned(robot: Robot, theta: np.ndarray,
+                              spaces: tuple[str, ...]) -> tuple[np.ndarray, float, int]:
+    """The coordinate descent of :func:`default_configuration` from ``theta`` (joint
+    coordinates): ``(theta, cond, steps)`` at the first configuration with cond(J) ≤
+    :data:`Q0_MAX_CONDITION`, else the best reached."""
+    lo, hi = robot.angle_limits()
+    span = np.where(np.isfinite(hi - lo), hi - lo, np.inf)
+    base = np.minimum(Q0_STEP, Q0_STEP_FRACTION * span)
+    base = np.where(base > 0, base, Q0_STEP)
+    theta = np.array(theta, dtype=float)
+    cond = _task_condition(robot, robot.configuration_from_theta(theta), spaces)
+    scale, steps = 1.0, 0
+    while steps < Q0_MAX_STEPS and cond > Q0_MAX_CONDITION:
+        best, best_cond = None, cond
+        for j in range(robot.nv):
+            for sign in (1.0, -1.0):
+                trial = theta.copy()
+                trial[j] = np.clip(trial[j] + sign * scale * base[j], lo[j], hi[j])
+                if trial[j] == theta[j]:
+                    continue
+                c = _task_condition(robot, robot.configuration_from_theta(trial), spaces)
+                if c < best_cond:
+                    best, best_cond = trial, c
+        if best is None:
+            if scale >= 2.0 ** Q0_MAX_DOUBLINGS:
+                break
+            scale *= 2.0
+            continue
+        theta, cond, steps = best, best_cond, steps + 1
+    return theta, cond, steps
+
+
+def _task_condition(robot: Robot, q: np.ndarray, spaces: tuple[str, ...] | None = None) -> float:
+    """The largest cond(J) (2-norm) over the task rows of ``spaces`` (default: the robot's
+    default space) in the body frame (world-aligned off se3)."""
     from .screening import condition_number  # scipy: only where a q0 is chosen
 
     # the task frame of kinematics.task_frame("body", space): body on se3, world_aligned off it
     # (robot.py does not import kinematics, which imports robot)
-    rf = pin.LOCAL if robot.default_space == "se3" else pin.LOCAL_WORLD_ALIGNED
-    J = pin.computeFrameJacobian(robot.model, robot.data, q, robot.tip_id, rf).reshape(6, robot.nv)
-    return condition_number(J[SPACE_ROWS[robot.default_space]])
+    out = 0.0
+    for space in spaces or (robot.default_space,):
+        rf = pin.LOCAL if space == "se3" else pin.LOCAL_WORLD_ALIGNED
+        J = pin.computeFrameJacobian(robot.model, robot.data, q, robot.tip_id,
+                                     rf).reshape(6, robot.nv)
+        out = max(out, condition_number(J[SPACE_ROWS[space]]))
+    return out
 
 
 def _from_entry(entry: CatalogEntry, tip: str | None, lock, *, tcp=None,
@@ -672,6 +803,11 @@ class RobotTree:
     def candidate_tips(self) -> dict[str, int]:
         """Leaf link -> movable joints on its chain from the root (see :func:`candidate_tips`)."""
         return candidate_tips(self.tree)
+
+    @property
+    def suggested_tip(self) -> tuple[str, int]:
+        """The arm's flange or gripper frame and its movable joints (:func:`suggested_tip`)."""
+        return suggested_tip(self.tree, self.text)
 
     def whole_robot(self) -> Robot:
         """The whole model (no joint locked) as a :class:`Robot` whose tip is the root link."""

@@ -129,11 +129,12 @@ def test_branched_info_text_gives_a_command_that_runs():
     command = next(line.strip() for line in out.splitlines()
                    if line.strip().startswith("stiffness-pin analyze"))
     argv = shlex.split(command)[1:]
-    assert argv[:4] == ["analyze", "erd:talos/talos_left_arm", "--tip",
-                        "gripper_left_motor_double_link"]
+    # the gripper's frame, its joint off the chain (locked), not the longest chain's leaf
+    assert argv[:4] == ["analyze", "erd:talos/talos_left_arm", "--tip", "gripper_left_base_link"]
     code, out, err = run(*argv, "--format", "json")
     assert code == 0, err
-    assert json.loads(out)["tip"] == "gripper_left_motor_double_link"
+    report = json.loads(out)
+    assert report["tip"] == "gripper_left_base_link" and "gripper_left_joint" in report["locked"]
 
 
 def test_branched_tree_without_tip_names_the_candidates_in_one_line():
@@ -210,3 +211,32 @@ def test_what_example_robot_data_needs_of_the_loader():
     assert check_urdf(text.format(-5.42101e-20)).root == "a"
     with pytest.raises(sp.RobotModelError, match="ixx: a moment of inertia must be non-negative"):
         check_urdf(text.format(-10 * INERTIA_ROUNDOFF))
+
+
+# -- issue 22 item 8: the suggested tip is the arm's flange or gripper frame --------------------
+
+@pytest.mark.parametrize(("name", "tip", "locked_finger"), [
+    ("erd:baxter/baxter", "left_gripper", "l_gripper_l_finger_joint"),  # not a finger tip
+    ("erd:talos/talos_full_v2", "gripper_left_base_link", "gripper_left_joint"),
+    ("erd:pr2/pr2", "r_gripper_led_frame", "r_gripper_l_finger_joint"),
+    ("erd:tiago/tiago", "hand_tool_link", "hand_index_joint"),
+])
+def test_info_suggests_the_arms_gripper_frame_with_the_fingers_locked(name, tip, locked_finger):
+    code, out, err = run("info", name)
+    assert code == 0, err
+    command = next(line.strip() for line in out.splitlines()
+                   if line.strip().startswith("stiffness-pin analyze"))
+    argv = shlex.split(command)[1:]
+    assert argv[argv.index("--tip") + 1] == tip
+    code, out, err = run("info", name, "--tip", tip, "--format", "json")
+    assert code == 0, err
+    info = json.loads(out)
+    kinds = {j["name"]: j["kind"] for j in info["joints"]}
+    # the fingers are off the chain and locked; the arm's joints stay (none prismatic at the end)
+    assert locked_finger in info["locked"] and locked_finger not in kinds
+    assert list(kinds.values())[-1] != "prismatic" and len(kinds) >= 6
+
+
+def test_a_hands_finger_stays_the_suggestion():
+    code, out, _ = run("info", "erd:allegro_hand/allegro_right_hand")
+    assert code == 0 and "--tip link_3.0_tip" in out

@@ -407,3 +407,44 @@ def test_importing_the_package_loads_neither_pinocchio_nor_scipy():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=60, check=True)
     assert out.stdout.strip() == "[]"
+
+
+# -- issue 22 item 8: q0 well conditioned in every space the arm serves, found near the middle --
+
+def _cond(robot, q, space):
+    return np.linalg.cond(sp.task_jacobian(robot, q, space=space))
+
+
+def test_q0_of_a_three_joint_finger_is_well_conditioned_in_translation():
+    # finger_edu: 3 joints, default space se3 (6 rows: no finite stiffness there); the middle of
+    # its limits is singular in translation, where its stiffness exists
+    r = sp.load_robot("erd:finger_edu/finger_edu")
+    middle = r.configuration_from_theta(0.5 * np.add(*r.angle_limits()))
+    assert _cond(r, middle, "translation") > 1e12
+    assert _cond(r, r.q0, "translation") <= 100
+    assert "nearest well-conditioned" in r.q0_source and "(translation)" in r.q0_source
+
+
+def test_q0_of_an_industrial_wrist_is_the_nearest_well_conditioned_pose_to_the_middle():
+    # a KR10-like 6R arm by path (no catalog q0): A5 = 0 at the middle of the limits, the wrist
+    # singular. q0 stays next to the middle (no random pose) and is the same on every load.
+    path = project_robots_dir() / "industrial_6r.urdf"
+    r = sp.load_robot(path)
+    lo, hi = r.angle_limits()
+    middle = 0.5 * (lo + hi)
+    assert _cond(r, r.configuration_from_theta(middle), "se3") > 1e12
+    theta = r.theta_from_configuration(r.q0)
+    for space in ("se3", "translation", "planar_xz"):
+        assert _cond(r, r.q0, space) <= 100
+    assert np.linalg.norm(theta - middle) <= 0.2  # a few small steps, not a random draw
+    assert np.count_nonzero(theta - middle) <= 2
+    assert "coordinate descent" in r.q0_source
+    np.testing.assert_array_equal(sp.load_robot(path).q0, r.q0)
+    # nearest along the search's moves: every single-joint move from the middle at most as
+    # large leaves the wrist worse conditioned than the limit
+    step = np.linalg.norm(theta - middle)
+    for j in range(r.nv):
+        for sign in (1.0, -1.0):
+            trial = middle.copy()
+            trial[j] += sign * 0.5 * step
+            assert _cond(r, r.configuration_from_theta(trial), "se3") > 100

@@ -163,10 +163,11 @@ def _run_tree(args: argparse.Namespace, tree: RobotTree) -> int:
     width = max(len(name) for name in tips)
     for name, n in tips.items():
         print(f"  {name:<{width}}  {n}")
-    best = max(tips, key=tips.get)
+    best, joints = tree.suggested_tip
     print()
-    print("analyse one (any link can be the tip; the joint stiffness here is an example value):")
-    print(f"  {analyze_command(args.robot, best, tips[best])}")
+    print("analyse one (the arm's flange or gripper frame, finger joints off the chain and "
+          "locked; any link can be the tip; the joint stiffness here is an example value):")
+    print(f"  {analyze_command(args.robot, best, joints)}")
     print(f"  stiffness-pin info {shlex.quote(args.robot)} --tip {shlex.quote(best)}")
     return 0
 
