@@ -535,7 +535,7 @@ def iter_stiffness_map(robot: Robot, theta, k_theta, wrench=None, *,
     singular = check_singular(singular)
     gravity = check_gravity_mapping(gravity, mapping)
     n, m = robot.nv, SPACE_DIM[space]
-    if n < m:
+    if n < m and evaluator is None:  # an evaluator (virtual joints) may add the coordinates
         raise InvalidInputError(
             f"{robot.name} has {n} joints for {m} task coordinates of space {space!r}: no finite "
             "Cartesian stiffness to map; choose a smaller space ('translation' or 'planar')")

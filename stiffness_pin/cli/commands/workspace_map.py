@@ -227,7 +227,7 @@ def run(args: argparse.Namespace) -> int:
     robot = robot_from_args(args)
     space = args.space or robot.default_space
     m = SPACE_DIM[space]
-    if robot.nv < m:
+    if robot.nv < m and not (args.links or args.passive):  # virtual joints add coordinates
         raise UsageError(f"{robot.name} has {robot.nv} joints for the {m} coordinates of space "
                          f"{space!r}: no finite stiffness to map; use --space translation")
     if space != "se3" and args.wrench_frame != "world_aligned":
