@@ -687,3 +687,18 @@ def test_a_negative_tangent_stiffness_is_unstable_in_both_solvers(size):
         assert eq.K is not None and np.all(np.isfinite(eq.K))
     else:  # held by 5e-4 N·m/rad: the compliance's condition is beyond the limit, so no K
         assert eq.K is None and "max_condition=1e+08" in eq.note
+
+
+def test_a_map_of_a_locked_arm_with_flexible_links_runs_on_se3(capsys):
+    """Five joints with links on se3: the virtual joints supply the coordinates (the n < m check
+    counted the arm's joints only); every sample gets a finite stiffness."""
+    import json
+    from pathlib import Path
+
+    from stiffness_pin.cli.app import main
+
+    links = Path(__file__).resolve().parent.parent / "docs" / "ur5_tube_links.json"
+    assert main(["map", "ur5", "--lock", "wrist_3_joint", "--links", str(links), "-n", "20",
+                 "--quiet", "--format", "json"]) == 0
+    summary = json.loads(capsys.readouterr().out)["summary"]
+    assert summary["samples"] == 20 and summary["singular"] == 0
