@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -177,3 +178,86 @@ def test_plot_without_matplotlib_says_so_and_writes_nothing(argv, tmp_path, caps
 def test_plot_needs_a_png_name(argv, tmp_path, capsys):
     assert main([*argv, "--plot", str(tmp_path / "x.pdf")]) == 2
     assert "--plot: expected a .png file name" in capsys.readouterr().err
+
+
+# -- issue 22 item 11: titles inside the figure, the chain inside the axes, readable ellipsoids --
+
+def _inside(inner, outer) -> bool:
+    return (inner.x0 >= outer.x0 - 0.5 and inner.x1 <= outer.x1 + 0.5
+            and inner.y0 >= outer.y0 - 0.5 and inner.y1 <= outer.y1 + 0.5)
+
+
+@pytest.mark.parametrize(("name", "tip", "space"), [
+    ("erd:tiago/tiago", "hand_tool_link", "translation"),
+    ("erd:g1/g1_29dof_rev_1_0", "left_rubber_hand", "se3"),
+    ("erd:baxter/baxter", "l_gripper_l_finger_tip", "se3"),
+])
+def test_long_titles_stay_in_the_figure_and_the_chain_in_the_axes(name, tip, space):
+    from mpl_toolkits.mplot3d import proj3d
+
+    from stiffness_pin.plots.stiffness import chain_placements
+
+    r = sp.load_robot(name, tip=tip)
+    res = sp.cartesian_stiffness(r, r.q0, 1e4, space=space)
+    e = sp.eigenscrews(res.K) if space == "se3" else None
+    fig = plot_stiffness(r, r.q0, res.principal_stiffnesses, res.principal_directions,
+                         frame=res.frame, screw_points=None if e is None else e.point,
+                         screw_directions=None if e is None else e.direction,
+                         screw_pitches=None if e is None else e.pitch,
+                         load="[0, 0, -50, 0, 0, 0] N, N·m (world_aligned)")
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    ax = fig.axes[0]
+    for text in [ax.title, *fig.texts, ax.get_legend()]:  # the renderer's extents of the text
+        assert _inside(text.get_window_extent(renderer), fig.bbox)
+    assert f"tip {tip}" in ax.get_title().replace("\n", " ")
+    # the chain's points, projected as drawn, lie inside the axes' box
+    pts = np.array([M.translation for M in chain_placements(r, r.q0)])
+    x, y, _ = proj3d.proj_transform(*pts.T, ax.get_proj())
+    disp = ax.transData.transform(np.column_stack([x, y]))
+    bb = ax.bbox
+    assert np.all((disp[:, 0] >= bb.x0) & (disp[:, 0] <= bb.x1)
+                  & (disp[:, 1] >= bb.y0) & (disp[:, 1] <= bb.y1))
+    for lo_hi, c in zip((ax.get_xlim(), ax.get_ylim(), ax.get_zlim()), pts.T, strict=True):
+        assert lo_hi[0] <= c.min() and c.max() <= lo_hi[1]
+    # eigenscrews named only where they are drawn (se3), never in translation space
+    assert ("eigenscrews" in ax.get_title()) == (space == "se3")
+
+
+def test_an_ellipsoid_of_very_different_stiffnesses_is_drawn_on_a_stated_log_scale(ur5):
+    from stiffness_pin.plots.stiffness import semi_axes
+
+    k = np.array([1e2, 1e4, 1e6])  # four decades: a linear drawing is a needle (1e-4 : 1)
+    U = np.eye(3)
+    fig = plot_stiffness(ur5, ur5.q0, k, U, frame="world_aligned")
+    ax = fig.axes[0]
+    p = ur5.tip_position(ur5.q0)
+    lengths = []
+    for i in range(3):
+        xs, ys, zs = by_gid(ax, f"principal axis {i}").get_data_3d()
+        lengths.append(0.5 * np.linalg.norm(np.array([xs[1], ys[1], zs[1]])
+                                            - np.array([xs[0], ys[0], zs[0]])))
+        np.testing.assert_allclose(0.5 * (np.array([xs[0], ys[0], zs[0]])
+                                          + np.array([xs[1], ys[1], zs[1]])), p, atol=1e-12)
+    lengths = np.array(lengths)
+    # 1 + log10(k / k_min) over 1 + log10(k_max / k_min): 1/5, 3/5, 1 of the largest
+    np.testing.assert_allclose(lengths / lengths.max(), [0.2, 0.6, 1.0], rtol=1e-12)
+    a, words = semi_axes(k, float(lengths.max()))
+    np.testing.assert_allclose(a, lengths, rtol=1e-12)
+    assert "log scale" in ax.get_title() and "per decade" in ax.get_title()
+    # within a decade the drawing stays proportional, and says so
+    a, words = semi_axes([2e4, 5e4, 1e5], 0.3)
+    np.testing.assert_allclose(a, [0.06, 0.15, 0.3], rtol=1e-12)
+    assert words == "semi-axis 3e-06 m per N/m"
+
+
+def test_analyze_prints_what_it_wrote_and_dash_is_standard_output(tmp_path, capsys):
+    png, out = tmp_path / "a.png", tmp_path / "a.txt"
+    assert main(["analyze", "ur5", "--plot", str(png), "-o", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert printed.rstrip().splitlines()[-1] == f"wrote {out}, {png}"
+    assert out.read_text(encoding="utf-8") in printed  # the file holds the report, not the line
+    assert main(["analyze", "ur5", "-o", "-", "--format", "json"]) == 0
+    cap = capsys.readouterr()
+    assert cap.out.lstrip().startswith("{") and "wrote" not in cap.out + cap.err
+    assert not (tmp_path / "-").exists() and not Path("-").exists()

@@ -47,23 +47,46 @@ def _frames(ax, placements: list[pin.SE3], length: float) -> np.ndarray:
     return pts
 
 
-def _ellipsoid(fig, ax, tip, stiffnesses, directions, scale: float) -> None:
-    """Semi-axes ``scale · k_i`` along ``u_i``; the surface point ``scale · K u`` coloured by
-    ``|K u|`` (N/m), ``K = U diag(k) Uᵀ`` the symmetric force-only stiffness."""
+#: the ratio of the principal stiffnesses above which the semi-axes are drawn on a log scale
+LOG_RATIO = 10.0
+
+
+def semi_axes(stiffnesses, length: float) -> tuple[np.ndarray, str]:
+    """The drawn semi-axes (m) of the ellipsoid, the largest ``length``, and the scale in words.
+
+    Proportional to the stiffnesses (``length / k_max`` m per N/m) while ``k_max / k_min`` is at
+    most :data:`LOG_RATIO`; beyond, a needle would hide the soft directions, so the semi-axes
+    are ``length · (1 + log10(k_i / k_min)) / (1 + log10(k_max / k_min))``: a log scale where
+    each decade adds the same length (stated in the title).
+    """
+    k = np.abs(np.asarray(stiffnesses, dtype=float))
+    k_max, k_min = float(k.max()), float(k.min())
+    if k_min > 0 and k_max / k_min > LOG_RATIO:
+        decades = np.log10(k / k_min)
+        a = length * (1 + decades) / (1 + np.log10(k_max / k_min))
+        return a, (f"log scale: semi-axis {a.min():.3g} m at k_min = {k_min:.3g} N/m, "
+                   f"+{length / (1 + np.log10(k_max / k_min)):.3g} m per decade")
+    return length * k / k_max, f"semi-axis {length / k_max:.3g} m per N/m"
+
+
+def _ellipsoid(fig, ax, tip, stiffnesses, directions, axes_m) -> None:
+    """Semi-axes ``axes_m`` (m) along ``u_i`` (:func:`semi_axes`); the surface coloured by the
+    stiffness ``|K u|`` (N/m) of its direction, ``K = U diag(k) Uᵀ`` the symmetric force-only
+    stiffness."""
     import matplotlib as mpl
 
     u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 40), np.linspace(0, np.pi, 20))
     sphere = np.stack([np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)], axis=-1)
     K = directions @ np.diag(stiffnesses) @ directions.T
-    image = sphere @ K.T  # K u for every unit u (K symmetric)
-    mag = np.linalg.norm(image, axis=-1)
+    mag = np.linalg.norm(sphere @ K.T, axis=-1)  # |K u| for every unit u (K symmetric)
     norm = mpl.colors.Normalize(vmin=float(stiffnesses.min()), vmax=float(stiffnesses.max()))
     cmap = mpl.colormaps[COLORMAP]
-    surf = tip + scale * image
+    shape = directions @ np.diag(axes_m) @ directions.T
+    surf = tip + sphere @ shape.T
     ax.plot_surface(*np.moveaxis(surf, -1, 0), facecolors=cmap(norm(mag)), alpha=0.35,
                     linewidth=0, shade=False, gid="ellipsoid")
     for i in range(3):
-        half = scale * stiffnesses[i] * directions[:, i]
+        half = axes_m[i] * directions[:, i]
         ax.plot(*np.column_stack([tip - half, tip + half]), color="k", lw=1.5,
                 gid=f"principal axis {i}")
     sm = mpl.cm.ScalarMappable(norm=norm, cmap=cmap)
@@ -77,7 +100,8 @@ def plot_stiffness(robot: Robot, q, principal_stiffnesses, principal_directions,
     """The arm at ``q`` (links and joint frames from Pinocchio's placements, x/y/z in red, green,
     blue), the force-only stiffness ellipsoid at the tip (semi-axes ``scale · k_i`` along the
     principal directions, given in the axes of ``frame``; default ``scale``: the largest
-    semi-axis is a third of the arm's extent) and, when given, the eigenscrew axes (points and
+    semi-axis is a third of the arm's extent, on a log scale when the stiffnesses differ by more
+    than :data:`LOG_RATIO`, :func:`semi_axes`) and, when given, the eigenscrew axes (points and
     directions in the frame of K, as :func:`stiffness_pin.eigenscrews` returns them), each drawn
     over the arm's extent around its point nearest the tip. Returns the figure; ``path``: PNG."""
     plt = require_matplotlib()
@@ -91,10 +115,13 @@ def plot_stiffness(robot: Robot, q, principal_stiffnesses, principal_directions,
     pts = np.array([M.translation for M in placements])
     extent = max(float(np.ptp(pts, axis=0).max()), 0.1)
     _frames(ax, placements, 0.08 * extent)
-    scale = (extent / 3) / float(np.max(np.abs(k))) if scale is None else float(scale)
-    _ellipsoid(fig, ax, tip_M.translation, k, U.T, scale)
-    drawn = [pts, tip_M.translation + scale * k.max() * np.eye(3),
-             tip_M.translation - scale * k.max() * np.eye(3)]
+    if scale is None:
+        axes_m, scale_words = semi_axes(k, extent / 3)
+    else:
+        axes_m, scale_words = float(scale) * k, f"semi-axis {float(scale):.3g} m per N/m"
+    _ellipsoid(fig, ax, tip_M.translation, k, U.T, axes_m)
+    drawn = [pts, tip_M.translation + axes_m.max() * np.eye(3),
+             tip_M.translation - axes_m.max() * np.eye(3)]
     if screw_points is not None:
         P, D = to_world(frame, tip_M.rotation, tip_M.translation, screw_points, screw_directions)
         colors = plt.get_cmap("tab10").colors
@@ -106,8 +133,8 @@ def plot_stiffness(robot: Robot, q, principal_stiffnesses, principal_directions,
             drawn.append(seg.T)
     set_equal_3d(ax, np.vstack(drawn))
     ax.legend(fontsize=7, loc="upper left")
-    what = (f"tip {robot.tip}: frames, force-only stiffness ellipsoid (semi-axis {scale:.3g} m "
-            "per N/m), eigenscrews")
+    what = (f"tip {robot.tip}: frames, force-only stiffness ellipsoid ({scale_words})"
+            + (", eigenscrews" if screw_points is not None else ""))
     if frame == "spatial":  # its translational block is the world origin's, drawn at the tip
         what += "\nspatial frame: the ellipsoid is the world origin's stiffness"
     ax.set_title(title(robot.name, load, mapping, what), fontsize=9)

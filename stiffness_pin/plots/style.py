@@ -44,11 +44,20 @@ def format_load(wrench, frame: str | None = None) -> str:
     return text + (f" ({frame})" if frame else "")
 
 
+#: the longest title line (characters): a 9-point line of the 8-inch figures fits in the axes
+TITLE_WIDTH = 72
+
+
 def title(robot: str, load: str, mapping_label: str, what: str = "") -> str:
     """The title of every figure: what it shows, then the robot, the load and the mapping
-    (``mapping_label``: a mapping name, or several joined, e.g. ``"ct/cct"``)."""
-    head = f"{what}\n" if what else ""
-    return f"{head}{robot}, load {load}, mapping {mapping_label.upper()}"
+    (``mapping_label``: a mapping name, or several joined, e.g. ``"ct/cct"``); each line
+    wrapped at :data:`TITLE_WIDTH` characters (a long tip name is not clipped)."""
+    import textwrap
+
+    lines = [*what.split("\n"), f"{robot}, load {load}, mapping {mapping_label.upper()}"]
+    return "\n".join(textwrap.fill(line, TITLE_WIDTH, break_long_words=True,
+                                    break_on_hyphens=False)
+                     for line in lines if line)
 
 
 def colorbar(fig, mappable, ax, label: str):

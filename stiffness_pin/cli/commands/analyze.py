@@ -89,7 +89,8 @@ def register(subparsers) -> None:
                    help="symmetric mapping's S: a scalar, nv values or an (nv, nv) matrix file")
     add_solve_arguments(p)
     p.add_argument("-o", "--output", metavar="FILE",
-                   help="also write the output (table or JSON) to FILE, atomically")
+                   help="also write the output (table or JSON) to FILE, atomically ('-': "
+                   "standard output, where it is printed anyway)")
     p.add_argument("--plot", metavar="FILE.png",
                    help="draw the arm's frames, the force-only stiffness ellipsoid at the tip and "
                    "the eigenscrew axes (of the CCT result, else the first; se3 or translation; "
@@ -136,6 +137,8 @@ def _inputs(args: argparse.Namespace):
 def run(args: argparse.Namespace) -> int:
     from ...reports.analyze import analyze
 
+    if args.output == "-":  # standard output, as in most tools: the report printed once
+        args.output = None
     if args.output is not None:  # "" is an error, not "no file"
         check_output_path(args.output, "--output")
     if args.plot is not None:
@@ -178,6 +181,10 @@ def run(args: argparse.Namespace) -> int:
     if args.output is not None:
         atomic_write(args.output, lambda p: p.write_text(text, encoding="utf-8"))
     sys.stdout.write(text)
+    written = [x for x in (args.output, args.plot) if x is not None]
+    if written:  # as map does; on stderr with JSON, whose stdout is the one object
+        print("wrote " + ", ".join(str(x) for x in written),
+              file=sys.stderr if args.format == "json" else sys.stdout)
     return 0
 
 
