@@ -156,12 +156,15 @@ def test_analyze_and_map_write_their_pngs(tmp_path, capsys):
     png = tmp_path / "a.png"
     assert main(["analyze", "ur5", "--wrench", "0,0,-50,0,0,0", "--plot", str(png)]) == 0
     assert_png(png)
+    assert capsys.readouterr().out.rstrip().endswith(f"wrote {png}")
     grid = tmp_path / "g.png"
     assert main(["map", "ur5", "--grid", "shoulder_lift_joint=-2:0:5", "--grid",
                  "elbow_joint=-2:2:6", "--wrench", "0,0,-50,0,0,0", "-o", "-", "--quiet",
                  "--plot", str(grid), "--color", "deflection"]) == 0
     assert_png(grid)
-    assert f"wrote {grid}" in capsys.readouterr().out
+    cap = capsys.readouterr()  # -o -: the CSV on standard output, the summary on stderr
+    assert cap.out.startswith("sample,") and len(cap.out.splitlines()) == 1 + 5 * 6
+    assert f"wrote the CSV to standard output, {grid}" in cap.err
 
 
 @pytest.mark.parametrize("argv", [["analyze", "ur5"], ["map", "ur5", "-n", "10", "-o", "-"]])

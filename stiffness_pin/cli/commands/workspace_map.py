@@ -110,7 +110,8 @@ def register(subparsers) -> None:
                    "scalar, nv values or a matrix file), for --mapping symmetric")
     add_solve_arguments(p, singular="mask")  # a sweep counts its singular samples
     p.add_argument("-o", "--output", metavar="FILE.csv", default=None,
-                   help="CSV file to write (default: none, the summary only; '-' is the same)")
+                   help="CSV file to write (default: none, the summary only; '-': the CSV on "
+                   "standard output, the summary then on standard error)")
     p.add_argument("--npz", metavar="FILE.npz", help="also write all arrays (including K_C) "
                    "to this NumPy archive (holds the whole map in memory, about 1-2 kB a "
                    "sample; the CSV and the summary alone are streamed, in memory independent "
@@ -233,7 +234,8 @@ def run(args: argparse.Namespace) -> int:
     if space != "se3" and args.wrench_frame != "world_aligned":
         raise UsageError(f"--wrench-frame {args.wrench_frame}: on space {space!r} the load is a "
                          "force in world axes (world_aligned)")
-    csv_path = None if args.output is None or args.output == "-" else check_output_path(
+    to_stdout = args.output == "-"  # the CSV on standard output, the summary on stderr
+    csv_path = None if args.output is None or to_stdout else check_output_path(
         args.output, "--output")
     npz_path = check_output_path(args.npz, "--npz") if args.npz is not None else None
     plot_path = check_plot_path(args.plot) if args.plot is not None else None
@@ -255,38 +257,53 @@ def run(args: argparse.Namespace) -> int:
                 robot, theta, Kt, wrench, wrench_frame=args.wrench_frame, frame=args.frame,
                 space=space, mapping=args.mapping, c=c, S=S, gravity=gravity,
                 max_condition=args.max_condition, singular=args.singular,
-                progress=progress.update, workers=args.workers, csv=csv_path is not None,
-                client=client, evaluator=evaluator)
+                progress=progress.update, workers=args.workers,
+                csv=csv_path is not None or to_stdout, client=client, evaluator=evaluator)
             wmap = stream.collect() if keep_all else None
-            summary = _write_streamed(stream, csv_path) if wmap is None else wmap.summary()
+            summary = (_write_streamed(stream, csv_path, to_stdout) if wmap is None
+                       else wmap.summary())
     finally:
         progress.close()
     if wmap is not None:
         _write_in_memory(wmap, (csv_path, npz_path, plot_path), robot, sampling, args.color,
-                         filtered=filters["drawn"] != theta.shape[0])
+                         filtered=filters["drawn"] != theta.shape[0], to_stdout=to_stdout)
     report = _meta(stream, robot, sampling)
     report["flexible"] = flexible
     summary["filters"] = filters
     report.update(joint_stiffness_source=k_label,
                   joint_stiffness_positive_definite=is_positive_definite(Kt),
                   summary=summary,
-                  csv=None if csv_path is None else str(csv_path),
+                  csv="-" if to_stdout else None if csv_path is None else str(csv_path),
                   npz=None if npz_path is None else str(npz_path),
                   plot=None if plot_path is None else str(plot_path))
-    if args.format == "json":
-        sys.stdout.write(json_text(report))
-    else:
-        _print_summary(report, coordinate_units(robot))
+    _print_report(report, args.format, coordinate_units(robot), to_stderr=to_stdout)
     return 0
 
 
-def _write_streamed(stream, csv_path: Path | None) -> dict:
+def _print_report(report: dict, fmt: str, units: str, *, to_stderr: bool = False) -> None:
+    """The JSON object or the summary table, on standard error when the CSV has stdout."""
+    with contextlib.redirect_stdout(sys.stderr) if to_stderr else contextlib.nullcontext():
+        if fmt == "json":
+            sys.stdout.write(json_text(report))
+        else:
+            _print_summary(report, units)
+
+
+def _write_streamed(stream, csv_path: Path | None, to_stdout: bool = False) -> dict:
     """Consume the map's chunks as they arrive: their CSV rows go to the atomic temporary file of
-    ``csv_path`` (when given), and only what the summary needs is kept (memory independent of
-    N); returns the summary (that of ``WorkspaceMap.summary``)."""
+    ``csv_path`` (when given) or to standard output (``to_stdout``), and only what the summary
+    needs is kept (memory independent of N); returns the summary (that of
+    ``WorkspaceMap.summary``)."""
     from ...workspace import MapSummary
 
     summary = MapSummary(stream)
+    if to_stdout:
+        for i, part in enumerate(stream):
+            if i == 0:
+                sys.stdout.write(stream.csv_header(part))
+            sys.stdout.write(part.pop("csv"))
+            summary.add(part)
+        return summary.summary()
     if csv_path is None:
         for part in stream:
             summary.add(part)
@@ -304,9 +321,10 @@ def _write_streamed(stream, csv_path: Path | None) -> dict:
 
 
 def _write_in_memory(wmap, paths: tuple, robot, sampling: dict, color: str, *,
-                     filtered: bool = False) -> None:
+                     filtered: bool = False, to_stdout: bool = False) -> None:
     """``--npz`` / ``--plot`` (and the CSV with them) from the whole map held in memory
-    (``filtered``: rows were dropped, so a grid is drawn as tip positions, not a heat map)."""
+    (``filtered``: rows were dropped, so a grid is drawn as tip positions, not a heat map;
+    ``to_stdout``: the CSV on standard output, after the files, so none when one fails)."""
     csv_path, npz_path, plot_path = paths
     if csv_path is not None:
         def write_csv(p: Path) -> None:
@@ -317,6 +335,8 @@ def _write_in_memory(wmap, paths: tuple, robot, sampling: dict, color: str, *,
         atomic_write(npz_path, lambda p: _write_npz(p, wmap, robot, sampling))
     if plot_path is not None:
         atomic_write(plot_path, lambda p: _plot(p, wmap, robot, sampling, color, filtered))
+    if to_stdout:
+        wmap.write_csv(sys.stdout)
 
 
 def _plot(path: Path, wmap, robot, sampling: dict, color: str, filtered: bool = False) -> None:
@@ -440,7 +460,9 @@ def _print_summary(r: dict, units: str = "rad") -> None:
     if not r["joint_stiffness_positive_definite"]:
         print("K_theta is not positive definite (accepted with --allow-indefinite)")
     if r["csv"] or r["npz"] or r["plot"]:
-        print("wrote " + ", ".join(x for x in (r["csv"], r["npz"], r["plot"]) if x))
+        names = ["the CSV to standard output" if r["csv"] == "-" else r["csv"], r["npz"],
+                 r["plot"]]
+        print("wrote " + ", ".join(x for x in names if x))
     else:
         print("no file written (-o FILE.csv writes the CSV, --npz FILE.npz the arrays)")
 
