@@ -277,10 +277,10 @@ def _resolve_links(robot: Robot, links) -> list[tuple[str, int, object]]:
     for name, value in links.items():
         if name not in chain:
             known = {f.name for f in robot.model.frames if f.type == pin.FrameType.BODY}
-            where = ("is not on the chain from the root to the tip" if name in known
-                     else "is not a link of the robot")
+            where = (f"is not on the chain from the root to the tip {robot.tip}" if name in known
+                     else f"is not a link of {robot.name} (tip {robot.tip})")
             raise InvalidInputError(
-                f"links: {name!r} {where} {robot.tip}; links on the chain: "
+                f"links: {name!r} {where}; links on the chain: "
                 f"{', '.join(reversed(list(chain)))}")
         j = chain[name]
         if j in by_joint:
@@ -612,7 +612,7 @@ class Equilibrium(StiffnessQuantities):
         robot = self.arm.robot
         finite = self.K is not None
         out = {
-            "q_command": self.q_command, "angles_command":
+            "q_command": self.q_command, "theta_command":
                 robot.theta_from_configuration(self.q_command),
             "q": self.q, "theta": robot.theta_from_configuration(self.q),
             "joint_stiffness": self.k_theta, "wrench": self.wrench_given,

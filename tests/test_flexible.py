@@ -421,7 +421,7 @@ def test_bad_inputs_name_the_link_or_joint():
     k = r.nominal_stiffness
     beam = Beam(TUBE, "aluminium")
     cases = [
-        ({"links": {"elbow": beam}}, "'elbow' is not a link of the robot"),
+        ({"links": {"elbow": beam}}, "'elbow' is not a link of ur5 \\(tip tool0\\)"),
         ({"links": {"ee_link": beam}}, "'ee_link' is not on the chain from the root to the tip"),
         ({"links": {"wrist_3_link": beam, "tool0": beam}}, "are one rigid body"),
         ({"links": {"forearm_link": np.ones((6, 6)) + np.diag(np.arange(6.0))[::-1]}},

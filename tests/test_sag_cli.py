@@ -18,7 +18,7 @@ from stiffness_pin.flexible import Beam, hollow_circular_section, rectangular_se
 UR5_LINKS = ("shoulder_link", "upper_arm_link", "forearm_link", "wrist_1_link", "wrist_2_link",
              "wrist_3_link")
 TUBE = {"section": "hollow:0.06,0.05", "material": "aluminium"}
-SAG_KEYS = {"command", "robot", "source", "tip", "joint_names", "q_command", "angles_command",
+SAG_KEYS = {"command", "robot", "source", "tip", "joint_names", "q_command", "theta_command",
             "q", "theta", "joint_stiffness", "joint_stiffness_source", "wrench", "wrench_frame",
             "load", "frame", "space", "order", "gravity", "links", "passive", "iterations",
             "residual",
@@ -197,7 +197,7 @@ def _bad_files(tmp_path):
 
 
 BAD = [
-    (["analyze", "ur5", "--links", "{unknown}"], 2, "'elbow' is not a link of the robot"),
+    (["analyze", "ur5", "--links", "{unknown}"], 2, "'elbow' is not a link of ur5 (tip tool0)"),
     (["analyze", "ur5", "--links", "{offchain}"], 2, "not on the chain from the root"),
     (["analyze", "ur5", "--links", "{asym}"], 2, "must be symmetric"),
     (["analyze", "ur5", "--links", "{negative}"], 2, "must be positive definite"),

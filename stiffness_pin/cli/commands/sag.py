@@ -33,6 +33,7 @@ from ..arguments import (
     add_space_argument,
     add_stiffness_check_argument,
     add_wrench_arguments,
+    joint_stiffness_units,
     parse_configuration,
     parse_floats,
     parse_joint_stiffness,
@@ -101,9 +102,12 @@ def sag_report(args: argparse.Namespace) -> dict:
     except SingularConfigurationError as exc:
         raise AnalysisError(f"{robot.name} at q = {format_vector(q, '.4g')} ({q_label}): "
                             f"{exc}") from None
-    return {"command": "sag", "robot": robot.name, "source": robot.source, "tip": robot.tip,
-            "joint_names": robot.joint_names, "q_source": q_label,
-            "joint_stiffness_source": k_label, "order": JSON_ORDER, **eq.summary()}
+    report = {"command": "sag", "robot": robot.name, "source": robot.source, "tip": robot.tip,
+              "joint_names": robot.joint_names, "q_source": q_label,
+              "joint_stiffness_source": k_label, "order": JSON_ORDER, **eq.summary()}
+    report["units"] = {**report["units"],
+                       "joint_stiffness": joint_stiffness_units(robot, Kt, k_label)}
+    return report
 
 
 def run(args: argparse.Namespace) -> int:
@@ -127,9 +131,9 @@ def print_table(r: dict) -> None:
     """The ``sag`` report for people."""
     se3 = r["space"] == "se3"
     print(f"robot        {r['robot']}, tip {r['tip']}")
-    print(f"q_cmd        {format_vector(r['angles_command'], '.6g')} rad ({r['q_source']})")
+    print(f"q_cmd        {format_vector(r['theta_command'], '.6g')} rad ({r['q_source']})")
     print(f"K_theta      diag {format_vector(np.diag(r['joint_stiffness']), '.4g')} "
-          f"({r['joint_stiffness_source']})")
+          f"{r['units']['joint_stiffness']} ({r['joint_stiffness_source']})")
     print(f"wrench       {format_vector(r['wrench'], '.6g')} in {r['wrench_frame']}: a "
           f"{r['load']} load; link weights " + ("on" if r["gravity"] else "off"))
     print(f"links        {', '.join(r['links']) or 'rigid'}; passive "
