@@ -260,6 +260,8 @@ def test_analyze_prints_what_it_wrote_and_dash_is_standard_output(tmp_path, caps
     printed = capsys.readouterr().out
     assert printed.rstrip().splitlines()[-1] == f"wrote {out}, {png}"
     assert out.read_text(encoding="utf-8") in printed  # the file holds the report, not the line
+    assert main(["analyze", "ur5", "-o", str(out), "--format", "json"]) == 0
+    assert capsys.readouterr().err == ""  # a success leaves stderr empty (the signal contract)
     assert main(["analyze", "ur5", "-o", "-", "--format", "json"]) == 0
     cap = capsys.readouterr()
     assert cap.out.lstrip().startswith("{") and "wrote" not in cap.out + cap.err

@@ -182,9 +182,8 @@ def run(args: argparse.Namespace) -> int:
         atomic_write(args.output, lambda p: p.write_text(text, encoding="utf-8"))
     sys.stdout.write(text)
     written = [x for x in (args.output, args.plot) if x is not None]
-    if written:  # as map does; on stderr with JSON, whose stdout is the one object
-        print("wrote " + ", ".join(str(x) for x in written),
-              file=sys.stderr if args.format == "json" else sys.stdout)
+    if written and args.format != "json":  # as map does; JSON's stdout is the one object and a
+        print("wrote " + ", ".join(str(x) for x in written))  # success leaves stderr empty
     return 0
 
 
