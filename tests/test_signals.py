@@ -123,7 +123,11 @@ def _complete(path: Path) -> bool:
 
 
 def _frames_of_the_command(err: bytes) -> list[str]:
-    """Traceback frames outside the interpreter's start (:data:`_BEFORE_THE_PACKAGE`)."""
+    """Traceback frames outside the interpreter's start (:data:`_BEFORE_THE_PACKAGE`). A signal
+    while ``site`` runs the ``.pth`` files of site-packages (cmeel's, in a regular install) is
+    the interpreter's start too: Python reports it as a failed import of ``site``."""
+    if b"init_import_site: Failed to import the site module" in err:
+        return []
     frames = [ln for ln in err.decode(errors="replace").splitlines()
               if ln.strip().startswith("File ")]
     return [ln for ln in frames if not any(b in ln for b in _BEFORE_THE_PACKAGE)]
