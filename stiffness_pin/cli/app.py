@@ -157,6 +157,9 @@ def _run(argv: list[str], debug: bool) -> int:
         if not getattr(args, "func", None):  # no command: the short usage, one line
             return _fail(UsageError(_short_usage(parser)), EXIT_USAGE, debug)
         code = int(args.func(args) or EXIT_OK)
+        signalled = signals.swallowed()
+        if signalled is not None:
+            return _stopped(signalled)
         sys.stdout.flush()
         from .output import print_notes
 

@@ -139,6 +139,14 @@ def received() -> KeyboardInterrupt | None:
     return Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
 
 
+def swallowed() -> KeyboardInterrupt | None:
+    """The signal's exception when the command returned normally although a signal arrived
+    before any file was replaced: a library caught the exception on its way (an import's
+    ``except``), so the command ran on; it still exits as the signal says. ``None`` once a file
+    was replaced (the command then exits 0) or when no signal came."""
+    return None if _STATE["committed"] else received()
+
+
 def commit() -> None:
     """An output file is about to be replaced (stage 3): ignore SIGINT and SIGTERM from now on,
     so the command exits 0 with its files in place. Without :func:`command_handlers` (the API,
