@@ -110,7 +110,9 @@ class FlexibleLink:
     """One flexible link: its URDF ``name``, the ``joint`` that moves it, the ``distal`` joint
     (or tip frame), the ``segment`` (m, in the joint's frame), the 6×6 ``stiffness`` in the
     spring's axes and the velocity indices ``coordinates`` of its springs in the augmented
-    model."""
+    model; ``model`` is the value the user gave (a beam or the 6×6 matrix) and ``role`` says
+    whether the spring is a link's (``"link"``) or the tool's, from the tip frame's parent to
+    the tool point (``"tool"``)."""
 
     name: str
     joint: str
@@ -118,6 +120,8 @@ class FlexibleLink:
     segment: np.ndarray
     stiffness: np.ndarray
     coordinates: np.ndarray
+    model: object = None
+    role: str = "link"
 
     @property
     def length(self) -> float:
@@ -425,9 +429,11 @@ def _build(robot: Robot, links, passive) -> FlexibleArm:
     q0[oq] = robot.q0
     aug = Robot(robot.name, new, robot.tip, q0, source=robot.source, locked=robot.locked,
                 nominal_stiffness=robot.nominal_stiffness, default_space=robot.default_space)
+    values = {name: value for name, _, value in resolved}
     flex = tuple(FlexibleLink(name, model.names[j], distal, segment, K,
                               np.arange(new.joints[new.getJointId(f"{name}_RZ")].idx_v - 5,
-                                        new.joints[new.getJointId(f"{name}_RZ")].idx_v + 1))
+                                        new.joints[new.getJointId(f"{name}_RZ")].idx_v + 1),
+                              values[name])
                  for name, j, distal, segment, K in specs)
     pv = [v for jt in robot.joints if jt.name in passive
           for v in ov[jt.idx_v:jt.idx_v + jt.nv]]
