@@ -34,7 +34,7 @@ import stiffness_pin as sp
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "stiffness_pin"
 FAMILIES = ("studies", "reports", "identification", "control", "workspace", "flexible", "plots",
-            "taskspace")
+            "taskspace", "scene")
 MAX_FUNCTION_LINES = 60
 MAX_MODULE_LINES = 600
 
