@@ -163,7 +163,14 @@ def singular_error(what: str, M: np.ndarray, max_condition: float, *, row: int |
     """The error for an ill-conditioned ``M``: names ``what`` (and the row of a batch), carries the
     exact 2-norm condition number and the limit."""
     cond = condition_number(M)
-    if cond <= max_condition:  # screened out for its scale, not its conditioning: say so
+    with np.errstate(all="ignore"):
+        screened = float(kappa1(np.asarray(M, dtype=float)[None])[0]) if M.shape[-2] == \
+            M.shape[-1] else cond
+    if cond <= max_condition < screened:  # the screen's 1-norm measure is over the limit
+        detail = (f"{what} is ill-conditioned: its 1-norm condition number {screened:.3g} (the "
+                  f"screen's measure; 2-norm {cond:.3g}) exceeds max_condition="
+                  f"{max_condition:.3g}{'; ' + hint if hint else ''}")
+    elif cond <= max_condition:  # screened out for its scale, not its conditioning: say so
         scale = float(np.max(np.abs(M))) if np.size(M) else 0.0
         detail = (f"{what} is singular to working precision: its entries (largest magnitude "
                   f"{scale:.3g}) are too small or too large for the floating-point range, "

@@ -363,3 +363,16 @@ def test_a_screened_matrix_of_condition_one_is_not_called_ill_conditioned():
     assert "singular to working precision" in msg and "ill-conditioned" not in msg
     assert "ill-conditioned (condition number" in str(singular_error("J", np.diag([1, 1e-12]),
                                                                      1e8))
+
+
+def test_a_matrix_screened_by_its_one_norm_condition_number_is_called_ill_conditioned():
+    # κ₂ ≤ κ₁·… differ by at most n: a matrix between them is ill-conditioned by the screen's
+    # measure (1-norm), not "too small or too large for the floating-point range"
+    from stiffness_pin.screening import condition_number, kappa1, singular_error
+
+    M = np.array([[1.0, 1.0], [0.0, 1e-4]])
+    k1, k2 = float(kappa1(M[None])[0]), condition_number(M)
+    limit = 0.5 * (k1 + k2)
+    assert k2 < limit < k1
+    msg = str(singular_error("K", M, limit))
+    assert "1-norm condition number" in msg and "floating-point range" not in msg
