@@ -30,7 +30,8 @@ ANALYZE_KEYS = {"command", "robot", "source", "tip", "nq", "nv", "joint_names", 
                 "theta", "joint_stiffness", "joint_stiffness_source", "wrench_given",
                 "wrench_frame", "wrench", "frame", "space", "order", "max_condition",
                 "tip_position", "tip_rotation", "mappings", "results", "skipped", "units",
-                "q_source", "joint_stiffness_positive_definite", "tcp", "flexible"}
+                "q_source", "joint_stiffness_positive_definite", "tcp", "flexible",
+                "link_model"}
 RESULT_KEYS = {"mapping", "finite", "note", "K", "symmetric", "skew", "skew_identity",
                "skew_residual", "skew_residual_abs", "compliance", "k_g",
                "principal_stiffnesses", "principal_directions", "deflection", "deflection_mm",
@@ -45,7 +46,7 @@ MAP_KEYS = {"command", "robot", "source", "tip", "joint_names", "locked", "frame
             "mapping", "order", "wrench_given", "wrench_frame", "joint_stiffness",
             "joint_stiffness_source", "max_condition", "sampling", "units", "csv", "npz",
             "summary", "joint_stiffness_positive_definite", "plot", "gravity", "flexible",
-            "c", "S", "load", "policy"}
+            "c", "S", "load", "policy", "link_model"}
 SUMMARY_KEYS = {"samples", "singular", "singular_jacobian", "not_positive_definite", "k_min",
                 "k_max", "deflection_mm", "rotation_mrad", "condition_number", "worst_k_min",
                 "worst_deflection", "filters"}

@@ -20,12 +20,13 @@ UR5_LINKS = ("shoulder_link", "upper_arm_link", "forearm_link", "wrist_1_link", 
 TUBE = {"section": "hollow:0.06,0.05", "material": "aluminium"}
 SAG_KEYS = {"command", "robot", "source", "tip", "joint_names", "q_command", "theta_command",
             "q", "theta", "joint_stiffness", "joint_stiffness_source", "wrench", "wrench_frame",
-            "load", "frame", "space", "order", "gravity", "links", "passive", "iterations",
+            "load", "frame", "space", "order", "gravity", "links", "tool", "zero_length",
+            "passive", "iterations",
             "residual",
             "tip_position_unloaded", "tip_position", "tip_translation", "tip_translation_mm",
             "tip_translation_norm_mm", "tip_rotation", "tip_rotation_mrad",
             "tip_rotation_norm_mrad", "tip_displacement", "joint_deflections", "joint_torques",
-            "link_deflections", "tangent", "max_condition", "units", "q_source"}
+            "link_deflections", "tangent", "max_condition", "units", "q_source", "link_model"}
 TANGENT_KEYS = {"equation", "frame", "wrench", "K", "compliance", "note", "rigid_directions",
                 "principal_stiffnesses", "principal_directions"}
 VJM_KEYS = {"equation", "links", "passive", "gravity", "zero_stiffness_directions",

@@ -3,7 +3,9 @@
 (m, Pa, N/m).
 
 Section axes: x along the beam, y and z across it. ``i_y = ∫ y² dA`` resists the deflection
-along y and ``i_z = ∫ z² dA`` the deflection along z (the pairing of [P] (1)); ``torsion_constant``
+along y and ``i_z = ∫ z² dA`` the deflection along z (the pairing of [P] (1)): named by the
+deflection they resist, not by the axis of the bending moment, so our ``i_y`` is what the usual
+notation (``I_z = ∫ y² dA``, the second moment about z) calls ``I_z``; ``torsion_constant``
 ``J`` resists the twist about x (``GJ/ℓ``). A rectangle has its ``height`` along y and its
 ``width`` along z: where the beam's y axis points is the ``height_axis`` of
 :class:`~stiffness_pin.flexible.beams.Beam`.
@@ -11,6 +13,7 @@ along y and ``i_z = ∫ z² dA`` the deflection along z (the pairing of [P] (1))
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,7 +32,9 @@ class Material:
     shear_modulus: float | None = None
 
 
-#: room-temperature handbook values (nominal; a real part should use its datasheet)
+#: room-temperature handbook values (nominal; a real part should use its datasheet): steel
+#: E 200 GPa, G 79.3 GPa; aluminium 6061-T6 E 68.9 GPa, G 26 GPa; titanium Ti-6Al-4V
+#: E 113.8 GPa, G 44 GPa
 MATERIALS: dict[str, Material] = {
     "steel": Material("steel", 200e9, "structural / carbon steel, E ≈ 200 GPa, G ≈ 79.3 GPa",
                       79.3e9),
@@ -73,8 +78,11 @@ class Section:
     constant ``J`` (m⁴).
 
     [P] (1) pairs ``δy`` with ``3EI_y/L³`` and ``δz`` with ``3EI_z/L³``: here ``i_y = ∫ y² dA`` is
-    the second moment that resists the deflection along y (the moment about z in the usual
-    notation) and ``i_z = ∫ z² dA`` the one that resists the deflection along z.
+    the second moment that resists the deflection along y and ``i_z = ∫ z² dA`` the one that
+    resists the deflection along z. Against the usual notation, where ``I_y = ∫ z² dA`` and
+    ``I_z = ∫ y² dA`` are the second moments about the y and z axes (of the bending moments
+    ``M_y``, ``M_z``), the names are swapped: our ``i_y`` is the usual ``I_z`` and our ``i_z``
+    the usual ``I_y`` (equal for round sections).
     ``torsion_constant`` is Saint-Venant's ``J`` (``GJ`` the torsional rigidity): the polar
     moment for round sections, the series approximation for a rectangle.
     """
@@ -132,21 +140,80 @@ def rectangular_section(height: float, width: float) -> Section:
     return Section("rect", h * w, w * h**3 / 12, h * w**3 / 12, (h, w), J)
 
 
-def parse_section(text: str) -> Section:
-    """``solid:D``, ``hollow:D,d`` or ``rect:H,W`` (metres), e.g. ``hollow:0.04,0.03``."""
+#: the sizes of a robot link's section that are physical (m): outside, a number is a unit slip
+#: (millimetres typed for metres); :func:`parse_section` checks them with ``size_range``
+SIZE_RANGE = (1e-3, 2.0)
+#: the length units a section size may carry (``"60mm"``, ``"6cm"``, ``"0.06m"``): how many of
+#: each make a metre (``60mm`` is ``60 / 1000`` m, the nearest double to 0.06 as ``0.06`` is);
+#: no inch: SI throughout (1 in = 25.4 mm)
+LENGTH_UNITS = {"mm": 1000.0, "cm": 100.0, "m": 1.0}
+_UNIT = re.compile(r"(.*?)\s*(mm|cm|m)", re.DOTALL)  # case-sensitive: "Mm" is no millimetre
+_SECTION_KINDS = {"solid": (solid_circular_section, 1), "hollow": (hollow_circular_section, 2),
+                  "rect": (rectangular_section, 2), "rectangular": (rectangular_section, 2)}
+
+
+def split_length_unit(item: str) -> tuple[str, float | None]:
+    """``"60mm"`` → ``("60", 1000.0)``: the number's text and how many of its unit make a metre
+    (:data:`LENGTH_UNITS`; ``None`` when no unit is written: metres)."""
+    m = _UNIT.fullmatch(item.strip())
+    if m is None:
+        return item.strip(), None
+    return m.group(1).strip(), LENGTH_UNITS[m.group(2).lower()]
+
+
+def parse_section(text: str, *, size_range: tuple[float, float] | None = None) -> Section:
+    """``solid:D``, ``hollow:D,d`` or ``rect:H,W``, e.g. ``hollow:0.04,0.03`` (metres) or
+    ``hollow:40mm,30mm`` (a size may carry ``mm``, ``cm`` or ``m``: :data:`LENGTH_UNITS`).
+
+    ``size_range=(lo, hi)`` (m; :data:`SIZE_RANGE` for a robot's links, as the ``--links`` file
+    reads them): every size must lie in ``[lo, hi]`` (a hollow section's inner diameter may also
+    be 0), else :class:`InvalidInputError` naming the size and, when dividing the sizes above
+    ``hi`` by 1000 brings them in range, the section in metres (``'hollow:60,50'``: did you mean
+    ``'hollow:0.06,0.05'``?). ``None`` (default): any positive size ([P]'s primer studies take
+    wires of 10 µm).
+    """
     kind, _, rest = str(text).partition(":")
     kind = kind.strip().lower()
+    items = [split_length_unit(x) for x in rest.split(",") if x.strip()]
     try:
-        values = [float(x) for x in rest.split(",") if x.strip()]
+        values = [float(number) / (1.0 if unit is None else unit) for number, unit in items]
     except ValueError:
         values = None
-    makers = {"solid": (solid_circular_section, 1), "hollow": (hollow_circular_section, 2),
-              "rect": (rectangular_section, 2), "rectangular": (rectangular_section, 2)}
-    if kind not in makers or values is None or len(values) != makers[kind][1]:
+    if kind not in _SECTION_KINDS or values is None or len(values) != _SECTION_KINDS[kind][1]:
         raise InvalidInputError(
-            f"section must be 'solid:D', 'hollow:D,d' or 'rect:H,W' in metres; got {text!r}")
-    make, _ = makers[kind]
+            "section must be 'solid:D', 'hollow:D,d' or 'rect:H,W' in metres (or with a unit: "
+            f"mm, cm, m); got {text!r}")
+    if size_range is not None:
+        _check_sizes(text, kind, values, [unit is None for _, unit in items], size_range)
+    make, _ = _SECTION_KINDS[kind]
     return make(*values)
+
+
+def _check_sizes(text: str, kind: str, values: list[float], bare: list[bool],
+                 size_range: tuple[float, float]) -> None:
+    """The range rule of :func:`parse_section`; ``bare``: the sizes written without a unit."""
+    lo, hi = (float(v) for v in size_range)
+
+    def inside(i: int, v: float) -> bool:
+        return lo <= v <= hi or (kind == "hollow" and i == 1 and v == 0)
+
+    bad = [i for i, v in enumerate(values) if not inside(i, v)]
+    if not bad:
+        return
+    i = bad[0]
+    where = f"section {text!r}: {values[i]:g} m is outside {_length(lo)}..{_length(hi)}"
+    guess = [v / 1000 if bare[j] and v > hi else v for j, v in enumerate(values)]
+    if all(inside(j, v) for j, v in enumerate(guess)) and \
+            (kind != "hollow" or guess[1] < guess[0]):
+        suggestion = f"{kind}:" + ",".join(f"{v:g}" for v in guess)
+        raise InvalidInputError(f"{where}; sizes are in metres: did you mean {suggestion!r}?")
+    raise InvalidInputError(f"{where}; sizes are in metres, or write the unit (e.g. 60mm, 6cm, "
+                            "0.06m)")
+
+
+def _length(metres: float) -> str:
+    """``0.001`` → ``"1 mm"``, ``2.0`` → ``"2 m"``."""
+    return f"{metres * 1e3:g} mm" if metres < 1 else f"{metres:g} m"
 
 
 def link_stiffness(section: Section, E: float | str | Material, length: float) -> np.ndarray:
@@ -164,6 +231,7 @@ def link_stiffness(section: Section, E: float | str | Material, length: float) -
 
 
 __all__ = [
-    "MATERIALS", "Material", "Section", "hollow_circular_section", "link_stiffness", "material",
-    "parse_section", "rectangular_section", "solid_circular_section", "youngs_modulus",
+    "LENGTH_UNITS", "MATERIALS", "SIZE_RANGE", "Material", "Section", "hollow_circular_section",
+    "link_stiffness", "material", "parse_section", "rectangular_section", "solid_circular_section",
+    "split_length_unit", "youngs_modulus",
 ]

@@ -44,6 +44,7 @@ from ..arguments import (
     robot_from_args,
 )
 from ..errors import UsageError
+from ..link_model import link_model_json, print_link_model
 from ..links import add_flexible_arguments, flexible_options, print_flexible
 from ..output import (
     atomic_write,
@@ -165,6 +166,7 @@ def run(args: argparse.Namespace) -> int:
                                                                             "needs --S ")
                          for name, why in report["skipped"].items()}
     report["flexible"] = None if flexible is None else flexible.describe()
+    report["link_model"] = link_model_json(robot, flexible)
     report["q_source"] = q_label
     report["joint_stiffness_source"] = k_label
     report["joint_stiffness_positive_definite"] = is_positive_definite(Kt)
@@ -224,6 +226,7 @@ def check_finite_report(report: dict) -> None:
 def print_table(r: dict, robot, degrees: bool = False) -> None:
     """The ``analyze`` report ``r`` as the table for people (the JSON keeps every digit)."""
     _print_inputs(r, robot, degrees)
+    print_link_model(r["link_model"])
     for name, res in r["results"].items():
         print()
         print(f"== {TITLES[name]} ==")

@@ -40,6 +40,7 @@ from ..arguments import (
     parse_max_condition,
     robot_from_args,
 )
+from ..link_model import link_model_json, print_link_model
 from ..links import add_flexible_arguments, flexible_options
 from ..output import (
     JSON_ORDER,
@@ -107,6 +108,7 @@ def sag_report(args: argparse.Namespace) -> dict:
               "joint_stiffness_source": k_label, "order": JSON_ORDER, **eq.summary()}
     report["units"] = {**report["units"],
                        "joint_stiffness": joint_stiffness_units(robot, Kt, k_label)}
+    report["link_model"] = link_model_json(robot, flexible)
     return report
 
 
@@ -138,6 +140,7 @@ def print_table(r: dict) -> None:
           f"{r['load']} load; link weights " + ("on" if r["gravity"] else "off"))
     print(f"links        {', '.join(r['links']) or 'rigid'}; passive "
           f"{', '.join(r['passive']) or 'none'}")
+    print_link_model(r["link_model"])
     print(f"Newton       {r['iterations']} iterations, residual {r['residual']:.3g}")
     print()
     print(f"tip sag      δp = {format_vector(r['tip_translation_mm'], '.4g')} mm "

@@ -51,6 +51,7 @@ from ..arguments import (
     shown,
 )
 from ..errors import UsageError
+from ..link_model import link_model_of_args, print_link_model
 from ..links import add_flexible_arguments, map_flexible
 from ..output import (
     JSON_ORDER,
@@ -269,6 +270,7 @@ def run(args: argparse.Namespace) -> int:
                          filtered=filters["drawn"] != theta.shape[0], to_stdout=to_stdout)
     report = _meta(stream, robot, sampling)
     report["flexible"] = flexible
+    report["link_model"] = link_model_of_args(args, robot)  # per arm, not per sample
     summary["filters"] = filters
     report.update(joint_stiffness_source=k_label,
                   joint_stiffness_positive_definite=is_positive_definite(Kt),
@@ -431,6 +433,7 @@ def _print_summary(r: dict, units: str = "rad") -> None:
         print(f"dropped      {'; '.join(dropped)}: {s['samples']} of {f['drawn']} mapped")
     print(f"load         {format_vector(r['wrench_given'], '.6g')} in {r['wrench_frame']} "
           f"({r['load']}); mapping {r['mapping']}, frame {r['frame']}, space {r['space']}")
+    print_link_model(r["link_model"])
     print(f"singular     {s['singular']} of {s['samples']} (J itself: "
           f"{s['singular_jacobian']}; K_θ - K_g, C or K_C to invert: "
           f"{s['singular'] - s['singular_jacobian']}; max_condition {r['max_condition']:g}, "
