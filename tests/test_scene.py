@@ -172,3 +172,228 @@ def test_map_cloud_checks_shapes():
         map_cloud(np.zeros((4, 2)), np.ones(4))
     with pytest.raises(InvalidInputError, match="values"):
         map_cloud(np.zeros((4, 3)), np.ones(3))
+
+
+# -- meshes -------------------------------------------------------------------------------------
+
+_TWO_LINK = """<?xml version="1.0"?>
+<robot name="meshed">
+  <link name="base"/>
+  <link name="link1">
+    <inertial><mass value="1.0"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0"
+      izz="1e-3"/></inertial>
+    {visual1}
+    {collision1}
+  </link>
+  <link name="link2">
+    <inertial><mass value="1.0"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0"
+      izz="1e-3"/></inertial>
+  </link>
+  <link name="tip"/>
+  <joint name="joint1" type="revolute">
+    <parent link="base"/><child link="link1"/><origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="100" velocity="10"/>
+  </joint>
+  <joint name="joint2" type="revolute">
+    <parent link="link1"/><child link="link2"/><origin xyz="0.3 0 0" rpy="0 0 0"/>
+    <axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="100" velocity="10"/>
+  </joint>
+  <joint name="tip_joint" type="fixed">
+    <parent link="link2"/><child link="tip"/><origin xyz="0.2 0 0" rpy="0 0 0"/>
+  </joint>
+</robot>
+"""
+
+
+def _meshed_robot(tmp_path, visual="", collision=""):
+    path = tmp_path / "urdf" / "meshed.urdf"
+    path.parent.mkdir(exist_ok=True)
+    path.write_text(_TWO_LINK.format(visual1=visual, collision1=collision), encoding="utf-8")
+    return sp.load_robot(path, tip="tip")
+
+
+def test_ur5_visual_meshes_in_link_frames(ur5):
+    from stiffness_pin.scene.meshes import robot_meshes
+
+    m = robot_meshes(ur5)
+    assert m.source == "visual" and m.note.startswith("meshes: visual")
+    assert robot_meshes(ur5) is m  # cached
+    scene = stiffness_scene(ur5, ur5.q0, ur5.nominal_stiffness)
+    assert set(m.meshes) <= set(scene.link_placements)
+    # the upper arm's mesh runs along the link's z axis from the shoulder to the elbow: the
+    # UR5's upper arm is 0.425 m (URDF joint offset), the mesh overhangs by the joint housings
+    z = m.meshes["upper_arm_link"][0].bounds[:, 2]
+    assert z[0] < 0.0 and 0.425 < z[1] < 0.5
+
+
+def test_missing_visual_mesh_falls_back_to_collision(tmp_path):
+    from stiffness_pin.scene.meshes import robot_meshes
+
+    robot = _meshed_robot(
+        tmp_path,
+        visual='<visual><geometry><mesh filename="meshes/missing.stl"/></geometry></visual>',
+        collision='<collision><origin xyz="0.15 0 0" rpy="0 0 0"/><geometry>'
+                  '<box size="0.3 0.04 0.04"/></geometry></collision>')
+    m = robot_meshes(robot)
+    assert m.source == "collision"
+    assert "meshes/missing.stl not found" in m.note and "collision geometry drawn" in m.note
+    assert "\n" not in m.note
+    # the collision box with its origin applied, in link1's frame
+    np.testing.assert_allclose(m.meshes["link1"][0].bounds,
+                               [[0.0, -0.02, -0.02], [0.3, 0.02, 0.02]], atol=1e-12)
+
+
+def test_relative_mesh_path_resolved_from_the_urdf_folder(tmp_path):
+    import trimesh
+
+    from stiffness_pin.scene.meshes import resolve_mesh_path, robot_meshes
+
+    (tmp_path / "urdf" / "meshes").mkdir(parents=True)
+    trimesh.creation.box(extents=[0.1, 0.2, 0.3]).export(tmp_path / "urdf" / "meshes" / "b.stl")
+    robot = _meshed_robot(
+        tmp_path,
+        visual='<visual><origin xyz="0 0 1" rpy="0 0 0"/><geometry>'
+               '<mesh filename="meshes/b.stl" scale="2 2 2"/></geometry></visual>')
+    m = robot_meshes(robot)
+    assert m.source == "visual"
+    # scale 2, then the visual origin's 1 m along z
+    np.testing.assert_allclose(m.meshes["link1"][0].bounds,
+                               [[-0.1, -0.2, 0.7], [0.1, 0.2, 1.3]], atol=1e-6)
+    erd = resolve_mesh_path(
+        "package://example-robot-data/robots/ur_description/meshes/ur5/visual/base.dae", None)
+    assert erd.is_file() and erd.name == "base.dae"
+
+
+def test_no_geometry_gives_a_stick_figure():
+    from stiffness_pin.scene.meshes import robot_meshes
+
+    robot = sp.load_robot("two-link")
+    m = robot_meshes(robot)
+    assert m.source == "stick"
+    assert m.note == ("no visual geometry in the URDF, no collision geometry in the URDF: "
+                      "stick figure drawn")
+    # link1 carries the rod from joint1 to joint2 (0.29 m along its x) and joint1's ball;
+    # link2 the rod to the tip (0.23 m) and joint2's ball
+    rod1 = max(m.meshes["link1"], key=lambda mesh: mesh.extents[0])
+    assert rod1.bounds[1, 0] == pytest.approx(0.29, abs=1e-9)
+    rod2 = max(m.meshes["link2"], key=lambda mesh: mesh.extents[0])
+    assert rod2.bounds[1, 0] == pytest.approx(0.23, abs=1e-9)
+
+
+def test_missing_collision_too_gives_a_stick_figure(tmp_path):
+    from stiffness_pin.scene.meshes import robot_meshes
+
+    robot = _meshed_robot(
+        tmp_path,
+        visual='<visual><geometry><mesh filename="package://nowhere/a.dae"/></geometry></visual>',
+        collision='<collision><geometry><mesh filename="b.stl"/></geometry></collision>')
+    m = robot_meshes(robot)
+    assert m.source == "stick"
+    assert m.note == ("visual meshes missing (package://nowhere/a.dae not found), collision "
+                      "meshes missing (b.stl not found): stick figure drawn")
+    assert {"link1", "link2"} <= set(m.meshes)
+
+
+# -- the GLB file -------------------------------------------------------------------------------
+
+def _read_glb(path):
+    import trimesh
+
+    return trimesh.load(path)
+
+
+def _world(g, node):
+    return g.graph.get(node)[0]
+
+
+def test_glb_nodes_ellipsoid_screws_and_deformed(ur5, tmp_path):
+    from stiffness_pin.scene.glb import write_scene
+    from stiffness_pin.scene.meshes import robot_meshes
+
+    q, k = ur5.q0, ur5.nominal_stiffness
+    F = np.array([0.0, 0.0, -2.0, 0.0, 0.0, 0.0])
+    scene = stiffness_scene(ur5, q, k, F, magnification=20.0)
+    path = write_scene(scene, robot_meshes(ur5), tmp_path / "ur5.glb")
+    g = _read_glb(path)
+    top = {n for n in g.graph.nodes if "/" not in n} - {"world"}
+    assert top == {"robot", "tip_frame", "stiffness_ellipsoid", "wrench", "deformed",
+                   *(f"eigenscrew_{i}" for i in range(6))}
+    links = {n.split("/")[1] for n in g.graph.nodes if n.startswith("robot/")}
+    assert links == set(scene.link_placements)
+    # the ellipsoid: extents in its own axes are 2·semi_axes (float32 vertices in the GLB:
+    # 1e-7 relative, 1e-6 allowed)
+    e = scene.ellipsoid
+    np.testing.assert_allclose(_extents(g, e.axes), 2 * e.semi_axes, rtol=1e-6)
+    # under load the body-frame tangent (what the scene draws, as analyze prints it) and the
+    # world-aligned one differ by the frames' own K_g terms, 2 N on a 1e5 N/m arm: 1e-4
+    C = sp.cartesian_stiffness(ur5, q, k, F, frame="world_aligned").compliance[:3, :3]
+    np.testing.assert_allclose(np.sort(e.compliances), np.linalg.eigvalsh(0.5 * (C + C.T)),
+                               rtol=1e-4)
+    # the eigenscrews' pitches (the scene's extras) against sp.eigenscrews of the body K
+    body = sp.cartesian_stiffness(ur5, q, k, F)
+    pitches = [s["pitch"] for s in g.metadata["eigenscrews"]]
+    np.testing.assert_allclose(pitches, sp.eigenscrews(body.K).pitch, rtol=1e-9)
+    # the deformed tip link moved by 20 × the equilibrium's tip translation (2 N: 2e-5 m; the
+    # second order of the drawn motion, 20·|d| ~ 4e-4 rad times it, is below 1e-2 relative)
+    eq = sp.static_equilibrium(ur5, q, k, F)
+    moved = _world(g, f"deformed/{ur5.tip}")[:3, 3] - _world(g, f"robot/{ur5.tip}")[:3, 3]
+    np.testing.assert_allclose(moved, 20.0 * eq.tip_translation,
+                               rtol=1e-2, atol=1e-2 * np.linalg.norm(eq.tip_translation))
+    np.testing.assert_allclose(_world(g, "tip_frame"), ur5.tip_placement(q).homogeneous,
+                               atol=1e-12)
+
+
+def _extents(g, axes):
+    """The extents of the GLB's ellipsoid node along the columns of ``axes`` (world)."""
+    T, name = g.graph.get("stiffness_ellipsoid")
+    v = g.geometry[name].vertices @ T[:3, :3].T + T[:3, 3]
+    proj = v @ axes
+    return proj.max(0) - proj.min(0)
+
+
+def test_glb_ellipsoid_extents_against_principal_stiffnesses(ur5, tmp_path):
+    from stiffness_pin.scene.glb import write_scene
+    from stiffness_pin.scene.meshes import robot_meshes
+
+    q, k = ur5.q0, ur5.nominal_stiffness
+    scene = stiffness_scene(ur5, q, k, ellipsoid_scale=0.04)
+    g = _read_glb(write_scene(scene, robot_meshes(ur5), tmp_path / "ur5.glb"))
+    # independent: the world-aligned compliance's translational block, its eigenvectors U;
+    # unloaded its eigenvalues are 1/principal_stiffnesses of the body-frame result
+    C = sp.cartesian_stiffness(ur5, q, k, frame="world_aligned").compliance[:3, :3]
+    lam, U = np.linalg.eigh(0.5 * (C + C.T))
+    k_principal = sp.cartesian_stiffness(ur5, q, k).principal_stiffnesses
+    np.testing.assert_allclose(np.sort(1 / lam), k_principal, rtol=1e-9)
+    # extents along U: 2 · 0.04 · √λ (float32 vertices in the GLB: 1e-7 relative, 1e-6 allowed)
+    np.testing.assert_allclose(_extents(g, U), 2 * 0.04 * np.sqrt(lam), rtol=1e-6)
+    assert g.metadata["ellipsoid"]["scale"] == 0.04
+
+
+def test_glb_without_load_has_no_wrench_nor_deformed(tmp_path):
+    from stiffness_pin.scene.glb import write_scene
+    from stiffness_pin.scene.meshes import robot_meshes
+
+    robot = sp.load_robot("two-link")
+    scene = stiffness_scene(robot, robot.q0, 100.0)
+    g = _read_glb(write_scene(scene, robot_meshes(robot), tmp_path / "two.glb"))
+    top = {n for n in g.graph.nodes if "/" not in n} - {"world"}
+    assert top == {"robot", "tip_frame", "stiffness_ellipsoid"}
+    assert g.metadata["mesh_source"] == "stick"
+
+
+def test_glb_write_is_atomic(ur5, tmp_path, monkeypatch):
+    from stiffness_pin.scene import glb
+    from stiffness_pin.scene.meshes import robot_meshes
+
+    scene = stiffness_scene(ur5, ur5.q0, ur5.nominal_stiffness)
+    target = tmp_path / "keep.glb"
+    target.write_bytes(b"old")
+
+    def fail(*args, **kwargs):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(glb.os, "replace", fail)
+    with pytest.raises(OSError, match="disk full"):
+        glb.write_scene(scene, robot_meshes(ur5), target)
+    assert target.read_bytes() == b"old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.glb"]  # no temporary left
