@@ -7,9 +7,20 @@ The platform is any object with the parallel-robot kinematics of
 ``jacobian_derivative(R, p, J=)`` (body twists ``[v; ω]``, leg rates ``ξ̇``).
 
 Passive coordinates λ (4 per leg, 24): the leg direction ``u_i = ℓ_i/|ℓ_i|`` seen by the base
-joint, ``E_iᵀ u_i``, and by the platform joint, ``E_iᵀ Rᵀ u_i``, with ``E_i`` (3×2) an
-orthonormal basis normal to the leg at the home pose: the bending angles of the two joints to
-first order (the platform joint's rotation about the leg axis is free: not modelled).
+joint, ``E_iᵀ u_i``, and by the platform joint, ``E_iᵀ Rᵀ u_i``: the bending angles of the two
+joints to first order (the platform joint's rotation about the leg axis is free: not modelled).
+
+``E_i = [e_1, e_2]`` (3×2) is a constant matrix per leg, fixed at the home pose (``R = I``,
+origin ``home``), where ``u_i⁰`` is the home direction of leg ``i`` (world axes, which are also
+the platform's there): ``e_1 = u_i⁰ × h / |u_i⁰ × h|`` with the helper ``h = z`` (``x`` when
+``|u_i⁰ · z| ≥ 0.9``, a leg within 25.8° of vertical) and ``e_2 = u_i⁰ × e_1``, so that
+``(e_1, e_2, u_i⁰)`` is a right-handed orthonormal frame and the two columns are unit vectors
+normal to the leg at home. ``E_iᵀ u_i`` are the components of the current leg direction across
+the home leg (zero at home; ``sin`` of the tilt to first order); the base joint reads ``u_i``
+in world axes, the platform joint ``Rᵀ u_i`` in platform axes, against the same ``E_i``.
+(``E_i`` here is not [G]'s ``E_i`` of (123)–(124), the coordinate vector field
+``∂/∂ξ^i``; [G] gives (128) for any ``λ(ξ)`` and no passive coordinates of the platform, whose
+legs are springs only in [G] Sec. VI-B: these λ are this module's choice.)
 Derivatives are along body twists ``δ = [δv; δω]`` of the platform (``g exp(εδ)``), as for
 ``∂J/∂ξ``. With ``G = ∂λ/∂ξ`` ([G] (121)) and ``τ_λ = K_λ (λ − λ_ref)``::
 
@@ -27,8 +38,10 @@ from ..options import MAX_CONDITION
 
 
 def _normal_bases(platform) -> np.ndarray:
-    """E (6, 3, 2): orthonormal bases normal to the legs at the home pose (``R = I``,
-    origin ``platform.home``)."""
+    """E (6, 3, 2): per leg ``[e_1, e_2]``, unit vectors normal to the leg's home direction
+    ``u`` (``R = I``, origin ``platform.home``): ``e_1 = u × h/|u × h|`` (``h = z``, or ``x``
+    when ``|u_z| ≥ 0.9``), ``e_2 = u × e_1``; ``(e_1, e_2, u)`` right-handed (module
+    docstring)."""
     u = platform.leg_vectors(np.eye(3)[None], np.asarray(platform.home)[None])[0]
     u /= np.linalg.norm(u, axis=-1, keepdims=True)
     helper = np.where(np.abs(u[:, 2:3]) < 0.9, [[0.0, 0.0, 1.0]], [[1.0, 0.0, 0.0]])
