@@ -40,6 +40,10 @@ INPUTS = {
     "forces.csv": "fx,fy,fz\n0,-200,-100\n0,-150,-100\n10,-200,-100\n",
     "edge.csv": "x,y,z,roll,pitch,yaw\n0.8,0.01,0.2,3.141592653589793,0,0\n"
                 "0.8,0.03,0.2,3.141592653589793,0,0\n",
+    # a 6x6 link and a beam with units: the link model's matrix row (E, G null) and a beam row
+    "matrix_links.json": '{"forearm_link": [' + ", ".join(
+        "[" + ", ".join("1e6" if i == j else "0" for j in range(6)) + "]" for i in range(6))
+        + '], "upper_arm_link": {"section": "hollow:60mm,50mm", "material": "steel"}}',
 }
 
 #: schema name (the command path joined by "-") -> the argument lists run with --format json;
@@ -70,6 +74,7 @@ CASES: dict[str, list[list[str]]] = {
         ["ur5", "--space", "translation", "--wrench", "0,0,-50", "--gravity"],
         [RRP, "--joint-stiffness", "1e4", "--wrench", "0,0,-10,0,0,0"],
         ["ur5", "--q", "0,0,0,0,0,0", "--gravity"],  # singular pose: compliance, no K
+        ["ur5", "--links", "{tmp}/matrix_links.json"],  # link model: a matrix and a beam
     ],
     "map": [
         ["ur5", "-n", "20"],
