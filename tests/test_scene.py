@@ -397,3 +397,100 @@ def test_glb_write_is_atomic(ur5, tmp_path, monkeypatch):
         glb.write_scene(scene, robot_meshes(ur5), target)
     assert target.read_bytes() == b"old"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.glb"]  # no temporary left
+
+
+# -- the command line ---------------------------------------------------------------------------
+
+def _cli(capsys, *args):
+    from stiffness_pin.cli.app import main
+
+    code = main([str(a) for a in args])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_analyze_scene_writes_the_file_and_says_so(tmp_path, capsys):
+    path = tmp_path / "out.glb"
+    code, out, err = _cli(capsys, "analyze", "ur5", "--wrench", "0,0,-50,0,0,0", "--scene", path)
+    assert code == 0, err
+    assert out.splitlines()[-1] == f"wrote {path}" and err == ""
+    g = _read_glb(path)
+    assert {"robot", "stiffness_ellipsoid", "wrench", "deformed", "eigenscrew_5"} <= set(
+        g.graph.nodes)
+    # the ellipsoid's compliances against analyze's own report (reports.analyze, body frame)
+    code, out, _ = _cli(capsys, "analyze", "ur5", "--wrench", "0,0,-50,0,0,0", "--format",
+                        "json")
+    import json
+
+    principal = json.loads(out)["results"]["cct"]["principal_stiffnesses"]
+    compliances = g.metadata["ellipsoid"]["compliances"]
+    # under load C_tt is not symmetric (CCT, ‖skew K‖/‖K‖ = 4e-5 here): the ellipsoid is drawn
+    # from sym(C_tt), the principal stiffnesses are those of sym(C_tt⁻¹); the two differ at the
+    # second order of the skew part, 4e-8 measured: 1e-6 allowed
+    np.testing.assert_allclose(np.sort(1 / np.array(compliances)), principal, rtol=1e-6)
+
+
+def test_a_failing_scene_writes_no_file(tmp_path, capsys):
+    scene, table = tmp_path / "fail.glb", tmp_path / "fail.txt"
+    # 1 MN down buckles the UR5 in the equilibrium of the deformed arm (analyze itself, linear,
+    # succeeds): the run fails with one line and neither file is written
+    code, out, err = _cli(capsys, "analyze", "ur5", "--wrench", "0,0,-1e6,0,0,0", "--scene",
+                          scene, "-o", table)
+    assert code == 1
+    assert err.count("\n") == 1 and err.startswith("stiffness-pin: error: --scene:")
+    assert sorted(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("args, words", [
+    (("--scene", "x.png"), "expected a .glb file name"),
+    (("--scene", "x.glb", "--space", "translation"), "default space 'se3'"),
+    (("--scene", "x.glb", "--mapping", "ect", "--c", "0,0,0,0,0,0"), "use --mapping cct"),
+])
+def test_scene_usage_errors(tmp_path, capsys, monkeypatch, args, words):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = _cli(capsys, "analyze", "ur5", *args)
+    assert code == 2 and words in err and err.count("\n") == 1
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_sag_scene_draws_the_equilibrium(tmp_path, capsys):
+    import json
+
+    path = tmp_path / "sag.glb"
+    code, out, err = _cli(capsys, "sag", "ur5", "--wrench", "0,0,-100,0,0,0", "--format", "json",
+                          "--scene", path)
+    assert code == 0, err
+    report = json.loads(out)  # JSON: stdout is the one object (no 'wrote' line)
+    g = _read_glb(path)
+    s = g.metadata["magnification"]
+    tip = report["tip"]
+    moved = _world(g, f"deformed/{tip}")[:3, 3] - _world(g, f"robot/{tip}")[:3, 3]
+    # drawn at s × the deflection (10 % of the reach): first order in s·d, within 25 %
+    np.testing.assert_allclose(moved, s * np.array(report["tip_translation"]), rtol=0.25,
+                               atol=0.25 * s * np.linalg.norm(report["tip_translation"]))
+    code, out, _ = _cli(capsys, "sag", "ur5", "--wrench", "0,0,-100,0,0,0", "--scene", path)
+    assert out.splitlines()[-1] == f"wrote {path}"
+
+
+def test_map_scene_has_the_cloud(tmp_path, capsys):
+    import json
+
+    path = tmp_path / "map.glb"
+    code, out, err = _cli(capsys, "map", "ur5", "-n", "40", "--quiet", "--format", "json",
+                          "--scene", path)
+    assert code == 0, err
+    report = json.loads(out)
+    assert report["scene"] == str(path)
+    g = _read_glb(path)
+    cloud = g.geometry[g.graph.get("map_cloud")[1]]
+    assert len(cloud.vertices) == 40
+    k = report["summary"]["k_min"]
+    assert g.metadata["map"]["range"] == pytest.approx([k["min"], k["max"]], rel=1e-12)
+
+
+def test_stick_figure_note(tmp_path, capsys):
+    path = tmp_path / "two.glb"
+    code, out, err = _cli(capsys, "analyze", "two-link", "--scene", path)
+    assert code == 0
+    assert err == ("stiffness-pin: note: --scene: no visual geometry in the URDF, no collision "
+                   "geometry in the URDF: stick figure drawn\n")

@@ -55,6 +55,13 @@ from ..output import (
     json_text,
     note,
 )
+from ..scene import (
+    add_scene_argument,
+    check_scene_options,
+    check_scene_path,
+    scene_bytes,
+    write_scene_file,
+)
 
 #: the section titles of the table (equation numbers of [G])
 TITLES = {"ct": "CT, conventional K_C = J^-T K_θ J^-1",
@@ -96,6 +103,7 @@ def register(subparsers) -> None:
                    help="draw the arm's frames, the force-only stiffness ellipsoid at the tip and "
                    "the eigenscrew axes (of the CCT result, else the first; se3 or translation; "
                    "needs matplotlib)")
+    add_scene_argument(p, "; the stiffness of --mapping cct at --q")
     add_stiffness_check_argument(p)
     add_flexible_arguments(p)
     add_format_argument(p)
@@ -144,6 +152,7 @@ def run(args: argparse.Namespace) -> int:
         check_output_path(args.output, "--output")
     if args.plot is not None:
         check_plot_path(args.plot)
+    scene_path = check_scene_path(args)
     robot, space, q, q_label, Kt, k_label, wrench, mappings, c, S = _inputs(args)
     flexible = flexible_options(args, robot)
     if flexible is not None and args.mapping != "cct":
@@ -151,6 +160,8 @@ def run(args: argparse.Namespace) -> int:
                          "([G] Table III), a load mapping: use them with --mapping cct (default)")
     if args.plot is not None and space.startswith("planar"):
         raise UsageError("--plot draws in 3-D: use --space se3 or translation")
+    if scene_path is not None:
+        check_scene_options(robot, space, args.mapping)
     options = {} if flexible is None else {"links": flexible.links, "passive": flexible.passive,
                                            "gravity": flexible.gravity}
     try:
@@ -178,12 +189,17 @@ def run(args: argparse.Namespace) -> int:
         with redirect_stdout(buf):
             print_table(report, robot, degrees=args.degrees)
         text = buf.getvalue()
+    scene = None if scene_path is None else scene_bytes(
+        robot, q, Kt, wrench, wrench_frame=args.wrench_frame, flexible=flexible,
+        max_condition=args.max_condition)  # computed before any file is written
+    if scene is not None:
+        write_scene_file(scene_path, scene)
     if args.plot is not None:
         atomic_write(args.plot, lambda p: _plot(p, report, robot, q))
     if args.output is not None:
         atomic_write(args.output, lambda p: p.write_text(text, encoding="utf-8"))
     sys.stdout.write(text)
-    written = [x for x in (args.output, args.plot) if x is not None]
+    written = [x for x in (args.output, args.plot, args.scene) if x is not None]
     if written and args.format != "json":  # as map does; JSON's stdout is the one object and a
         print("wrote " + ", ".join(str(x) for x in written))  # success leaves stderr empty
     return 0

@@ -50,6 +50,13 @@ from ..output import (
     format_vector,
     json_text,
 )
+from ..scene import (
+    add_scene_argument,
+    check_scene_options,
+    check_scene_path,
+    scene_bytes,
+    write_scene_file,
+)
 
 
 def register(subparsers) -> None:
@@ -75,15 +82,17 @@ def register(subparsers) -> None:
                    f"and of the tangent stiffness (default {MAX_CONDITION:g}; inf: no limit)")
     p.add_argument("-o", "--output", metavar="FILE",
                    help="also write the output (table or JSON) to FILE, atomically")
+    add_scene_argument(p, "; the deformed arm is this equilibrium")
     add_stiffness_check_argument(p)
     add_flexible_arguments(p)
     add_format_argument(p)
     p.set_defaults(func=run)
 
 
-def sag_report(args: argparse.Namespace) -> dict:
+def sag_report(args: argparse.Namespace, inputs: dict | None = None) -> dict:
     """The ``sag`` JSON object: the robot's description (this command) and
-    :meth:`Equilibrium.summary` (the library)."""
+    :meth:`Equilibrium.summary` (the library); ``inputs``, when given, receives the parsed
+    robot, q, K_θ, wrench and flexible options (for ``--scene``, checked before the solve)."""
     from ...equilibrium import static_equilibrium
     robot = robot_from_args(args)
     space = args.space or robot.default_space
@@ -93,6 +102,10 @@ def sag_report(args: argparse.Namespace) -> dict:
     m = SPACE_DIM[space]
     wrench = np.zeros(m) if args.wrench is None else parse_floats(args.wrench, "--wrench", m)
     flexible = flexible_options(args, robot)
+    if inputs is not None:
+        if getattr(args, "scene", None) is not None:
+            check_scene_options(robot, space)
+        inputs.update(robot=robot, q=q, Kt=Kt, wrench=wrench, flexible=flexible)
     try:
         eq = static_equilibrium(
             robot, q, Kt, wrench, wrench_frame=args.wrench_frame, frame=args.frame, space=space,
@@ -115,7 +128,13 @@ def sag_report(args: argparse.Namespace) -> dict:
 def run(args: argparse.Namespace) -> int:
     if args.output is not None:  # -o '' is refused, as by the other commands
         check_output_path(args.output, "--output")
-    report = sag_report(args)
+    scene_path = check_scene_path(args)
+    inputs: dict = {}
+    report = sag_report(args, inputs)
+    scene = None if scene_path is None else scene_bytes(
+        inputs["robot"], inputs["q"], inputs["Kt"], inputs["wrench"],
+        wrench_frame=args.wrench_frame, flexible=inputs["flexible"],
+        max_condition=args.max_condition)  # computed before any file is written
     if args.format == "json":
         text = json_text(report)
     else:
@@ -123,9 +142,13 @@ def run(args: argparse.Namespace) -> int:
         with redirect_stdout(buf):
             print_table(report)
         text = buf.getvalue()
+    if scene is not None:
+        write_scene_file(scene_path, scene)
     if args.output is not None:
         atomic_write(args.output, lambda p: p.write_text(text, encoding="utf-8"))
     sys.stdout.write(text)
+    if scene is not None and args.format != "json":  # JSON's stdout is the one object
+        print(f"wrote {args.scene}")
     return 0
 
 

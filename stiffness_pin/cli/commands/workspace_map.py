@@ -52,7 +52,7 @@ from ..arguments import (
 )
 from ..errors import UsageError
 from ..link_model import link_model_of_args, print_link_model
-from ..links import add_flexible_arguments, map_flexible
+from ..links import add_flexible_arguments, flexible_options, map_flexible
 from ..output import (
     JSON_ORDER,
     atomic_write,
@@ -63,6 +63,14 @@ from ..output import (
     to_jsonable,
 )
 from ..progress import Progress
+from ..scene import (
+    add_scene_argument,
+    check_scene_options,
+    check_scene_path,
+    map_cloud_of,
+    scene_bytes,
+    write_scene_file,
+)
 
 #: the most uniform samples of one run, and the most grid configurations
 MAX_SAMPLES = 100_000_000
@@ -138,6 +146,8 @@ def register(subparsers) -> None:
                    "the whole map in memory like --npz)")
     p.add_argument("--color", choices=("k_min", "deflection"), default="k_min",
                    help="what --plot colours by: k_min (N/m, default) or the deflection (mm)")
+    add_scene_argument(p, ", drawn at the robot's q0, with the map's tip points coloured by "
+                       "k_min (holds the whole map in memory like --npz)")
     add_stiffness_check_argument(p)
     add_flexible_arguments(p)
     add_format_argument(p)
@@ -219,6 +229,7 @@ def _mapping_terms(args: argparse.Namespace, robot, m: int):
     return c, S
 
 
+# long: options checked before any work, the map streamed or held, then each file (CSV, npz, ...)
 def run(args: argparse.Namespace) -> int:
     from ...workspace import iter_stiffness_map
     from ...workspace.dask_backend import dask_client
@@ -240,6 +251,9 @@ def run(args: argparse.Namespace) -> int:
         args.output, "--output")
     npz_path = check_output_path(args.npz, "--npz") if args.npz is not None else None
     plot_path = check_plot_path(args.plot) if args.plot is not None else None
+    scene_path = check_scene_path(args)
+    if scene_path is not None:
+        check_scene_options(robot, space, args.mapping)
     Kt, k_label = parse_joint_stiffness(robot, args.joint_stiffness,
                                         allow_indefinite=args.allow_indefinite)
     wrench = None if args.wrench is None else parse_floats(args.wrench, "--wrench", m)
@@ -250,7 +264,7 @@ def run(args: argparse.Namespace) -> int:
     progress = Progress(theta.shape[0], f"map {robot.name}", quiet=args.quiet, min_total=5000)
     cluster = (dask_client(args.dask, workers=dask_workers(args), timeout=args.dask_timeout)
                if args.dask else contextlib.nullcontext())
-    keep_all = npz_path is not None or plot_path is not None  # these need every row in memory
+    keep_all = _keeps_all(args)  # --npz, --plot and --scene need every row in memory
     try:
         with cluster as client:
             # the API's defaults are the command's: the same F gives the same numbers
@@ -265,6 +279,11 @@ def run(args: argparse.Namespace) -> int:
                        else wmap.summary())
     finally:
         progress.close()
+    if scene_path is not None:  # the bytes before any file, the file before the CSV on stdout
+        write_scene_file(scene_path, scene_bytes(
+            robot, robot.q0, Kt, wrench, wrench_frame=args.wrench_frame,
+            flexible=flexible_options(args, robot), max_condition=args.max_condition,
+            cloud=map_cloud_of(wmap)))
     if wmap is not None:
         _write_in_memory(wmap, (csv_path, npz_path, plot_path), robot, sampling, args.color,
                          filtered=filters["drawn"] != theta.shape[0], to_stdout=to_stdout)
@@ -277,7 +296,8 @@ def run(args: argparse.Namespace) -> int:
                   summary=summary,
                   csv="-" if to_stdout else None if csv_path is None else str(csv_path),
                   npz=None if npz_path is None else str(npz_path),
-                  plot=None if plot_path is None else str(plot_path))
+                  plot=None if plot_path is None else str(plot_path),
+                  scene=None if scene_path is None else str(scene_path))
     _print_report(report, args.format, coordinate_units(robot), to_stderr=to_stdout)
     return 0
 
@@ -462,9 +482,9 @@ def _print_summary(r: dict, units: str = "rad") -> None:
     print()
     if not r["joint_stiffness_positive_definite"]:
         print("K_theta is not positive definite (accepted with --allow-indefinite)")
-    if r["csv"] or r["npz"] or r["plot"]:
+    if r["csv"] or r["npz"] or r["plot"] or r["scene"]:
         names = ["the CSV to standard output" if r["csv"] == "-" else r["csv"], r["npz"],
-                 r["plot"]]
+                 r["plot"], r["scene"]]
         print("wrote " + ", ".join(x for x in names if x))
     else:
         print("no file written (-o FILE.csv writes the CSV, --npz FILE.npz the arrays)")
@@ -477,8 +497,9 @@ def _pairs_words(source: str) -> str:
 
 
 def _keeps_all(args: argparse.Namespace) -> bool:
-    """``--npz`` and ``--plot`` need every row in memory; the CSV and the summary stream."""
-    return args.npz is not None or args.plot is not None
+    """``--npz``, ``--plot`` and ``--scene`` need every row in memory; the CSV and the summary
+    stream."""
+    return args.npz is not None or args.plot is not None or args.scene is not None
 
 
 def check_map_size(robot, n: int, option: str, *, keep_all: bool = True) -> None:
