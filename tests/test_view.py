@@ -1,0 +1,267 @@
+"""``stiffness-pin view``: the server binds where asked, stops cleanly on SIGINT/SIGTERM, refuses a
+port in use and a missing viser in one line; the view moves its handles where Pinocchio puts the
+links; the view module and viser are imported by this command only (issue 24).
+
+The process tests wait for the command's own stderr line (``viewing ... at http://...``), each
+wait bounded by a timeout that fails the test.
+"""
+
+from __future__ import annotations
+
+import os
+import queue
+import re
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pinocchio as pin
+import psutil
+import pytest
+
+import stiffness_pin as sp
+from stiffness_pin.cli.app import main
+
+pytest.importorskip("viser")
+
+#: the command's line once the server is up
+READY = re.compile(r"viewing \S+ at http://(?P<host>[^\s:]+):(?P<port>\d+) \(listening on")
+#: the longest wait for the server to come up (loading ur5 and its meshes takes ~3 s here; a
+#: loaded CI machine may be several times slower)
+START_TIMEOUT = 90.0
+
+
+def _command(*argv: str) -> list[str]:
+    return [sys.executable, "-m", "stiffness_pin", *argv]
+
+
+class Command:
+    """A command whose stderr lines are read by a thread (so a wait can be bounded)."""
+
+    def __init__(self, *argv: str):
+        self.p = subprocess.Popen(_command(*argv), stdout=subprocess.PIPE,
+                                  stderr=subprocess.PIPE, text=True)
+        self.lines: queue.Queue = queue.Queue()
+        self.seen: list[str] = []
+        threading.Thread(target=self._read, daemon=True).start()
+
+    def _read(self) -> None:
+        for line in self.p.stderr:
+            self.lines.put(line.rstrip("\n"))
+        self.lines.put(None)
+
+    def wait_for(self, pattern: re.Pattern, timeout: float = START_TIMEOUT) -> re.Match:
+        end = time.monotonic() + timeout
+        while True:
+            try:
+                line = self.lines.get(timeout=max(end - time.monotonic(), 0.01))
+            except queue.Empty:
+                self.kill()
+                pytest.fail(f"no line matching {pattern.pattern!r} in {timeout} s: {self.seen}")
+            if line is None:
+                pytest.fail(f"the command ended (exit {self.p.wait()}) before "
+                            f"{pattern.pattern!r}: {self.seen}")
+            self.seen.append(line)
+            match = pattern.search(line)
+            if match:
+                return match
+
+    def finish(self, timeout: float = 30.0) -> tuple[int, list[str]]:
+        code = self.p.wait(timeout=timeout)
+        while True:
+            line = self.lines.get(timeout=timeout)
+            if line is None:
+                return code, self.seen
+            self.seen.append(line)
+
+    def kill(self) -> None:
+        if self.p.poll() is None:
+            self.p.kill()
+            self.p.wait()
+
+
+def _connects(host: str, port: int) -> bool:
+    try:
+        with socket.create_connection((host, port), timeout=5):
+            return True
+    except OSError:
+        return False
+
+
+def _listening(pid: int) -> set[tuple[str, int]]:
+    return {(c.laddr.ip, c.laddr.port) for c in psutil.Process(pid).net_connections("tcp")
+            if c.status == psutil.CONN_LISTEN}
+
+
+def _other_address() -> str | None:
+    """An IPv4 address of this machine outside the loopback network, if any."""
+    for addresses in psutil.net_if_addrs().values():
+        for a in addresses:
+            if a.family == socket.AF_INET and not a.address.startswith("127."):
+                return a.address
+    return None
+
+
+@pytest.mark.process
+@pytest.mark.parametrize(("sig", "code", "line", "host"), [
+    (signal.SIGINT, 130, "stiffness-pin: interrupted", None),
+    (signal.SIGTERM, 143, "stiffness-pin: terminated", "127.0.0.2"),
+])
+def test_the_server_binds_where_asked_and_stops_cleanly(sig, code, line, host):
+    argv = ["view", "ur5", "--no-browser", "--port", "0"] + (["--host", host] if host else [])
+    cmd = Command(*argv)
+    try:
+        ready = cmd.wait_for(READY)
+        port, expected = int(ready["port"]), host or "127.0.0.1"
+        assert ready["host"] == expected
+        assert "loopback only" in cmd.seen[-1]
+        # the one listening socket is on the asked address (psutil reads /proc/net/tcp)
+        assert _listening(cmd.p.pid) == {(expected, port)}
+        assert _connects(expected, port)
+        other = "127.0.0.1" if host else _other_address()  # another address of this machine
+        if other is not None:
+            assert not _connects(other, port), f"reachable on {other}"
+        cmd.p.send_signal(sig)
+        exit_code, lines = cmd.finish()
+    finally:
+        cmd.kill()
+    assert exit_code == code
+    text = "\n".join(lines)
+    assert "Traceback" not in text and "Exception" not in text, text
+    assert lines[-1] == line
+    assert cmd.p.stdout.read() == ""  # viser's banner and its "stopped" line kept off stdout
+
+
+@pytest.mark.process
+def test_a_port_in_use_is_one_line():
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen(1)
+        port = taken.getsockname()[1]
+        out = subprocess.run(_command("view", "ur5", "--no-browser", "--port", str(port)),
+                             capture_output=True, text=True, timeout=120)
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1, out.stderr
+    assert lines[0].startswith(f"stiffness-pin: error: --port {port}: cannot listen on "
+                               f"127.0.0.1:{port}")
+
+
+def test_without_viser_one_line_names_the_extra(monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "viser", None)  # ``import viser`` raises ImportError
+    assert main(["view", "ur5", "--no-browser"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ['stiffness-pin: error: view needs viser, which is not installed: pip install '
+                   '"stiffness-pin[view]"']
+
+
+@pytest.mark.process
+@pytest.mark.parametrize("argv", [["--help"], ["analyze", "ur5"], ["view", "--help"]])
+def test_other_commands_import_neither_viser_nor_the_view(argv):
+    code = ("import sys, contextlib, io\n"
+            "from stiffness_pin.cli.app import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            "    try:\n"
+            f"        main({argv!r})\n"
+            "    except SystemExit:\n"
+            "        pass\n"
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in ('viser', 'trimesh',\n"
+            "      'yourdfpy') or m.startswith('stiffness_pin.scene.')))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, timeout=120)
+    assert out.stdout.strip() == "[]"
+
+
+def test_the_map_csv_becomes_the_cloud(tmp_path, capsys):
+    from stiffness_pin.cli.commands.view import read_map
+
+    path = tmp_path / "map.csv"
+    assert main(["map", "ur5", "-n", "12", "--seed", "3", "-o", str(path)]) == 0
+    capsys.readouterr()
+    points, k_min = read_map(str(path))
+    # the reference: the sampled configurations' tip positions by Pinocchio directly, and the
+    # CSV's own k_min column (the map's numbers; their correctness is test_workspace's)
+    robot = sp.load_robot("ur5")
+    header, *rows = path.read_text().splitlines()
+    names = header.split(",")
+    table = np.array([[float(x) for x in r.split(",")] for r in rows])
+    theta = table[:, [names.index(j) for j in robot.joint_names]]
+    for p, t in zip(points, theta, strict=True):
+        q = robot.configuration_from_theta(t)
+        pin.framesForwardKinematics(robot.model, robot.data, q)
+        # 1e-9 m: the CSV's numbers carry 17 significant digits
+        assert np.allclose(p, robot.data.oMf[robot.tip_id].translation, atol=1e-9)
+    assert np.array_equal(k_min, table[:, names.index("k_min")])
+
+
+def test_a_csv_without_the_columns_is_a_usage_error(tmp_path, capsys):
+    path = tmp_path / "other.csv"
+    path.write_text("a,b\n1,2\n")
+    assert main(["view", "ur5", "--no-browser", "--map", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "has no column tip_x, tip_y, tip_z, k_min" in err
+
+
+@pytest.fixture
+def view():
+    from stiffness_pin.scene.viewer import ViewOptions, serve
+
+    robot = sp.load_robot("ur5")
+    notes: list[str] = []
+    with serve(robot, robot.q0, robot.nominal_stiffness, np.array([0, 0, -50.0, 0, 0, 0]),
+               "127.0.0.1", 0, ViewOptions(), log=notes.append) as v:
+        v.notes = notes
+        yield v
+
+
+def test_a_slider_moves_the_meshes_where_pinocchio_puts_the_links(view):
+    robot = view.robot
+    assert view.notes and view.notes[0].startswith(("meshes:", "visual", "collision", "stick"))
+    view.set_joint(2, 0.4)  # the elbow
+    q = robot.configuration_from_theta(view.theta)
+    assert view.theta[2] == 0.4
+    model = robot.model
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, q)
+    moved = 0
+    for link, handle in view.links.items():
+        fid = model.getFrameId(link, pin.FrameType.BODY)
+        M = data.oMf[fid]
+        # 1e-6: viser stores positions and quaternions as float64 but the handles round-trip
+        # through its message encoding; Pinocchio's own numbers are exact to 1e-15
+        assert np.allclose(handle.position, M.translation, atol=1e-6), link
+        R = pin.Quaternion(*handle.wxyz).toRotationMatrix()  # (w, x, y, z)
+        assert np.allclose(R, M.rotation, atol=1e-6), link
+        moved += 1
+    assert moved >= 6  # base, shoulder, upper arm, forearm, three wrists (ur5's meshed links)
+    e = view.scene.ellipsoid
+    assert np.allclose(view.ellipsoid.scale, e.semi_axes, rtol=1e-6)
+    assert np.allclose(view.ellipsoid.position, data.oMf[robot.tip_id].translation, atol=1e-9)
+    assert view.latency is not None and view.latency > 0
+    assert "update:" in view.panel.content and "cond(J)" in view.panel.content
+
+
+def test_the_ghost_shows_the_loaded_arm_and_hides_without_load(view):
+    scene = view.scene
+    assert scene.deformed_placements is not None
+    shown = [link for link, h in view.ghosts.items() if h.visible]
+    assert shown and all(np.allclose(view.ghosts[k].position,
+                                     scene.deformed_placements[k][:3, 3]) for k in shown)
+    view.set_wrench(np.zeros(6))  # as the wrench fields emptied: no load, no ghost
+    assert view.wrench is None
+    assert not any(h.visible for h in view.ghosts.values())
+    assert view.arrows is None or not view.arrows.visible
+
+
+def test_the_module_imports_no_viser_at_import_time():
+    # viser is imported when a server starts (serve, start_server), not by the module itself,
+    # so that the view's helpers can be used and tested without it
+    code = ("import sys\nimport stiffness_pin.scene.viewer\n"
+            "print('viser' in sys.modules)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, timeout=120, env={**os.environ})
+    assert out.stdout.strip() == "False"
