@@ -37,15 +37,32 @@ deformed configuration (equal to it for rigid links); with ``frame == wrench_fra
 derivative ``dF/dx`` of the load as it is applied.
 
 **Augmented model** ([G] Appendix F). A flexible link is a 6-D virtual spring at the link's
-*distal end*: the origin of the next joint along the chain (or the tip frame for the last link),
-placed *before* that joint's motion, with the axes of that joint's origin frame. Its six
-coordinates are Pinocchio ``PX, PY, PZ, RX, RY, RZ`` joints (named ``<link>_PX`` …); at zero they
-are the identity and their generalized forces are the wrench ``[f; m]`` transmitted through the
-spring, in its axes. The link's mass stays on its proximal, rigid side. A link value is a
-symmetric positive definite 6×6 stiffness in those coordinates, or any object with a method
-``stiffness(segment, spring_rotation, link) -> (6, 6)`` (the Euler–Bernoulli
-:class:`stiffness_pin.flexible.Beam`): the segment (m, in the frame of the link's joint) runs
-from the link's joint origin to the distal joint origin at zero configuration. This module is
+*distal end*: the origin of the next joint along the chain (or, for the last link, the URDF tip
+frame: where the tool offset ``robot.tcp`` is measured from, :func:`tool_base`), placed *before*
+that joint's motion, with the axes of that joint's origin frame. Its six coordinates are
+Pinocchio ``PX, PY, PZ, RX, RY, RZ`` joints (named ``<link>_PX`` …); at zero they are the
+identity and their generalized forces are the wrench ``[f; m]`` transmitted through the spring,
+in its axes. A link value is a symmetric positive definite 6×6 stiffness in those coordinates,
+or any object with a method ``stiffness(segment, spring_rotation, link) -> (6, 6)`` (the
+Euler–Bernoulli :class:`stiffness_pin.flexible.Beam`): the segment (m, in the frame of the
+link's joint) runs from the link's joint origin to the distal end at zero configuration.
+
+**The links mapping.** Link name → value; the entry ``"*"`` (:data:`WILDCARD`) gives its value
+to every link on the chain moved by a joint whose segment is at least :data:`MIN_LENGTH` long
+(named entries override it; the shorter ones stay rigid and are listed in
+``FlexibleArm.zero_length``); a beam named on a zero-length segment is an error that lists
+every such entry at once. **The tool offset is rigid** unless the entry ``"tool"``
+(:data:`TOOL`) gives it a spring: from the URDF tip frame to the tool point (segment = the
+offset's translation, spring axes = the tool frame's), role ``"tool"``; ``"tool"`` without a
+tool offset is an error, and so is ``"tool"`` on a robot with a tool offset whose chain has a
+URDF link named ``tool`` (ambiguous); without a tool offset such a link is named as any other.
+
+**Mass placement.** Each flexible link's inertia is split across its spring
+(:func:`split_link_inertia`): two halves of mass ``m/2`` at ``c ∓ (ℓ/3) u`` (``c`` the centre
+of mass, ``u`` the unit segment direction, ``ℓ`` its length), the distal half beyond the spring.
+The total mass and first moment are unchanged (the same gravity torque on every joint upstream
+at zero deflection), and a uniform bar's own weight bends its own beam exactly as the
+distributed load does (``wℓ⁴/8EI``, ``wℓ³/6EI`` at its end; docs/theory/vjm.md). This module is
 pure model surgery; the beam physics is in :mod:`stiffness_pin.flexible`.
 """
 
@@ -101,6 +118,12 @@ _VIRTUAL_MODELS = (pin.JointModelPX, pin.JointModelPY, pin.JointModelPZ, pin.Joi
                    pin.JointModelRY, pin.JointModelRZ)
 #: how each ``wrench_frame`` moves with the arm, in words (docs/conventions.md)
 LOADS = {"world_aligned": "dead", "body": "follower", "spatial": "fixed in space"}
+#: the ``links`` entry that every link on the chain with a nonzero segment takes
+WILDCARD = "*"
+#: the ``links`` entry of the tool: a spring from the URDF tip frame to the tool point
+TOOL = "tool"
+#: a segment shorter than this (m) has no length: no beam, and the wildcard leaves it rigid
+MIN_LENGTH = 1e-9
 
 
 # -- the augmented model --------------------------------------------------------------------------
@@ -108,11 +131,13 @@ LOADS = {"world_aligned": "dead", "body": "follower", "spatial": "fixed in space
 @dataclass(frozen=True)
 class FlexibleLink:
     """One flexible link: its URDF ``name``, the ``joint`` that moves it, the ``distal`` joint
-    (or tip frame), the ``segment`` (m, in the joint's frame), the 6×6 ``stiffness`` in the
-    spring's axes and the velocity indices ``coordinates`` of its springs in the augmented
-    model; ``model`` is the value the user gave (a beam or the 6×6 matrix) and ``role`` says
-    whether the spring is a link's (``"link"``) or the tool's, from the tip frame's parent to
-    the tool point (``"tool"``)."""
+    (or the URDF tip frame for the last link), the ``segment`` (m, in the joint's frame), the
+    6×6 ``stiffness`` in the spring's axes and the velocity indices ``coordinates`` of its
+    springs in the augmented model; ``model`` is the value the user gave (a beam or the 6×6
+    matrix) and ``role`` says whether the spring is a link's (``"link"``) or the tool's
+    (``"tool"``, the entry ``"tool"``: from the URDF tip frame the tool offset is measured
+    from to the tool point; ``name`` ``"tool"``, ``joint`` the last joint, ``distal`` the tool
+    frame, ``segment`` the offset's translation in the URDF tip frame)."""
 
     name: str
     joint: str
@@ -133,7 +158,10 @@ class FlexibleArm:
     """The augmented model of ``robot``: ``augmented`` (a :class:`Robot`), the ``links``, the
     ``passive`` joint names and the index maps (augmented velocity indices of the robot's
     coordinates ``original_v``, in the robot's order; configuration indices ``original_q``;
-    ``passive_v`` and ``elastic_v``)."""
+    ``passive_v`` and ``elastic_v``); ``tool`` says how the tool offset is modelled
+    (``"rigid"``, ``"flexible"``: a ``"tool"`` entry, or ``None``: the robot has no tool
+    offset) and ``zero_length`` names the links the wildcard ``"*"`` left rigid (segments
+    shorter than :data:`MIN_LENGTH`)."""
 
     robot: Robot
     augmented: Robot
@@ -143,6 +171,8 @@ class FlexibleArm:
     original_q: np.ndarray
     passive_v: np.ndarray
     elastic_v: np.ndarray
+    tool: str | None = None
+    zero_length: tuple[str, ...] = ()
     #: per-arm caches (the coordinate names, the last joint stiffness's matrices)
     cache: dict = field(default_factory=dict, compare=False, repr=False)
 
@@ -234,16 +264,27 @@ def _chain(model: pin.Model, tip_id: int) -> dict[str, int]:
     return out
 
 
-def _distal(model: pin.Model, tip_id: int, joint: int) -> tuple[str, pin.SE3, int | None]:
+def tool_base(robot: Robot) -> tuple[int, pin.SE3 | None]:
+    """``(frame id, offset)``: the frame the tool offset ``robot.tcp`` is measured from (the
+    URDF tip frame, where the last link's segment ends) and that offset; ``(robot.tip_id,
+    None)`` without a tool offset."""
+    offset = robot.tcp
+    if offset is None:
+        return robot.tip_id, None
+    return robot.model.frames[robot.tip_id].parentFrame, offset
+
+
+def _distal(model: pin.Model, end_id: int, joint: int) -> tuple[str, pin.SE3, int | None]:
     """The distal end of the body of ``joint``: (name, placement in the joint's frame, child),
-    the child joint on the chain to the tip (or the tip frame)."""
-    support = set(model.supports[model.frames[tip_id].parentJoint])
+    the child joint on the chain to the frame ``end_id`` (or that frame, the URDF tip: the end
+    of the last link's segment, :func:`tool_base`)."""
+    support = set(model.supports[model.frames[end_id].parentJoint])
     children = [k for k in range(1, model.njoints) if model.parents[k] == joint and k in support]
     if children:
         k = children[0]
         return model.names[k], model.jointPlacements[k], k
-    tip = model.frames[tip_id]
-    return tip.name, tip.placement, None
+    end = model.frames[end_id]
+    return end.name, end.placement, None
 
 
 def _stiffness_method(value):
@@ -269,16 +310,43 @@ def _link_stiffness(name: str, value, segment: np.ndarray, rotation: np.ndarray)
     return K.copy()
 
 
-def _resolve_links(robot: Robot, links) -> list[tuple[str, int, object]]:
-    if links is None:
-        return []
-    if not isinstance(links, dict):
-        raise InvalidInputError("links must be a mapping link name → beam or 6×6 matrix; got "
-                                f"{type(links).__name__}")
-    chain = chain_links(robot)
-    by_joint: dict[int, str] = {}
-    out = []
+@dataclass(frozen=True)
+class _Spring:
+    """One resolved entry of ``links``: the spring's name, the joint id moving its body, the
+    user's value, the distal end's name and placement (in the joint's frame; for the tool, the
+    tool offset in the URDF tip frame) and the role."""
+
+    name: str
+    joint: int
+    value: object
+    distal: str
+    placement: pin.SE3
+    role: str = "link"
+
+
+def _named_links(robot: Robot, links: dict, chain: dict[str, int]) -> tuple[dict, object]:
+    """The explicitly named entries: ``({joint id: (name, value)}, the tool's value or None)``;
+    the errors name the entry."""
+    offset = tool_base(robot)[1]
+    by_joint: dict[int, tuple[str, object]] = {}
+    tool = None
     for name, value in links.items():
+        if name == WILDCARD:
+            continue
+        if name == TOOL and (offset is not None or name not in chain):
+            if name in chain:
+                raise InvalidInputError(
+                    f"links: {TOOL!r} is ambiguous: {robot.name} has a tool offset (tcp) and a "
+                    f"URDF link {TOOL!r} on the chain; the entry {TOOL!r} names the tool's "
+                    "spring only without that link (name the link by another link of its "
+                    "body, or rename it in the URDF)")
+            if offset is None:
+                raise InvalidInputError(
+                    f"links: {TOOL!r} is the tool offset's spring, and {robot.name} has no "
+                    f"tool offset (tip {robot.tip}): give one (load_robot(..., tcp=...), "
+                    f"robot.with_tcp, --tcp) or remove the {TOOL!r} entry")
+            tool = value
+            continue
         if name not in chain:
             known = {f.name for f in robot.model.frames if f.type == pin.FrameType.BODY}
             where = (f"is not on the chain from the root to the tip {robot.tip}" if name in known
@@ -289,11 +357,60 @@ def _resolve_links(robot: Robot, links) -> list[tuple[str, int, object]]:
         j = chain[name]
         if j in by_joint:
             raise InvalidInputError(
-                f"links: {by_joint[j]!r} and {name!r} are one rigid body (moved by "
+                f"links: {by_joint[j][0]!r} and {name!r} are one rigid body (moved by "
                 f"{robot.model.names[j]}): name one of them")
-        by_joint[j] = name
-        out.append((name, j, value))
-    return out
+        by_joint[j] = (name, value)
+    return by_joint, tool
+
+
+def _resolve_links(robot: Robot, links) -> tuple[list[_Spring], tuple[str, ...]]:
+    """``(springs, zero_length)``: the springs in chain order (root to tip, the tool last) and
+    the links the wildcard ``"*"`` leaves rigid because their segment is shorter than
+    :data:`MIN_LENGTH`. Explicitly named entries override the wildcard; the wildcard covers
+    the links moved by a joint (not the base, not the tool). Every explicitly named beam on a
+    zero-length segment is listed in one :class:`InvalidInputError`."""
+    if links is None:
+        return [], ()
+    if not isinstance(links, dict):
+        raise InvalidInputError("links must be a mapping link name → beam or 6×6 matrix; got "
+                                f"{type(links).__name__}")
+    chain = chain_links(robot)
+    named, tool = _named_links(robot, links, chain)
+    model = robot.model
+    end_id, offset = tool_base(robot)
+    body: dict[int, str] = {}  # joint id → the link it moves first (its child link)
+    for name, j in reversed(chain.items()):
+        body.setdefault(j, name)
+    springs, zero, short = [], [], []
+    for j, child in body.items():
+        distal, placement, _ = _distal(model, end_id, j)
+        empty = float(np.linalg.norm(placement.translation)) < MIN_LENGTH
+        if j in named:
+            name, value = named[j]
+            if empty and _stiffness_method(value) is not None:
+                short.append(name)
+        elif WILDCARD in links and j != 0:
+            if empty:
+                zero.append(child)
+                continue
+            name, value = child, links[WILDCARD]
+        else:
+            continue
+        springs.append(_Spring(name, j, value, distal, placement))
+    if tool is not None:
+        if float(np.linalg.norm(offset.translation)) < MIN_LENGTH and \
+                _stiffness_method(tool) is not None:
+            short.append(TOOL)
+        springs.append(_Spring(TOOL, model.frames[end_id].parentJoint, tool, robot.tip,
+                               offset, "tool"))
+    if short:
+        raise InvalidInputError(
+            f"links: {', '.join(map(repr, short))}: zero-length segment"
+            f"{'s' if len(short) > 1 else ''} (the joint origin and the distal end coincide at "
+            "zero configuration): a beam needs a length; leave "
+            f"{'them' if len(short) > 1 else 'it'} rigid (the wildcard \"*\" does) or give a 6×6 "
+            "stiffness matrix")
+    return springs, tuple(zero)
 
 
 def _resolve_passive(robot: Robot, passive) -> tuple[str, ...]:
@@ -320,60 +437,108 @@ def _add_virtual_chain(new: pin.Model, parent: int, placement: pin.SE3, link: st
 
 
 def _add_joint_like(new: pin.Model, model: pin.Model, i: int, parent: int,
-                    placement: pin.SE3) -> int:
+                    placement: pin.SE3, inertia: pin.Inertia) -> int:
     jm = model.joints[i]
     qs, vs = slice(jm.idx_q, jm.idx_q + jm.nq), slice(jm.idx_v, jm.idx_v + jm.nv)
     jid = new.addJoint(parent, jm, placement, model.names[i], model.effortLimit[vs],
                        model.velocityLimit[vs], model.lowerPositionLimit[qs],
                        model.upperPositionLimit[qs])
-    new.appendBodyToJoint(jid, model.inertias[i], pin.SE3.Identity())
+    new.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
     return jid
 
 
-# long: one pass over the joints (springs inserted, locked joints merged) and one over the frames
+def split_link_inertia(inertia: pin.Inertia, segment) -> tuple[pin.Inertia, pin.Inertia]:
+    """The proximal and distal halves of a flexible link's inertia (mass ``m``, centre of mass
+    ``c``, rotational inertia ``I_c``, in the frame of the link's joint) on its ``segment``
+    ``s`` (``ℓ = |s|``, ``u = s/ℓ``): each of mass ``m/2`` and rotational inertia ``I_c/2``,
+    centred at ``c ∓ (ℓ/3) u = c ∓ s/3``.
+
+    The total mass and the first moment ``m c`` are unchanged, so every joint upstream sees the
+    same gravity torque. The distal half sits beyond the link's spring: for a uniform bar
+    (``c`` at mid-segment, weight ``W``) the spring carries ``W/2`` at ``5ℓ/6``, i.e. the
+    consistent load ``W/2`` and moment ``Wℓ/12`` at its distal end, and the cantilever's end
+    deflects by exactly ``wℓ⁴/8EI`` and turns by ``wℓ³/6EI`` (docs/theory/vjm.md). The halves'
+    rotational inertias add ``m ℓ²/9 (1 − u uᵀ)`` about ``c``: a valid (positive) inertia
+    that only dynamics would see, statics does not.
+    """
+    m = float(inertia.mass)
+    if m <= 0.0:
+        return inertia, pin.Inertia.Zero()
+    shift = np.asarray(segment, dtype=float) / 3.0
+    c, rot = np.array(inertia.lever), np.array(inertia.inertia) / 2.0
+    return (pin.Inertia(m / 2.0, c - shift, rot.copy()), pin.Inertia(m / 2.0, c + shift, rot))
+
+
+# long: one pass over the joints (springs inserted, masses split, locked joints merged) and one
+# over the frames
 def augmented_model(robot: Robot, springs: dict[int, str],
-                    locked: dict[int, pin.SE3] | None = None) -> tuple[pin.Model, dict[int, int],
-                                                                      dict[str, int]]:
+                    locked: dict[int, pin.SE3] | None = None, tool: str | None = None,
+                    ) -> tuple[pin.Model, dict[int, int], dict[str, int]]:
     """A copy of ``robot.model`` with a virtual spring chain at the distal end of the body of
-    each joint id in ``springs`` (joint id → link name), and the joints in ``locked`` (joint id
-    → its motion at the locked value) merged into their parent body (what
-    ``pin.buildReducedModel`` does, after the springs are in place). Returns the model, the
-    joint id map (a locked joint maps to the body it is merged into) and the last virtual
-    joint of each link."""
+    each joint id in ``springs`` (joint id → link name), each link's mass split across its
+    spring (:func:`split_link_inertia`), the tool's spring ``tool`` (its name, or ``None``: a
+    rigid tool offset) at the tool point, and the joints in ``locked`` (joint id → its motion
+    at the locked value) merged into their parent body (what ``pin.buildReducedModel`` does,
+    after the springs are in place). The last link's segment ends at the URDF tip frame
+    (:func:`tool_base`), the tool offset beyond it. Returns the model, the joint id map (a
+    locked joint maps to the body it is merged into) and the last virtual joint of each
+    spring."""
     model, tip_id = robot.model, robot.tip_id
+    end_id, offset = tool_base(robot)
     locked = locked or {}
     new = pin.Model()
     new.name = model.name
     new.gravity = pin.Motion(model.gravity)
-    new.inertias[0] = model.inertias[0]
     jmap, ends = {0: 0}, {}
     pre = {0: pin.SE3.Identity()}  # joint id → its frame in the frame of jmap[id]
+    far: dict[str, tuple[pin.Inertia, pin.SE3]] = {}  # link → distal half, spring placement
+
+    def near(i: int) -> pin.Inertia:  # the part of body i's inertia before its spring
+        if i not in springs:
+            return model.inertias[i]
+        placement = _distal(model, end_id, i)[1]
+        proximal, distal = split_link_inertia(model.inertias[i], placement.translation)
+        far[springs[i]] = (distal, placement)
+        return proximal
+
+    def spring(parent: int, placement: pin.SE3, link: str) -> int:
+        jid = ends[link] = _add_virtual_chain(new, parent, placement, link)
+        if link in far:  # the distal half, in the spring's frame
+            new.appendBodyToJoint(jid, far[link][0], far[link][1].inverse())
+        return jid
+
+    new.inertias[0] = near(0)
     for i in range(1, model.njoints):
         pj = model.parents[i]
         parent, placement = jmap[pj], pre[pj] * model.jointPlacements[i]
-        if pj in springs and _distal(model, tip_id, pj)[2] == i:
-            link = springs[pj]
-            parent = ends[link] = _add_virtual_chain(new, parent, placement, link)
+        if pj in springs and _distal(model, end_id, pj)[2] == i:
+            parent = spring(parent, placement, springs[pj])
             placement = pin.SE3.Identity()
         if i in locked:
             jmap[i], pre[i] = parent, placement * locked[i]
-            new.appendBodyToJoint(parent, model.inertias[i], pre[i])
+            new.appendBodyToJoint(parent, near(i), pre[i])
         else:
-            jmap[i], pre[i] = _add_joint_like(new, model, i, parent, placement), pin.SE3.Identity()
-    tip_joint = model.frames[tip_id].parentJoint
-    if tip_joint in springs and springs[tip_joint] not in ends:  # the last link: at the tip
-        link = springs[tip_joint]
-        ends[link] = _add_virtual_chain(new, jmap[tip_joint],
-                                        pre[tip_joint] * model.frames[tip_id].placement, link)
+            jmap[i] = _add_joint_like(new, model, i, parent, placement, near(i))
+            pre[i] = pin.SE3.Identity()
+    tip_joint = model.frames[end_id].parentJoint
+    last = springs.get(tip_joint)  # the last link: its segment ends at the URDF tip frame
+    at_end = pre[tip_joint] * model.frames[end_id].placement
+    if last is not None:
+        spring(jmap[tip_joint], at_end, last)
+    if tool is not None:
+        spring(*((ends[last], offset) if last is not None else
+                 (jmap[tip_joint], at_end * offset)), tool)
     for fid in range(1, len(model.frames)):
         f = model.frames[fid]
         parent, placement = jmap[f.parentJoint], pre[f.parentJoint] * f.placement
         kind = f.type
         if kind == pin.FrameType.JOINT and model.getJointId(f.name) in locked:
             kind = pin.FrameType.FIXED_JOINT
-        if fid == tip_id and f.parentJoint in springs and \
-                _distal(model, tip_id, f.parentJoint)[2] is None:
-            parent, placement = ends[springs[f.parentJoint]], pin.SE3.Identity()
+        if fid == tip_id and tool is not None:
+            parent, placement = ends[tool], pin.SE3.Identity()
+        elif fid in (end_id, tip_id) and last is not None:
+            parent = ends[last]
+            placement = pin.SE3.Identity() if fid == end_id else offset
         new.addFrame(pin.Frame(f.name, parent, f.parentFrame, placement, kind, f.inertia),
                      False)
     return new, jmap, ends
@@ -410,16 +575,14 @@ def _unlocked(robot: Robot) -> tuple[Robot, dict[int, pin.SE3]]:
 
 def _build(robot: Robot, links, passive) -> FlexibleArm:
     source, locked = _unlocked(robot) if links else (robot, {})
-    resolved = _resolve_links(source, links)
+    springs, zero = _resolve_links(source, links)
     passive = _resolve_passive(robot, passive)
     model = source.model
-    specs = []
-    for name, j, value in resolved:
-        distal, placement, _ = _distal(model, source.tip_id, j)
-        segment = np.array(placement.translation)
-        specs.append((name, j, distal, segment,
-                      _link_stiffness(name, value, segment, np.array(placement.rotation))))
-    new, _, _ = augmented_model(source, {j: name for name, j, *_ in specs}, locked)
+    stiffness = [_link_stiffness(s.name, s.value, np.array(s.placement.translation),
+                                 np.array(s.placement.rotation)) for s in springs]
+    tool = next((s.name for s in springs if s.role == "tool"), None)
+    new, _, _ = augmented_model(source, {s.joint: s.name for s in springs if s.role == "link"},
+                                locked, tool=tool)
     ov, oq = [], []
     for jt in robot.joints:
         jm = new.joints[new.getJointId(jt.name)]
@@ -429,17 +592,21 @@ def _build(robot: Robot, links, passive) -> FlexibleArm:
     q0[oq] = robot.q0
     aug = Robot(robot.name, new, robot.tip, q0, source=robot.source, locked=robot.locked,
                 nominal_stiffness=robot.nominal_stiffness, default_space=robot.default_space)
-    values = {name: value for name, _, value in resolved}
-    flex = tuple(FlexibleLink(name, model.names[j], distal, segment, K,
-                              np.arange(new.joints[new.getJointId(f"{name}_RZ")].idx_v - 5,
-                                        new.joints[new.getJointId(f"{name}_RZ")].idx_v + 1),
-                              values[name])
-                 for name, j, distal, segment, K in specs)
+
+    def coordinates(name: str) -> np.ndarray:
+        last = new.joints[new.getJointId(f"{name}_RZ")].idx_v
+        return np.arange(last - 5, last + 1)
+
+    flex = tuple(FlexibleLink(s.name, model.names[s.joint], s.distal,
+                              np.array(s.placement.translation), K, coordinates(s.name),
+                              s.value, s.role) for s, K in zip(springs, stiffness, strict=True))
     pv = [v for jt in robot.joints if jt.name in passive
           for v in ov[jt.idx_v:jt.idx_v + jt.nv]]
     elastic = np.setdiff1d(np.arange(new.nv), pv)
     return FlexibleArm(robot, aug, flex, passive, np.array(ov), np.array(oq),
-                       np.array(pv, dtype=int), elastic)
+                       np.array(pv, dtype=int), elastic,
+                       tool=None if robot.tcp is None else "flexible" if tool else "rigid",
+                       zero_length=zero)
 
 
 _CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -489,9 +656,17 @@ def tip_displacement(robot: Robot, q0, q1, *, frame: Frame = "body",
                      space: Space | None = None) -> np.ndarray:
     """The finite tip displacement from ``q0`` to ``q1`` whose first order is ``J(q0) Δq``.
 
-    translation / planar: ``p(q1) − p(q0)`` (rows of world axes); se3: the twist ``Δx`` with
-    ``M1 = M0 exp(Δx)`` (body), ``M1 = exp(Δx) M0`` (spatial), or ``[p1 − p0; log(R1 R0ᵀ)]``
-    (world_aligned), linear part first. ``space=None``: the robot's default space.
+    ``M0``, ``M1`` the tip placements (world ← tip) at ``q0`` and ``q1``. translation /
+    planar: ``p(q1) − p(q0)`` (rows of world axes); se3, linear part first:
+
+    - ``body``: ``Δx = log6(M0⁻¹ M1)``, i.e. ``M1 = M0 exp(Δx)``: the motion in the tip frame
+      at ``q0``;
+    - ``spatial``: ``Δx = log6(M1 M0⁻¹)``, i.e. ``M1 = exp(Δx) M0``: the motion in world axes
+      about the world origin (its linear part is not the tip point's displacement);
+    - ``world_aligned``: ``[p1 − p0; log3(R1 R0ᵀ)]``, the tip point's displacement and the
+      rotation vector, world axes.
+
+    ``space=None``: the robot's default space.
     """
     space = robot.default_space if space is None else space
     tf, rows = task_frame(frame, space), SPACE_ROWS[space]
@@ -558,7 +733,9 @@ class Equilibrium(StiffnessQuantities):
     axes, from the unloaded pose; ``tip_displacement`` the same motion in ``frame``
     (:func:`tip_displacement`). ``k_augmented`` the block-diagonal stiffness of ``J``'s
     coordinates (``coordinates``), ``equation`` ``"(32)"`` for rigid links, else [G] ``"(142)"``
-    / ``"(147)"`` (``"(145)"`` unloaded), ``iterations`` and ``residual`` of Newton.
+    / ``"(147)"`` (``"(145)"`` unloaded), ``iterations`` and ``residual`` of Newton; ``tool``
+    ``"rigid"``, ``"flexible"`` or ``None`` (no tool offset) and ``zero_length`` the links the
+    wildcard ``"*"`` left rigid (:class:`FlexibleArm`).
     """
 
     K: np.ndarray | None
@@ -595,6 +772,8 @@ class Equilibrium(StiffnessQuantities):
     mapping: str = "cct"
     max_condition: float = MAX_CONDITION
     rigid_directions: np.ndarray | None = field(default=None, repr=False)
+    tool: str | None = None
+    zero_length: tuple[str, ...] = ()
 
     @cached_property
     def compliance(self) -> np.ndarray:
@@ -624,6 +803,7 @@ class Equilibrium(StiffnessQuantities):
             "joint_stiffness": self.k_theta, "wrench": self.wrench_given,
             "wrench_frame": self.wrench_frame, "load": self.load, "frame": self.frame,
             "space": self.space, "gravity": self.gravity, "links": sorted(self.links),
+            "tool": self.tool, "zero_length": list(self.zero_length),
             "passive": list(self.passive), "iterations": self.iterations,
             "residual": self.residual,
             "tip_position_unloaded": robot.tip_position(self.q_command),
@@ -872,4 +1052,5 @@ def static_equilibrium(robot: Robot, q, k_theta, wrench=None, *,
         coordinates=tuple(arm.coordinate_names), links=tuple(lk.name for lk in arm.links),
         passive=arm.passive, gravity=gravity, equation=_equation(arm, F, gravity),
         iterations=iterations, residual=residual, arm=arm, note=note,
-        max_condition=max_condition, rigid_directions=rigid)
+        max_condition=max_condition, rigid_directions=rigid, tool=arm.tool,
+        zero_length=arm.zero_length)

@@ -8,7 +8,12 @@
     [[...6 numbers...], ... 6 rows]                                    # 6×6 stiffness, PX..RZ
 
 (sections ``solid:D``, ``hollow:D,d``, ``rect:H,W`` in metres; ``height_axis`` is the direction of
-the section's height in the frame of the link's joint, required for a rectangle).
+the section's height in the frame of the link's joint, required for a rectangle). Two names are
+not links (:mod:`stiffness_pin.equilibrium`): ``"*"`` gives its value to every link on the chain
+with a nonzero segment (named links override it; the zero-length ones stay rigid, listed in one
+line ``rigid (zero-length segment): …`` and in the JSON ``zero_length``), and ``"tool"`` makes
+the ``--tcp`` offset a spring from the URDF tip frame to the tool point (without it the offset
+is rigid: the JSON ``tool`` is ``"rigid"``, ``"flexible"``, or ``null`` without ``--tcp``).
 """
 
 from __future__ import annotations
@@ -37,16 +42,25 @@ _BEAM_KEYS = {"section", "material", "E", "G", "height_axis"}
 
 @dataclass(frozen=True)
 class FlexibleOptions:
-    """The parsed options: ``links`` (name → Beam or 6×6), ``passive`` names, ``gravity``,
-    and the file they came from (``source``)."""
+    """The parsed options: ``links`` (name → Beam or 6×6, as in the file: ``"*"`` and
+    ``"tool"`` included), ``passive`` names, ``gravity``, the file they came from
+    (``source``), and what the robot made of them: ``springs`` (the flexible links, the
+    wildcard resolved, ``"tool"`` when the tool is flexible), ``tool`` (``"rigid"``,
+    ``"flexible"``, ``None`` without a tool offset) and ``zero_length`` (the links the
+    wildcard left rigid)."""
 
     links: dict
     passive: tuple[str, ...]
     gravity: bool
     source: str | None = None
+    springs: tuple[str, ...] = ()
+    tool: str | None = None
+    zero_length: tuple[str, ...] = ()
 
     def describe(self) -> dict:
-        return {"links_file": self.source, "links": sorted(self.links),
+        """The JSON ``flexible`` object of ``analyze`` and ``map``."""
+        return {"links_file": self.source, "links": sorted(self.springs),
+                "tool": self.tool, "zero_length": list(self.zero_length),
                 "passive": list(self.passive), "gravity": self.gravity}
 
 
@@ -57,7 +71,10 @@ def add_flexible_arguments(parser: argparse.ArgumentParser) -> None:
                    help="JSON file: link name -> {\"section\": \"hollow:D,d\", \"material\": "
                    "\"aluminium\"} or {\"section\": …, \"E\": Pa, \"G\": Pa[, \"height_axis\": "
                    "[x,y,z]]} or a 6x6 stiffness (virtual coordinates PX,PY,PZ,RX,RY,RZ at the "
-                   "link's distal joint)")
+                   "link's distal joint); \"*\": every link on the chain with a nonzero segment "
+                   "(named links override it, zero-length ones stay rigid); \"tool\": the --tcp "
+                   "offset as a spring (rigid without it). A link's mass is split across its "
+                   "spring (its own weight bends its beam)")
     g.add_argument("--passive", metavar="JOINT,...",
                    help="joints without stiffness (comma-separated names)")
     g.add_argument("--gravity", action="store_true",
@@ -67,7 +84,7 @@ def add_flexible_arguments(parser: argparse.ArgumentParser) -> None:
 def _beam(name: str, spec: dict, option: str) -> Beam:
     from ..flexible import Beam, parse_section
     from ..flexible.beams import shear_modulus
-    from ..flexible.sections import youngs_modulus
+    from ..flexible.sections import SIZE_RANGE, youngs_modulus
     unknown = set(spec) - _BEAM_KEYS
     if unknown:
         raise UsageError(f"{option}: link {shown(name)}: unknown key(s) "
@@ -84,7 +101,7 @@ def _beam(name: str, spec: dict, option: str) -> Beam:
     for key in ("E", "G"):
         _modulus_text(spec.get(key), f"{where}: {key}")
     try:
-        section = parse_section(spec["section"])
+        section = parse_section(spec["section"], size_range=SIZE_RANGE)  # a unit slip: refused
         E = spec.get("material", spec.get("E"))
         E = youngs_modulus(E if isinstance(E, str) else float(E))
         G = shear_modulus(spec.get("G"), spec.get("material"))
@@ -94,12 +111,21 @@ def _beam(name: str, spec: dict, option: str) -> Beam:
 
 
 def _section_numbers(section, where: str) -> None:
-    """The numbers of a ``"section"`` string follow the command line's grammar (no ``1_0``)."""
+    """The numbers of a ``"section"`` string follow the command line's grammar (no ``1_0``),
+    each with an optional length unit (``60mm``: :func:`stiffness_pin.flexible.sections.
+    split_length_unit`)."""
+    from ..flexible.sections import split_length_unit
     if not isinstance(section, str):
         return  # parse_section says what a section must be
     _, colon, rest = section.partition(":")
     if colon and rest.strip():
-        number_list(rest, where)
+        try:
+            number_list(",".join(split_length_unit(x)[0] for x in rest.split(",")), where)
+        except UsageError as exc:
+            if "expected comma-separated numbers" not in str(exc):
+                raise  # not finite, or a denormal: number_list's own words
+            raise UsageError(f"{where}: expected comma-separated numbers (m, or with a unit "
+                             f"mm, cm, m), got {shown(rest)}") from None
 
 
 def _modulus_text(value, where: str) -> None:
@@ -172,19 +198,43 @@ def flexible_options(args: argparse.Namespace, robot) -> FlexibleOptions | None:
     if args.passive is not None and not passive:
         raise UsageError("--passive: give joint names, comma-separated")
     try:
-        flexible_arm(robot, links, passive)  # names, chain, segments, matrices: checked now
+        arm = flexible_arm(robot, links, passive)  # names, chain, segments, matrices: checked
     except InvalidInputError as exc:
         option = "--passive" if str(exc).startswith("passive") else "--links"
         raise UsageError(f"{option}: {exc}") from None
-    return FlexibleOptions(links, passive, bool(args.gravity), args.links)
+    return FlexibleOptions(links, passive, bool(args.gravity), args.links,
+                           springs=tuple(lk.name for lk in arm.links), tool=arm.tool,
+                           zero_length=arm.zero_length)
 
 
-def print_flexible(res: dict) -> None:
-    """The table lines of a virtual-joint result that the mapping table does not show."""
+def flexible_notes(description: dict) -> list[str]:
+    """The table lines that say how the tool offset and the zero-length links are modelled,
+    from a dict with the keys ``tool`` and ``zero_length`` (:meth:`FlexibleOptions.describe`,
+    ``Equilibrium.summary()``, ``VJMResult.summary()``); none when there is nothing to say
+    (no tool offset, no link left rigid by the wildcard)."""
+    lines = []
+    tool = description.get("tool")
+    if tool == "rigid":
+        lines.append("tool offset  rigid (the last link's beam ends at the URDF tip frame; a "
+                     "\"tool\" entry in --links makes the offset a spring)")
+    elif tool == "flexible":
+        lines.append("tool offset  flexible (the \"tool\" entry of --links: a spring from the "
+                     "URDF tip frame to the tool point)")
+    zero = description.get("zero_length") or ()
+    if zero:
+        lines.append(f"rigid (zero-length segment): {', '.join(zero)}")
+    return lines
+
+
+def print_flexible(res: dict, flexible: dict | None = None) -> None:
+    """The table lines of a virtual-joint result that the mapping table does not show;
+    ``flexible`` (:meth:`FlexibleOptions.describe`) adds :func:`flexible_notes`."""
     links = ", ".join(res["links"]) or "none (rigid)"
     weights = "on" if res["gravity"] else "off"
     print(f"virtual joints {res['equation']}: flexible links {links}; passive "
           f"{', '.join(res['passive']) or 'none'}; link weights {weights}")
+    for line in flexible_notes(res if flexible is None else flexible):
+        print(line)
     Z = np.asarray(res["zero_stiffness_directions"])
     if Z.size:
         print(f"zero stiffness along {Z.shape[1]} direction(s) (twists the passive joints leave "

@@ -21,13 +21,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..equilibrium import MIN_LENGTH
 from ..errors import InvalidInputError
 from ..quantities import symmetric_part
 from ..validation import as_vector, real_scalar
 from .sections import Material, Section, material, youngs_modulus
-
-#: a segment shorter than this (m) has no beam stiffness
-MIN_LENGTH = 1e-9
 
 
 def _as_material(value):
@@ -130,9 +128,10 @@ class Beam:
         length = float(np.linalg.norm(segment))
         if length < MIN_LENGTH:
             raise InvalidInputError(
-                f"links[{link!r}]: zero-length segment (its joint origin and the distal joint "
-                "origin coincide at zero configuration): a Beam needs a length; give a 6×6 "
-                "stiffness matrix or leave the link rigid")
+                f"links[{link!r}]: zero-length segment (shorter than MIN_LENGTH = "
+                f"{MIN_LENGTH:g} m: its joint origin and the distal end coincide at zero "
+                "configuration): a Beam needs a length; give a 6×6 stiffness matrix or leave "
+                "the link rigid")
         R = spring_rotation.T @ self.axes(segment, link)
         B = np.zeros((6, 6))
         B[:3, :3] = B[3:, 3:] = R

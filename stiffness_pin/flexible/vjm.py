@@ -90,7 +90,9 @@ class VJMResult(StiffnessQuantities):
     the passive joints leave the tip free) and ``stable`` (the tangent ``K − H`` has no negative
     stiffness: :func:`stiffness_pin.equilibrium.scaled_lowest_eigenvalue` ≥ ``−STABILITY_RTOL``,
     the rule of :func:`stiffness_pin.static_equilibrium`; :func:`vjm_stiffness` raises
-    :class:`~stiffness_pin.errors.UnstableEquilibriumError` otherwise, the batch keeps the row).
+    :class:`~stiffness_pin.errors.UnstableEquilibriumError` otherwise, the batch keeps the row),
+    ``tool`` (``"rigid"``, ``"flexible"`` or ``None`` without a tool offset) and
+    ``zero_length`` (the links the wildcard ``"*"`` left rigid).
     """
 
     K: np.ndarray
@@ -117,6 +119,8 @@ class VJMResult(StiffnessQuantities):
     c: np.ndarray | None = None
     S: np.ndarray | None = None
     stable: bool = True
+    tool: str | None = None
+    zero_length: tuple[str, ...] = ()
     _compliance: np.ndarray | None = field(default=None, repr=False)
 
     @cached_property
@@ -142,9 +146,11 @@ class VJMResult(StiffnessQuantities):
         return float(condition_numbers(self.J[None])[0])
 
     def summary(self) -> dict:
-        """Plain numbers and strings: the equation, the links, passive joints, weights, the
-        number of free directions, whether ``singular=`` was needed, frame, space, limit."""
+        """Plain numbers and strings: the equation, the links, the tool, the links left rigid
+        under the wildcard, passive joints, weights, the number of free directions, whether
+        ``singular=`` was needed, frame, space, limit."""
         return {"mapping": self.mapping, "equation": self.equation, "links": list(self.links),
+                "tool": self.tool, "zero_length": list(self.zero_length),
                 "passive": list(self.passive), "gravity": self.gravity,
                 "free_directions": int(self.zero_stiffness_directions.shape[1]),
                 "singular": self.singular, "frame": self.frame, "space": self.space,
@@ -294,7 +300,7 @@ def vjm_at(arm: FlexibleArm, qa: np.ndarray, k_theta: np.ndarray, F: np.ndarray,
         k_augmented=K, q_augmented=qa, coordinates=tuple(arm.coordinate_names),
         links=tuple(lk.name for lk in arm.links), passive=arm.passive, gravity=gravity,
         equation=equation, zero_stiffness_directions=zero, singular=bad,
-        max_condition=max_condition, _compliance=C,
+        max_condition=max_condition, _compliance=C, tool=arm.tool, zero_length=arm.zero_length,
         stable=not (H.any() and scaled_lowest_eigenvalue(K - H) < -STABILITY_RTOL))
 
 
