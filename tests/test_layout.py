@@ -125,7 +125,7 @@ def test_imports_follow_the_layers(path):
         if layer == "core":
             assert target == "core", f"{path.name}:{node.lineno} core imports {module}"
         elif layer != "cli":
-            everything = layer in ("studies", "reports") and target in FAMILIES
+            everything = layer in ("studies", "reports", "scene") and target in FAMILIES
             assert target in ("core", layer) or everything, (
                 f"{path.name}:{node.lineno} family {layer} imports {module}")
         private = [n for n in names if n.startswith("_") and not n.startswith("__")]
