@@ -67,6 +67,7 @@ nav:
       - PROMPT: guides/prompt.md
       - Variable-stiffness control: guides/control.md
       - Tool poses and paths (machining): guides/tasks.md
+      - 3D scenes (GLB): guides/scene.md
       - The 3-D view in the browser: guides/view.md
   - Theory:
       - The mappings (Table II): theory/mappings.md
