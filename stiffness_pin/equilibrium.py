@@ -627,10 +627,13 @@ def flexible_arm(robot: Robot, links=None, passive=()) -> FlexibleArm:
     """The augmented model of ``robot`` with flexible ``links`` (link name → a beam or a
     symmetric positive definite 6×6 stiffness in PX..RZ) and ``passive`` joints (names).
 
-    Built once per robot and specification (cached), so repeated evaluations cost only the
-    Pinocchio calls. Errors (:class:`InvalidInputError`) name the link or joint: unknown names,
-    a link off the chain, two names for one rigid body, a non-symmetric or non-positive 6×6, a
-    zero-length beam segment (from the beam).
+    ``links`` may hold the entries ``"*"`` (every link on the chain with a nonzero segment;
+    named entries override it) and ``"tool"`` (the tool offset as a spring; without it the
+    offset is rigid), module docstring. Built once per robot and specification (cached), so
+    repeated evaluations cost only the Pinocchio calls. Errors (:class:`InvalidInputError`)
+    name the link or joint: unknown names, a link off the chain, two names for one rigid body,
+    a non-symmetric or non-positive 6×6, beams on zero-length segments (all in one error), a
+    ``"tool"`` entry without a tool offset or with a URDF link ``tool`` on the chain.
     """
     if not isinstance(robot, Robot):
         raise InvalidInputError(f"robot must be a Robot; got {type(robot).__name__}")

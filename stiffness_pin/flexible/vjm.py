@@ -336,7 +336,11 @@ def vjm_stiffness(robot: Robot, q, k_theta, wrench=None, *, wrench_frame: Frame 
     links
         Link name → :class:`~stiffness_pin.flexible.beams.Beam` or a symmetric positive
         definite 6×6 stiffness in the virtual coordinates PX, PY, PZ, RX, RY, RZ
-        (:mod:`stiffness_pin.equilibrium` says where the springs sit).
+        (:mod:`stiffness_pin.equilibrium` says where the springs sit and how each link's mass
+        is split across its spring); the entry ``"*"`` covers every link on the chain with a
+        nonzero segment (named entries override it, zero-length links stay rigid:
+        ``zero_length``), the entry ``"tool"`` makes the tool offset a spring (rigid without
+        it: ``tool``).
     passive
         Joint names without stiffness; their ``J_q`` enters (145)/(142). The result's
         ``zero_stiffness_directions`` lists the directions they leave free.
