@@ -46,7 +46,7 @@ MAP_KEYS = {"command", "robot", "source", "tip", "joint_names", "locked", "frame
             "mapping", "order", "wrench_given", "wrench_frame", "joint_stiffness",
             "joint_stiffness_source", "max_condition", "sampling", "units", "csv", "npz",
             "summary", "joint_stiffness_positive_definite", "plot", "gravity", "flexible",
-            "c", "S", "load", "policy", "link_model"}
+            "c", "S", "load", "policy", "link_model", "scene"}
 SUMMARY_KEYS = {"samples", "singular", "singular_jacobian", "not_positive_definite", "k_min",
                 "k_max", "deflection_mm", "rotation_mrad", "condition_number", "worst_k_min",
                 "worst_deflection", "filters"}
