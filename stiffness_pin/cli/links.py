@@ -7,7 +7,9 @@
     {"section": "rect:0.04,0.02", "E": 200e9, "G": 79.3e9, "height_axis": [0, 0, 1]}
     [[...6 numbers...], ... 6 rows]                                    # 6×6 stiffness, PX..RZ
 
-(sections ``solid:D``, ``hollow:D,d``, ``rect:H,W`` in metres; ``height_axis`` is the direction of
+(sections ``solid:D``, ``hollow:D,d``, ``rect:H,W`` in metres, or with a unit on each size,
+``hollow:60mm,50mm``, ``6cm``, ``0.06m``; a size outside 1 mm..2 m is refused, suggesting the
+metre value; ``height_axis`` is the direction of
 the section's height in the frame of the link's joint, required for a rectangle). Two names are
 not links (:mod:`stiffness_pin.equilibrium`): ``"*"`` gives its value to every link on the chain
 with a nonzero segment (named links override it; the zero-length ones stay rigid, listed in one
@@ -68,7 +70,8 @@ def add_flexible_arguments(parser: argparse.ArgumentParser) -> None:
     """``--links FILE``, ``--passive JOINT,…``, ``--gravity``."""
     g = parser.add_argument_group("flexible links, passive joints, link weights (Table III)")
     g.add_argument("--links", metavar="FILE",
-                   help="JSON file: link name -> {\"section\": \"hollow:D,d\", \"material\": "
+                   help="JSON file: link name -> {\"section\": \"hollow:D,d\" (m, or "
+                   "\"hollow:60mm,50mm\"; sizes 1 mm..2 m), \"material\": "
                    "\"aluminium\"} or {\"section\": …, \"E\": Pa, \"G\": Pa[, \"height_axis\": "
                    "[x,y,z]]} or a 6x6 stiffness (virtual coordinates PX,PY,PZ,RX,RY,RZ at the "
                    "link's distal joint); \"*\": every link on the chain with a nonzero segment "

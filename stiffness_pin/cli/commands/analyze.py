@@ -247,7 +247,7 @@ def print_table(r: dict, robot, degrees: bool = False) -> None:
         print()
         print(f"== {TITLES[name]} ==")
         if name == "vjm":
-            print_flexible(res)
+            print_flexible(res, r["flexible"])
         if res["compliance"] is not None or name != "vjm":
             _print_result(name, res, r)
         if name == "vjm":

@@ -41,7 +41,7 @@ from ..arguments import (
     robot_from_args,
 )
 from ..link_model import link_model_json, print_link_model
-from ..links import add_flexible_arguments, flexible_options
+from ..links import add_flexible_arguments, flexible_notes, flexible_options
 from ..output import (
     JSON_ORDER,
     atomic_write,
@@ -163,6 +163,8 @@ def print_table(r: dict) -> None:
           f"{r['load']} load; link weights " + ("on" if r["gravity"] else "off"))
     print(f"links        {', '.join(r['links']) or 'rigid'}; passive "
           f"{', '.join(r['passive']) or 'none'}")
+    for line in flexible_notes(r):
+        print(line)
     print_link_model(r["link_model"])
     print(f"Newton       {r['iterations']} iterations, residual {r['residual']:.3g}")
     print()

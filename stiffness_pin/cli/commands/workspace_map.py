@@ -52,7 +52,7 @@ from ..arguments import (
 )
 from ..errors import UsageError
 from ..link_model import link_model_of_args, print_link_model
-from ..links import add_flexible_arguments, flexible_options, map_flexible
+from ..links import add_flexible_arguments, flexible_notes, flexible_options, map_flexible
 from ..output import (
     JSON_ORDER,
     atomic_write,
@@ -453,6 +453,8 @@ def _print_summary(r: dict, units: str = "rad") -> None:
         print(f"dropped      {'; '.join(dropped)}: {s['samples']} of {f['drawn']} mapped")
     print(f"load         {format_vector(r['wrench_given'], '.6g')} in {r['wrench_frame']} "
           f"({r['load']}); mapping {r['mapping']}, frame {r['frame']}, space {r['space']}")
+    for line in flexible_notes(r["flexible"] or {}):
+        print(line)
     print_link_model(r["link_model"])
     print(f"singular     {s['singular']} of {s['samples']} (J itself: "
           f"{s['singular_jacobian']}; K_θ - K_g, C or K_C to invert: "
