@@ -73,6 +73,9 @@ TARGETS = [
      "ratio vjm/cct ur5 6 links", None, 3.0, "ratio"),
     ("batched CCT with link weights / batched CCT, panda, N=1e4, interleaved",
      "ratio batch gravity/batch panda N=10000", None, 1.2, "ratio"),
+    # issue 24: an interactive budget (slider to scene), absolute by nature, not a ratio
+    ("view update, slider to scene, panda 5 flexible links, loaded, no client",
+     "seconds view update panda 5 links", None, 50000.0, "abs"),
 ]
 
 
