@@ -192,3 +192,25 @@ def load_file_module(path: Path, name: str):
     sys.modules[name] = module
     spec.loader.exec_module(module)
     return module
+
+
+def serial_urdf(name: str, links, tip: str, tip_offset: float) -> str:
+    """A serial chain along x from a massless ``base``: ``links`` are ``(link, mass, com_x,
+    joint, origin_x, axis)`` (the revolute ``joint`` moves ``link``, placed ``origin_x`` along x
+    from the previous link's joint about ``axis``, e.g. ``"0 1 0"``; the centre of mass
+    ``com_x`` along x, an inertia of 1e-3 kg·m² per axis), then a massless ``tip`` on a fixed
+    joint ``tip_offset`` along x from the last link's joint."""
+    parts, parent = [f'<robot name="{name}"><link name="base"/>'], "base"
+    inertia = '<inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/>'
+    for link, mass, com_x, joint, origin_x, axis in links:
+        parts.append(f'<link name="{link}"><inertial><mass value="{mass}"/>'
+                     f'<origin xyz="{com_x} 0 0"/>{inertia}</inertial></link>'
+                     f'<joint name="{joint}" type="revolute"><parent link="{parent}"/>'
+                     f'<child link="{link}"/><origin xyz="{origin_x} 0 0"/>'
+                     f'<axis xyz="{axis}"/><limit lower="-3" upper="3" effort="1" '
+                     'velocity="1"/></joint>')
+        parent = link
+    parts.append(f'<link name="{tip}"/><joint name="{tip}_joint" type="fixed"><parent '
+                 f'link="{parent}"/><child link="{tip}"/><origin xyz="{tip_offset} 0 0"/>'
+                 '</joint></robot>')
+    return "".join(parts)

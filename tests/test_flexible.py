@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from support import rel, robot, well_conditioned_configuration
+from support import rel, robot, serial_urdf, well_conditioned_configuration
 
 import stiffness_pin as sp
 from stiffness_pin import flexible as fx
@@ -36,27 +36,9 @@ TUBE = hollow_circular_section(0.06, 0.05)
 F_TEST = np.array([10.0, -5.0, -20.0, 0.5, 1.0, -0.3])
 
 #: a straight arm along x: joints at x = 0, 0.4, 0.7 (z, y, z axes), tip at x = 0.95
-STRAIGHT_URDF = """<robot name="straight">
-  <link name="base"/>
-  <link name="l1"><inertial><mass value="1"/><origin xyz="0.2 0 0"/>
-    <inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="l2"><inertial><mass value="1"/><origin xyz="0.15 0 0"/>
-    <inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="l3"><inertial><mass value="1"/><origin xyz="0.1 0 0"/>
-    <inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="tip"/>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
-    <origin xyz="0 0 0"/><axis xyz="0 0 1"/>
-    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
-    <origin xyz="0.4 0 0"/><axis xyz="0 1 0"/>
-    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-  <joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/>
-    <origin xyz="0.3 0 0"/><axis xyz="0 0 1"/>
-    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-  <joint name="jt" type="fixed"><parent link="l3"/><child link="tip"/>
-    <origin xyz="0.25 0 0"/></joint>
-</robot>"""
+STRAIGHT_URDF = serial_urdf("straight", [("l1", 1, 0.2, "j1", 0.0, "0 0 1"),
+                                         ("l2", 1, 0.15, "j2", 0.4, "0 1 0"),
+                                         ("l3", 1, 0.1, "j3", 0.3, "0 0 1")], "tip", 0.25)
 SEGMENTS = ((0.0, 0.4), (0.4, 0.7), (0.7, 0.95))
 
 

@@ -15,7 +15,7 @@ import json
 import numpy as np
 import pinocchio as pin
 import pytest
-from support import rel, robot
+from support import rel, robot, serial_urdf
 
 import stiffness_pin as sp
 from stiffness_pin.cli.app import main
@@ -219,22 +219,9 @@ def test_tool_entry_errors():
     assert flexible_arm(rot, {"tool": 1e6 * np.eye(6)}).tool == "flexible"
 
 
-TOOL_LINK_URDF = """<robot name="withtool">
-  <link name="base"/>
-  <link name="arm"><inertial><mass value="1"/><origin xyz="0.2 0 0"/>
-    <inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="tool"><inertial><mass value="0.5"/><origin xyz="0.1 0 0"/>
-    <inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="flange"/>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/>
-    <origin xyz="0 0 0"/><axis xyz="0 0 1"/>
-    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-  <joint name="j2" type="revolute"><parent link="arm"/><child link="tool"/>
-    <origin xyz="0.4 0 0"/><axis xyz="0 1 0"/>
-    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-  <joint name="jf" type="fixed"><parent link="tool"/><child link="flange"/>
-    <origin xyz="0.2 0 0"/></joint>
-</robot>"""
+TOOL_LINK_URDF = serial_urdf("withtool", [("arm", 1, 0.2, "j1", 0.0, "0 0 1"),
+                                          ("tool", 0.5, 0.1, "j2", 0.4, "0 1 0")], "flange",
+                             0.2)
 
 
 def test_a_urdf_link_named_tool():
