@@ -372,9 +372,27 @@ def _restore_stderr(saved: int | None) -> None:
 
 def _close(state: dict, before: set, scratch: str | None) -> None:
     """Close the client and the cluster (each once), kill the worker processes left, remove
-    the scratch directory; safe to run again after an interruption."""
-    if "stderr" in state:
-        _restore_stderr(state.pop("stderr"))
+    the scratch directory; safe to run again after an interruption. Standard error is
+    /dev/null meanwhile: a nanny restarts a worker killed by a Ctrl-C of the process group, and
+    that process, cut off from its parent by the close, printed the traceback of its start."""
+    if "stderr" not in state:
+        state["stderr"] = _stderr_to_devnull()
+    try:
+        _close_cluster(state, before)
+    finally:
+        saved = state.get("stderr")
+        if saved is not None:  # popped once restored: a signal in between restores it again
+            os.dup2(saved, 2)
+            state.pop("stderr")
+            os.close(saved)
+    config = state.pop("config", None)
+    if config is not None:
+        config.__exit__(None, None, None)
+    if scratch is not None:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _close_cluster(state: dict, before: set) -> None:
     for key in ("client", "cluster"):
         obj = state.pop(key, None)
         if obj is not None:
@@ -383,11 +401,6 @@ def _close(state: dict, before: set, scratch: str | None) -> None:
             except Exception:  # a scheduler or workers already gone: nothing left to close
                 pass
     _kill_new_children(before)
-    config = state.pop("config", None)
-    if config is not None:
-        config.__exit__(None, None, None)
-    if scratch is not None:
-        shutil.rmtree(scratch, ignore_errors=True)
 
 
 def _child_pids() -> set:
