@@ -115,7 +115,8 @@ class StiffnessScene:
     ``link_placements`` and ``deformed_placements`` map URDF link names to (4, 4) world
     placements (the deformed ones of the loaded arm, its deflection magnified by
     ``magnification``; ``None`` without a load). ``numbers`` holds the panel's plain values:
-    ``principal_stiffnesses`` (N/m), ``condition_number`` (of ``J``), ``deflection`` (the tip
+    ``principal_stiffnesses`` (N/m), ``condition_number`` (of ``jacobian``: ``J``, or
+    ``J_aug`` of the virtual-joint model, robot joints and springs), ``deflection`` (the tip
     displacement of the equilibrium in ``deflection_frame``, m and rad), ``tip_translation``
     (m, world), ``equation``, ``space``, ``frame``, ``ellipsoid_scale``, ``magnification``,
     ``reach`` and ``note``.
@@ -388,6 +389,8 @@ def stiffness_scene(robot: Robot, q, k_theta, wrench=None, *,
         principal = None
     numbers = {
         "principal_stiffnesses": principal, "condition_number": float(res.condition_number),
+        # the virtual-joint model's J spans the robot's joints and the springs' coordinates
+        "jacobian": "J" if equation.startswith("[G] (32)") else "J_aug",
         "deflection": deflection, "deflection_frame": res.frame, "tip_translation": moved,
         "equation": equation, "space": space, "frame": res.frame,
         "ellipsoid_scale": None if ellipsoid is None else ellipsoid.scale,

@@ -1,9 +1,9 @@
 """The one palette of the 3-D scenes: the GLB file (:mod:`.glb`) and the browser view use the
 same colours (RGBA, 0–255), so a screenshot's pixels can be counted by colour.
 
-The ellipsoid's saturated orange appears nowhere else; the robot is a neutral grey; the
-eigenscrews are blue (positive pitch, right-handed) and green (negative pitch); the wrench is
-red; the deformed arm a translucent blue ghost. Numbers colour the map's points through
+The ellipsoid's saturated orange (translucent) appears nowhere else; the robot is a neutral
+grey; the eigenscrews are blue (positive pitch, right-handed) and green (negative pitch); the
+wrench is red; the deformed arm a translucent blue ghost. Numbers colour the map's points through
 :func:`colormap` (viridis, as the package's figures, :data:`stiffness_pin.plots.style.COLORMAP`).
 """
 
@@ -12,7 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 ROBOT = (170, 170, 170, 255)
-ELLIPSOID = (255, 110, 0, 255)
+#: translucent, so the tool and the deformed arm stay visible through it
+ELLIPSOID = (255, 110, 0, 165)
 SCREW_POSITIVE = (30, 90, 255, 255)
 SCREW_NEGATIVE = (0, 170, 60, 255)
 WRENCH = (220, 20, 20, 255)

@@ -39,8 +39,9 @@ from .meshes import robot_meshes
 #: (+x of the base) and above, 25° to the side and 30° up
 FOV = np.deg2rad(50.0)
 AZIMUTH, ELEVATION = np.deg2rad(25.0), np.deg2rad(30.0)
-#: the fraction of the canvas height the robot fills at first
+#: the fraction of the canvas height the robot fills at first, and the canvas's width/height
 FILL = 0.5
+ASPECT = 1.4
 #: the ghost's opacity, the longest wrench arrow (fraction of the reach)
 GHOST_OPACITY = 0.35
 ARROW_LENGTH = 0.25
@@ -97,16 +98,21 @@ def rgb(colour) -> tuple[int, int, int]:
 
 
 def camera(points: np.ndarray, fov: float = FOV) -> tuple[np.ndarray, np.ndarray]:
-    """``(position, look_at)`` of a camera that sees the box of ``points`` (N, 3) from the front
-    and above with the box's size filling :data:`FILL` of the canvas height: the visible height
-    at distance d is 2 d tan(fov/2), so d = size / (2 FILL tan(fov/2))."""
+    """``(position, look_at)`` of a camera that sees ``points`` (N, 3) from the front and above,
+    their extent on the image plane filling :data:`FILL` of the canvas height (or its width,
+    :data:`ASPECT` times the height, for a wide robot): the visible height at distance d is
+    2 d tan(fov/2), so d = size / (2 FILL tan(fov/2)), plus the depth in front of the centre."""
     lo, hi = points.min(axis=0), points.max(axis=0)
     centre = 0.5 * (lo + hi)
-    size = max(float(np.linalg.norm(hi - lo)), 1e-3)
-    d = size / (2.0 * FILL * np.tan(fov / 2.0))
-    direction = np.array([np.cos(ELEVATION) * np.cos(AZIMUTH),
-                          np.cos(ELEVATION) * np.sin(AZIMUTH), np.sin(ELEVATION)])
-    return centre + d * direction, centre
+    back = np.array([np.cos(ELEVATION) * np.cos(AZIMUTH),
+                     np.cos(ELEVATION) * np.sin(AZIMUTH), np.sin(ELEVATION)])
+    right = np.cross([0.0, 0.0, 1.0], back)
+    right /= np.linalg.norm(right)
+    up = np.cross(back, right)
+    P = points - centre
+    size = max(float(np.ptp(P @ up)), float(np.ptp(P @ right)) / ASPECT, 1e-3)
+    d = size / (2.0 * FILL * np.tan(fov / 2.0)) + max(float((P @ back).max()), 0.0)
+    return centre + d * back, centre
 
 
 def _merged(meshes) -> tuple[np.ndarray, np.ndarray]:
@@ -182,7 +188,8 @@ class StiffnessView:
         scene, r = self.server.scene, self.reach
         self.tip = scene.add_frame("/tip_frame", axes_length=0.12 * r, axes_radius=0.006 * r)
         self.ellipsoid = scene.add_icosphere("/stiffness_ellipsoid", 1.0, rgb(style.ELLIPSOID),
-                                             subdivisions=3, cast_shadow=False)
+                                             subdivisions=3, cast_shadow=False,
+                                             opacity=style.ELLIPSOID[3] / 255.0)
         self.screws = None
         self.screw_labels = [scene.add_label(f"/eigenscrew_{k}/label", "", visible=False,
                                              font_screen_scale=0.8) for k in range(6)]
@@ -414,7 +421,7 @@ class StiffnessView:
             lines.append("principal stiffnesses (force only, N/m): "
                          + ", ".join(f"{float(v):.4g}" for v in k))
         if "condition_number" in n:
-            lines.append(f"cond(J) = {float(n['condition_number']):.4g}")
+            lines.append(f"cond({n.get('jacobian', 'J')}) = {float(n['condition_number']):.4g}")
         d = n.get("deflection")
         if d is not None:
             d = np.asarray(d, dtype=float)
