@@ -99,7 +99,7 @@ from .quantities import (
     symmetric_part,
 )
 from .robot import Robot, build_robot
-from .screening import solve_screened
+from .screening import condition_number, solve_screened
 from .textio import milli
 from .validation import (
     as_float_array,
@@ -717,7 +717,11 @@ class Equilibrium(StiffnessQuantities):
     stiffness at the equilibrium in ``frame`` (module docstring; ``None`` when the model has
     fewer coordinates than task rows, or at a singular pose where the tangent compliance is
     rank-deficient or more ill-conditioned than ``max_condition``, ``note`` says why),
-    ``compliance`` (exists at every stable equilibrium), ``rigid_directions`` (m × r, an
+    ``compliance`` (exists at every stable equilibrium in the load's own frame
+    ``wrench_frame``; in another ``frame`` the CCT carries the wrench into that frame ([G]
+    (32)) and its tangent may be singular although the equilibrium is stable: then ``K`` is
+    ``None``, ``compliance`` raises :class:`SingularConfigurationError` with ``note``),
+    ``rigid_directions`` (m × r, an
     orthonormal basis of the twists in ``frame`` along which the tip cannot move to first
     order: no finite stiffness there; empty when ``K`` exists), ``J`` (m × n, the
     task Jacobian of the augmented model at the deformed state in ``frame``), ``k_theta`` the
@@ -785,8 +789,23 @@ class Equilibrium(StiffnessQuantities):
         there, ``C`` rank-deficient along ``rigid_directions``)."""
         T = _tangent(self.k_augmented, self.k_g, self.k_gravity)
         s = diagonal_scaling(T)
-        return compliance_from((self.J * s)[None], (s[:, None] * T * s)[None],
-                               max_condition=self.max_condition, row_offset=None)[0][0]
+        try:
+            return compliance_from((self.J * s)[None], (s[:, None] * T * s)[None],
+                                   max_condition=self.max_condition, row_offset=None)[0][0]
+        except SingularConfigurationError as exc:
+            if self.note and self.K is None:  # the note says why (_singular_tangent_note)
+                raise SingularConfigurationError(self.note, exc.condition_number,
+                                                 self.max_condition) from None
+            raise
+
+    def _compliance_or_none(self) -> np.ndarray | None:
+        """:attr:`compliance`, or ``None`` where it does not exist (``note`` says why)."""
+        try:
+            return self.compliance
+        except SingularConfigurationError:
+            if self.K is None and self.note:
+                return None
+            raise
 
     @property
     def tip_position(self) -> np.ndarray:
@@ -820,7 +839,8 @@ class Equilibrium(StiffnessQuantities):
             "joint_deflections": self.joint_deflections, "joint_torques": self.joint_torques,
             "link_deflections": self.link_deflections,
             "tangent": {"equation": self.equation, "frame": self.frame, "wrench": self.wrench,
-                        "K": self.K, "compliance": self.compliance, "note": self.note,
+                        "K": self.K, "compliance": self._compliance_or_none(),
+                        "note": self.note,
                         "rigid_directions": None if self.rigid_directions is None
                         else self.rigid_directions.T,
                         "principal_stiffnesses": self.principal_stiffnesses if finite else None,
@@ -959,8 +979,11 @@ def _tangent_in_frame(arm, K, qa, F, lf, tf, space, gravity, max_condition):
                                    hint="the tangent of the equilibrium (augmented model)")
         return F_tf, J, Kg, dg, out.K[0], "", none
     except SingularConfigurationError:  # a singular pose: the compliance exists, K does not
-        C = compliance_from((J * s)[None], (s[:, None] * T * s)[None], max_condition=np.inf,
-                            row_offset=None)[0][0]
+        try:
+            C = compliance_from((J * s)[None], (s[:, None] * T * s)[None],
+                                max_condition=np.inf, row_offset=None)[0][0]
+        except SingularConfigurationError:  # T itself: the CCT of tf, not the load's tangent
+            return F_tf, J, Kg, dg, None, _singular_tangent_note(T, tf, lf), none
         C = symmetric_part(C)
         w, V = np.linalg.eigh(C)
         rigid = V[:, w <= RIGID_RTOL * max(float(w[-1]), 0.0)].copy()
@@ -974,6 +997,19 @@ def _tangent_in_frame(arm, K, qa, F, lf, tf, space, gravity, max_condition):
                    "a direction held only weakly") +
                 "); the equilibrium and the tangent compliance are reported")
         return F_tf, J, Kg, dg, None, note, rigid
+
+
+def _singular_tangent_note(T: np.ndarray, tf: str, lf: str) -> str:
+    """The ``note`` when the tangent ``T`` of the result frame ``tf`` is singular although the
+    equilibrium is stable: the CCT of ``tf`` carries the wrench into ``tf`` ([G] (32)), which
+    for ``tf`` ≠ ``lf`` is not the load's own tangent (Newton's, positive definite)."""
+    d = diagonal_scaling(T)
+    cond = condition_number(d[:, None] * T * d)
+    return (f"no tangent stiffness or compliance in {tf} axes: K − K_g + ∂g/∂q with the wrench "
+            f"carried into {tf} axes (the CCT of that frame, [G] (32)) is singular (condition "
+            f"number {cond:.3g}, scaled); the equilibrium is stable (its tangent with the load "
+            f"in {lf} axes is positive definite): frame={lf!r} (--frame {lf}) gives the tangent "
+            "stiffness of the load as given")
 
 
 # long: validation of every input, the solve, and the result's fields

@@ -671,6 +671,37 @@ def test_a_negative_tangent_stiffness_is_unstable_in_both_solvers(size):
         assert eq.K is None and "max_condition=1e+08" in eq.note
 
 
+def test_a_dead_load_held_passive_joint_is_reported_in_body_axes(capsys):
+    # the reproducer's equilibrium is stable (Newton's tangent, the load in world_aligned axes,
+    # is positive definite), but the CCT of the body frame (the wrench carried into body axes,
+    # a follower load's tangent) leaves the passive elbow unheld: singular. The sag's default
+    # frame is body: it used to raise from the tangent's report after the solve ("K_θ − K_g ...
+    # singular to working precision ... within max_condition=inf", exit 1); now the equilibrium
+    # is reported with K and the compliance absent and a note naming the frame to use
+    r, q, W, links = _passive_elbow_case()
+    k = r.nominal_stiffness
+    wa = sp.static_equilibrium(r, q, k, W, links=links, passive=["elbow_joint"],
+                               frame="world_aligned")
+    body = sp.static_equilibrium(r, q, k, W, links=links, passive=["elbow_joint"])
+    assert wa.K is not None and wa.note == ""
+    assert body.K is None and "frame='world_aligned'" in body.note
+    # one equilibrium whatever the result frame: the same Newton, bit for bit
+    assert np.array_equal(body.q_augmented, wa.q_augmented)
+    with pytest.raises(SingularConfigurationError, match="no tangent stiffness or compliance"):
+        body.compliance  # noqa: B018
+    summary = body.summary()["tangent"]
+    assert summary["K"] is None and summary["compliance"] is None
+    from stiffness_pin.cli.app import main
+    argv = ["sag", "ur5", "--q", ",".join(f"{x:.17g}" for x in q), "--links",
+            "docs/ur5_tube_links.json", "--passive", "elbow_joint", "--wrench",
+            ",".join(f"{x:.17g}" for x in W)]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "no tangent stiffness or compliance in body axes" in out
+    assert main([*argv, "--frame", "world_aligned"]) == 0
+    assert "principal translational stiffnesses" in capsys.readouterr().out
+
+
 def test_a_map_of_a_locked_arm_with_flexible_links_runs_on_se3(capsys):
     """Five joints with links on se3: the virtual joints supply the coordinates (the n < m check
     counted the arm's joints only); every sample gets a finite stiffness."""
