@@ -251,3 +251,5 @@ def test_cli_says_whether_the_tool_is_rigid(capsys, tmp_path):
     assert main(["analyze", "ur5", "--links", with_tool]) == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "'tool'" in err and "tool offset" in err
+    # the option named once: not "--links: links: 'tool' ..." (the API's parameter repeated)
+    assert err.startswith("stiffness-pin: error: --links: 'tool' is the tool offset's spring")

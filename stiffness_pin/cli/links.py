@@ -204,7 +204,8 @@ def flexible_options(args: argparse.Namespace, robot) -> FlexibleOptions | None:
         arm = flexible_arm(robot, links, passive)  # names, chain, segments, matrices: checked
     except InvalidInputError as exc:
         option = "--passive" if str(exc).startswith("passive") else "--links"
-        raise UsageError(f"{option}: {exc}") from None
+        text = str(exc).removeprefix(f"{option[2:]}: ")  # the API's parameter name: the option's
+        raise UsageError(f"{option}: {text}") from None
     return FlexibleOptions(links, passive, bool(args.gravity), args.links,
                            springs=tuple(lk.name for lk in arm.links), tool=arm.tool,
                            zero_length=arm.zero_length)
