@@ -186,6 +186,34 @@ def test_the_mass_carried_is_every_body_beyond_the_spring(capsys, lock):
     # the whole robot: what the first spring carries and what stays before it
     assert echo[0]["mass_carried"] + proximal == pytest.approx(_urdf_mass(r.source), rel=1e-12)
     assert echo[-1]["mass_carried"] < echo[0]["mass_carried"]
+    # and from the URDF's XML alone (the augmented model above is the package's): a spring
+    # carries its link's distal half (the split of item 6) and every URDF link downstream of it,
+    # a locked joint's link included (its mass is welded, not removed)
+    urdf = _urdf_link_masses(r.source)
+    for row in echo:
+        expected = urdf[row["link"]][0] / 2 + sum(urdf[x][0] for x in urdf[row["link"]][1])
+        assert row["mass_carried"] == pytest.approx(expected, rel=1e-12), row["link"]
+
+
+def _urdf_link_masses(path: str) -> dict[str, tuple[float, list[str]]]:
+    """URDF link → (its mass, the links below it in the URDF tree), from the XML."""
+    root = ET.parse(path).getroot()
+    mass = {}
+    for link in root.findall("link"):
+        m = link.find("inertial/mass")
+        mass[link.get("name")] = 0.0 if m is None else float(m.get("value"))
+    children: dict[str, list[str]] = {}
+    for joint in root.findall("joint"):  # not the <joint> of a <transmission>
+        children.setdefault(joint.find("parent").get("link"), []).append(
+            joint.find("child").get("link"))
+
+    def below(name: str) -> list[str]:
+        out = []
+        for c in children.get(name, []):
+            out += [c, *below(c)]
+        return out
+
+    return {name: (m, below(name)) for name, m in mass.items()}
 
 
 def test_a_matrix_link_is_echoed_with_its_inverse_diagonal(capsys, tmp_path):

@@ -279,7 +279,10 @@ def test_sag_at_the_stretched_singular_pose_is_the_linear_hand_calculation(capsy
     assert np.linalg.norm(dp[:3]) > 1e-7
     assert np.abs(np.array(out["tip_translation"]) - dp[:3]).max() <= second
     assert np.abs(np.array(out["tip_rotation"]) - dp[3:]).max() <= second
-    assert np.abs(np.array(out["joint_deflections"]) - dq).max() <= 1e-3 * np.abs(dq).max()
+    # δq = −K⁻¹ g(q + δq): it differs from −K⁻¹ g(0) by K⁻¹ (∂g/∂q) δq, relative size
+    # ‖∂g/∂q‖ / k ≤ 60 N·m/rad / 1e8 ≈ 6e-7 (the weight moments |g| ≤ 60 N·m bound ∂g/∂q;
+    # stretched, ∂g/∂q is near zero: 2e-9 measured); 1e-5 leaves a margin of 15 on the bound
+    assert np.abs(np.array(out["joint_deflections"]) - dq).max() <= 1e-5 * np.abs(dq).max()
     t = out["tangent"]
     assert t["K"] is None and "singular pose" in t["note"] and len(t["rigid_directions"]) == 1
     # the compliance exists and leaves the rigid direction immobile
