@@ -417,9 +417,12 @@ def test_analyze_gravity_reports_the_incremental_deflection_and_the_total_sag():
     lin = ok_json(*args, "--joint-stiffness", k)["results"]["vjm"]
     weights = sp.static_equilibrium(r, r.q0, stiff, None, frame="world_aligned", gravity=True)
     assert np.linalg.norm(weights.tip_translation) > 0.1 * 1e-3 * lin["deflection_norm_mm"]
+    # superposition holds to first order: the remainder is second order, relative size the
+    # joint rotations |δq| ~ 3e-6 rad (2 µm of tip motion over a 0.6 m reach; 1.7e-6 measured);
+    # 2e-5 is ~7 times that
     close(lin["sag"]["tip_translation_mm"],
-          1e3 * weights.tip_translation + np.asarray(lin["deflection_mm"]), rtol=2e-3,
-          atol=2e-3 * lin["sag"]["tip_translation_norm_mm"])
+          1e3 * weights.tip_translation + np.asarray(lin["deflection_mm"]), rtol=2e-5,
+          atol=2e-5 * lin["sag"]["tip_translation_norm_mm"])
     table = run_cli(*args).stdout
     assert "(the deflection above is incremental: C F under the wrench alone" in table
     shown = ", ".join(format(x, ".4g") for x in res["sag"]["tip_translation_mm"])
