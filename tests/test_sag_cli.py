@@ -293,3 +293,14 @@ def test_sag_at_the_stretched_singular_pose_is_the_linear_hand_calculation(capsy
                  "1e19"]) == 0
     text = capsys.readouterr().out
     assert "limit max_condition=1e+19" in text and "no finite stiffness along" in text
+
+
+def test_output_dash_is_standard_output_not_a_file(capsys, tmp_path, monkeypatch):
+    # issue 22 item 11: `-o -` means standard output (analyze and map do so); sag wrote a file
+    # named "-" in the working directory
+    monkeypatch.chdir(tmp_path)
+    assert main(["sag", "ur5", "--gravity", "-o", "-"]) == 0
+    once = capsys.readouterr().out
+    assert not (tmp_path / "-").exists() and once.count("tip sag") == 1
+    assert main(["sag", "ur5", "--gravity"]) == 0
+    assert capsys.readouterr().out == once

@@ -81,7 +81,8 @@ def register(subparsers) -> None:
                    metavar="X", help=f"largest accepted condition number of the Newton tangent "
                    f"and of the tangent stiffness (default {MAX_CONDITION:g}; inf: no limit)")
     p.add_argument("-o", "--output", metavar="FILE",
-                   help="also write the output (table or JSON) to FILE, atomically")
+                   help="also write the output (table or JSON) to FILE, atomically ('-': "
+                   "standard output, where it is printed anyway: no file)")
     add_scene_argument(p, "; the deformed arm is this equilibrium")
     add_stiffness_check_argument(p)
     add_flexible_arguments(p)
@@ -126,6 +127,8 @@ def sag_report(args: argparse.Namespace, inputs: dict | None = None) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.output == "-":  # standard output, as analyze's: the report printed once, no file
+        args.output = None
     if args.output is not None:  # -o '' is refused, as by the other commands
         check_output_path(args.output, "--output")
     scene_path = check_scene_path(args)
