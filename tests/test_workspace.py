@@ -528,3 +528,12 @@ def test_collision_pairs_without_an_srdf_leave_out_the_adjacent_links(tmp_path):
     assert sp.workspace.collision_pairs_source(r) == "adjacent links"
     # straight: only adjacent links touch; folded back (j2 = 3.1 rad) b reaches into base
     assert list(sp.workspace.self_colliding(r, [[0.0, 0.0], [0.0, 3.1]])) == [False, True]
+
+
+def test_a_part_of_a_robot_takes_the_whole_robots_srdf():
+    # talos_left_arm.urdf has no talos_left_arm.srdf: its package's talos.srdf names its pairs
+    # (without it q0 itself was "self-colliding": arm_left_5 against arm_left_7, adjacent in the
+    # SRDF's sense though two joints apart)
+    r = sp.load_robot("erd:talos/talos_left_arm", tip="gripper_left_base_link")
+    assert sp.workspace.collision_pairs_source(r).endswith("talos_data/srdf/talos.srdf")
+    assert not sp.workspace.self_colliding(r, r.theta_from_configuration(r.q0)[None])[0]

@@ -8,7 +8,8 @@
   URDF's collision geometry (Pinocchio's ``GeometryModel``, the meshes and primitives checked by
   coal). Links that never move relative to each other (fixed or locked joints between them) are
   never checked; the other excluded pairs are those of the robot's SRDF when example-robot-data
-  ships one beside the URDF (``<package>/srdf/<stem>.srdf``, also without a ``_robot`` suffix,
+  ships one beside the URDF (``<package>/srdf/<stem>.srdf``, also without a ``_robot`` suffix or
+  for the longest ``_``-separated prefix of the stem, ``talos_left_arm`` → ``talos``,
   in the nearest parent folder of the URDF that has an ``srdf`` folder), else the parent/child
   pairs of links joined by one movable joint (adjacent links touch at their joint by
   construction).
@@ -50,7 +51,9 @@ def _srdf_path(robot: Robot) -> Path | None:
     for package in source.parents[:3]:  # <package>/urdf/x.urdf, <package>/robots/x.urdf, ...
         folder = package / "srdf"
         if folder.is_dir():
-            for stem in (source.stem, source.stem.removesuffix("_robot")):
+            # talos_left_arm.urdf is a part of talos.srdf's robot: the longest "_" prefix
+            words = source.stem.removesuffix("_robot").split("_")
+            for stem in (source.stem, *("_".join(words[:n]) for n in range(len(words), 0, -1))):
                 if (folder / f"{stem}.srdf").is_file():
                     return folder / f"{stem}.srdf"
             return None
