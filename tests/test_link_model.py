@@ -241,3 +241,18 @@ def test_the_table_shows_units_and_every_spring(capsys):
     for unit in ("ℓ (m)", "E (Pa)", "G (Pa)", "c_x (m/N)", "c_θz (rad/N·m)"):
         assert unit in head
     assert sum("hollow(0.06, 0.05 m)" in line for line in out.splitlines()) == len(UR5_LINKS)
+
+
+@pytest.mark.parametrize("moduli, culprit, hint", [
+    ({"E": 200, "G": 80e9}, "E = 200 Pa", "did you mean 2e+11 (200 GPa)?"),
+    ({"E": 200e9, "G": 80}, "G = 80 Pa", "did you mean 8e+10 (80 GPa)?"),
+    ({"E": 1e20, "G": 80e9}, "E = 1e+20 Pa", "moduli are in Pa"),
+])
+def test_a_modulus_typed_in_gpa_is_a_one_line_error(tmp_path, capsys, moduli, culprit, hint):
+    # E = 200 (GPa meant) made the links 1e9 times softer, silently
+    path = tmp_path / "links.json"
+    path.write_text(json.dumps({"*": {"section": "hollow:60mm,50mm", **moduli}}))
+    assert main(["analyze", "ur5", "--links", str(path)]) == 2
+    out, err = capsys.readouterr()
+    (line,) = err.splitlines()
+    assert out == "" and culprit in line and hint in line, line

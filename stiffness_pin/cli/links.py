@@ -87,7 +87,7 @@ def add_flexible_arguments(parser: argparse.ArgumentParser) -> None:
 def _beam(name: str, spec: dict, option: str) -> Beam:
     from ..flexible import Beam, parse_section
     from ..flexible.beams import shear_modulus
-    from ..flexible.sections import SIZE_RANGE, youngs_modulus
+    from ..flexible.sections import SIZE_RANGE, check_modulus, youngs_modulus
     unknown = set(spec) - _BEAM_KEYS
     if unknown:
         raise UsageError(f"{option}: link {shown(name)}: unknown key(s) "
@@ -108,6 +108,7 @@ def _beam(name: str, spec: dict, option: str) -> Beam:
         E = spec.get("material", spec.get("E"))
         E = youngs_modulus(E if isinstance(E, str) else float(E))
         G = shear_modulus(spec.get("G"), spec.get("material"))
+        check_modulus("E", E), check_modulus("G", G)  # GPa typed for Pa: refused
         return Beam(section, E, G, height_axis=spec.get("height_axis"))
     except (InvalidInputError, TypeError, ValueError) as exc:
         raise UsageError(f"{option}: link {shown(name)}: {exc}") from None

@@ -18,9 +18,11 @@ from .parallel import elastic_passive_stiffness, passive_joint_coordinates, pass
 from .sections import (
     LENGTH_UNITS,
     MATERIALS,
+    MODULUS_RANGE,
     SIZE_RANGE,
     Material,
     Section,
+    check_modulus,
     hollow_circular_section,
     link_stiffness,
     material,
@@ -39,10 +41,11 @@ from .vjm import (
 )
 
 __all__ = [
-    "LENGTH_UNITS", "MATERIALS", "MIN_LENGTH", "SIZE_RANGE", "ZERO_STIFFNESS_RTOL", "Beam",
-    "LinkModelRow", "Material", "Section", "VJMResult", "elastic_passive_stiffness",
-    "hollow_circular_section", "link_model", "link_stiffness", "material", "parse_section",
-    "passive_joint_coordinates", "passive_joint_stiffness", "rectangular_section",
-    "shear_modulus", "solid_circular_section", "split_length_unit", "vjm_stiffness",
-    "vjm_stiffness_batch", "youngs_modulus", "zero_stiffness_directions",
+    "LENGTH_UNITS", "MATERIALS", "MIN_LENGTH", "MODULUS_RANGE", "SIZE_RANGE",
+    "ZERO_STIFFNESS_RTOL", "Beam", "LinkModelRow", "Material", "Section", "VJMResult",
+    "check_modulus", "elastic_passive_stiffness", "hollow_circular_section", "link_model",
+    "link_stiffness", "material", "parse_section", "passive_joint_coordinates",
+    "passive_joint_stiffness", "rectangular_section", "shear_modulus", "solid_circular_section",
+    "split_length_unit", "vjm_stiffness", "vjm_stiffness_batch", "youngs_modulus",
+    "zero_stiffness_directions",
 ]

@@ -143,6 +143,23 @@ def rectangular_section(height: float, width: float) -> Section:
 #: the sizes of a robot link's section that are physical (m): outside, a number is a unit slip
 #: (millimetres typed for metres); :func:`parse_section` checks them with ``size_range``
 SIZE_RANGE = (1e-3, 2.0)
+#: the elastic moduli (Pa) a link's E and G may have in a ``--links`` file: from a soft
+#: elastomer's (Ecoflex, ~1e5 Pa) to beyond diamond's (~1.2e12 Pa); a modulus typed in GPa or
+#: MPa for Pa falls outside (``check_modulus``)
+MODULUS_RANGE = (1e4, 1e13)
+
+
+def check_modulus(name: str, value: float,
+                  modulus_range: tuple[float, float] = MODULUS_RANGE) -> float:
+    """``value`` (Pa) when it lies in ``modulus_range``, else :class:`InvalidInputError` naming
+    ``name`` and, when the value read in GPa (or MPa) falls in range, the value in Pa."""
+    lo, hi = modulus_range
+    if lo <= value <= hi:
+        return value
+    hint = next((f"; moduli are in Pa: did you mean {value * f:g} ({value:g} {unit})?"
+                 for f, unit in ((1e9, "GPa"), (1e6, "MPa")) if 1e9 <= value * f <= hi), "")
+    raise InvalidInputError(f"{name} = {value:g} Pa is outside {lo:g}..{hi:g} Pa (from a soft "
+                            f"elastomer to beyond diamond){hint or '; moduli are in Pa'}")
 #: the length units a section size may carry (``"60mm"``, ``"6cm"``, ``"0.06m"``): how many of
 #: each make a metre (``60mm`` is ``60 / 1000`` m, the nearest double to 0.06 as ``0.06`` is);
 #: no inch: SI throughout (1 in = 25.4 mm)
@@ -231,7 +248,7 @@ def link_stiffness(section: Section, E: float | str | Material, length: float) -
 
 
 __all__ = [
-    "LENGTH_UNITS", "MATERIALS", "SIZE_RANGE", "Material", "Section", "hollow_circular_section",
-    "link_stiffness", "material", "parse_section", "rectangular_section", "solid_circular_section",
-    "split_length_unit", "youngs_modulus",
+    "LENGTH_UNITS", "MATERIALS", "MODULUS_RANGE", "SIZE_RANGE", "Material", "Section",
+    "check_modulus", "hollow_circular_section", "link_stiffness", "material", "parse_section",
+    "rectangular_section", "solid_circular_section", "split_length_unit", "youngs_modulus",
 ]
