@@ -151,6 +151,37 @@ def test_a_port_in_use_is_one_line():
                                f"127.0.0.1:{port}")
 
 
+@pytest.mark.process
+@pytest.mark.parametrize(("host", "port", "words"), [
+    # 192.0.2.1 is TEST-NET-1 (RFC 5737), an address of no machine: the bind fails with
+    # EADDRNOTAVAIL; with --port 0 the check was skipped and viser, trying 1000 ports on it,
+    # never came up (the command hung with a thread's traceback)
+    ("192.0.2.1", "0", "--host '192.0.2.1': not an address of this machine"),
+    ("192.0.2.1", "8080", "--host '192.0.2.1': not an address of this machine"),
+    ("999.1.1.1", "0", "--host '999.1.1.1': not an address of this machine"),
+])
+def test_a_host_not_of_this_machine_is_one_line(host, port, words):
+    out = subprocess.run(_command("view", "ur5", "--no-browser", "--host", host, "--port", port),
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 2, out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"stiffness-pin: error: {words}"), lines
+    assert "another program" not in lines[0]  # not called a port in use
+
+
+def test_the_port_range_includes_65535(monkeypatch, capsys):
+    from stiffness_pin.cli.commands import view as command
+
+    seen = []
+    # stop at the port check: the parsed port is what the test is after
+    monkeypatch.setattr(command, "check_port", lambda host, port: seen.append(port) or
+                        (_ for _ in ()).throw(KeyboardInterrupt))
+    assert main(["view", "ur5", "--no-browser", "--port", "65535"]) == 130
+    assert seen == [65535]
+    assert main(["view", "ur5", "--no-browser", "--port", "65536"]) == 2
+    assert "--port: expected an integer in [0, 65536)" in capsys.readouterr().err
+
+
 def test_without_viser_one_line_names_the_extra(monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "viser", None)  # ``import viser`` raises ImportError
     assert main(["view", "ur5", "--no-browser"]) == 2

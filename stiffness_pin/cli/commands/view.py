@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import errno
 import socket
 import sys
 import threading
@@ -72,7 +73,7 @@ def register(subparsers) -> None:
     p.add_argument("--host", default="127.0.0.1",
                    help="address to listen on (default 127.0.0.1: loopback only, not reachable "
                    "from other machines; 0.0.0.0: every interface)")
-    p.add_argument("--port", type=integer_type("--port", 0, 65535), default=DEFAULT_PORT,
+    p.add_argument("--port", type=integer_type("--port", 0, 65536), default=DEFAULT_PORT,
                    metavar="N", help=f"TCP port (default {DEFAULT_PORT}; 0: a free port chosen "
                    "by the system); a port in use is an error")
     p.add_argument("--no-browser", action="store_true",
@@ -106,9 +107,10 @@ def read_map(path: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 def check_port(host: str, port: int) -> None:
-    """Refuse a port that another program listens on (viser would move to the next one)."""
-    if port == 0:
-        return
+    """Refuse a host that is not an address of this machine and a port that another program
+    listens on, by binding a probe socket as the server will (viser would move to the next port
+    silently, and on an address it cannot bind it never comes up). ``--port 0`` is probed too:
+    the host is checked whatever the port."""
     try:
         infos = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
     except (socket.gaierror, UnicodeError) as exc:
@@ -120,9 +122,14 @@ def check_port(host: str, port: int) -> None:
         try:
             probe.bind(address)
         except OSError as exc:
-            raise UsageError(f"--port {port}: cannot listen on {host}:{port} "
-                             f"({exc.strerror or exc}; another program uses it? choose another "
-                             "--port, or 0 for a free one)") from None
+            reason = exc.strerror or str(exc)
+            if exc.errno == errno.EADDRNOTAVAIL:
+                raise UsageError(f"--host {shown(host)}: not an address of this machine "
+                                 f"({reason}; 127.0.0.1 is loopback, 0.0.0.0 every interface)") \
+                    from None
+            raise UsageError(f"--port {port}: cannot listen on {host}:{port} ({reason}; another "
+                             "program uses it? choose another --port, or 0 for a free one)") \
+                from None
 
 
 def _inputs(args: argparse.Namespace):
