@@ -494,3 +494,34 @@ def test_stick_figure_note(tmp_path, capsys):
     assert code == 0
     assert err == ("stiffness-pin: note: --scene: no visual geometry in the URDF, no collision "
                    "geometry in the URDF: stick figure drawn\n")
+
+
+def _gltf_json(path) -> dict:
+    """The GLB's JSON chunk parsed strictly (RFC 8259: no NaN nor Infinity, as JSON.parse in a
+    browser's glTF loader reads it)."""
+    import json
+    import struct
+
+    data = path.read_bytes()
+    length, kind = struct.unpack("<I4s", data[12:20])
+    assert kind == b"JSON"
+
+    def refuse(constant):
+        raise ValueError(f"{constant} is not JSON")
+
+    return json.loads(data[20:20 + length], parse_constant=refuse)
+
+
+def test_glb_of_a_singular_pose_is_strict_json(ur5, tmp_path):
+    from stiffness_pin.scene.glb import write_scene
+    from stiffness_pin.scene.meshes import robot_meshes
+
+    q = np.zeros(ur5.nq)  # singular: the masked principal stiffnesses are NaN
+    scene = stiffness_scene(ur5, q, ur5.nominal_stiffness, [0, 0, -5.0, 0, 0, 0])
+    assert scene.numbers["principal_stiffnesses"] is None  # none at this pose, not NaN
+    doc = _gltf_json(write_scene(scene, robot_meshes(ur5), tmp_path / "singular.glb"))
+    extras = doc["scenes"][0]["extras"] if "extras" in doc["scenes"][0] else doc["extras"]
+    assert extras["ellipsoid"] is None and extras["numbers"]["principal_stiffnesses"] is None
+    # a cloud whose samples have no value (NaN k_min) keeps its JSON strict too
+    cloud = map_cloud(np.zeros((2, 3)), [np.nan, np.nan])
+    _gltf_json(write_scene(scene, robot_meshes(ur5), tmp_path / "cloud.glb", cloud))

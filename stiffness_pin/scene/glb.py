@@ -22,7 +22,8 @@ Nodes (names as written; metres, world axes, glTF's node hierarchy):
 
 Layers that do not exist (no load, a singular pose) have no node. The scene's ``extras`` hold the
 numbers: the robot, tip, ellipsoid scale, semi-axes and compliances, the pitches, the
-magnification, the wrench, the mesh source and the panel's numbers.
+magnification, the wrench, the mesh source and the panel's numbers; a number that does not exist
+(NaN or inf: an infinite pitch, a singular pose) is ``null``, as JSON has neither.
 """
 
 from __future__ import annotations
@@ -150,6 +151,18 @@ def _cloud(s, trimesh, cloud: MapCloud) -> None:
                    geom_name="map_cloud")
 
 
+def _json_safe(value):
+    """``value`` with every non-finite float (NaN, inf) replaced by ``None``: glTF's JSON chunk
+    is RFC 8259 JSON, which has neither (a browser's loader, ``JSON.parse``, refuses the file)."""
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, (float, np.floating)):
+        return float(value) if np.isfinite(value) else None
+    return value
+
+
 def _extras(scene: StiffnessScene, meshes: RobotMeshes, cloud: MapCloud | None) -> dict:
     e = scene.ellipsoid
     extras = {
@@ -194,7 +207,7 @@ def scene_graph(scene: StiffnessScene, meshes: RobotMeshes, cloud: MapCloud | No
         _links(s, trimesh, "deformed", scene.deformed_placements, meshes, style.DEFORMED)
     if cloud is not None:
         _cloud(s, trimesh, cloud)
-    s.metadata.update(_extras(scene, meshes, cloud))
+    s.metadata.update(_json_safe(_extras(scene, meshes, cloud)))
     return s
 
 

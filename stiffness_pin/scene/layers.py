@@ -115,7 +115,8 @@ class StiffnessScene:
     ``link_placements`` and ``deformed_placements`` map URDF link names to (4, 4) world
     placements (the deformed ones of the loaded arm, its deflection magnified by
     ``magnification``; ``None`` without a load). ``numbers`` holds the panel's plain values:
-    ``principal_stiffnesses`` (N/m), ``condition_number`` (of ``jacobian``: ``J``, or
+    ``principal_stiffnesses`` (N/m; ``None`` where there are none, a singular pose),
+    ``condition_number`` (of ``jacobian``: ``J``, or
     ``J_aug`` of the virtual-joint model, robot joints and springs), ``deflection`` (the tip
     displacement of the equilibrium in ``deflection_frame``, m and rad), ``tip_translation``
     (m, world), ``equation``, ``space``, ``frame``, ``ellipsoid_scale``, ``magnification``,
@@ -387,6 +388,8 @@ def stiffness_scene(robot: Robot, q, k_theta, wrench=None, *,
         principal = [float(x) for x in res.principal_stiffnesses]
     except Exception:  # no finite force-only stiffness here: the panel says so (note)
         principal = None
+    if principal is not None and not np.isfinite(principal).all():
+        principal = None  # masked at a singular pose (NaN): none here, the note says why
     numbers = {
         "principal_stiffnesses": principal, "condition_number": float(res.condition_number),
         # the virtual-joint model's J spans the robot's joints and the springs' coordinates
