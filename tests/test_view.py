@@ -288,6 +288,40 @@ def test_the_ghost_shows_the_loaded_arm_and_hides_without_load(view):
     assert view.arrows is None or not view.arrows.visible
 
 
+def test_the_panel_states_the_load_and_a_singular_pose(view):
+    # the load as applied: a wrench field's text is read by the page (its number input drops
+    # an exponent: '-1e7' arrives as -17), the panel shows the value the scene was computed with
+    panel = view.panel.content
+    assert "wrench: f = [0, 0, -50] N, m = [0, 0, 0] N·m (world_aligned)" in panel
+    eq = sp.static_equilibrium(view.robot, view.robot.q0, view.robot.nominal_stiffness,
+                               [0, 0, -50.0, 0, 0, 0])
+    mm = 1e3 * np.linalg.norm(eq.tip_translation)
+    assert f"tip deflection (static equilibrium under the wrench): {mm:.4g} mm" in panel
+    view.set_wrench(np.array([0, 0, -17.0, 0, 0, 0]))
+    assert "wrench: f = [0, 0, -17] N" in view.panel.content
+    for i in range(view.robot.nv):  # q = 0: the UR5 stretched, its wrist aligned (singular)
+        view.set_joint(i, 0.0)
+    panel = view.panel.content
+    assert "principal stiffnesses (force only, N/m): none at this pose (singular)" in panel
+    assert "nan" not in panel.lower()
+
+
+def test_the_ellipsoid_keeps_the_first_scale_as_a_joint_moves(view):
+    # the scale s of the first scene is kept: after a slider the semi-axes are s·√λ(C_tt) of the
+    # new pose, C_tt computed here from sp.cartesian_stiffness in world axes under the same load
+    robot, s = view.robot, view.ellipsoid_scale
+    view.set_joint(2, 0.9)
+    q = robot.configuration_from_theta(view.theta)
+    C = np.linalg.inv(sp.cartesian_stiffness(robot, q, robot.nominal_stiffness,
+                                             [0, 0, -50.0, 0, 0, 0]).K)[:3, :3]
+    R = robot.tip_placement(q).rotation
+    lam = np.linalg.eigvalsh(R @ (0.5 * (C + C.T)) @ R.T)[::-1]
+    # the handle's scale is the semi-axes (float64 through viser's message encoding); the
+    # eigenvalues agree to rounding on a well-conditioned 3×3: 1e-9 relative
+    np.testing.assert_allclose(view.ellipsoid.scale, s * np.sqrt(lam), rtol=1e-9)
+    assert f"{s:.3g} m/√(m/N)" in view.panel.content
+
+
 def test_the_module_imports_no_viser_at_import_time():
     # viser is imported when a server starts (serve, start_server), not by the module itself,
     # so that the view's helpers can be used and tested without it

@@ -416,17 +416,20 @@ class StiffnessView:
         n = scene.numbers
         lines = [f"**{self.robot.name}** ({n.get('space', self.space)}), "
                  f"{n.get('equation', '')}"]
-        k = n.get("principal_stiffnesses") or []
-        if k:
-            lines.append("principal stiffnesses (force only, N/m): "
-                         + ", ".join(f"{float(v):.4g}" for v in k))
+        k = n.get("principal_stiffnesses")
+        lines.append("principal stiffnesses (force only, N/m): " + (
+            ", ".join(f"{float(v):.4g}" for v in k) if k else "none at this pose (singular)"))
         if "condition_number" in n:
             lines.append(f"cond({n.get('jacobian', 'J')}) = {float(n['condition_number']):.4g}")
+        lines.append(self._load_line())
         d = n.get("deflection")
         if d is not None:
             d = np.asarray(d, dtype=float)
             t = milli(d[:3])
-            text = f"deflection: {float(np.linalg.norm(t)):.4g} mm"
+            what = ("wrench and link weights" if self.options.gravity and self.wrench is not None
+                    else "link weights" if self.options.gravity else "wrench")
+            text = (f"tip deflection (static equilibrium under the {what}): "
+                    f"{float(np.linalg.norm(t)):.4g} mm")
             if d.size == 6:
                 text += f", {float(np.linalg.norm(milli(d[3:]))):.4g} mrad"
             lines.append(text)
@@ -446,6 +449,17 @@ class StiffnessView:
         lines.append(f"update: {(compute + draw) / MS:.1f} ms (stiffness {compute / MS:.1f} ms, "
                      f"drawing {draw / MS:.1f} ms)")
         return "  \n".join(lines)
+
+    def _load_line(self) -> str:
+        """The load the scene was computed with, as applied (the fields' values as read)."""
+        frame = self.options.wrench_frame
+        if self.wrench is None:
+            return f"wrench: none ({frame})"
+        w = ", ".join(f"{float(v):.6g}" for v in self.wrench[:3])
+        if self.space != "se3":
+            return f"wrench: f = [{w}] N ({', '.join(TASK_AXES[self.space])}; {frame})"
+        m = ", ".join(f"{float(v):.6g}" for v in self.wrench[3:])
+        return f"wrench: f = [{w}] N, m = [{m}] N·m ({frame})"
 
     def close(self) -> None:
         """Stop the server (quietly: viser prints to standard output)."""
