@@ -1,7 +1,7 @@
 """``stiffness-pin view ur5`` in a real browser: headless Chromium (playwright's Python API, the
 system's ``chromium``) loads the page, the canvas shows the robot and the compliance ellipsoid
-(pixel counts of their palette colours), and moving a joint through the page changes the
-ellipsoid (issue 24).
+(pixel counts of their palette colours), moving a joint through the page changes the
+ellipsoid, and a wrench typed in the page reaches the scene with its decimals (issue 24).
 
 The screenshots are saved in ``$STIFFNESS_PIN_ARTIFACTS`` (default ``tests/artifacts/``);
 with ``STIFFNESS_PIN_UPDATE_SCREENSHOT=1`` the first one also replaces the documentation's
@@ -178,6 +178,15 @@ def test_the_page_draws_the_robot_and_the_ellipsoid_and_a_slider_changes_it(brow
         assert changed(robot, ellipsoid), (
             f"the ellipsoid did not change: {before} -> {ellipsoid.sum()} px, centroid {where}"
             f" -> {_centroid(ellipsoid)}")
+        # a wrench typed in the page reaches the scene with its decimals (viser's precision
+        # followed the 1 N step: -12.5 arrived as -12); the panel echoes the wrench used
+        row = page.locator("div.mantine-Flex-root").filter(
+            has=page.locator("label", has_text=re.compile(r"^force$"))).last
+        fz = row.locator("input.mantine-NumberInput-input").nth(2)
+        fz.fill("-12.5")
+        fz.press("Enter")
+        page.get_by_text("f = [0, 0, -12.5] N", exact=False).wait_for(timeout=CHANGED * 1000)
+        _save("view_ur5_wrench.png", page.screenshot())
         page.close()
     finally:
         if p.poll() is None:

@@ -45,6 +45,8 @@ ASPECT = 1.4
 #: the ghost's opacity, the longest wrench arrow (fraction of the reach)
 GHOST_OPACITY = 0.35
 ARROW_LENGTH = 0.25
+#: the decimals the wrench fields take (N, N·m): 1 mN, 1 mN·m
+WRENCH_DIGITS = 3
 #: one millisecond (s), for the latency shown
 MS = 1e-3
 
@@ -222,6 +224,9 @@ class StiffnessView:
                                           else (0.0, 0.0, 0.0), step=0.1,
                                           disabled=self.space != "se3")
             for h in (self.force, self.moment):
+                # viser's precision follows the step (1 N: whole newtons, 12.5 typed became 12):
+                # the arrows keep their step, the fields take WRENCH_DIGITS decimals
+                h.precision = WRENCH_DIGITS
                 h.on_update(lambda _: self._wrench_changed())
         with gui.add_folder("Layers"):
             self.toggles = {name: gui.add_checkbox(label, True) for name, label in (
