@@ -139,6 +139,13 @@ def test_planar_ellipsoid_is_flat():
     assert e.compliances[-1] == 0.0 and e.semi_axes[-1] == 0.0
     assert abs(e.axes[2, -1]) == pytest.approx(1.0)  # the rigid axis: the plane's normal z
     assert scene.eigenscrews == ()
+    # in the plane: the eigenvalues of the planar compliance (x, y; world axes on a planar
+    # space), from sp.cartesian_stiffness; a 2×2 of cond ≈ 60 here: rounding, 1e-10 relative
+    C = np.linalg.inv(sp.cartesian_stiffness(robot, robot.q0, 100.0).K)
+    lam, U = np.linalg.eigh(0.5 * (C + C.T))
+    np.testing.assert_allclose(e.compliances[:2], lam[::-1], rtol=1e-10)
+    np.testing.assert_allclose(np.abs(e.axes[:2, :2].T @ U[:, ::-1]), np.eye(2), atol=1e-9)
+    assert e.semi_axes.max() == pytest.approx(0.15 * reach(robot), rel=1e-12)
 
 
 @pytest.mark.parametrize("kwargs, name", [
@@ -477,13 +484,25 @@ def test_map_scene_has_the_cloud(tmp_path, capsys):
 
     path = tmp_path / "map.glb"
     code, out, err = _cli(capsys, "map", "ur5", "-n", "40", "--quiet", "--format", "json",
-                          "--scene", path)
+                          "--scene", path, "-o", tmp_path / "map.csv")
     assert code == 0, err
     report = json.loads(out)
     assert report["scene"] == str(path)
     g = _read_glb(path)
     cloud = g.geometry[g.graph.get("map_cloud")[1]]
     assert len(cloud.vertices) == 40
+    # the points are the samples' tips: Pinocchio's forward kinematics of the map's own
+    # configurations (its CSV's joint columns, 17 digits), float32 in the GLB: 1e-6 m on a 1 m arm
+    robot = sp.load_robot("ur5")
+    header, *rows = (tmp_path / "map.csv").read_text().splitlines()
+    names = header.split(",")
+    table = np.array([[float(x) for x in r.split(",")] for r in rows])
+    tips = []
+    for theta in table[:, [names.index(j) for j in robot.joint_names]]:
+        pin.framesForwardKinematics(robot.model, robot.data,
+                                    robot.configuration_from_theta(theta))
+        tips.append(robot.data.oMf[robot.tip_id].translation.copy())
+    np.testing.assert_allclose(cloud.vertices, tips, atol=1e-6)
     k = report["summary"]["k_min"]
     assert g.metadata["map"]["range"] == pytest.approx([k["min"], k["max"]], rel=1e-12)
 
