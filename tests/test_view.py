@@ -229,6 +229,16 @@ def test_the_map_csv_becomes_the_cloud(tmp_path, capsys):
     assert np.array_equal(k_min, table[:, names.index("k_min")])
 
 
+def test_a_map_of_another_robot_is_a_usage_error(tmp_path, capsys):
+    # a panda map drawn on the UR5 put the panda's tip points around the UR5, silently
+    path = tmp_path / "panda.csv"
+    assert main(["map", "panda", "-n", "4", "--quiet", "-o", str(path)]) == 0
+    capsys.readouterr()
+    assert main(["view", "ur5", "--no-browser", "--map", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "is not a map of ur5 (no column 'shoulder_pan_joint'" in err[0], err
+
+
 def test_a_csv_without_the_columns_is_a_usage_error(tmp_path, capsys):
     path = tmp_path / "other.csv"
     path.write_text("a,b\n1,2\n")

@@ -81,9 +81,10 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def read_map(path: str) -> tuple[np.ndarray, np.ndarray]:
+def read_map(path: str, robot=None) -> tuple[np.ndarray, np.ndarray]:
     """The tip points ``(N, 3)`` (m) and ``k_min`` ``(N,)`` (N/m) of a ``map -o`` CSV; rows
-    without a finite ``k_min`` (singular configurations) are left out."""
+    without a finite ``k_min`` (singular configurations) are left out. With ``robot``, a map
+    whose joint columns are not the robot's (a map of another arm) is a usage error."""
     text = read_input_file(Path(path), "--map")
     rows = list(csv.reader(text.splitlines()))
     if not rows:
@@ -93,6 +94,12 @@ def read_map(path: str) -> tuple[np.ndarray, np.ndarray]:
     if missing:
         raise UsageError(f"--map: {shown(path, 120)} has no column {', '.join(missing)} (a CSV "
                          "written by 'stiffness-pin map -o' has them)")
+    others = [] if robot is None else [j for j in robot.joint_names if j not in header]
+    if others:
+        raise UsageError(f"--map: {shown(path, 120)} is not a map of {robot.name} (no column "
+                         f"{shown(others[0])}{' and more' if len(others) > 1 else ''}; a map of "
+                         f"another robot's joints): write one with 'stiffness-pin map "
+                         f"{robot.name} -o FILE'")
     index = [header.index(c) for c in MAP_COLUMNS]
     try:
         table = np.array([[r[i] for i in index] for r in rows[1:] if r], dtype=float)
@@ -146,7 +153,7 @@ def _inputs(args: argparse.Namespace):
     cloud = None
     if args.map is not None:
         from ...scene.layers import map_cloud
-        cloud = map_cloud(*read_map(args.map))
+        cloud = map_cloud(*read_map(args.map, robot))
     return robot, q, K, wrench, flexible, cloud
 
 
