@@ -42,6 +42,8 @@ AZIMUTH, ELEVATION = np.deg2rad(25.0), np.deg2rad(30.0)
 #: the fraction of the canvas height the robot fills at first, and the canvas's width/height
 FILL = 0.5
 ASPECT = 1.4
+#: the shift of the view's centre to the right, as a fraction of the canvas width
+PANEL_SHIFT = 0.1
 #: the ghost's opacity, the longest wrench arrow (fraction of the reach)
 GHOST_OPACITY = 0.35
 ARROW_LENGTH = 0.25
@@ -103,7 +105,8 @@ def camera(points: np.ndarray, fov: float = FOV) -> tuple[np.ndarray, np.ndarray
     """``(position, look_at)`` of a camera that sees ``points`` (N, 3) from the front and above,
     their extent on the image plane filling :data:`FILL` of the canvas height (or its width,
     :data:`ASPECT` times the height, for a wide robot): the visible height at distance d is
-    2 d tan(fov/2), so d = size / (2 FILL tan(fov/2)), plus the depth in front of the centre."""
+    2 d tan(fov/2), so d = size / (2 FILL tan(fov/2)), plus the depth in front of the centre;
+    the view's centre is :data:`PANEL_SHIFT` of the canvas width right of the robot's."""
     lo, hi = points.min(axis=0), points.max(axis=0)
     centre = 0.5 * (lo + hi)
     back = np.array([np.cos(ELEVATION) * np.cos(AZIMUTH),
@@ -114,7 +117,9 @@ def camera(points: np.ndarray, fov: float = FOV) -> tuple[np.ndarray, np.ndarray
     P = points - centre
     size = max(float(np.ptp(P @ up)), float(np.ptp(P @ right)) / ASPECT, 1e-3)
     d = size / (2.0 * FILL * np.tan(fov / 2.0)) + max(float((P @ back).max()), 0.0)
-    return centre + d * back, centre
+    # viser's panel covers the right of the canvas: the robot's centre at 40 % of its width
+    look_at = centre + PANEL_SHIFT * ASPECT * (size / FILL) * right
+    return look_at + d * back, look_at
 
 
 def _merged(meshes) -> tuple[np.ndarray, np.ndarray]:

@@ -173,7 +173,8 @@ def run(args: argparse.Namespace) -> int:
         gravity=False if flexible is None else flexible.gravity,
         cloud=cloud)
     with serve(robot, q, K, wrench, args.host, args.port, options,
-               log=lambda line: print(line, file=sys.stderr, flush=True)) as view:
+               log=lambda line: print(f"stiffness-pin: note: {line}", file=sys.stderr,
+                                      flush=True)) as view:
         if view.port != args.port and args.port != 0:  # taken between the check and the bind
             raise UsageError(f"--port {args.port}: in use (choose another --port, or 0)")
         url = f"http://{_url_host(args.host)}:{view.port}"
