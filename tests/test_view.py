@@ -340,3 +340,43 @@ def test_the_module_imports_no_viser_at_import_time():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, timeout=120, env={**os.environ})
     assert out.stdout.strip() == "False"
+
+
+def test_the_first_camera_sees_every_point_it_frames():
+    # the robot's points and a map's cloud spread wider than the robot: each one inside the
+    # vertical and the horizontal half-angles of the canvas (ASPECT wide), none behind the camera
+    from stiffness_pin.scene.viewer import ASPECT, FILL, FOV, camera
+
+    rng = np.random.default_rng(3)
+    points = np.vstack([rng.normal(0.0, 0.3, (20, 3)), rng.uniform(-1.2, 1.2, (500, 3))])
+    position, look_at = camera(points)
+    back = (position - look_at) / np.linalg.norm(position - look_at)
+    right = np.cross([0.0, 0.0, 1.0], back)
+    right /= np.linalg.norm(right)
+    up = np.cross(back, right)
+    rel = points - position
+    depth = -(rel @ back)
+    assert depth.min() > 0
+    vertical = np.abs(rel @ up) / depth
+    horizontal = np.abs(rel @ right) / depth
+    assert vertical.max() < np.tan(FOV / 2) and horizontal.max() < ASPECT * np.tan(FOV / 2)
+    # and the extent is not lost in the canvas: the farthest point past FILL/2 of its height
+    assert vertical.max() > FILL / 2 * np.tan(FOV / 2)
+
+
+def test_a_maps_cloud_is_in_the_first_view():
+    # a cloud wider than the arm: the initial camera is set on the robot's and the cloud's points
+    from stiffness_pin.scene.layers import map_cloud
+    from stiffness_pin.scene.viewer import ViewOptions, camera, serve
+
+    robot = sp.load_robot("ur5")
+    points = np.random.default_rng(5).uniform(-2.0, 2.0, (200, 3))
+    cloud = map_cloud(points, np.linspace(1e4, 1e5, 200))
+    with serve(robot, robot.q0, robot.nominal_stiffness, None, "127.0.0.1", 0,
+               ViewOptions(cloud=cloud), log=lambda line: None) as view:
+        cam = view.server.initial_camera
+        position, look_at = np.array(cam.position), np.array(cam.look_at)
+    # farther than the robot alone puts it: the cloud's 4 m box against the UR5's ~1 m
+    cloud_position, cloud_look_at = camera(points)
+    assert np.linalg.norm(position - look_at) >= \
+        0.9 * np.linalg.norm(cloud_position - cloud_look_at)

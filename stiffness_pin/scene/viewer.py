@@ -275,6 +275,8 @@ class StiffnessView:
 
     def _set_camera(self, scene: StiffnessScene) -> None:
         points = [scene.tip_placement[:3, 3][None, :]]
+        if self.options.cloud is not None:  # a map's tip points are framed with the robot
+            points.append(np.asarray(self.options.cloud.points, dtype=float).reshape(-1, 3))
         for link, M in scene.link_placements.items():
             corners = self.corners.get(link)
             points.append(M[:3, 3][None, :] if corners is None
