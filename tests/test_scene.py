@@ -48,9 +48,13 @@ def test_default_ellipsoid_scale_is_fifteen_percent_of_the_reach(ur5):
     e = scene.ellipsoid
     assert e.semi_axes.max() == pytest.approx(0.15 * reach(ur5), rel=1e-12)
     assert scene.numbers["ellipsoid_scale"] == e.scale
-    # the reach: the sum of the UR5's link offsets (shoulder 0.0892, upper arm 0.425, forearm
-    # 0.39225, wrists 0.10915, 0.09465, 0.0823 and the offsets 0.13585 - 0.1197 ...), about 1.3 m
-    assert 1.0 < reach(ur5) < 1.5
+    # the reach: the distances between successive joint origins from the root to the tip frame,
+    # here from Pinocchio's placements at q0 (a sum of 7 lengths: round-off only)
+    pin.framesForwardKinematics(ur5.model, ur5.data, ur5.q0)
+    origins = [ur5.data.oMi[j].translation for j in ur5.model.supports[ur5.model.frames[
+        ur5.tip_id].parentJoint]] + [ur5.data.oMf[ur5.tip_id].translation]
+    chain = sum(np.linalg.norm(b - a) for a, b in zip(origins[:-1], origins[1:], strict=True))
+    assert reach(ur5) == pytest.approx(chain, rel=1e-12)
 
 
 def test_eigenscrews_in_world_against_the_spatial_frame(ur5):
