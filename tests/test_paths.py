@@ -367,7 +367,8 @@ def test_symmetric_mapping_with_zero_s_is_ct_and_s_shifts_the_joint_matrix(paths
 def test_max_condition_is_an_option_and_pinv_goes_through(paths):
     p = paths[N]
     cond = p.max_condition  # largest 2-norm condition number of J along the circle (≤ 5.2)
-    assert 1.0 < cond < 10.0
+    # independent: numpy's SVD of every J of the path (the same matrices: round-off only)
+    assert cond == pytest.approx(max(np.linalg.cond(J) for J in p.J), rel=1e-12)
     with pytest.raises(SingularConfigurationError, match="step 0 of the path") as info:
         integrate_closed_path(p, TWO_LINK_K["K1"], TWO_LINK_TAU0, max_condition=1.0)
     assert info.value.limit == 1.0  # the limit of the call, reported truthfully
