@@ -110,9 +110,7 @@ def _tip_frame(s, trimesh, T: np.ndarray, length: float) -> None:
 
 
 def _ellipsoid(s, trimesh, e) -> None:
-    A = e.axes.copy()
-    if np.linalg.det(A) < 0:  # a proper rotation: the ellipsoid is symmetric under the flip
-        A[:, 2] = -A[:, 2]
+    A = e.rotation
     semi = np.maximum(e.semi_axes, FLAT * e.semi_axes.max())
     T = np.eye(4)
     T[:3, :3] = A * semi

@@ -79,6 +79,15 @@ class Ellipsoid:
     semi_axes: np.ndarray
 
     @property
+    def rotation(self) -> np.ndarray:
+        """``axes`` as a proper rotation (det +1): the third column flipped when the axes are
+        left-handed, which the ellipsoid, symmetric about its principal planes, does not see."""
+        R = np.array(self.axes, dtype=float)
+        if np.linalg.det(R) < 0:
+            R[:, 2] = -R[:, 2]
+        return R
+
+    @property
     def stiffnesses(self) -> np.ndarray:
         """``1/λ_i`` (N/m), ascending (``inf`` on a rigid axis)."""
         with np.errstate(divide="ignore"):

@@ -77,14 +77,6 @@ def rotation_wxyz(R: np.ndarray) -> np.ndarray:
     return np.array([c[3], c[0], c[1], c[2]])
 
 
-def frame_rotation(axes: np.ndarray) -> np.ndarray:
-    """A proper rotation with the columns of ``axes`` (unit, orthogonal) up to their sign."""
-    R = np.array(axes, dtype=float)
-    if np.linalg.det(R) < 0:
-        R[:, 2] = -R[:, 2]
-    return R
-
-
 def colours(values: np.ndarray, lo: float, hi: float) -> np.ndarray:
     """RGB (N, 3) uint8 of ``values`` on the palette's colour map (:func:`.style.colormap`)
     between ``lo`` and ``hi``, on a logarithmic scale when both are positive (stiffnesses span
@@ -372,7 +364,7 @@ class StiffnessView:
         e = scene.ellipsoid
         if e is not None:
             self.ellipsoid.position = tuple(e.center)
-            self.ellipsoid.wxyz = rotation_wxyz(frame_rotation(e.axes))
+            self.ellipsoid.wxyz = rotation_wxyz(e.rotation)
             self.ellipsoid.scale = tuple(float(a) for a in np.maximum(e.semi_axes, 1e-6))
         self.ellipsoid.visible = on["ellipsoid"] and e is not None
         self._draw_screws(scene, on["screws"])
