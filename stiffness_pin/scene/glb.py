@@ -39,11 +39,6 @@ from .meshes import RobotMeshes
 
 __all__ = ["glb_bytes", "scene_graph", "unit_sphere", "write_scene"]
 
-#: sizes of the drawn layers as fractions of the reach
-AXIS_LENGTH = 0.08
-SCREW_LENGTH = 0.5
-ARROW_LENGTH = 0.15
-THIN = 0.004
 #: the smallest drawn semi-axis, relative to the largest (a flat planar ellipse)
 FLAT = 1e-3
 
@@ -104,7 +99,8 @@ def _links(s, trimesh, root: str, placements: dict, meshes: RobotMeshes, rgba) -
 def _tip_frame(s, trimesh, T: np.ndarray, length: float) -> None:
     s.graph.update(frame_from=s.graph.base_frame, frame_to="tip_frame", matrix=T)
     for i, axis in enumerate("xyz"):
-        arrow = _arrow(np.zeros(3), AXIS_LENGTH * length * np.eye(3)[i], THIN * length, trimesh)
+        arrow = _arrow(np.zeros(3), style.TIP_AXIS_LENGTH * length * np.eye(3)[i],
+                       style.THIN * length, trimesh)
         s.add_geometry(_painted(arrow, style.TIP_AXES[i], trimesh), node_name=f"tip_frame/{axis}",
                        geom_name=f"tip_frame/{axis}", parent_node_name="tip_frame")
 
@@ -120,10 +116,10 @@ def _ellipsoid(s, trimesh, e) -> None:
 
 
 def _screws(s, trimesh, screws, length: float) -> None:
-    half = 0.5 * SCREW_LENGTH * length
+    half = 0.5 * style.SCREW_LENGTH * length
     for k, sc in enumerate(screws):
         a, b = sc.point - half * sc.direction, sc.point + half * sc.direction
-        rod = trimesh.creation.cylinder(radius=0.75 * THIN * length, segment=np.array([a, b]),
+        rod = trimesh.creation.cylinder(radius=0.75 * style.THIN * length, segment=np.array([a, b]),
                                         sections=12)
         rgba = style.SCREW_POSITIVE if sc.pitch >= 0 else style.SCREW_NEGATIVE
         s.add_geometry(_painted(rod, rgba, trimesh), node_name=f"eigenscrew_{k}",
@@ -137,8 +133,8 @@ def _wrench(s, trimesh, w, length: float) -> None:
         norm = float(np.linalg.norm(vector))
         if norm == 0:
             continue
-        arrow = _arrow(w.point, ARROW_LENGTH * length * vector / norm, 1.5 * THIN * length,
-                       trimesh)
+        arrow = _arrow(w.point, style.ARROW_LENGTH * length * vector / norm,
+                       1.5 * style.THIN * length, trimesh)
         s.add_geometry(_painted(arrow, rgba, trimesh), node_name=f"wrench/{part}",
                        geom_name=f"wrench/{part}", parent_node_name="wrench")
 

@@ -24,6 +24,14 @@ TIP_AXES = ((230, 50, 50, 255), (50, 190, 50, 255), (50, 90, 230, 255))
 #: points of a map without a value (a singular or masked sample)
 NO_VALUE = (120, 120, 120, 255)
 
+#: the sizes drawn, as fractions of the robot's reach (the GLB file and the view alike): the tip
+#: frame's axes, an eigenscrew's segment (centred on its point), a wrench arrow (a direction:
+#: the numbers are in the panel and the file's extras), the radius of thin parts
+TIP_AXIS_LENGTH = 0.1
+SCREW_LENGTH = 0.5
+ARROW_LENGTH = 0.2
+THIN = 0.005
+
 #: viridis at nine evenly spaced stops (0, 1/8, …, 1), interpolated linearly by :func:`colormap`
 VIRIDIS = ((68, 1, 84), (71, 45, 123), (59, 82, 139), (44, 114, 142), (33, 145, 140),
            (40, 174, 128), (94, 201, 98), (173, 220, 48), (253, 231, 37))

@@ -44,9 +44,6 @@ FILL = 0.5
 ASPECT = 1.4
 #: the shift of the view's centre to the right, as a fraction of the canvas width
 PANEL_SHIFT = 0.1
-#: the ghost's opacity, the longest wrench arrow (fraction of the reach)
-GHOST_OPACITY = 0.35
-ARROW_LENGTH = 0.25
 #: the decimals the wrench fields take (N, N·m): 1 mN, 1 mN·m
 WRENCH_DIGITS = 3
 #: one millisecond (s), for the latency shown
@@ -185,7 +182,8 @@ class StiffnessView:
 
     def _add_layers(self) -> None:
         scene, r = self.server.scene, self.reach
-        self.tip = scene.add_frame("/tip_frame", axes_length=0.12 * r, axes_radius=0.006 * r)
+        self.tip = scene.add_frame("/tip_frame", axes_length=style.TIP_AXIS_LENGTH * r,
+                                   axes_radius=style.THIN * r)
         self.ellipsoid = scene.add_icosphere("/stiffness_ellipsoid", 1.0, rgb(style.ELLIPSOID),
                                              subdivisions=3, cast_shadow=False,
                                              opacity=style.ELLIPSOID[3] / 255.0)
@@ -373,7 +371,7 @@ class StiffnessView:
             self.cloud.visible = on["map"]
 
     def _draw_screws(self, scene: StiffnessScene, visible: bool) -> None:
-        half = 0.3 * self.reach
+        half = 0.5 * style.SCREW_LENGTH * self.reach
         segments, colors = [], []
         for k, label in enumerate(self.screw_labels):
             s = scene.eigenscrews[k] if k < len(scene.eigenscrews) else None
@@ -405,8 +403,8 @@ class StiffnessView:
         points, colors = [], []
         for vector, colour in ((force, rgb(style.WRENCH)), (moment, rgb(style.MOMENT))):
             n = float(np.linalg.norm(vector))
-            if n > 0:  # each arrow ARROW_LENGTH of the reach long: the panel gives the values
-                points.append([p, p + ARROW_LENGTH * self.reach * vector / n])
+            if n > 0:  # each arrow of a fixed length (style): the panel gives the values
+                points.append([p, p + style.ARROW_LENGTH * self.reach * vector / n])
                 colors.append(colour)
         if not points:
             return
