@@ -28,7 +28,7 @@ from stiffness_pin.taskspace import (
     read_poses,
     rectangle_contour,
 )
-from stiffness_pin.taskspace.path import loaded_placement
+from stiffness_pin.taskspace.path import compensate, loaded_placement
 
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs" / "guides" / "tasks.md"
@@ -141,7 +141,14 @@ def test_compensated_commands_put_the_loaded_tool_on_the_targets(short_path):
         eq = _equilibrium(arm, comp.q[i], forces[i])
         r = pin.log6(loaded_placement(arm, comp.q[i], eq).actInv(target)).vector
         assert np.linalg.norm(r[:3]) <= 1e-6 and np.linalg.norm(r[3:]) <= 1e-6
-        assert 1 <= comp.iterations[i] <= 10
+        # the count is the real one: one iteration fewer does not converge, the same number does
+        n = int(comp.iterations[i])
+        assert n >= 1  # the uncompensated tool is off by more than the tolerance (below)
+        kwargs = {"target": target, "wrench_frame": "world_aligned"}
+        with pytest.raises(ConvergenceError):
+            compensate(arm, s.q[i], arm.nominal_stiffness, forces[i], max_iter=n - 1, **kwargs)
+        assert compensate(arm, s.q[i], arm.nominal_stiffness, forces[i], max_iter=n,
+                          **kwargs)[2] == n
         # uncompensated, the tool is off by the deflection
         assert np.linalg.norm(s.deflection[i]) > 1e-4
 
